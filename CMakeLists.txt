@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.25)
+project(horizon VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(HORIZON_BUILD_TESTS "Build the unit tests" ON)
+option(HORIZON_BUILD_BENCH "Build the Google Benchmark suite" ON)
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# The library: public API in include/, stages and internals in src/.
+add_library(horizon
+  src/geometry/line.cpp
+  src/geometry/camera.cpp
+  src/geometry/attitude.cpp
+  src/image/image.cpp
+  src/ghld/segment.cpp
+  src/ghld/cascade.cpp
+  src/ghld/line_extract.cpp
+  src/ghld/detector.cpp
+  src/pipeline/pipeline.cpp
+  src/eval/metrics.cpp
+  src/eval/dataset.cpp
+  src/sim/forward_camera.cpp
+  src/io/frame_source.cpp
+  src/io/writer.cpp
+  src/io/overlay.cpp
+)
+target_include_directories(horizon
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(horizon PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+
+# The command-line tool: one file per subcommand.
+add_executable(horizon_cli
+  apps/horizon/main.cpp
+  apps/horizon/common.cpp
+  apps/horizon/cmd_detect.cpp
+  apps/horizon/cmd_eval.cpp
+  apps/horizon/cmd_simulate.cpp
+  apps/horizon/cmd_demo.cpp
+)
+set_target_properties(horizon_cli PROPERTIES OUTPUT_NAME horizon)
+target_include_directories(horizon_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(horizon_cli PRIVATE horizon CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+
+if(HORIZON_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HORIZON_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

@@ -1,0 +1,167 @@
+// horizon eval DATASET : line metrics, has-horizon confusion, latency; attitude errors where the
+// dataset carries a truth.csv (frames from `horizon simulate`).
+#include "commands.hpp"
+#include "common.hpp"
+
+#include "horizon/eval.hpp"
+#include "horizon/image.hpp"
+#include "horizon/io.hpp"
+#include "horizon/sim.hpp"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+namespace fs = std::filesystem;
+
+namespace horizon::cli {
+
+namespace {
+struct EvalArgs {
+  std::string dataset;
+  std::string out_dir;
+  int worst = 12;
+  CommonArgs common;
+};
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+void print_attitude(const char* name, const AttitudeErrorStats& s) {
+  std::printf("  %-22s n=%d  roll RMSE %.3f° bias %+.3f° max %.2f°   pitch RMSE %.3f° bias %+.3f° max %.2f°\n", name,
+              s.n, s.roll_rmse, s.roll_bias, s.roll_max, s.pitch_rmse, s.pitch_bias, s.pitch_max);
+}
+
+nlohmann::json stats_json(const AttitudeErrorStats& s) {
+  return {{"n", s.n},
+          {"roll_rmse_deg", num(s.roll_rmse)}, {"roll_bias_deg", num(s.roll_bias)}, {"roll_max_deg", num(s.roll_max)},
+          {"pitch_rmse_deg", num(s.pitch_rmse)}, {"pitch_bias_deg", num(s.pitch_bias)}, {"pitch_max_deg", num(s.pitch_max)}};
+}
+
+int run_eval(const EvalArgs& a) {
+  EvalOptions o;
+  o.dataset = a.dataset;
+  o.pipeline = make_pipeline_options(a.common);
+  Progress progress(a.common.quiet, "eval");
+  o.progress = [&](int d, int t) { progress.update(d, t); };
+  const auto frames = evaluate_dataset(o);
+  progress.finish();
+  const EvalSummary s = summarise(frames);
+
+  const std::string out_dir = a.out_dir.empty() ? "out/eval" : a.out_dir;
+  fs::create_directories(out_dir);
+
+  std::printf("horizon eval %s  (method %s, preset %s, %d frames)\n", a.dataset.c_str(), a.common.method.c_str(),
+              a.common.preset.c_str(), s.frames);
+  std::printf("  %-28s %8.2f %%\n", "pass (angle<5°, |Δρ|/H<5%)", 100 * s.pass_rate);
+  std::printf("  %-28s %8.3f °   (median %.3f °)\n", "mean angle error", s.mean_angle_deg, s.median_angle_deg);
+  std::printf("  %-28s %8.2f px  (%.2f %% of H)\n", "mean |Δρ|", s.mean_rho_px, 100 * s.mean_rho_rel);
+  std::printf("  %-28s %8.2f %%\n", "HLW AUC (to 0.25)", 100 * s.hlw_auc);
+  std::printf("  %-28s %8.4f\n", "mean sky-mask IoU", s.mean_iou);
+  std::printf("  %-28s TP %d  FN %d  FP %d  TN %d\n", "has-horizon confusion", s.tp, s.fn, s.fp, s.tn);
+  std::printf("  %-28s %d\n", "confident wrong (conf≥0.5)", s.confident_wrong);
+  std::printf("  %-28s mean %.3f  median %.3f  p90 %.3f ms\n", "detection time", s.ms_mean, s.ms_median, s.ms_p90);
+  if (s.decode_errors) std::printf("  %-28s %d\n", "unreadable frames", s.decode_errors);
+
+  nlohmann::json j;
+  j["dataset"] = a.dataset;
+  j["method"] = a.common.method;
+  j["preset"] = a.common.preset;
+  j["summary"] = {{"frames", s.frames}, {"pass_rate", num(s.pass_rate)}, {"mean_angle_deg", num(s.mean_angle_deg)},
+                  {"median_angle_deg", num(s.median_angle_deg)}, {"mean_rho_px", num(s.mean_rho_px)},
+                  {"mean_rho_rel", num(s.mean_rho_rel)}, {"hlw_auc", num(s.hlw_auc)}, {"mean_iou", num(s.mean_iou)},
+                  {"confusion", {{"tp", s.tp}, {"fn", s.fn}, {"fp", s.fp}, {"tn", s.tn}}},
+                  {"confident_wrong", s.confident_wrong}, {"decode_errors", s.decode_errors},
+                  {"ms_mean", num(s.ms_mean)}, {"ms_median", num(s.ms_median)}, {"ms_p90", num(s.ms_p90)}};
+
+  // Attitude against the renderer's truth, both models, and the paper model's error by |roll|.
+  const fs::path truth_path = fs::path(a.dataset) / "truth.csv";
+  if (fs::exists(truth_path)) {
+    std::map<std::string, SimTruth> truth;
+    for (auto& t : read_truth_csv(truth_path.string())) truth[t.filename] = t;
+    std::vector<AttitudeSample> pin, pap;
+    std::map<int, std::vector<AttitudeSample>> pap_by_roll, pin_by_roll;
+    for (const auto& f : frames) {
+      auto it = truth.find(f.filename);
+      if (it == truth.end() || !f.result.has_attitude) continue;
+      pin.push_back({f.result.attitude_pinhole, it->second.attitude});
+      pap.push_back({f.result.attitude_paper, it->second.attitude});
+      const int bin = std::min(5, int(std::fabs(it->second.attitude.roll_deg) / 15.0));
+      pap_by_roll[bin].push_back(pap.back());
+      pin_by_roll[bin].push_back(pin.back());
+    }
+    const auto sp = attitude_error_stats(pin), sq = attitude_error_stats(pap);
+    std::printf("attitude against truth.csv:\n");
+    print_attitude("pinhole model", sp);
+    print_attitude("paper model (4)-(6)", sq);
+    std::printf("  by |roll| (pitch RMSE, pinhole vs paper):\n");
+    nlohmann::json bins = nlohmann::json::array();
+    for (auto& [bin, v] : pap_by_roll) {
+      const auto a1 = attitude_error_stats(pin_by_roll[bin]), a2 = attitude_error_stats(v);
+      std::printf("    |roll| %2d-%2d°: n=%3d  pinhole %.3f°  paper %.3f° (bias %+.3f°)\n", bin * 15, bin * 15 + 15,
+                  a2.n, a1.pitch_rmse, a2.pitch_rmse, a2.pitch_bias);
+      bins.push_back({{"roll_from_deg", bin * 15}, {"roll_to_deg", bin * 15 + 15}, {"pinhole", stats_json(a1)}, {"paper", stats_json(a2)}});
+    }
+    j["attitude"] = {{"pinhole", stats_json(sp)}, {"paper", stats_json(sq)}, {"paper_by_roll", bins}};
+  }
+
+  nlohmann::json per = nlohmann::json::array();
+  for (const auto& f : frames) {
+    per.push_back({{"filename", f.filename}, {"truth_has", f.truth_has}, {"predicted_has", f.predicted_has},
+                   {"angle_deg", num(f.err.angle_deg)}, {"rho_px", num(f.err.rho_px)}, {"hlw", num(f.err.hlw)},
+                   {"pass", f.err.pass}, {"iou", num(f.iou)}, {"confidence", f.confidence}, {"ms", f.ms},
+                   {"reason", f.reason}, {"error", f.error}});
+  }
+  j["frames"] = per;
+  const std::string json_path = (fs::path(out_dir) / "eval.json").string();
+  std::ofstream(json_path) << j.dump(1) << '\n';
+
+  // The worst frames with overlays: failures first, then by HLW error.
+  std::vector<const FrameEval*> order;
+  for (const auto& f : frames) if (f.truth_has || f.predicted_has) order.push_back(&f);
+  auto badness = [](const FrameEval* f) {
+    if (!f->error.empty()) return 1e9;
+    if (f->truth_has != f->predicted_has) return 1e8;
+    return (f->err.pass ? 0.0 : 1e6) + (std::isfinite(f->err.hlw) ? f->err.hlw : 1e5);
+  };
+  std::stable_sort(order.begin(), order.end(), [&](auto* x, auto* y) { return badness(x) > badness(y); });
+  const fs::path wdir = fs::path(out_dir) / "worst";
+  fs::create_directories(wdir);
+  std::printf("worst frames (overlays in %s):\n", wdir.string().c_str());
+  const auto labels = read_labels((fs::path(a.dataset) / "label.csv").string());
+  std::map<std::string, LineLabel> label_of;
+  for (auto& l : labels) label_of[l.filename] = l;
+  for (int i = 0; i < std::min<int>(a.worst, int(order.size())); ++i) {
+    const FrameEval& f = *order[size_t(i)];
+    std::printf("  %-60s angle %6.2f°  |Δρ| %6.1f px  %s%s\n", f.filename.c_str(), f.err.angle_deg, f.err.rho_px,
+                f.err.pass ? "pass" : "FAIL", f.reason.empty() ? "" : ("  (" + f.reason + ")").c_str());
+    if (!f.error.empty()) continue;
+    cv::Mat img = read_image_bgr8((fs::path(a.dataset) / "images" / f.filename).string());
+    cv::Mat ov = draw_overlay(img, f.result, "truth in red");
+    cv::Point2d p1, p2;
+    auto it = label_of.find(f.filename);
+    if (it != label_of.end() && it->second.has_horizon && clip_to_image(it->second.line(img.size()), img.size(), p1, p2))
+      cv::line(ov, cv::Point(int(p1.x), int(p1.y)), cv::Point(int(p2.x), int(p2.y)), {0, 0, 255}, 1, cv::LINE_AA);
+    cv::imwrite((wdir / (fs::path(f.filename).stem().string() + ".jpg")).string(), ov);
+  }
+  std::printf("JSON: %s\n", json_path.c_str());
+  return s.decode_errors ? 1 : 0;
+}
+}  // namespace
+
+Runner add_eval(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* c = app.add_subcommand("eval", "Evaluate on a labelled dataset (images/, masks/sky/, label.csv)");
+  c->add_option("dataset", args->dataset, "Dataset folder")->required();
+  c->add_option("--out,-o", args->out_dir, "Folder for eval.json and the worst frames' overlays (default out/eval)");
+  c->add_option("--worst", args->worst, "How many worst frames to list and draw")->capture_default_str();
+  add_common_options(c, args->common);
+  return [args] { return run_eval(*args); };
+}
+
+}  // namespace horizon::cli

@@ -1,0 +1,38 @@
+// Options shared by the subcommands and the small helpers they all use.
+#pragma once
+
+#include "horizon/pipeline.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+namespace horizon::cli {
+
+struct CommonArgs {
+  std::string method = "ghld";
+  std::string preset = "default";
+  std::string camera_file;
+  double hfov_deg = 73.3;
+  std::string attitude_model = "pinhole";
+  int process_max_side = 0;
+  bool quiet = false;
+};
+
+void add_common_options(CLI::App* app, CommonArgs& args);
+// Builds and validates the pipeline options (reads the camera file). Throws horizon::Error.
+PipelineOptions make_pipeline_options(const CommonArgs& args);
+
+// Progress on stderr, only when stderr is a terminal and --quiet is not given.
+class Progress {
+ public:
+  Progress(bool quiet, std::string label);
+  void update(int done, int total);
+  void finish();
+ private:
+  bool enabled_;
+  std::string label_;
+  bool shown_ = false;
+};
+
+}  // namespace horizon::cli

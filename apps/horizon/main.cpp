@@ -1,0 +1,33 @@
+// horizon: roll and pitch from a forward camera's horizon.
+#include "commands.hpp"
+
+#include "horizon/types.hpp"
+
+#include <cstdio>
+#include <map>
+
+int main(int argc, char** argv) {
+  CLI::App app{"horizon: roll and pitch from the horizon line of a forward-looking camera"};
+  app.require_subcommand(1);
+  std::map<CLI::App*, horizon::cli::Runner> runners;
+  auto add = [&](horizon::cli::Runner r) { runners[app.get_subcommands({}).back()] = std::move(r); };
+  add(horizon::cli::add_detect(app));
+  add(horizon::cli::add_eval(app));
+  add(horizon::cli::add_simulate(app));
+  add(horizon::cli::add_demo(app));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (auto* sub : app.get_subcommands()) return runners.at(sub)();
+  } catch (const horizon::Error& e) {
+    std::fprintf(stderr, "horizon: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "horizon: unexpected error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

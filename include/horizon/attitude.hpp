@@ -1,0 +1,63 @@
+// Roll and pitch from a horizon line (GHLD Section III-E; second paper Section 2.4).
+// One implementation shared by every detection method.
+#pragma once
+
+#include "horizon/camera.hpp"
+#include "horizon/types.hpp"
+
+#include <opencv2/core.hpp>
+
+namespace horizon {
+
+// The exact pinhole model (the default).
+// With K and the undistorted line l (homogeneous, sky on the positive side), a ray r = K⁻¹p is
+// above the horizon iff r·(Kᵀl) > 0, so the world's up direction in camera axes is
+// u = Kᵀl / |Kᵀl|. In body axes up_b = R_body_cam·u, and from R_wb = Rz·Ry(pitch)·Rx(roll),
+// up_b = (sin θ, −sin φ cos θ, −cos φ cos θ): pitch = asin(up_b.x), roll = atan2(−up_b.y, −up_b.z).
+// With the nominal mounting this is pitch = asin(u_z), roll = atan2(−u_x, −u_y).
+Attitude attitude_from_line(const Line& undistorted_line, const CameraModel& camera);
+
+// Up direction in camera axes for a line (unit vector), and its inverse: the line that a
+// given attitude produces (used by the simulator and by tests).
+cv::Vec3d up_in_camera(const Line& undistorted_line, const CameraModel& camera);
+Line line_from_attitude(const Attitude& attitude, const CameraModel& camera);
+// Up direction in camera axes for a body attitude.
+cv::Vec3d up_in_camera(const Attitude& attitude, const CameraModel& camera);
+
+// Fit the horizon to boundary points after removing lens distortion: the line through the
+// undistorted points, with the sky side taken from `line_raw` (what the detector found in raw
+// pixels). Returns line_raw unchanged when the camera has no distortion.
+Line undistort_line(const Line& line_raw, const std::vector<cv::Point2d>& boundary_raw_px,
+                    const CameraModel& camera);
+
+// The paper's model (GHLD III-E, eqs. (4)–(6)), for comparison.
+//   roll: θ = atan(k) of y = k·x + b in the image; −θ when the sky centroid is above the line
+//         (y1 − k·x1 − b < 0), −θ + sgn(θ)·180 otherwise; ±90 for a vertical line, by eq. (4).
+//   pitch ≈ F_A·(S1 − S0/2)/S0, S1 = area on the sky side of the line, S0 = image area,
+//         F_A = vertical field of view in degrees. Valid only for small roll (Fig. 8).
+// The camera's mounting rotation is not used (the paper assumes aligned axes).
+Attitude attitude_paper_model(const Line& line, cv::Point2d sky_centroid_px, cv::Size image_size,
+                              double vfov_deg);
+
+// Area of the part of a width × height image on the positive side of `line` (pixels²).
+double area_on_positive_side(const Line& line, cv::Size image_size);
+
+// The paper's rectification (7)–(8): decompose the mounting error rotation
+// R = Rx(γ)·Ry(α)·Rz(δ) (camera relative to its nominal mounting, in body axes) and subtract:
+// roll_r = roll_e − γ, pitch_r ≈ pitch_e − α. attitude_from_line already applies the exact
+// rotation; this is for comparison and for users of the paper's model.
+struct MountingAngles {
+  double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;  // γ, α, δ
+};
+MountingAngles mounting_angles_xyz(const cv::Matx33d& R_body_cam);
+Attitude rectify_paper(const Attitude& estimated, const MountingAngles& mounting);
+
+// Rotation helpers (right-handed, active): Rx(a) = [[1,0,0],[0,c,−s],[0,s,c]] etc.
+cv::Matx33d rot_x(double rad);
+cv::Matx33d rot_y(double rad);
+cv::Matx33d rot_z(double rad);
+
+// Wrap an angle in degrees to (−180, 180].
+double wrap_deg_180(double deg);
+
+}  // namespace horizon

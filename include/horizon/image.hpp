@@ -1,0 +1,19 @@
+// Decoding and normalising input images at the library's edge.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+namespace horizon {
+
+// Any image OpenCV can hold (grey, BGR, BGRA; 8-bit, 16-bit or float) as 8-bit BGR.
+// 16-bit is scaled by 1/257; float is taken as [0, 1]. Throws horizon::Error naming `what`
+// for an empty image or an unsupported type.
+cv::Mat to_bgr8(const cv::Mat& image, const std::string& what = "image");
+
+// Read an image file (any depth and channel count) and normalise it with to_bgr8.
+// Throws horizon::Error with the path and the reason (missing, unreadable, not an image).
+cv::Mat read_image_bgr8(const std::string& path);
+
+}  // namespace horizon

@@ -1,0 +1,68 @@
+// Frame sources (image files, folders, videos) and per-frame writers (CSV, JSONL).
+#pragma once
+
+#include "horizon/pipeline.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace horizon {
+
+struct Frame {
+  std::string source;  // the input path as given
+  int index = 0;       // 0-based index within the source
+  std::string file;    // the image file (for folders and single images), empty for videos
+  double t_s = -1;     // timestamp in seconds (video time, or index / fps); < 0 when unknown
+  cv::Mat bgr;         // 8-bit BGR, empty when `error` is set
+  std::string error;   // why this frame could not be read
+};
+
+// Image files, folders (their images in name order) and videos (what OpenCV's FFmpeg backend
+// opens), visited in the order given. A frame that cannot be decoded comes back with `error`
+// set and the source goes on; an input that cannot be opened at all gives one such frame.
+class FrameSource {
+ public:
+  explicit FrameSource(std::vector<std::string> inputs, double fps = 0);
+  ~FrameSource();
+  bool next(Frame& frame);
+  static bool is_video_path(const std::string& path);
+  static bool is_image_path(const std::string& path);
+  // The image files of a folder in name order.
+  static std::vector<std::string> list_images(const std::string& folder);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The per-frame table: the contract's columns first, more may follow.
+// source,frame,has_horizon,x1,y1,x2,y2,roll_deg,pitch_deg,confidence,ms
+const std::vector<std::string>& contract_columns();
+
+class RowWriter {
+ public:
+  // path: *.csv, *.jsonl or "-" (CSV on stdout). Throws horizon::Error when it cannot write.
+  RowWriter(const std::string& path, std::vector<std::string> columns);
+  ~RowWriter();
+  void write(const std::vector<std::string>& values);  // one value per column; "" = empty/null
+  void flush();
+
+ private:
+  std::vector<std::string> columns_;
+  std::ofstream file_;
+  std::ostream* out_ = nullptr;
+  bool jsonl_ = false;
+};
+
+// The contract's values for one frame (empty fields where they do not apply).
+std::vector<std::string> contract_values(const Frame& frame, const FrameResult* result);
+std::string format_number(double v, int decimals);
+
+// An overlay for a person: the line, the boundary points used, roll/pitch, confidence.
+cv::Mat draw_overlay(const cv::Mat& bgr, const FrameResult& result, const std::string& caption = "");
+
+}  // namespace horizon

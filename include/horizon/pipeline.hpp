@@ -1,0 +1,47 @@
+// One frame from pixels to roll and pitch: a Detector, then the shared geometry.
+#pragma once
+
+#include "horizon/attitude.hpp"
+#include "horizon/camera.hpp"
+#include "horizon/detector.hpp"
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace horizon {
+
+struct PipelineOptions {
+  DetectorOptions detector;
+  std::optional<CameraModel> camera;  // from --camera; otherwise from hfov_deg per frame size
+  double hfov_deg = 73.3;             // IV-A: the paper's camera, 73.3° × 57.5°
+  std::string attitude_model = "pinhole";  // "pinhole" (exact, default) or "paper" (eqs. 4–6)
+  void validate() const;
+};
+
+struct FrameResult {
+  Detection detection;
+  bool has_attitude = false;
+  Attitude attitude;         // from the chosen model (rectified for the camera's mounting)
+  Attitude attitude_pinhole;
+  Attitude attitude_paper;   // eqs. (4)–(6) with the paper's rectification (7)–(8)
+  cv::Point2d p1, p2;        // where the line crosses the image border (input pixels)
+  double ms = 0;             // detection + attitude, decoding excluded
+};
+
+class Pipeline {
+ public:
+  explicit Pipeline(PipelineOptions options);
+  FrameResult process(const cv::Mat& bgr8);
+  // The camera model for a frame of this size (the calibrated one scaled, or from hfov).
+  const CameraModel& camera_for(cv::Size size);
+  const PipelineOptions& options() const { return options_; }
+
+ private:
+  PipelineOptions options_;
+  std::unique_ptr<Detector> detector_;
+  std::map<std::pair<int, int>, CameraModel> cameras_;
+};
+
+}  // namespace horizon

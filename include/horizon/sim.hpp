@@ -1,0 +1,91 @@
+// A synthetic forward camera with exact truth: sky gradient, clouds, textured flat ground at an
+// altitude, aerial haze and sensor noise. Used by the tests, the demo and `horizon simulate`.
+//
+// The ground is an infinite flat plane (no Earth curvature), so the true horizon is the vanishing
+// line of the horizontal plane: exactly line_from_attitude(). Aerial haze (Koschmieder,
+// extinction β = 3.912 / visibility) fades the far ground into the horizon colour, so the visible
+// sky-ground edge lies slightly below the true horizon; that offset is part of what is measured.
+#pragma once
+
+#include "horizon/camera.hpp"
+#include "horizon/types.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace horizon {
+
+struct SceneParams {
+  double altitude_m = 50.0;       // camera height above the ground plane
+  double visibility_m = 4000.0;   // meteorological visibility (haze); <= 0 for none
+  double cloud_cover = 0.35;      // fraction of the sky with clouds, [0, 1]
+  double noise_sigma = 2.0;       // sensor noise, grey levels (8-bit)
+  double brightness = 1.0;        // global exposure factor (low light < 1)
+  bool overcast = false;          // grey sky without blue
+  int supersample = 2;            // rays per pixel side (anti-aliasing)
+  uint64_t seed = 1;              // texture, clouds and noise
+  void validate() const;
+};
+
+struct RenderedFrame {
+  cv::Mat bgr;           // CV_8UC3
+  cv::Mat sky_mask;      // CV_8U, 255 where the pixel's ray points above the true horizon
+  Line horizon;          // true horizon in ideal pixels (sky on the positive side); invalid if none
+  bool has_horizon = false;  // the true horizon crosses the image
+};
+
+// Render one frame. `yaw_deg` turns the ground texture and clouds; `north_east_m` moves the camera.
+RenderedFrame render_forward(const CameraModel& camera, const Attitude& attitude, double yaw_deg,
+                             cv::Point2d north_east_m, const SceneParams& scene);
+
+struct SimTruth {
+  int frame = 0;
+  std::string filename;
+  double t_s = 0;
+  Attitude attitude;
+  double yaw_deg = 0, altitude_m = 0;
+  bool has_horizon = false;
+  cv::Point2d p1, p2;  // true horizon at the image border
+  Line horizon;
+};
+
+struct SimOptions {
+  int frames = 20;
+  uint64_t seed = 1;
+  cv::Size size{480, 300};
+  double hfov_deg = 73.3;
+  double max_roll_deg = 60, max_pitch_deg = 18;  // random attitudes uniform in ±these
+  double fps = 30;
+  SceneParams scene;
+  void validate() const;
+};
+
+// Random attitudes, one independent frame each (yaw and position random too).
+// Writes images/, masks/sky/, label.csv (the dataset layout `horizon eval` reads), truth.csv
+// and camera.yaml into out_dir. Returns the truth rows.
+std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOptions& options);
+void write_truth_csv(const std::string& path, const std::vector<SimTruth>& rows);
+
+}  // namespace horizon
+
+namespace horizon {
+// Read a truth.csv written by write_truth_csv. Throws horizon::Error.
+std::vector<SimTruth> read_truth_csv(const std::string& path);
+}  // namespace horizon
+
+namespace horizon {
+// A smooth manoeuvring flight: roll and pitch as sums of slow sinusoids (random phases from the
+// seed), yaw following the turn, constant altitude and speed. Frame times are i / fps.
+struct FlightOptions {
+  int frames = 90;
+  double fps = 30;
+  uint64_t seed = 1;
+  double roll_amplitude_deg = 35, pitch_amplitude_deg = 8;
+  double speed_m_s = 20;  // IV-A: the paper's UAV flew at 20 m/s
+  double altitude_m = 50;
+};
+std::vector<SimTruth> flight_trajectory(const FlightOptions& options, std::vector<cv::Point2d>* north_east_m = nullptr);
+}  // namespace horizon

@@ -1,0 +1,70 @@
+// Small value types shared by every part of Horizon.
+//
+// Conventions (README "Conventions"):
+//   image  x right, y down, origin at the centre of the top-left pixel, units = pixels;
+//   body   FRD (x forward, y right, z down); world NED; R_wb = Rz(yaw)·Ry(pitch)·Rx(roll);
+//   camera x right, y down, z forward (= body x unless a calibration says otherwise);
+//   roll > 0 right wing down, pitch > 0 nose up; degrees at interfaces, radians inside.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace horizon {
+
+// Thrown for invalid parameters and unusable inputs. The message names the input and says
+// what was wrong and what was expected (Ceres style).
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A line a·x + b·y + c = 0 in image pixels, normalised so that a² + b² = 1 and oriented so
+// that a·x + b·y + c > 0 on the sky side. (a, b) is then the unit normal pointing into the sky.
+struct Line {
+  double a = 0.0, b = 1.0, c = 0.0;
+
+  static Line through(cv::Point2d p, cv::Point2d q);                  // orientation arbitrary
+  static Line from_angle_point(double angle_rad, cv::Point2d point);  // direction angle in image
+  double signed_distance(cv::Point2d p) const { return a * p.x + b * p.y + c; }
+  Line flipped() const { return {-a, -b, -c}; }
+  // Orient so that `sky_point` lies on the positive side.
+  Line oriented_toward(cv::Point2d sky_point) const;
+  // Direction angle of the line in the image, in (-90, 90] degrees, measured from +x toward +y.
+  double angle_deg() const;
+  // The same line after the axis-aligned map x' = sx·x + tx, y' = sy·y + ty (sx, sy > 0),
+  // e.g. from processing pixels to input pixels.
+  Line mapped(double sx, double tx, double sy, double ty) const;
+  bool valid() const;
+};
+
+// Where a line crosses the border of a width × height image (pixel-centre coordinates, so the
+// border is x ∈ [0, width−1], y ∈ [0, height−1]). Returns false when it misses the image.
+bool clip_to_image(const Line& line, cv::Size size, cv::Point2d& p1, cv::Point2d& p2);
+
+// What a detector returns for one frame. It knows nothing of cameras or time.
+struct Detection {
+  bool has_horizon = false;
+  Line line;                 // input pixels, sky on the positive side
+  double confidence = 0.0;   // in [0, 1]; see the detector's documentation for its meaning
+  std::string reason;        // why there is no horizon (empty when has_horizon)
+
+  // Diagnostics for overlays, evaluation and the paper's attitude model.
+  cv::Mat sky_mask;                        // CV_8U, 255 = sky, at the processing resolution
+  double mask_scale = 1.0;                 // input pixels per sky_mask pixel
+  std::vector<cv::Point2d> boundary_px;    // sky-ground boundary, raw (distorted) input pixels
+  std::vector<cv::Vec4f> segments_px;      // line segments that voted for the line (input px)
+  double sky_score = 0.0;                  // cascade score (3) of the chosen component
+  cv::Point2d sky_centroid_px{0, 0};       // centroid of the sky component, input pixels
+};
+
+// Roll and pitch of the body in degrees. roll in (−180, 180], pitch in [−90, 90].
+struct Attitude {
+  double roll_deg = 0.0;
+  double pitch_deg = 0.0;
+};
+
+}  // namespace horizon

@@ -1,0 +1,154 @@
+#include "horizon/eval.hpp"
+#include "horizon/image.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace horizon {
+
+namespace {
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::stringstream ss(line);
+  while (std::getline(ss, cur, ',')) {
+    while (!cur.empty() && (cur.back() == '\r' || cur.back() == ' ')) cur.pop_back();
+    out.push_back(cur);
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<LineLabel> read_labels(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw Error(path + ": cannot open the label file");
+  std::string line;
+  if (!std::getline(f, line)) throw Error(path + ": empty label file");
+  const auto header = split_csv(line);
+  auto col = [&](const std::string& name) {
+    auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : int(it - header.begin());
+  };
+  const int c_file = col("filename"), c_has = col("has_horizon"), c_slope = col("slope"), c_off = col("offset");
+  if (c_file < 0 || c_slope < 0 || c_off < 0)
+    throw Error(path + ": expected a header 'filename,slope,offset' or 'filename,has_horizon,slope,offset'");
+  std::vector<LineLabel> out;
+  int row = 1;
+  while (std::getline(f, line)) {
+    ++row;
+    if (line.empty() || line == "\r") continue;
+    const auto v = split_csv(line);
+    LineLabel l;
+    try {
+      l.filename = v.at(size_t(c_file));
+      if (c_has >= 0) l.has_horizon = v.at(size_t(c_has)) == "1";
+      if (l.has_horizon) {
+        l.slope = std::stod(v.at(size_t(c_slope)));
+        l.offset = std::stod(v.at(size_t(c_off)));
+      }
+    } catch (const std::exception&) {
+      throw Error(path + ": row " + std::to_string(row) + " is malformed: '" + line + "'");
+    }
+    out.push_back(l);
+  }
+  return out;
+}
+
+std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
+  const fs::path root(o.dataset);
+  if (!fs::is_directory(root)) throw Error(o.dataset + ": not a folder (expected a dataset with images/ and label.csv)");
+  if (!fs::exists(root / "label.csv")) throw Error(o.dataset + ": no label.csv");
+  const auto labels = read_labels((root / "label.csv").string());
+  Pipeline pipe(o.pipeline);
+  std::vector<FrameEval> out;
+  out.reserve(labels.size());
+  int done = 0;
+  for (const auto& lab : labels) {
+    FrameEval fe;
+    fe.filename = lab.filename;
+    fe.truth_has = lab.has_horizon;
+    const fs::path img_path = root / "images" / lab.filename;
+    cv::Mat img;
+    try {
+      img = read_image_bgr8(img_path.string());
+      fe.result = pipe.process(img);
+    } catch (const Error& e) {
+      fe.error = e.what();
+    }
+    if (fe.error.empty()) {
+      const Detection& d = fe.result.detection;
+      fe.predicted_has = d.has_horizon;
+      fe.reason = d.reason;
+      fe.confidence = d.has_horizon ? d.confidence : 0.0;
+      fe.ms = fe.result.ms;
+      if (lab.has_horizon && d.has_horizon) fe.err = line_errors(d.line, lab.line(img.size()), img.size());
+      const fs::path mask_path = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
+      if (!d.sky_mask.empty() && fs::exists(mask_path)) {
+        cv::Mat truth = cv::imread(mask_path.string(), cv::IMREAD_GRAYSCALE);
+        if (!truth.empty() && truth.size() == img.size()) {
+          cv::Mat pred;
+          cv::resize(d.sky_mask, pred, img.size(), 0, 0, cv::INTER_NEAREST);
+          fe.iou = mask_iou(pred, truth > 127);
+        }
+      }
+    }
+    out.push_back(std::move(fe));
+    if (o.progress) o.progress(++done, int(labels.size()));
+  }
+  return out;
+}
+
+EvalSummary summarise(const std::vector<FrameEval>& frames) {
+  EvalSummary s;
+  s.frames = int(frames.size());
+  std::vector<double> angles, rho, rho_rel, hlw, ms, iou;
+  int with_truth = 0, passed = 0;
+  for (const auto& f : frames) {
+    if (!f.error.empty()) { ++s.decode_errors; }
+    if (f.truth_has) {
+      ++with_truth;
+      f.predicted_has ? ++s.tp : ++s.fn;
+      if (f.predicted_has) {
+        angles.push_back(f.err.angle_deg);
+        rho.push_back(f.err.rho_px);
+        rho_rel.push_back(f.err.rho_rel);
+        hlw.push_back(f.err.hlw);
+        passed += f.err.pass;
+        if (!f.err.pass && f.confidence >= 0.5) ++s.confident_wrong;
+      } else {
+        hlw.push_back(std::numeric_limits<double>::infinity());
+      }
+    } else {
+      f.predicted_has ? ++s.fp : ++s.tn;
+      if (f.predicted_has && f.confidence >= 0.5) ++s.confident_wrong;
+    }
+    if (f.error.empty()) ms.push_back(f.ms);
+    if (std::isfinite(f.iou)) iou.push_back(f.iou);
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double t = 0;
+    for (double x : v) t += x;
+    return v.empty() ? kNaN : t / double(v.size());
+  };
+  s.pass_rate = with_truth ? double(passed) / with_truth : kNaN;
+  s.mean_angle_deg = mean(angles);
+  s.median_angle_deg = median_of(angles);
+  s.mean_rho_px = mean(rho);
+  s.mean_rho_rel = mean(rho_rel);
+  s.hlw_auc = hlw_auc(hlw);
+  s.mean_iou = mean(iou);
+  s.ms_mean = mean(ms);
+  s.ms_median = median_of(ms);
+  s.ms_p90 = percentile_of(ms, 0.9);
+  return s;
+}
+
+}  // namespace horizon

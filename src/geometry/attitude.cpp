@@ -1,0 +1,120 @@
+#include "horizon/attitude.hpp"
+
+#include "ghld/line_extract.hpp"  // fit_line_tls
+
+#include <cmath>
+
+namespace horizon {
+
+namespace {
+constexpr double kDeg = 180.0 / CV_PI;
+constexpr double kRad = CV_PI / 180.0;
+}  // namespace
+
+cv::Matx33d rot_x(double r) { const double c = std::cos(r), s = std::sin(r); return {1, 0, 0, 0, c, -s, 0, s, c}; }
+cv::Matx33d rot_y(double r) { const double c = std::cos(r), s = std::sin(r); return {c, 0, s, 0, 1, 0, -s, 0, c}; }
+cv::Matx33d rot_z(double r) { const double c = std::cos(r), s = std::sin(r); return {c, -s, 0, s, c, 0, 0, 0, 1}; }
+
+double wrap_deg_180(double d) {
+  d = std::fmod(d, 360.0);
+  if (d <= -180) d += 360;
+  if (d > 180) d -= 360;
+  return d;
+}
+
+cv::Vec3d up_in_camera(const Line& l, const CameraModel& cam) {
+  const cv::Vec3d u = cam.K().t() * cv::Vec3d(l.a, l.b, l.c);  // u ∝ Kᵀ·l, sky side positive
+  const double n = cv::norm(u);
+  return n > 0 ? u / n : cv::Vec3d(0, 0, 0);
+}
+
+cv::Vec3d up_in_camera(const Attitude& att, const CameraModel& cam) {
+  const double r = att.roll_deg * kRad, p = att.pitch_deg * kRad;
+  // Up (−z of NED) in body FRD, from R_wb = Rz·Ry(p)·Rx(r): up_b = R_wbᵀ·(0, 0, −1).
+  const cv::Vec3d up_b(std::sin(p), -std::sin(r) * std::cos(p), -std::cos(r) * std::cos(p));
+  return cam.R_body_cam.t() * up_b;
+}
+
+Attitude attitude_from_line(const Line& l, const CameraModel& cam) {
+  const cv::Vec3d up_b = cam.R_body_cam * up_in_camera(l, cam);
+  Attitude a;
+  a.pitch_deg = std::asin(std::clamp(up_b[0], -1.0, 1.0)) * kDeg;
+  a.roll_deg = wrap_deg_180(std::atan2(-up_b[1], -up_b[2]) * kDeg);
+  return a;
+}
+
+Line line_from_attitude(const Attitude& att, const CameraModel& cam) {
+  const cv::Vec3d u = up_in_camera(att, cam);
+  const cv::Vec3d l = cam.K().inv().t() * u;  // l ∝ K⁻ᵀ·u; a positive scale keeps the sky side
+  const double n = std::hypot(l[0], l[1]);
+  if (!(n > 1e-12)) return {0, 0, 0};  // horizon at infinity (looking straight up or down)
+  return {l[0] / n, l[1] / n, l[2] / n};
+}
+
+Line undistort_line(const Line& line_raw, const std::vector<cv::Point2d>& boundary_raw, const CameraModel& cam) {
+  if (!cam.has_distortion() || boundary_raw.size() < 2) return line_raw;
+  const auto ideal = cam.undistort_points(boundary_raw);
+  auto fit = ghld::fit_line_tls(ideal);
+  if (!fit) return line_raw;
+  // Sky side: map a point 10 px into the sky (raw) to ideal coordinates.
+  cv::Point2d foot(0, 0);
+  for (auto& p : boundary_raw) foot += p;
+  foot *= 1.0 / double(boundary_raw.size());
+  const cv::Point2d sky_raw = foot + 10.0 * cv::Point2d(line_raw.a, line_raw.b);
+  const auto sky_ideal = cam.undistort_points({sky_raw});
+  return fit->oriented_toward(sky_ideal[0]);
+}
+
+double area_on_positive_side(const Line& l, cv::Size s) {
+  // Sutherland–Hodgman clip of the image's pixel area [−½, W−½] × [−½, H−½] by the half-plane.
+  const double x0 = -0.5, y0 = -0.5, x1 = s.width - 0.5, y1 = s.height - 0.5;
+  std::vector<cv::Point2d> poly{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, out;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const cv::Point2d P = poly[i], Q = poly[(i + 1) % poly.size()];
+    const double dp = l.signed_distance(P), dq = l.signed_distance(Q);
+    if (dp >= 0) out.push_back(P);
+    if ((dp >= 0) != (dq >= 0)) out.push_back(P + (Q - P) * (dp / (dp - dq)));
+  }
+  double area = 0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const auto& A = out[i];
+    const auto& B = out[(i + 1) % out.size()];
+    area += A.x * B.y - B.x * A.y;
+  }
+  return std::fabs(area) * 0.5;
+}
+
+Attitude attitude_paper_model(const Line& l, cv::Point2d c, cv::Size s, double vfov_deg) {
+  Attitude a;
+  if (std::fabs(l.b) < 1e-9) {  // eq. (4): x = d
+    const double d = -l.c / l.a;
+    a.roll_deg = c.x < d ? 90.0 : (c.x > d ? -90.0 : 90.0);
+  } else {  // eq. (5): y = k·x + b
+    const double k = -l.a / l.b, b = -l.c / l.b;
+    const double theta = std::atan(k) * kDeg;
+    const double side = c.y - k * c.x - b;
+    // sgn(0) is taken as +1 so that an upside-down level horizon gives 180 rather than 0.
+    a.roll_deg = side < 0 ? -theta : -theta + (theta < 0 ? -180.0 : 180.0);
+    a.roll_deg = wrap_deg_180(a.roll_deg);
+  }
+  const double S0 = double(s.width) * s.height, S1 = area_on_positive_side(l, s);
+  a.pitch_deg = vfov_deg * (S1 - S0 / 2) / S0;  // eq. (6)
+  return a;
+}
+
+MountingAngles mounting_angles_xyz(const cv::Matx33d& R_body_cam) {
+  // Mounting error in body axes: R = R_body_cam·R_nominalᵀ = Rx(γ)·Ry(α)·Rz(δ), whose entries are
+  // R02 = sin α, R12 = −sin γ cos α, R22 = cos γ cos α, R01 = −cos α sin δ, R00 = cos α cos δ.
+  const cv::Matx33d R = R_body_cam * CameraModel::nominal_R_body_cam().t();
+  MountingAngles m;
+  m.pitch_deg = std::asin(std::clamp(R(0, 2), -1.0, 1.0)) * kDeg;
+  m.roll_deg = std::atan2(-R(1, 2), R(2, 2)) * kDeg;
+  m.yaw_deg = std::atan2(-R(0, 1), R(0, 0)) * kDeg;
+  return m;
+}
+
+Attitude rectify_paper(const Attitude& e, const MountingAngles& m) {
+  return {wrap_deg_180(e.roll_deg - m.roll_deg), e.pitch_deg - m.pitch_deg};  // eq. (8)
+}
+
+}  // namespace horizon

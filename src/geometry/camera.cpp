@@ -1,0 +1,184 @@
+#include "horizon/camera.hpp"
+
+#include <opencv2/calib3d.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace horizon {
+
+cv::Matx33d CameraModel::nominal_R_body_cam() {
+  // Columns are the camera axes in body FRD: cam x → body y, cam y → body z, cam z → body x.
+  return {0, 0, 1,
+          1, 0, 0,
+          0, 1, 0};
+}
+
+CameraModel CameraModel::from_hfov(cv::Size size, double hfov_deg) {
+  if (size.width <= 0 || size.height <= 0)
+    throw Error("camera from --hfov: image size " + std::to_string(size.width) + "x" +
+                std::to_string(size.height) + " must be positive");
+  if (!std::isfinite(hfov_deg) || hfov_deg <= 0 || hfov_deg >= 180)
+    throw Error("camera from --hfov: horizontal field of view " + std::to_string(hfov_deg) +
+                " deg must be in (0, 180)");
+  CameraModel c;
+  c.size = size;
+  c.fx = c.fy = 0.5 * size.width / std::tan(0.5 * hfov_deg * CV_PI / 180.0);
+  c.cx = 0.5 * (size.width - 1);
+  c.cy = 0.5 * (size.height - 1);
+  return c;
+}
+
+namespace {
+
+std::vector<double> read_numbers(const YAML::Node& n, const std::string& path, const std::string& key) {
+  std::vector<double> v;
+  YAML::Node seq = n;
+  if (n.IsMap() && n["data"]) seq = n["data"];
+  if (!seq.IsSequence()) throw Error(path + ": '" + key + "' must be a list of numbers");
+  for (const auto& e : seq) {
+    if (e.IsSequence()) {
+      for (const auto& f : e) v.push_back(f.as<double>());
+    } else {
+      v.push_back(e.as<double>());
+    }
+  }
+  return v;
+}
+
+}  // namespace
+
+CameraModel CameraModel::from_yaml(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw Error(path + ": cannot open the camera file");
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ": not valid YAML (" + std::string(e.what()) + ")");
+  }
+  CameraModel c;
+  try {
+    if (root["camera_matrix"]) {  // ROS camera_info
+      if (!root["image_width"] || !root["image_height"])
+        throw Error(path + ": ROS camera_info needs image_width and image_height");
+      c.size = {root["image_width"].as<int>(), root["image_height"].as<int>()};
+      const auto K = read_numbers(root["camera_matrix"], path, "camera_matrix");
+      if (K.size() != 9) throw Error(path + ": camera_matrix must have 9 numbers, found " + std::to_string(K.size()));
+      c.fx = K[0]; c.cx = K[2]; c.fy = K[4]; c.cy = K[5];
+      if (root["distortion_coefficients"]) {
+        const std::string model = root["distortion_model"] ? root["distortion_model"].as<std::string>() : "plumb_bob";
+        if (model != "plumb_bob" && model != "rational_polynomial")
+          throw Error(path + ": distortion_model '" + model + "' is not supported (expected plumb_bob)");
+        const auto d = read_numbers(root["distortion_coefficients"], path, "distortion_coefficients");
+        if (model == "rational_polynomial" && d.size() > 5) {
+          for (size_t i = 5; i < d.size(); ++i)
+            if (d[i] != 0) throw Error(path + ": rational_polynomial with k4..k6 ≠ 0 is not supported (expected plumb_bob)");
+        }
+        for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) c.dist[i] = d[i];
+      }
+    } else {
+      YAML::Node cam = root["cam0"] ? root["cam0"] : root;
+      if (!cam["intrinsics"])
+        throw Error(path + ": neither ROS camera_info (camera_matrix) nor Kalibr camchain (cam0.intrinsics)");
+      const std::string model = cam["camera_model"] ? cam["camera_model"].as<std::string>() : "pinhole";
+      if (model != "pinhole") throw Error(path + ": Kalibr camera_model '" + model + "' is not supported (expected pinhole)");
+      const auto in = read_numbers(cam["intrinsics"], path, "intrinsics");
+      if (in.size() != 4) throw Error(path + ": Kalibr intrinsics must be [fu, fv, pu, pv]");
+      c.fx = in[0]; c.fy = in[1]; c.cx = in[2]; c.cy = in[3];
+      if (!cam["resolution"]) throw Error(path + ": Kalibr camchain needs resolution: [width, height]");
+      const auto res = read_numbers(cam["resolution"], path, "resolution");
+      if (res.size() != 2) throw Error(path + ": resolution must be [width, height]");
+      c.size = {int(res[0]), int(res[1])};
+      if (cam["distortion_coeffs"]) {
+        const std::string dm = cam["distortion_model"] ? cam["distortion_model"].as<std::string>() : "radtan";
+        if (dm != "radtan") throw Error(path + ": Kalibr distortion_model '" + dm + "' is not supported (expected radtan)");
+        const auto d = read_numbers(cam["distortion_coeffs"], path, "distortion_coeffs");
+        for (size_t i = 0; i < std::min<size_t>(4, d.size()); ++i) c.dist[i] = d[i];
+      }
+      if (cam["T_cam_imu"]) {
+        const auto T = read_numbers(cam["T_cam_imu"], path, "T_cam_imu");
+        if (T.size() != 16) throw Error(path + ": T_cam_imu must be a 4x4 matrix");
+        // p_cam = R_cam_imu·p_imu + t. The IMU frame is taken as body FRD.
+        cv::Matx33d R_cam_imu(T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]);
+        c.R_body_cam = R_cam_imu.t();
+        c.has_calibrated_rotation = true;
+      }
+    }
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ": malformed camera file (" + std::string(e.what()) + ")");
+  }
+  c.validate(path);
+  return c;
+}
+
+CameraModel CameraModel::scaled_to(cv::Size s) const {
+  if (s == size) return *this;
+  if (s.width <= 0 || s.height <= 0) throw Error("camera: cannot scale to an empty image");
+  const double sx = double(s.width) / size.width, sy = double(s.height) / size.height;
+  if (std::fabs(sx / sy - 1.0) > 0.02) {
+    throw Error("camera: intrinsics are for " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                " but the image is " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                " (a different aspect ratio: a crop, not a scaling)");
+  }
+  CameraModel c = *this;
+  c.size = s;
+  c.fx = fx * sx; c.fy = fy * sy;
+  c.cx = (cx + 0.5) * sx - 0.5;  // pixel-centre origin
+  c.cy = (cy + 0.5) * sy - 0.5;
+  return c;
+}
+
+bool CameraModel::has_distortion() const {
+  for (double d : dist) if (d != 0) return true;
+  return false;
+}
+double CameraModel::vfov_deg() const { return 2 * std::atan(0.5 * size.height / fy) * 180 / CV_PI; }
+double CameraModel::hfov_deg() const { return 2 * std::atan(0.5 * size.width / fx) * 180 / CV_PI; }
+
+void CameraModel::validate(const std::string& what) const {
+  auto fail = [&](const std::string& m) { throw Error(what + ": " + m); };
+  if (size.width <= 0 || size.height <= 0)
+    fail("image size " + std::to_string(size.width) + "x" + std::to_string(size.height) + " must be positive");
+  if (!std::isfinite(fx) || !std::isfinite(fy) || fx <= 0 || fy <= 0)
+    fail("focal lengths fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy) + " must be finite and > 0");
+  if (!std::isfinite(cx) || !std::isfinite(cy)) fail("principal point must be finite");
+  for (double d : dist) if (!std::isfinite(d)) fail("distortion coefficients must be finite");
+  for (int i = 0; i < 9; ++i) if (!std::isfinite(R_body_cam.val[i])) fail("rotation must be finite");
+  const cv::Matx33d I = R_body_cam * R_body_cam.t();
+  if (cv::norm(I - cv::Matx33d::eye()) > 1e-3 || cv::determinant(R_body_cam) < 0)
+    fail("the camera-to-body rotation is not a rotation matrix");
+}
+
+std::vector<cv::Point2d> CameraModel::undistort_points(const std::vector<cv::Point2d>& raw) const {
+  if (!has_distortion() || raw.empty()) return raw;
+  std::vector<cv::Point2d> out;
+  cv::Mat Km(K()), D(1, 5, CV_64F, const_cast<double*>(dist.data()));
+  cv::undistortPoints(raw, out, Km, D, cv::noArray(), Km,
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 1e-6));
+  return out;
+}
+
+cv::Point2d CameraModel::distort_point(cv::Point2d p) const {
+  const double x = (p.x - cx) / fx, y = (p.y - cy) / fy;
+  const double r2 = x * x + y * y;
+  const double k1 = dist[0], k2 = dist[1], p1 = dist[2], p2 = dist[3], k3 = dist[4];
+  const double radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+  const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+  const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+  return {fx * xd + cx, fy * yd + cy};
+}
+
+void CameraModel::write_camera_info(const std::string& path, const std::string& name) const {
+  std::ofstream f(path);
+  if (!f) throw Error(path + ": cannot write the camera file");
+  f.precision(12);
+  f << "image_width: " << size.width << "\nimage_height: " << size.height << "\ncamera_name: " << name
+    << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << fx << ", 0, " << cx << ", 0, " << fy << ", " << cy
+    << ", 0, 0, 1]\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n  data: ["
+    << dist[0] << ", " << dist[1] << ", " << dist[2] << ", " << dist[3] << ", " << dist[4] << "]\n";
+}
+
+}  // namespace horizon

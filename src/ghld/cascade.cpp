@@ -1,0 +1,94 @@
+#include "ghld/cascade.hpp"
+
+#include "horizon/types.hpp"
+
+#include <algorithm>
+#include <climits>
+
+namespace horizon::ghld {
+
+void CascadeParams::validate() const {
+  if (!(size_fraction >= 0 && size_fraction <= 1)) throw Error("GHLD cascade: size_fraction must be in [0, 1]");
+  if (!(thr_score >= 0 && thr_score <= 1)) throw Error("GHLD cascade: thr_score must be in [0, 1]");
+}
+
+CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& p) {
+  p.validate();
+  CascadeResult out;
+  const int W = gray8.cols, H = gray8.rows;
+  const int n = seg.count;
+  struct Acc {
+    long long size = 0, sx = 0, sy = 0, si = 0, border = 0;
+    int x0 = INT_MAX, y0 = INT_MAX, x1 = -1, y1 = -1;
+  };
+  std::vector<Acc> acc(size_t(std::max(n, 0)));
+  long long total_i = 0;
+  for (int y = 0; y < H; ++y) {
+    const int32_t* L = seg.labels.ptr<int32_t>(y);
+    const uint8_t* G = gray8.ptr<uint8_t>(y);
+    const bool edge_row = (y == 0 || y == H - 1);
+    for (int x = 0; x < W; ++x) {
+      Acc& a = acc[size_t(L[x])];
+      ++a.size;
+      a.sx += x;
+      a.sy += y;
+      a.si += G[x];
+      total_i += G[x];
+      if (edge_row || x == 0 || x == W - 1) ++a.border;
+      a.x0 = std::min(a.x0, x);
+      a.x1 = std::max(a.x1, x);
+      a.y0 = std::min(a.y0, y);
+      a.y1 = std::max(a.y1, y);
+    }
+  }
+  out.image_mean = double(total_i) / double(std::max(1, W * H));
+
+  double max_s = 0, max_i = 0, max_b = 0;
+  out.components.resize(size_t(n));
+  for (int i = 0; i < n; ++i) {
+    const Acc& a = acc[size_t(i)];
+    ComponentStats& c = out.components[size_t(i)];
+    c.label = i;
+    c.size = int(a.size);
+    if (a.size > 0) {
+      c.centroid = {double(a.sx) / a.size, double(a.sy) / a.size};
+      c.mean_intensity = double(a.si) / a.size;
+      c.bbox = cv::Rect(a.x0, a.y0, a.x1 - a.x0 + 1, a.y1 - a.y0 + 1);
+    }
+    c.border_pixels = int(a.border);
+    max_s = std::max(max_s, double(c.size));
+    max_i = std::max(max_i, c.mean_intensity);
+    max_b = std::max(max_b, double(c.border_pixels));
+  }
+  for (auto& c : out.components) {  // eq. (3)
+    c.score = ((max_s > 0 ? c.size / max_s : 0) + (max_i > 0 ? c.mean_intensity / max_i : 0) +
+               (max_b > 0 ? c.border_pixels / max_b : 0)) / 3.0;
+  }
+
+  // The cascade, in the paper's order; remember which filter emptied the candidate set.
+  const double min_size = p.size_fraction * double(W) * double(H);
+  std::vector<const ComponentStats*> cand;
+  for (const auto& c : out.components) if (c.border_pixels > 0) cand.push_back(&c);
+  auto keep = [&](auto pred, const char* why) {
+    if (cand.empty()) return;
+    std::vector<const ComponentStats*> next;
+    for (auto* c : cand) if (pred(*c)) next.push_back(c);
+    if (next.empty()) out.reason = why;
+    cand.swap(next);
+  };
+  if (cand.empty()) out.reason = "no component touches the image border";
+  keep([&](const ComponentStats& c) { return c.size >= min_size; },
+       "no border component covers a tenth of the image (size filter)");
+  keep([&](const ComponentStats& c) { return c.mean_intensity > out.image_mean; },
+       "no large border component is brighter than the image mean (intensity filter)");
+  keep([&](const ComponentStats& c) { return c.score >= p.thr_score; },
+       "no bright border component reaches the score threshold (score filter)");
+  if (cand.empty()) return out;
+  const ComponentStats* best = *std::max_element(
+      cand.begin(), cand.end(), [](auto* a, auto* b) { return a->score < b->score; });
+  out.found = true;
+  out.sky = *best;
+  return out;
+}
+
+}  // namespace horizon::ghld

@@ -1,0 +1,47 @@
+// GHLD stage 2: connected-domain cascade filtering (Section III-C of seed 000).
+//
+// Per component: size, centroid, mean intensity, bounding box and the number of its pixels on
+// the image border. The score (3) is
+//     Score_n = (Size_n / max_S + Intensity_n / max_I + B_num_n / max_B) / 3,
+// the maxima taken over all components of the frame. Filters, in the paper's order:
+//   boundary (B_num > 0) → size (≥ size_fraction · image) → intensity (> the image's mean)
+//   → score (≥ Thr_score); the highest score among the survivors is the sky component.
+// No survivor means no horizon in this frame.
+#pragma once
+
+#include "ghld/segment.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace horizon::ghld {
+
+struct CascadeParams {
+  double size_fraction = 0.1;  // III-C: Thr_size = one tenth of the image size
+  double thr_score = 0.6;      // III-C: Thr_score
+  void validate() const;
+};
+
+struct ComponentStats {
+  int label = -1;
+  int size = 0;                 // pixels
+  cv::Point2d centroid{0, 0};   // processing pixels
+  double mean_intensity = 0;    // grey levels
+  cv::Rect bbox;
+  int border_pixels = 0;        // pixels on the image border (B_num)
+  double score = 0;             // eq. (3)
+};
+
+struct CascadeResult {
+  bool found = false;
+  ComponentStats sky;
+  std::string reason;                   // which filter removed the last candidate
+  std::vector<ComponentStats> components;  // all of them, for diagnostics
+  double image_mean = 0;
+};
+
+CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params);
+
+}  // namespace horizon::ghld

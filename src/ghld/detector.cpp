@@ -1,0 +1,105 @@
+#include "ghld/detector.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace horizon::ghld {
+
+GhldParams GhldParams::paper() { return GhldParams{}; }
+
+GhldParams GhldParams::tuned() {
+  GhldParams p;
+  p.line.refine_iterations = 3;  // beyond the paper: TLS on the boundary (line_extract.hpp)
+  return p;
+}
+
+void GhldParams::validate() const {
+  segment.validate();
+  cascade.validate();
+  line.validate();
+}
+
+GhldDetector::GhldDetector(GhldParams params) : params_(std::move(params)) { params_.validate(); }
+
+Detection GhldDetector::detect(const cv::Mat& bgr8) {
+  Detection det;
+  if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("GHLD: expected an 8-bit 3-channel image");
+  if (bgr8.cols < 8 || bgr8.rows < 8) {
+    det.reason = "image too small (" + std::to_string(bgr8.cols) + "x" + std::to_string(bgr8.rows) +
+                 " px; at least 8x8 expected)";
+    return det;
+  }
+  cv::cvtColor(bgr8, gray_, cv::COLOR_BGR2GRAY);
+  const cv::Mat* work = &gray_;
+  const int max_side = params_.process_max_side;
+  const int longer = std::max(bgr8.cols, bgr8.rows);
+  if (max_side > 0 && longer > max_side) {
+    const double f = double(max_side) / longer;
+    const cv::Size ps(std::max(8, int(std::lround(bgr8.cols * f))), std::max(8, int(std::lround(bgr8.rows * f))));
+    cv::resize(gray_, small_, ps, 0, 0, cv::INTER_AREA);
+    work = &small_;
+  }
+  const double sx = double(bgr8.cols) / work->cols, sy = double(bgr8.rows) / work->rows;
+  auto to_input = [&](cv::Point2d p) { return cv::Point2d(sx * p.x + 0.5 * (sx - 1), sy * p.y + 0.5 * (sy - 1)); };
+
+  // Stage 1 (III-B).
+  seg_ = segment_graph(*work, params_.segment, seg_ws_);
+  // Stage 2 (III-C).
+  cascade_ = cascade_filter(seg_, *work, params_.cascade);
+  if (!cascade_.found) {
+    det.reason = cascade_.reason;
+    return det;
+  }
+  det.sky_mask = (seg_.labels == cascade_.sky.label);
+  det.mask_scale = sx;
+  det.sky_score = cascade_.sky.score;
+  det.sky_centroid_px = to_input(cascade_.sky.centroid);
+
+  // Stage 3 (III-D).
+  const LineResult lr = extract_horizon_line(det.sky_mask, params_.line, line_ws_);
+  if (!lr.found) {
+    det.reason = lr.reason;
+    return det;
+  }
+  det.has_horizon = true;
+  det.line = lr.line.mapped(sx, 0.5 * (sx - 1), sy, 0.5 * (sy - 1));
+  det.boundary_px.reserve(lr.inliers.size());
+  for (auto& p : lr.inliers) det.boundary_px.push_back(to_input(p));
+  for (int i : lr.ransac_inliers) {
+    const auto& s = lr.segments[size_t(i)];
+    const auto a = to_input({s[0], s[1]}), b = to_input({s[2], s[3]});
+    det.segments_px.emplace_back(float(a.x), float(a.y), float(b.x), float(b.y));
+  }
+  // Confidence: how sky-like the component is (its score (3), ≥ Thr_score) times how much of
+  // its boundary the line explains (a ragged tree line or a wrong component explains little).
+  det.confidence = std::clamp(det.sky_score * lr.support, 0.0, 1.0);
+  return det;
+}
+
+}  // namespace horizon::ghld
+
+namespace horizon {
+
+void DetectorOptions::validate() const {
+  const auto ms = detector_methods();
+  if (std::find(ms.begin(), ms.end(), method) == ms.end())
+    throw Error("detector: unknown method '" + method + "' (expected one of: ghld)");
+  const auto ps = detector_presets();
+  if (std::find(ps.begin(), ps.end(), preset) == ps.end())
+    throw Error("detector: unknown preset '" + preset + "' (expected default or paper)");
+}
+
+std::vector<std::string> detector_methods() { return {"ghld"}; }
+std::vector<std::string> detector_presets() { return {"default", "paper"}; }
+
+std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
+  o.validate();
+  auto p = o.preset == "paper" ? ghld::GhldParams::paper() : ghld::GhldParams::tuned();
+  if (o.process_max_side > 0) p.process_max_side = o.process_max_side;
+  if (o.process_max_side < 0) p.process_max_side = 0;
+  return std::make_unique<ghld::GhldDetector>(p);
+}
+
+}  // namespace horizon

@@ -1,0 +1,44 @@
+// The GHLD detector (seed 000, Section III): segmentation → cascade filtering → line extraction.
+// It composes the stage functions; each stage keeps its own Params.
+#pragma once
+
+#include "ghld/cascade.hpp"
+#include "ghld/line_extract.hpp"
+#include "ghld/segment.hpp"
+#include "horizon/detector.hpp"
+
+namespace horizon::ghld {
+
+struct GhldParams {
+  SegmentParams segment;
+  CascadeParams cascade;
+  LineParams line;
+  int process_max_side = 480;  // IV-A: frames were downsampled to 480×300 for real time
+
+  // The parameters exactly as published (III-B, III-C, Algorithm 1).
+  static GhldParams paper();
+  // Our default: the paper's stages with the refinement beyond the paper switched on.
+  static GhldParams tuned();
+  void validate() const;
+};
+
+class GhldDetector final : public Detector {
+ public:
+  explicit GhldDetector(GhldParams params);
+  Detection detect(const cv::Mat& bgr8) override;
+  std::string name() const override { return "ghld"; }
+  const GhldParams& params() const { return params_; }
+  // Diagnostics of the last frame (segmentation and cascade), for tests and overlays.
+  const Segmentation& last_segmentation() const { return seg_; }
+  const CascadeResult& last_cascade() const { return cascade_; }
+
+ private:
+  GhldParams params_;
+  SegmentWorkspace seg_ws_;
+  LineWorkspace line_ws_;
+  Segmentation seg_;
+  CascadeResult cascade_;
+  cv::Mat gray_, small_;
+};
+
+}  // namespace horizon::ghld

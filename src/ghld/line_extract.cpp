@@ -1,0 +1,246 @@
+#include "ghld/line_extract.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace horizon::ghld {
+
+void LineParams::validate() const {
+  auto fail = [](const std::string& m) { throw Error("GHLD line extraction parameters: " + m); };
+  if (!(band_px > 0)) fail("band_px must be > 0");
+  if (!(a_thr_deg > 0 && a_thr_deg <= 90)) fail("a_thr_deg must be in (0, 90]");
+  if (!(ransac_threshold_px > 0)) fail("ransac_threshold_px must be > 0");
+  if (ransac_max_hypotheses < 1) fail("ransac_max_hypotheses must be >= 1");
+  if (refine_iterations < 0) fail("refine_iterations must be >= 0");
+  if (!(refine_band_px > 0) || !(refine_min_band_px > 0)) fail("refine bands must be > 0");
+}
+
+std::optional<Line> fit_line_tls(const std::vector<cv::Point2d>& pts) {
+  if (pts.size() < 2) return std::nullopt;
+  double mx = 0, my = 0;
+  for (auto& p : pts) { mx += p.x; my += p.y; }
+  mx /= double(pts.size());
+  my /= double(pts.size());
+  double sxx = 0, sxy = 0, syy = 0;
+  for (auto& p : pts) {
+    const double dx = p.x - mx, dy = p.y - my;
+    sxx += dx * dx; sxy += dx * dy; syy += dy * dy;
+  }
+  if (sxx + syy <= 1e-12) return std::nullopt;
+  // Direction = principal eigenvector of the scatter matrix.
+  const double angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  return Line::from_angle_point(angle, {mx, my});
+}
+
+namespace {
+
+// Orientation of a segment folded into (−90°, 90°].
+double segment_angle_deg(const cv::Vec4f& s) {
+  double a = std::atan2(double(s[3] - s[1]), double(s[2] - s[0])) * 180.0 / CV_PI;
+  while (a <= -90) a += 180;
+  while (a > 90) a -= 180;
+  return a;
+}
+double angle_diff_deg(double a, double b) {  // orientation difference in [0, 90]
+  double d = std::fabs(a - b);
+  d = std::fmod(d, 180.0);
+  return std::min(d, 180.0 - d);
+}
+double seg_len(const cv::Vec4f& s) { return std::hypot(double(s[2] - s[0]), double(s[3] - s[1])); }
+
+}  // namespace
+
+LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWorkspace& ws) {
+  p.validate();
+  LineResult out;
+  const int W = sky_mask.cols, H = sky_mask.rows;
+
+  // Step 1: outer contours only (holes, i.e. contours with a parent, are dropped); the filled
+  // outer contour is the sky mask without holes, which LSD sees.
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(sky_mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  ws.filled.create(H, W, CV_8U);
+  ws.filled.setTo(0);
+  cv::drawContours(ws.filled, contours, -1, cv::Scalar(255), cv::FILLED);
+
+  // Remove the contour points on the image border; draw the rest for 8-connected labelling.
+  ws.boundary.create(H, W, CV_8U);
+  ws.boundary.setTo(0);
+  for (auto& c : contours)
+    for (auto& q : c)
+      if (q.x > 0 && q.y > 0 && q.x < W - 1 && q.y < H - 1) ws.boundary.at<uint8_t>(q) = 255;
+
+  // Step 2: label, keep the largest boundary.
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(ws.boundary, labels, stats, centroids, 8, CV_32S);
+  int best = -1, best_area = 0;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area > best_area) { best_area = area; best = i; }
+  }
+  if (best < 0 || best_area < p.min_boundary_points) {
+    out.reason = best < 0 ? "the sky component has no boundary inside the image"
+                          : "the sky-ground boundary is too short";
+    return out;
+  }
+  const cv::Rect bb(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
+                    stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
+  ws.boundary.setTo(0);
+  out.boundary.reserve(size_t(best_area));
+  for (int y = bb.y; y < bb.y + bb.height; ++y) {
+    const int32_t* L = labels.ptr<int32_t>(y);
+    for (int x = bb.x; x < bb.x + bb.width; ++x)
+      if (L[x] == best) {
+        out.boundary.emplace_back(x, y);
+        ws.boundary.at<uint8_t>(y, x) = 255;
+      }
+  }
+
+  // Step 3: LSD on the binary mask, in the band around the boundary only (a crop around it).
+  const int margin = int(std::ceil(p.band_px)) + 3;
+  const cv::Rect roi = cv::Rect(bb.x - margin, bb.y - margin, bb.width + 2 * margin, bb.height + 2 * margin) &
+                       cv::Rect(0, 0, W, H);
+  const int r = int(std::ceil(p.band_px));
+  cv::dilate(ws.boundary(roi), ws.band, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+  if (!ws.lsd) ws.lsd = cv::createLineSegmentDetector(cv::LSD_REFINE_STD);
+  std::vector<cv::Vec4f> raw;
+  ws.lsd->detect(ws.filled(roi), raw);
+  auto in_band = [&](double x, double y) {
+    const int xi = int(std::lround(x)) - roi.x, yi = int(std::lround(y)) - roi.y;
+    return xi >= 0 && yi >= 0 && xi < roi.width && yi < roi.height && ws.band.at<uint8_t>(yi, xi);
+  };
+  for (auto s : raw) {
+    s[0] += float(roi.x); s[1] += float(roi.y); s[2] += float(roi.x); s[3] += float(roi.y);
+    if (seg_len(s) < p.min_segment_length_px) continue;
+    if (in_band(s[0], s[1]) && in_band(s[2], s[3]) && in_band(0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3])))
+      out.segments.push_back(s);
+  }
+
+  std::optional<Line> line;
+  if (!out.segments.empty()) {
+    // Step 4.
+    const size_t m = out.segments.size();
+    std::vector<double> A(m), L(m);
+    std::vector<cv::Point2d> mid(m);
+    for (size_t i = 0; i < m; ++i) {
+      const auto& s = out.segments[i];
+      A[i] = segment_angle_deg(s);
+      L[i] = seg_len(s);
+      mid[i] = {0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3])};
+    }
+    // Step 5: every segment's angle as a cluster centre.
+    size_t best_p = 0;
+    double best_score = -1;
+    for (size_t pi = 0; pi < m; ++pi) {
+      double score = 0;
+      for (size_t q = 0; q < m; ++q) {
+        const double d = angle_diff_deg(A[pi], A[q]);
+        if (d < p.a_thr_deg) score += (1.0 - d / (2.0 * p.a_thr_deg)) * L[q];
+      }
+      if (score > best_score) { best_score = score; best_p = pi; }
+    }
+    for (size_t q = 0; q < m; ++q)
+      if (angle_diff_deg(A[best_p], A[q]) < p.a_thr_deg) out.cluster.push_back(int(q));
+
+    // Step 6: RANSAC over the candidate set. Minimal samples are each segment's own line and
+    // the lines through pairs of midpoints; with few candidates all are tried (deterministic).
+    auto inliers_of = [&](const Line& h, std::vector<int>& idx) {
+      idx.clear();
+      double sc = 0;
+      for (int q : out.cluster) {
+        const auto& s = out.segments[size_t(q)];
+        if (std::fabs(h.signed_distance({s[0], s[1]})) < p.ransac_threshold_px &&
+            std::fabs(h.signed_distance({s[2], s[3]})) < p.ransac_threshold_px) {
+          idx.push_back(q);
+          sc += L[size_t(q)];
+        }
+      }
+      return sc;
+    };
+    std::vector<int> idx;
+    double best_sc = -1;
+    int tried = 0;
+    auto try_h = [&](const Line& h) {
+      ++tried;
+      const double sc = inliers_of(h, idx);
+      if (sc > best_sc) { best_sc = sc; out.ransac_inliers = idx; }
+    };
+    for (int q : out.cluster) {
+      const auto& s = out.segments[size_t(q)];
+      try_h(Line::through({s[0], s[1]}, {s[2], s[3]}));
+    }
+    for (size_t i = 0; i < out.cluster.size() && tried < p.ransac_max_hypotheses; ++i)
+      for (size_t j = i + 1; j < out.cluster.size() && tried < p.ransac_max_hypotheses; ++j) {
+        const auto a = mid[size_t(out.cluster[i])], b = mid[size_t(out.cluster[j])];
+        if (cv::norm(a - b) > 1.0) try_h(Line::through(a, b));
+      }
+    if (out.ransac_inliers.empty()) out.ransac_inliers = out.cluster;
+
+    // Step 7: length-weighted angle (on doubled angles, so ±90° average correctly) and point.
+    double s2 = 0, c2 = 0, sw = 0;
+    cv::Point2d pt(0, 0);
+    for (int q : out.ransac_inliers) {
+      const double a = A[size_t(q)] * CV_PI / 180.0, w = L[size_t(q)];
+      s2 += w * std::sin(2 * a);
+      c2 += w * std::cos(2 * a);
+      pt += w * mid[size_t(q)];
+      sw += w;
+    }
+    line = Line::from_angle_point(0.5 * std::atan2(s2, c2), pt * (1.0 / sw));
+  } else if (p.refine_iterations > 0) {
+    // Beyond the paper: no straight segment at all (a ragged boundary) — start the refinement
+    // from the TLS line of the whole boundary instead of giving up.
+    line = fit_line_tls(out.boundary);
+  }
+  if (!line) {
+    out.reason = "no line segment along the sky-ground boundary";
+    return out;
+  }
+
+  // Beyond the paper: TLS refinement on the boundary points in a shrinking band.
+  out.inliers.clear();
+  double band = p.refine_band_px;
+  for (int it = 0; it < p.refine_iterations; ++it) {
+    std::vector<cv::Point2d> pts;
+    std::vector<double> res;
+    for (auto& q : out.boundary) {
+      const double d = line->signed_distance(q);
+      if (std::fabs(d) < band) { pts.push_back(q); res.push_back(std::fabs(d)); }
+    }
+    auto fit = fit_line_tls(pts);
+    if (!fit || pts.size() < size_t(p.min_boundary_points)) break;
+    line = fit;
+    out.inliers.swap(pts);
+    // Next band: 3 × robust σ of the residuals (1.4826·MAD), bounded below.
+    for (size_t i = 0; i < res.size(); ++i) res[i] = std::fabs(line->signed_distance(out.inliers[i]));
+    std::nth_element(res.begin(), res.begin() + long(res.size() / 2), res.end());
+    band = std::max(p.refine_min_band_px, 3.0 * 1.4826 * res[res.size() / 2]);
+  }
+  if (out.inliers.empty()) {
+    for (auto& q : out.boundary)
+      if (std::fabs(line->signed_distance(q)) < 2.0) out.inliers.push_back(q);
+  }
+
+  // Sky side: the side where the mask has the larger sky fraction (sampled on a grid).
+  long long pos_n = 0, pos_sky = 0, neg_n = 0, neg_sky = 0;
+  const int step = std::max(1, std::min(W, H) / 64);
+  for (int y = 0; y < H; y += step) {
+    const uint8_t* M = ws.filled.ptr<uint8_t>(y);
+    for (int x = 0; x < W; x += step) {
+      const bool sky = M[x] != 0;
+      if (line->signed_distance({double(x), double(y)}) > 0) { ++pos_n; pos_sky += sky; }
+      else { ++neg_n; neg_sky += sky; }
+    }
+  }
+  const double fpos = pos_n ? double(pos_sky) / pos_n : 0, fneg = neg_n ? double(neg_sky) / neg_n : 0;
+  out.line = fpos >= fneg ? *line : line->flipped();
+
+  size_t near = 0;
+  for (auto& q : out.boundary) near += std::fabs(out.line.signed_distance(q)) < 2.0;
+  out.support = double(near) / double(out.boundary.size());
+  out.found = true;
+  return out;
+}
+
+}  // namespace horizon::ghld

@@ -1,0 +1,65 @@
+// GHLD stage 3: horizon line extraction (Section III-D, Algorithm 1 of seed 000).
+//
+//   1. contours of the sky component, holes dropped (contours with a parent), the points on the
+//      image border removed;
+//   2. the remaining boundary labelled 8-connected, the largest part kept (spurious ones out);
+//   3. LSD on the binary sky mask, segments kept where they lie in the band around that boundary;
+//   4. angle A, length L and midpoint (mx, my) per segment;
+//   5. angle clustering: every segment's angle is a centre; segment q joins centre p when
+//      |A_p − A_q| < A_thr and adds (1 − |A_p − A_q| / (2·A_thr))·L_q to its score;
+//   6. the best-scoring cluster is the candidate set; RANSAC removes its outliers;
+//   7. the length-weighted angle and point give the line.
+// Beyond the paper (off in the paper preset): an optional refinement that fits the line by total
+// least squares to the boundary points within a shrinking band of the step-7 line. The labels of
+// the usual datasets are least-squares fits to the sky boundary, and the boundary points carry
+// more information than the few LSD segments.
+#pragma once
+
+#include "horizon/types.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace horizon::ghld {
+
+struct LineParams {
+  double band_px = 2.5;            // Alg. 1 step 3: band around the boundary that LSD segments must lie in
+  double a_thr_deg = 10.0;         // Alg. 1 step 5: A_thr
+  double ransac_threshold_px = 2.0;  // Alg. 1 step 6 (paper silent): endpoint distance to be an inlier
+  int ransac_max_hypotheses = 2000;  // Alg. 1 step 6: minimal samples tried (all when fewer)
+  double min_segment_length_px = 4.0;  // shorter LSD segments are ignored (paper silent)
+  int min_boundary_points = 8;     // fewer boundary points than this: no horizon
+  // Beyond the paper: total-least-squares refinement on the boundary points.
+  int refine_iterations = 0;       // 0 = the paper's step-7 line as is
+  double refine_band_px = 4.0;     // first band; later bands shrink to 3·(robust residual σ)
+  double refine_min_band_px = 1.5;
+  // A prior line (from the tracker, issue 4) may supervise the choice of the cluster centre.
+  void validate() const;
+};
+
+struct LineWorkspace {
+  cv::Ptr<cv::LineSegmentDetector> lsd;
+  cv::Mat boundary, band, filled;
+};
+
+struct LineResult {
+  bool found = false;
+  std::string reason;
+  Line line;                               // processing pixels, sky on the positive side
+  std::vector<cv::Point2d> boundary;       // the kept sky-ground boundary (processing px)
+  std::vector<cv::Point2d> inliers;        // boundary points the final line was fitted to
+  std::vector<cv::Vec4f> segments;         // all LSD segments in the band
+  std::vector<int> cluster, ransac_inliers;  // indices into `segments`
+  double support = 0;                      // fraction of the boundary within 2 px of the line
+};
+
+LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws);
+
+// Total-least-squares line through points (orientation arbitrary). Requires ≥ 2 distinct points.
+std::optional<Line> fit_line_tls(const std::vector<cv::Point2d>& pts);
+
+}  // namespace horizon::ghld

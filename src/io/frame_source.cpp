@@ -1,0 +1,120 @@
+#include "horizon/image.hpp"
+#include "horizon/io.hpp"
+
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <filesystem>
+
+namespace fs = std::filesystem;
+
+namespace horizon {
+
+namespace {
+std::string lower_ext(const std::string& p) {
+  std::string e = fs::path(p).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e;
+}
+}  // namespace
+
+bool FrameSource::is_video_path(const std::string& p) {
+  static const std::vector<std::string> v{".mp4", ".avi", ".mkv", ".mov", ".webm", ".m4v", ".mpg", ".mpeg", ".wmv", ".ts"};
+  return std::find(v.begin(), v.end(), lower_ext(p)) != v.end();
+}
+bool FrameSource::is_image_path(const std::string& p) {
+  static const std::vector<std::string> v{".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm", ".jp2", ".exr", ".hdr"};
+  return std::find(v.begin(), v.end(), lower_ext(p)) != v.end();
+}
+
+std::vector<std::string> FrameSource::list_images(const std::string& folder) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(folder))
+    if (e.is_regular_file() && is_image_path(e.path().string())) out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+struct FrameSource::Impl {
+  std::vector<std::string> inputs;
+  double fps = 0;
+  size_t input = 0;         // current input
+  bool opened = false;
+  std::vector<std::string> files;  // images of the current input
+  size_t file_i = 0;
+  cv::VideoCapture video;
+  bool is_video = false;
+  int index = 0;
+  std::string open_error;
+};
+
+FrameSource::FrameSource(std::vector<std::string> inputs, double fps) : impl_(std::make_unique<Impl>()) {
+  impl_->inputs = std::move(inputs);
+  impl_->fps = fps;
+}
+FrameSource::~FrameSource() = default;
+
+bool FrameSource::next(Frame& f) {
+  Impl& m = *impl_;
+  while (m.input < m.inputs.size()) {
+    const std::string& src = m.inputs[m.input];
+    if (!m.opened) {
+      m.opened = true;
+      m.files.clear();
+      m.file_i = 0;
+      m.index = 0;
+      m.is_video = false;
+      m.open_error.clear();
+      std::error_code ec;
+      if (fs::is_directory(src, ec)) {
+        m.files = list_images(src);
+        if (m.files.empty()) m.open_error = src + ": folder holds no images";
+      } else if (!fs::exists(src, ec)) {
+        m.open_error = src + ": no such file or folder";
+      } else if (is_video_path(src)) {
+        m.is_video = true;
+        if (!m.video.open(src, cv::CAP_FFMPEG) && !m.video.open(src))
+          m.open_error = src + ": cannot open the video";
+      } else {
+        m.files = {src};
+      }
+    }
+    f = Frame{};
+    f.source = src;
+    if (!m.open_error.empty()) {
+      f.index = 0;
+      f.error = m.open_error;
+      m.open_error = "";
+      m.files.clear();
+      m.is_video = false;
+      m.file_i = 0;
+      ++m.input;
+      m.opened = false;
+      return true;
+    }
+    if (m.is_video) {
+      cv::Mat img;
+      bool ok = false;
+      try { ok = m.video.read(img); } catch (const cv::Exception& e) { ok = false; }
+      if (ok && !img.empty()) {
+        f.index = m.index++;
+        const double ms = m.video.get(cv::CAP_PROP_POS_MSEC);
+        f.t_s = m.fps > 0 ? f.index / m.fps : (ms >= 0 ? ms / 1000.0 : -1);
+        try { f.bgr = to_bgr8(img, src); } catch (const Error& e) { f.error = e.what(); }
+        return true;
+      }
+      m.video.release();
+    } else if (m.file_i < m.files.size()) {
+      f.file = m.files[m.file_i++];
+      f.index = m.index++;
+      if (m.fps > 0) f.t_s = f.index / m.fps;
+      try { f.bgr = read_image_bgr8(f.file); } catch (const Error& e) { f.error = e.what(); }
+      return true;
+    }
+    ++m.input;
+    m.opened = false;
+  }
+  return false;
+}
+
+}  // namespace horizon

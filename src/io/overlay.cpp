@@ -1,0 +1,43 @@
+#include "horizon/io.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+
+namespace horizon {
+
+cv::Mat draw_overlay(const cv::Mat& bgr, const FrameResult& r, const std::string& caption) {
+  cv::Mat out = bgr.clone();
+  const Detection& d = r.detection;
+  const double scale = std::max(1.0, std::max(bgr.cols, bgr.rows) / 480.0);
+  const int thick = std::max(1, int(std::lround(2 * scale)));
+  for (auto& p : d.boundary_px) {
+    const cv::Point q(int(std::lround(p.x)), int(std::lround(p.y)));
+    if (q.x >= 0 && q.y >= 0 && q.x < out.cols && q.y < out.rows) out.at<cv::Vec3b>(q) = {0, 255, 255};
+  }
+  for (auto& s : d.segments_px)
+    cv::line(out, {int(s[0]), int(s[1])}, {int(s[2]), int(s[3])}, {255, 0, 255}, thick, cv::LINE_AA);
+  char text[160];
+  if (d.has_horizon && r.has_attitude) {
+    cv::line(out, cv::Point(int(std::lround(r.p1.x)), int(std::lround(r.p1.y))),
+             cv::Point(int(std::lround(r.p2.x)), int(std::lround(r.p2.y))), {0, 255, 0}, thick, cv::LINE_AA);
+    // A tick toward the sky.
+    const cv::Point2d mid = 0.5 * (r.p1 + r.p2);
+    const cv::Point2d tip = mid + 20 * scale * cv::Point2d(d.line.a, d.line.b);
+    cv::arrowedLine(out, cv::Point(int(mid.x), int(mid.y)), cv::Point(int(tip.x), int(tip.y)), {0, 255, 0}, thick);
+    std::snprintf(text, sizeof text, "roll %.1f  pitch %.1f  conf %.2f", r.attitude.roll_deg, r.attitude.pitch_deg,
+                  d.confidence);
+  } else {
+    std::snprintf(text, sizeof text, "no horizon: %s", d.reason.c_str());
+  }
+  const double fs = 0.45 * scale;
+  cv::putText(out, text, {6, int(18 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {0, 0, 0}, thick + 2, cv::LINE_AA);
+  cv::putText(out, text, {6, int(18 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {255, 255, 255}, thick, cv::LINE_AA);
+  if (!caption.empty()) {
+    cv::putText(out, caption, {6, out.rows - int(8 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {0, 0, 0}, thick + 2, cv::LINE_AA);
+    cv::putText(out, caption, {6, out.rows - int(8 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {255, 255, 255}, thick, cv::LINE_AA);
+  }
+  return out;
+}
+
+}  // namespace horizon

@@ -1,0 +1,116 @@
+#include "horizon/io.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+namespace horizon {
+
+const std::vector<std::string>& contract_columns() {
+  static const std::vector<std::string> c{"source", "frame", "has_horizon", "x1",        "y1", "x2",
+                                          "y2",     "roll_deg", "pitch_deg", "confidence", "ms"};
+  return c;
+}
+
+std::string format_number(double v, int decimals) {
+  if (!std::isfinite(v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  std::string s(buf);
+  if (s == "-0" || s.rfind("-0.", 0) == 0) {  // no "-0.000"
+    bool zero = true;
+    for (char c : s) if (c >= '1' && c <= '9') zero = false;
+    if (zero) s.erase(0, 1);
+  }
+  return s;
+}
+
+std::vector<std::string> contract_values(const Frame& f, const FrameResult* r) {
+  std::vector<std::string> v{f.source, std::to_string(f.index)};
+  if (!r) {  // the frame could not be read: nothing is known
+    v.insert(v.end(), 9, "");
+    return v;
+  }
+  const bool has = r->detection.has_horizon && r->has_attitude;
+  v.push_back(has ? "1" : "0");
+  if (has) {
+    v.push_back(format_number(r->p1.x, 2));
+    v.push_back(format_number(r->p1.y, 2));
+    v.push_back(format_number(r->p2.x, 2));
+    v.push_back(format_number(r->p2.y, 2));
+    v.push_back(format_number(r->attitude.roll_deg, 3));
+    v.push_back(format_number(r->attitude.pitch_deg, 3));
+    v.push_back(format_number(r->detection.confidence, 3));
+  } else {
+    v.insert(v.end(), 7, "");
+  }
+  v.push_back(format_number(r->ms, 3));
+  return v;
+}
+
+RowWriter::RowWriter(const std::string& path, std::vector<std::string> columns) : columns_(std::move(columns)) {
+  if (path == "-") {
+    out_ = &std::cout;
+  } else {
+    jsonl_ = path.size() > 6 && path.substr(path.size() - 6) == ".jsonl";
+    file_.open(path);
+    if (!file_) throw Error(path + ": cannot write the output file");
+    out_ = &file_;
+  }
+  if (!jsonl_) {
+    for (size_t i = 0; i < columns_.size(); ++i) *out_ << (i ? "," : "") << columns_[i];
+    *out_ << '\n';
+  }
+}
+
+RowWriter::~RowWriter() { flush(); }
+void RowWriter::flush() { if (out_) out_->flush(); }
+
+namespace {
+bool looks_numeric(const std::string& s) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return end && *end == '\0';
+}
+std::string csv_escape(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) { if (c == '"') o += '"'; o += c == '\n' ? ' ' : c; }
+  return o + "\"";
+}
+std::string json_escape(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) { char b[8]; std::snprintf(b, sizeof b, "\\u%04x", c); o += b; }
+        else o += c;
+    }
+  }
+  return o + "\"";
+}
+}  // namespace
+
+void RowWriter::write(const std::vector<std::string>& values) {
+  if (values.size() != columns_.size()) throw Error("internal: row has the wrong number of values");
+  if (jsonl_) {
+    *out_ << '{';
+    for (size_t i = 0; i < columns_.size(); ++i) {
+      const std::string& v = values[i];
+      const bool text_col = columns_[i] == "source" || columns_[i] == "file" || columns_[i] == "error" ||
+                            columns_[i] == "reason";
+      *out_ << (i ? "," : "") << json_escape(columns_[i]) << ':'
+            << (v.empty() && !text_col ? "null" : (!text_col && looks_numeric(v) ? v : json_escape(v)));
+    }
+    *out_ << "}\n";
+  } else {
+    for (size_t i = 0; i < values.size(); ++i) *out_ << (i ? "," : "") << csv_escape(values[i]);
+    *out_ << '\n';
+  }
+}
+
+}  // namespace horizon

@@ -1,0 +1,53 @@
+#include "horizon/pipeline.hpp"
+
+#include <chrono>
+
+namespace horizon {
+
+void PipelineOptions::validate() const {
+  detector.validate();
+  if (camera) camera->validate("--camera");
+  if (!std::isfinite(hfov_deg) || hfov_deg <= 0 || hfov_deg >= 180)
+    throw Error("--hfov " + std::to_string(hfov_deg) + ": expected a field of view in (0, 180) degrees");
+  if (attitude_model != "pinhole" && attitude_model != "paper")
+    throw Error("attitude model '" + attitude_model + "': expected pinhole or paper");
+}
+
+Pipeline::Pipeline(PipelineOptions o) : options_(std::move(o)) {
+  options_.validate();
+  detector_ = make_detector(options_.detector);
+}
+
+const CameraModel& Pipeline::camera_for(cv::Size s) {
+  const auto key = std::make_pair(s.width, s.height);
+  auto it = cameras_.find(key);
+  if (it == cameras_.end()) {
+    CameraModel c = options_.camera ? options_.camera->scaled_to(s) : CameraModel::from_hfov(s, options_.hfov_deg);
+    it = cameras_.emplace(key, c).first;
+  }
+  return it->second;
+}
+
+FrameResult Pipeline::process(const cv::Mat& bgr8) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FrameResult r;
+  const CameraModel& cam = camera_for(bgr8.size());  // may throw on a mismatched camera file
+  r.detection = detector_->detect(bgr8);
+  const Detection& d = r.detection;
+  if (d.has_horizon && clip_to_image(d.line, bgr8.size(), r.p1, r.p2)) {
+    // Lens distortion is removed from the boundary points before the line is fitted.
+    const Line ideal = undistort_line(d.line, d.boundary_px, cam);
+    r.attitude_pinhole = attitude_from_line(ideal, cam);
+    r.attitude_paper = rectify_paper(attitude_paper_model(d.line, d.sky_centroid_px, bgr8.size(), cam.vfov_deg()),
+                                     mounting_angles_xyz(cam.R_body_cam));
+    r.attitude = options_.attitude_model == "paper" ? r.attitude_paper : r.attitude_pinhole;
+    r.has_attitude = true;
+  } else if (d.has_horizon) {
+    r.detection.has_horizon = false;  // a line that misses the image is no horizon
+    r.detection.reason = "the fitted line does not cross the image";
+  }
+  r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace horizon

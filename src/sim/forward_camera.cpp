@@ -1,0 +1,293 @@
+#include "horizon/attitude.hpp"
+#include "horizon/sim.hpp"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace horizon {
+
+void SceneParams::validate() const {
+  if (!(altitude_m > 0) || !std::isfinite(altitude_m)) throw Error("scene: altitude_m must be > 0");
+  if (!std::isfinite(visibility_m)) throw Error("scene: visibility_m must be finite");
+  if (!(cloud_cover >= 0 && cloud_cover <= 1)) throw Error("scene: cloud_cover must be in [0, 1]");
+  if (!(noise_sigma >= 0)) throw Error("scene: noise_sigma must be >= 0");
+  if (!(brightness > 0)) throw Error("scene: brightness must be > 0");
+  if (supersample < 1 || supersample > 8) throw Error("scene: supersample must be in [1, 8]");
+}
+
+void SimOptions::validate() const {
+  if (frames < 1) throw Error("simulate: --frames must be >= 1");
+  if (size.width < 16 || size.height < 16) throw Error("simulate: image size must be at least 16x16");
+  if (!(max_roll_deg >= 0 && max_roll_deg <= 180)) throw Error("simulate: max roll must be in [0, 180]");
+  if (!(max_pitch_deg >= 0 && max_pitch_deg <= 90)) throw Error("simulate: max pitch must be in [0, 90]");
+  if (!(fps > 0)) throw Error("simulate: fps must be > 0");
+  scene.validate();
+}
+
+namespace {
+
+// Integer hash → [0, 1).
+inline double hash01(int64_t x, int64_t y, uint64_t seed) {
+  uint64_t h = seed ^ (uint64_t(x) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(y) * 0xC2B2AE3D27D4EB4Full);
+  h ^= h >> 33; h *= 0xff51afd7ed558ccdull; h ^= h >> 33; h *= 0xc4ceb9fe1a85ec53ull; h ^= h >> 33;
+  return double(h >> 11) * (1.0 / 9007199254740992.0);
+}
+
+inline double value_noise(double x, double y, uint64_t seed) {
+  const double fx = std::floor(x), fy = std::floor(y);
+  const int64_t ix = int64_t(fx), iy = int64_t(fy);
+  double tx = x - fx, ty = y - fy;
+  tx = tx * tx * (3 - 2 * tx);
+  ty = ty * ty * (3 - 2 * ty);
+  const double a = hash01(ix, iy, seed), b = hash01(ix + 1, iy, seed);
+  const double c = hash01(ix, iy + 1, seed), d = hash01(ix + 1, iy + 1, seed);
+  return (a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty;
+}
+
+inline double fbm(double x, double y, uint64_t seed, int octaves) {
+  double s = 0, amp = 0.5, norm = 0;
+  for (int o = 0; o < octaves; ++o) {
+    s += amp * value_noise(x, y, seed + uint64_t(o) * 1013);
+    norm += amp;
+    x *= 2.03; y *= 2.03; amp *= 0.5;
+  }
+  return s / norm;
+}
+
+struct Rgb { double b, g, r; };
+inline Rgb mix(const Rgb& p, const Rgb& q, double t) { return {p.b + (q.b - p.b) * t, p.g + (q.g - p.g) * t, p.r + (q.r - p.r) * t}; }
+
+const Rgb kPalette[] = {{0.18, 0.42, 0.28}, {0.14, 0.33, 0.22}, {0.22, 0.36, 0.44}, {0.28, 0.52, 0.58},
+                        {0.20, 0.48, 0.36}, {0.30, 0.38, 0.40}, {0.12, 0.28, 0.20}};
+
+Rgb ground_colour(double n, double e, uint64_t seed) {
+  // Fields: a jittered grid of parcels, one palette colour each, with in-field variation.
+  const double w = 0.25 * (fbm(n / 300.0, e / 300.0, seed + 7, 2) - 0.5);
+  const int64_t cn = int64_t(std::floor(n / 70.0 + w)), ce = int64_t(std::floor(e / 50.0 - w));
+  const int idx = int(hash01(cn, ce, seed + 99) * 7.0) % 7;
+  const Rgb base = kPalette[idx];
+  const double v = 0.75 + 0.5 * fbm(n / 9.0, e / 9.0, seed + 3, 3);
+  return {base.b * v, base.g * v, base.r * v};
+}
+
+}  // namespace
+
+RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double yaw_deg, cv::Point2d ne,
+                             const SceneParams& sc) {
+  sc.validate();
+  cam.validate("simulated camera");
+  const int W = cam.size.width, H = cam.size.height, S = sc.supersample;
+  const double d2r = CV_PI / 180.0;
+  const cv::Matx33d R_wb = rot_z(yaw_deg * d2r) * rot_y(att.pitch_deg * d2r) * rot_x(att.roll_deg * d2r);
+  const cv::Matx33d R_wc = R_wb * cam.R_body_cam;
+  const cv::Matx33d Kinv = cam.K().inv();
+  const double beta = sc.visibility_m > 0 ? 3.912 / sc.visibility_m : 0.0;
+  const Rgb zenith = sc.overcast ? Rgb{0.66, 0.66, 0.66} : Rgb{0.78, 0.47, 0.22};
+  const Rgb horizon_c = sc.overcast ? Rgb{0.80, 0.80, 0.80} : Rgb{0.93, 0.86, 0.78};
+  const Rgb cloud_c = sc.overcast ? Rgb{0.86, 0.86, 0.86} : Rgb{0.96, 0.96, 0.96};
+
+  // Ideal (undistorted) coordinates of every sub-sample and of every pixel centre.
+  std::vector<cv::Point2d> sub;
+  sub.reserve(size_t(W) * H * S * S + size_t(W) * H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int j = 0; j < S; ++j)
+        for (int i = 0; i < S; ++i) sub.emplace_back(x + (i + 0.5) / S - 0.5, y + (j + 0.5) / S - 0.5);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) sub.emplace_back(x, y);
+  if (cam.has_distortion()) sub = cam.undistort_points(sub);
+
+  RenderedFrame out;
+  cv::Mat img(H, W, CV_32FC3);
+  out.sky_mask.create(H, W, CV_8U);
+  size_t k = 0;
+  auto ray_world = [&](const cv::Point2d& p) {
+    const cv::Vec3d dc = Kinv * cv::Vec3d(p.x, p.y, 1.0);
+    const cv::Vec3d dw = R_wc * dc;
+    return dw / cv::norm(dw);
+  };
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
+      Rgb acc{0, 0, 0};
+      for (int s = 0; s < S * S; ++s, ++k) {
+        const cv::Vec3d d = ray_world(sub[k]);
+        Rgb c;
+        if (d[2] > 1e-6) {  // below the horizon: the ground plane at altitude
+          const double t = sc.altitude_m / d[2];
+          const double gn = ne.x + t * d[0], ge = ne.y + t * d[1];
+          const Rgb g = ground_colour(gn, ge, sc.seed);
+          const double f = std::exp(-beta * t);
+          c = mix(horizon_c, g, f);
+        } else {  // sky: gradient with elevation, clouds on a layer 1500 m up
+          const double elev = std::asin(std::min(1.0, -d[2]));
+          c = mix(horizon_c, zenith, std::pow(std::max(0.0, elev) / (CV_PI / 2), 0.55));
+          if (sc.cloud_cover > 0 && -d[2] > 0.015) {
+            const double t = 1500.0 / -d[2];
+            const double cn = fbm((ne.x + t * d[0]) / 900.0, (ne.y + t * d[1]) / 900.0, sc.seed + 51, 5);
+            double a = std::clamp((cn - (1.0 - sc.cloud_cover)) * 6.0, 0.0, 1.0);
+            a *= std::exp(-beta * 0.2 * t);  // far clouds fade into the haze
+            c = mix(c, cloud_c, a * 0.85);
+          }
+        }
+        acc.b += c.b; acc.g += c.g; acc.r += c.r;
+      }
+      const double inv = sc.brightness / double(S * S);
+      img.at<cv::Vec3f>(y, x) = cv::Vec3f(float(acc.b * inv), float(acc.g * inv), float(acc.r * inv));
+    }
+  }
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x, ++k) out.sky_mask.at<uint8_t>(y, x) = ray_world(sub[k])[2] < 0 ? 255 : 0;
+
+  img.convertTo(img, CV_32FC3, 255.0);
+  if (sc.noise_sigma > 0) {
+    cv::Mat noise(H, W, CV_32FC3);
+    cv::RNG rng(sc.seed * 7919 + 17);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, sc.noise_sigma);
+    img += noise;
+  }
+  img.convertTo(out.bgr, CV_8UC3);  // saturating
+  out.horizon = line_from_attitude(att, cam);
+  cv::Point2d p1, p2;
+  out.has_horizon = out.horizon.valid() && clip_to_image(out.horizon, cam.size, p1, p2);
+  return out;
+}
+
+void write_truth_csv(const std::string& path, const std::vector<SimTruth>& rows) {
+  std::ofstream f(path);
+  if (!f) throw Error(path + ": cannot write");
+  f.precision(10);
+  f << "frame,filename,t_s,roll_deg,pitch_deg,yaw_deg,altitude_m,has_horizon,x1,y1,x2,y2\n";
+  for (const auto& r : rows) {
+    f << r.frame << ',' << r.filename << ',' << r.t_s << ',' << r.attitude.roll_deg << ',' << r.attitude.pitch_deg
+      << ',' << r.yaw_deg << ',' << r.altitude_m << ',' << (r.has_horizon ? 1 : 0) << ',';
+    if (r.has_horizon) f << r.p1.x << ',' << r.p1.y << ',' << r.p2.x << ',' << r.p2.y;
+    else f << ",,,";
+    f << '\n';
+  }
+}
+
+std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOptions& o) {
+  o.validate();
+  const fs::path root(out_dir);
+  fs::create_directories(root / "images");
+  fs::create_directories(root / "masks" / "sky");
+  const CameraModel cam = CameraModel::from_hfov(o.size, o.hfov_deg);
+  cam.write_camera_info((root / "camera.yaml").string());
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<SimTruth> rows;
+  std::ofstream labels(root / "label.csv");
+  if (!labels) throw Error(out_dir + ": cannot write label.csv");
+  labels.precision(12);
+  labels << "filename,has_horizon,slope,offset\n";
+  for (int i = 0; i < o.frames; ++i) {
+    SimTruth t;
+    t.frame = i;
+    t.t_s = i / o.fps;
+    t.attitude = {o.max_roll_deg * u(rng), o.max_pitch_deg * u(rng)};
+    t.yaw_deg = 180.0 * u(rng);
+    t.altitude_m = o.scene.altitude_m;
+    const cv::Point2d ne(2000.0 * u(rng), 2000.0 * u(rng));
+    SceneParams sc = o.scene;
+    sc.seed = o.scene.seed * 1000003ull + uint64_t(i);
+    const RenderedFrame fr = render_forward(cam, t.attitude, t.yaw_deg, ne, sc);
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%06d.png", i);
+    t.filename = name;
+    t.has_horizon = fr.has_horizon;
+    t.horizon = fr.horizon;
+    if (t.has_horizon) clip_to_image(fr.horizon, o.size, t.p1, t.p2);
+    cv::imwrite((root / "images" / name).string(), fr.bgr);
+    cv::imwrite((root / "masks" / "sky" / name).string(), fr.sky_mask);
+    labels << name << ',' << (t.has_horizon ? 1 : 0) << ',';
+    if (t.has_horizon) {
+      // y = slope·x + offset·H; a vertical line is written with a very steep slope.
+      const double b = std::fabs(fr.horizon.b) > 1e-9 ? fr.horizon.b : std::copysign(1e-9, fr.horizon.b);
+      labels << -fr.horizon.a / b << ',' << (-fr.horizon.c / b) / o.size.height << '\n';
+    } else {
+      labels << ",\n";
+    }
+    rows.push_back(t);
+  }
+  write_truth_csv((root / "truth.csv").string(), rows);
+  return rows;
+}
+
+}  // namespace horizon
+
+namespace horizon {
+
+std::vector<SimTruth> read_truth_csv(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw Error(path + ": cannot open the truth file");
+  std::string line;
+  std::getline(f, line);
+  if (line.rfind("frame,filename,t_s,roll_deg,pitch_deg", 0) != 0) throw Error(path + ": not a horizon truth.csv");
+  std::vector<SimTruth> out;
+  while (std::getline(f, line)) {
+    if (line.empty()) continue;
+    std::vector<std::string> v;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) v.push_back(cell);
+    while (v.size() < 12) v.emplace_back();
+    SimTruth t;
+    try {
+      t.frame = std::stoi(v[0]);
+      t.filename = v[1];
+      t.t_s = std::stod(v[2]);
+      t.attitude = {std::stod(v[3]), std::stod(v[4])};
+      t.yaw_deg = std::stod(v[5]);
+      t.altitude_m = std::stod(v[6]);
+      t.has_horizon = v[7] == "1";
+      if (t.has_horizon) {
+        t.p1 = {std::stod(v[8]), std::stod(v[9])};
+        t.p2 = {std::stod(v[10]), std::stod(v[11])};
+      }
+    } catch (const std::exception&) {
+      throw Error(path + ": malformed row '" + line + "'");
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace horizon
+
+namespace horizon {
+
+std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::Point2d>* ne_out) {
+  if (o.frames < 1 || !(o.fps > 0)) throw Error("flight: frames must be >= 1 and fps > 0");
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> phase(0, 2 * CV_PI);
+  const double pr1 = phase(rng), pr2 = phase(rng), pp1 = phase(rng), pp2 = phase(rng), yaw0 = phase(rng);
+  std::vector<SimTruth> rows;
+  double yaw = yaw0 * 180 / CV_PI, n = 0, e = 0;
+  for (int i = 0; i < o.frames; ++i) {
+    const double t = i / o.fps;
+    SimTruth s;
+    s.frame = i;
+    s.t_s = t;
+    s.attitude.roll_deg = o.roll_amplitude_deg * (0.75 * std::sin(2 * CV_PI * t / 6.0 + pr1) + 0.25 * std::sin(2 * CV_PI * t / 2.3 + pr2));
+    s.attitude.pitch_deg = o.pitch_amplitude_deg * (0.7 * std::sin(2 * CV_PI * t / 5.0 + pp1) + 0.3 * std::sin(2 * CV_PI * t / 1.9 + pp2));
+    s.altitude_m = o.altitude_m;
+    // Coordinated turn: yaw rate = g·tan(roll)/v.
+    if (i > 0) yaw += (9.81 * std::tan(s.attitude.roll_deg * CV_PI / 180) / o.speed_m_s) * (180 / CV_PI) / o.fps;
+    s.yaw_deg = wrap_deg_180(yaw);
+    n += o.speed_m_s / o.fps * std::cos(yaw * CV_PI / 180);
+    e += o.speed_m_s / o.fps * std::sin(yaw * CV_PI / 180);
+    if (ne_out) ne_out->emplace_back(n, e);
+    rows.push_back(s);
+  }
+  return rows;
+}
+
+}  // namespace horizon
