@@ -18,7 +18,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-deprecated-enum-enum-conversion)
 
 # The library: public API in include/, stages and internals in src/.
 add_library(horizon
@@ -28,7 +28,9 @@ add_library(horizon
   src/image/image.cpp
   src/ghld/segment.cpp
   src/ghld/cascade.cpp
+  src/ghld/sky_grow.cpp
   src/ghld/line_extract.cpp
+  src/ghld/edge_refine.cpp
   src/ghld/detector.cpp
   src/pipeline/pipeline.cpp
   src/eval/metrics.cpp

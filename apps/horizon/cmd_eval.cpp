@@ -147,7 +147,7 @@ int run_eval(const EvalArgs& a) {
     auto it = label_of.find(f.filename);
     if (it != label_of.end() && it->second.has_horizon && clip_to_image(it->second.line(img.size()), img.size(), p1, p2))
       cv::line(ov, cv::Point(int(p1.x), int(p1.y)), cv::Point(int(p2.x), int(p2.y)), {0, 0, 255}, 1, cv::LINE_AA);
-    cv::imwrite((wdir / (fs::path(f.filename).stem().string() + ".jpg")).string(), ov);
+    cv::imwrite((wdir / (fs::path(f.filename).stem().string() + ".png")).string(), ov);
   }
   std::printf("JSON: %s\n", json_path.c_str());
   return s.decode_errors ? 1 : 0;

@@ -43,7 +43,6 @@ CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, cons
   }
   out.image_mean = double(total_i) / double(std::max(1, W * H));
 
-  double max_s = 0, max_i = 0, max_b = 0;
   out.components.resize(size_t(n));
   for (int i = 0; i < n; ++i) {
     const Acc& a = acc[size_t(i)];
@@ -56,6 +55,14 @@ CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, cons
       c.bbox = cv::Rect(a.x0, a.y0, a.x1 - a.x0 + 1, a.y1 - a.y0 + 1);
     }
     c.border_pixels = int(a.border);
+  }
+  const double min_size = p.size_fraction * double(W) * double(H);
+  auto plausible = [&](const ComponentStats& c) {  // passes the first three filters
+    return c.border_pixels > 0 && c.size >= min_size && c.mean_intensity > out.image_mean;
+  };
+  double max_s = 0, max_i = 0, max_b = 0;
+  for (const auto& c : out.components) {
+    if (p.score_over_survivors && !plausible(c)) continue;
     max_s = std::max(max_s, double(c.size));
     max_i = std::max(max_i, c.mean_intensity);
     max_b = std::max(max_b, double(c.border_pixels));
@@ -66,7 +73,6 @@ CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, cons
   }
 
   // The cascade, in the paper's order; remember which filter emptied the candidate set.
-  const double min_size = p.size_fraction * double(W) * double(H);
   std::vector<const ComponentStats*> cand;
   for (const auto& c : out.components) if (c.border_pixels > 0) cand.push_back(&c);
   auto keep = [&](auto pred, const char* why) {

@@ -21,6 +21,11 @@ namespace horizon::ghld {
 struct CascadeParams {
   double size_fraction = 0.1;  // III-C: Thr_size = one tenth of the image size
   double thr_score = 0.6;      // III-C: Thr_score
+  // Beyond the paper (tuned preset): take the maxima of (3) over the components that passed the
+  // boundary, size and intensity filters, not over all. The paper's maxima come from all
+  // components, so a large dark ground with many border pixels pulls a small bright sky's score
+  // under Thr_score (a low horizon, nose up); among the plausible candidates it is 1.
+  bool score_over_survivors = false;
   void validate() const;
 };
 

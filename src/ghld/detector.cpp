@@ -11,13 +11,21 @@ GhldParams GhldParams::paper() { return GhldParams{}; }
 
 GhldParams GhldParams::tuned() {
   GhldParams p;
-  p.line.refine_iterations = 3;  // beyond the paper: TLS on the boundary (line_extract.hpp)
+  p.line.refine_iterations = 3;          // beyond the paper: TLS on the boundary (line_extract.hpp)
+  p.cascade.score_over_survivors = true;  // beyond the paper: see cascade.hpp
+  p.grow.enabled = true;                  // beyond the paper: see sky_grow.hpp
+  p.edges.enabled = true;                 // beyond the paper: see edge_refine.hpp
+  // Coarse to fine: segment at 240 px (the paper's onboard size, IV-C) and place the line on the
+  // input frame's own edges; as accurate as segmenting at 480 and four times cheaper.
+  p.process_max_side = 240;
   return p;
 }
 
 void GhldParams::validate() const {
   segment.validate();
   cascade.validate();
+  grow.validate();
+  edges.validate();
   line.validate();
 }
 
@@ -52,7 +60,7 @@ Detection GhldDetector::detect(const cv::Mat& bgr8) {
     det.reason = cascade_.reason;
     return det;
   }
-  det.sky_mask = (seg_.labels == cascade_.sky.label);
+  det.sky_mask = grow_sky(seg_, *work, cascade_, params_.grow);
   det.mask_scale = sx;
   det.sky_score = cascade_.sky.score;
   det.sky_centroid_px = to_input(cascade_.sky.centroid);
@@ -65,8 +73,20 @@ Detection GhldDetector::detect(const cv::Mat& bgr8) {
   }
   det.has_horizon = true;
   det.line = lr.line.mapped(sx, 0.5 * (sx - 1), sy, 0.5 * (sy - 1));
-  det.boundary_px.reserve(lr.inliers.size());
-  for (auto& p : lr.inliers) det.boundary_px.push_back(to_input(p));
+  if (params_.edges.enabled) {
+    // On the input frame's own edges, at its resolution (edge_refine.hpp).
+    boundary_in_.clear();
+    for (auto& p : lr.boundary) boundary_in_.push_back(to_input(p));
+    const EdgeRefineResult er = refine_on_edges(gray_, det.line, boundary_in_, params_.edges);
+    if (er.refined) {
+      det.line = er.line;
+      det.boundary_px = er.points;
+    }
+  }
+  if (det.boundary_px.empty()) {
+    det.boundary_px.reserve(lr.inliers.size());
+    for (auto& p : lr.inliers) det.boundary_px.push_back(to_input(p));
+  }
   for (int i : lr.ransac_inliers) {
     const auto& s = lr.segments[size_t(i)];
     const auto a = to_input({s[0], s[1]}), b = to_input({s[2], s[3]});

@@ -3,8 +3,10 @@
 #pragma once
 
 #include "ghld/cascade.hpp"
+#include "ghld/edge_refine.hpp"
 #include "ghld/line_extract.hpp"
 #include "ghld/segment.hpp"
+#include "ghld/sky_grow.hpp"
 #include "horizon/detector.hpp"
 
 namespace horizon::ghld {
@@ -12,7 +14,9 @@ namespace horizon::ghld {
 struct GhldParams {
   SegmentParams segment;
   CascadeParams cascade;
+  SkyGrowParams grow;  // beyond the paper (sky_grow.hpp)
   LineParams line;
+  EdgeRefineParams edges;  // beyond the paper (edge_refine.hpp)
   int process_max_side = 480;  // IV-A: frames were downsampled to 480×300 for real time
 
   // The parameters exactly as published (III-B, III-C, Algorithm 1).
@@ -39,6 +43,7 @@ class GhldDetector final : public Detector {
   Segmentation seg_;
   CascadeResult cascade_;
   cv::Mat gray_, small_;
+  std::vector<cv::Point2d> boundary_in_;
 };
 
 }  // namespace horizon::ghld

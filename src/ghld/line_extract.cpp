@@ -210,6 +210,16 @@ LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, Li
     }
     auto fit = fit_line_tls(pts);
     if (!fit || pts.size() < size_t(p.min_boundary_points)) break;
+    // Guard: points bunched on a short piece of boundary fix no direction. Accept the refit only
+    // if the points span a fair length along the line and the direction stays in the cluster.
+    double tmin = 1e18, tmax = -1e18;
+    for (auto& q : pts) {
+      const double t = q.x * fit->b - q.y * fit->a;  // coordinate along the line
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+    }
+    if (tmax - tmin < p.refine_min_span_fraction * std::max(W, H))
+      break;
     line = fit;
     out.inliers.swap(pts);
     // Next band: 3 × robust σ of the residuals (1.4826·MAD), bounded below.

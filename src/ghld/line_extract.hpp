@@ -35,8 +35,9 @@ struct LineParams {
   int min_boundary_points = 8;     // fewer boundary points than this: no horizon
   // Beyond the paper: total-least-squares refinement on the boundary points.
   int refine_iterations = 0;       // 0 = the paper's step-7 line as is
-  double refine_band_px = 4.0;     // first band; later bands shrink to 3·(robust residual σ)
-  double refine_min_band_px = 1.5;
+  double refine_band_px = 20.0;     // first band; later bands shrink to 3·(robust residual σ)
+  double refine_min_band_px = 12.0;
+  double refine_min_span_fraction = 0.08;  // the refit's points must span this fraction of the longer image side
   // A prior line (from the tracker, issue 4) may supervise the choice of the cluster centre.
   void validate() const;
 };

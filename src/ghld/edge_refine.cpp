@@ -1,0 +1,101 @@
+#include "ghld/edge_refine.hpp"
+
+#include "ghld/line_extract.hpp"  // fit_line_tls
+
+#include <algorithm>
+#include <cmath>
+
+namespace horizon::ghld {
+
+void EdgeRefineParams::validate() const {
+  auto fail = [](const std::string& m) { throw Error("GHLD edge refinement parameters: " + m); };
+  if (!(radius_fraction > 0 && radius_fraction < 0.5)) fail("radius_fraction must be in (0, 0.5)");
+  if (!(departure > 0 && departure < 1)) fail("departure must be in (0, 1)");
+  if (!(min_contrast >= 0)) fail("min_contrast must be >= 0");
+  if (!(band_fraction > 0) || !(min_band_fraction > 0)) fail("bands must be > 0");
+  if (iterations < 1) fail("iterations must be >= 1");
+  if (max_points < 2) fail("max_points must be >= 2");
+}
+
+namespace {
+inline float sample(const cv::Mat& g, double x, double y) {  // bilinear, clamped
+  x = std::clamp(x, 0.0, double(g.cols - 1));
+  y = std::clamp(y, 0.0, double(g.rows - 1));
+  const int x0 = std::min(int(x), g.cols - 2 < 0 ? 0 : g.cols - 2), y0 = std::min(int(y), g.rows - 2 < 0 ? 0 : g.rows - 2);
+  const int x1 = std::min(x0 + 1, g.cols - 1), y1 = std::min(y0 + 1, g.rows - 1);
+  const double fx = x - x0, fy = y - y0;
+  const uint8_t* r0 = g.ptr<uint8_t>(y0);
+  const uint8_t* r1 = g.ptr<uint8_t>(y1);
+  return float((r0[x0] * (1 - fx) + r0[x1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x1] * fx) * fy);
+}
+double median_inplace(std::vector<float>& v) {
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
+                                 const EdgeRefineParams& p) {
+  p.validate();
+  EdgeRefineResult out;
+  out.line = line;
+  if (!p.enabled || boundary.size() < 2 || g.empty()) return out;
+  const double longer = std::max(g.cols, g.rows);
+  const double R = std::max(3.0, p.radius_fraction * longer);
+  const int n_steps = int(std::ceil(2 * R));  // samples every R/n along [−R, R] (1 px at most)
+  const cv::Point2d n(line.a, line.b);        // unit normal toward the sky
+  const size_t stride = std::max<size_t>(1, boundary.size() / size_t(p.max_points));
+
+  std::vector<float> prof(size_t(n_steps) + 1), tmp;
+  std::vector<cv::Point2d> moved;
+  moved.reserve(boundary.size() / stride + 1);
+  for (size_t i = 0; i < boundary.size(); i += stride) {
+    const cv::Point2d q = boundary[i];
+    // prof[k] at t = R − k·(2R/n_steps): k = 0 is deepest in the sky.
+    for (int k = 0; k <= n_steps; ++k) {
+      const double t = R - k * (2 * R / n_steps);
+      prof[size_t(k)] = sample(g, q.x + t * n.x, q.y + t * n.y);
+    }
+    const int m = std::max(1, int(0.4 * n_steps));
+    tmp.assign(prof.begin(), prof.begin() + m);
+    const double sky = median_inplace(tmp);
+    tmp.assign(prof.end() - m, prof.end());
+    const double ground = median_inplace(tmp);
+    const double contrast = ground - sky;
+    if (std::fabs(contrast) < p.min_contrast) continue;
+    const double thr = sky + p.departure * contrast;
+    for (int k = 1; k <= n_steps; ++k) {
+      const double a = prof[size_t(k - 1)], b = prof[size_t(k)];
+      if ((contrast > 0 && b >= thr && a < thr) || (contrast < 0 && b <= thr && a > thr)) {
+        const double f = (thr - a) / (b - a);
+        const double t = R - (k - 1 + f) * (2 * R / n_steps);
+        moved.emplace_back(q.x + t * n.x, q.y + t * n.y);
+        break;
+      }
+    }
+  }
+  if (moved.size() < 8) return out;
+
+  Line cur = line;
+  double band = p.band_fraction * longer;
+  std::vector<cv::Point2d> pts;
+  std::vector<double> res;
+  for (int it = 0; it < p.iterations; ++it) {
+    pts.clear();
+    for (auto& q : moved)
+      if (std::fabs(cur.signed_distance(q)) < band) pts.push_back(q);
+    auto fit = fit_line_tls(pts);
+    if (!fit || pts.size() < 8) break;
+    cur = fit->oriented_toward(cv::Point2d(pts[0]) + 10.0 * n);
+    out.points = pts;
+    out.refined = true;
+    res.clear();
+    for (auto& q : pts) res.push_back(std::fabs(cur.signed_distance(q)));
+    std::nth_element(res.begin(), res.begin() + long(res.size() / 2), res.end());
+    band = std::max(p.min_band_fraction * longer, 3.0 * 1.4826 * res[res.size() / 2]);
+  }
+  out.line = cur;
+  return out;
+}
+
+}  // namespace horizon::ghld

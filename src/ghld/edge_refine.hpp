@@ -1,0 +1,45 @@
+// Beyond the paper: place the sky-ground boundary on the image's own edge, at input resolution.
+//
+// The graph segmentation lets the sky component run a few pixels into the hazy band above distant
+// terrain (the slow intensity change of III-A property 3), so the component's boundary lies
+// below where the sky ends. For each boundary point we read the grey-level profile along the
+// line's normal, from R pixels into the sky to R pixels into the ground, take the sky level and
+// the ground level at the two ends (medians of the outer 40 %), and move the point to the first
+// place, coming from the sky, where the profile has left the sky level by `departure` of the
+// sky-ground contrast (linear interpolation between samples: sub-pixel). Points without contrast
+// are dropped. The line is then refitted by total least squares on the moved points with a
+// shrinking band (3·robust σ), so curved parts of the boundary still count as they do in the
+// usual labels, while far outliers do not.
+#pragma once
+
+#include "horizon/types.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace horizon::ghld {
+
+struct EdgeRefineParams {
+  bool enabled = false;
+  double radius_fraction = 0.10;   // R = this × the image's longer side (48 px at 480)
+  double departure = 0.15;         // fraction of the sky-ground contrast that ends the sky
+  double min_contrast = 8.0;       // grey levels; flatter profiles are not used
+  double band_fraction = 0.04;     // first fitting band = this × longer side; then 3·robust σ
+  double min_band_fraction = 0.015;
+  int iterations = 3;
+  int max_points = 2000;           // boundary points used (evenly subsampled beyond this)
+  void validate() const;
+};
+
+struct EdgeRefineResult {
+  bool refined = false;
+  Line line;                        // input pixels, sky on the positive side
+  std::vector<cv::Point2d> points;  // the moved boundary points the line was fitted to
+};
+
+// `gray8`: the input frame's grey image; `line`, `boundary`: in the same pixels.
+EdgeRefineResult refine_on_edges(const cv::Mat& gray8, const Line& line, const std::vector<cv::Point2d>& boundary,
+                                 const EdgeRefineParams& params);
+
+}  // namespace horizon::ghld
