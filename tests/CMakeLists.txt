@@ -1,1 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+set(HORIZON_TESTS
+  test_segment
+  test_cascade
+  test_line_extract
+  test_geometry
+  test_attitude
+  test_camera
+  test_pipeline_sim
+  test_eval_metrics
+  test_bad_input
+  test_cli
+  test_dataset
+)
+foreach(t ${HORIZON_TESTS})
+  add_executable(${t} ${t}.cpp)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${t} PRIVATE horizon GTest::gtest_main)
+  target_compile_definitions(${t} PRIVATE
+    HORIZON_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    HORIZON_CLI="$<TARGET_FILE:horizon_cli>")
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60)
+endforeach()
+add_dependencies(test_cli horizon_cli)

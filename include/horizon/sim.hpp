@@ -20,7 +20,7 @@ namespace horizon {
 
 struct SceneParams {
   double altitude_m = 50.0;       // camera height above the ground plane
-  double visibility_m = 4000.0;   // meteorological visibility (haze); <= 0 for none
+  double visibility_m = 15000.0;  // meteorological visibility (haze); <= 0 for none
   double cloud_cover = 0.35;      // fraction of the sky with clouds, [0, 1]
   double noise_sigma = 2.0;       // sensor noise, grey levels (8-bit)
   double brightness = 1.0;        // global exposure factor (low light < 1)

@@ -7,6 +7,25 @@
 
 namespace horizon::ghld {
 
+double smoothness_factor(const cv::Mat& gray8, const cv::Mat& sky_mask) {
+  // Mean absolute difference between horizontal and vertical neighbours, inside and outside.
+  double in = 0, out = 0;
+  long long n_in = 0, n_out = 0;
+  for (int y = 0; y + 1 < gray8.rows; ++y) {
+    const uint8_t* g = gray8.ptr<uint8_t>(y);
+    const uint8_t* gd = gray8.ptr<uint8_t>(y + 1);
+    const uint8_t* m = sky_mask.ptr<uint8_t>(y);
+    for (int x = 0; x + 1 < gray8.cols; ++x) {
+      const int d = std::abs(int(g[x + 1]) - int(g[x])) + std::abs(int(gd[x]) - int(g[x]));
+      if (m[x]) { in += d; ++n_in; } else { out += d; ++n_out; }
+    }
+  }
+  if (n_in == 0 || n_out == 0) return 0.0;
+  const double t_sky = in / double(n_in), t_ground = out / double(n_out);
+  if (t_ground <= 1e-9) return 0.0;  // nothing to tell them apart
+  return std::clamp(3.0 * (1.0 - t_sky / t_ground), 0.0, 1.0);
+}
+
 GhldParams GhldParams::paper() { return GhldParams{}; }
 
 GhldParams GhldParams::tuned() {
@@ -92,9 +111,10 @@ Detection GhldDetector::detect(const cv::Mat& bgr8) {
     const auto a = to_input({s[0], s[1]}), b = to_input({s[2], s[3]});
     det.segments_px.emplace_back(float(a.x), float(a.y), float(b.x), float(b.y));
   }
-  // Confidence: how sky-like the component is (its score (3), ≥ Thr_score) times how much of
-  // its boundary the line explains (a ragged tree line or a wrong component explains little).
-  det.confidence = std::clamp(det.sky_score * lr.support, 0.0, 1.0);
+  // Confidence: how sky-like the component is (its score (3), ≥ Thr_score), times how much of
+  // its boundary the line explains (a ragged tree line or a wrong component explains little),
+  // times how much smoother it is than the rest (sky is smooth; a bright field is not).
+  det.confidence = std::clamp(det.sky_score * lr.support * smoothness_factor(*work, det.sky_mask), 0.0, 1.0);
   return det;
 }
 

@@ -26,6 +26,10 @@ struct GhldParams {
   void validate() const;
 };
 
+// 1 when the sky side is at most two thirds as textured as the ground side, falling to 0 when they are
+// alike (mean absolute neighbour difference of the grey image inside vs. outside the mask).
+double smoothness_factor(const cv::Mat& gray8, const cv::Mat& sky_mask);
+
 class GhldDetector final : public Detector {
  public:
   explicit GhldDetector(GhldParams params);

@@ -65,8 +65,9 @@ inline double fbm(double x, double y, uint64_t seed, int octaves) {
 struct Rgb { double b, g, r; };
 inline Rgb mix(const Rgb& p, const Rgb& q, double t) { return {p.b + (q.b - p.b) * t, p.g + (q.g - p.g) * t, p.r + (q.r - p.r) * t}; }
 
-const Rgb kPalette[] = {{0.18, 0.42, 0.28}, {0.14, 0.33, 0.22}, {0.22, 0.36, 0.44}, {0.28, 0.52, 0.58},
-                        {0.20, 0.48, 0.36}, {0.30, 0.38, 0.40}, {0.12, 0.28, 0.20}};
+// Field colours (BGR): grass, forest, bare soil, stubble, crops, fallow, dark forest.
+const Rgb kPalette[] = {{0.15, 0.36, 0.24}, {0.11, 0.27, 0.18}, {0.18, 0.29, 0.37}, {0.24, 0.44, 0.50},
+                        {0.16, 0.40, 0.30}, {0.25, 0.32, 0.34}, {0.09, 0.22, 0.16}};
 
 Rgb ground_colour(double n, double e, uint64_t seed) {
   // Fields: a jittered grid of parcels, one palette colour each, with in-field variation.
@@ -74,7 +75,9 @@ Rgb ground_colour(double n, double e, uint64_t seed) {
   const int64_t cn = int64_t(std::floor(n / 70.0 + w)), ce = int64_t(std::floor(e / 50.0 - w));
   const int idx = int(hash01(cn, ce, seed + 99) * 7.0) % 7;
   const Rgb base = kPalette[idx];
-  const double v = 0.75 + 0.5 * fbm(n / 9.0, e / 9.0, seed + 3, 3);
+  // Texture at three scales: patches (9 m), bushes and furrows (1.5 m), grain (0.4 m).
+  const double v = 0.62 + 0.4 * fbm(n / 9.0, e / 9.0, seed + 3, 3) + 0.3 * value_noise(n / 1.5, e / 1.5, seed + 5) +
+                   0.18 * value_noise(n / 0.4, e / 0.4, seed + 6) - 0.2;
   return {base.b * v, base.g * v, base.r * v};
 }
 
@@ -90,8 +93,9 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
   const cv::Matx33d R_wc = R_wb * cam.R_body_cam;
   const cv::Matx33d Kinv = cam.K().inv();
   const double beta = sc.visibility_m > 0 ? 3.912 / sc.visibility_m : 0.0;
-  const Rgb zenith = sc.overcast ? Rgb{0.66, 0.66, 0.66} : Rgb{0.78, 0.47, 0.22};
-  const Rgb horizon_c = sc.overcast ? Rgb{0.80, 0.80, 0.80} : Rgb{0.93, 0.86, 0.78};
+  // A camera exposed for the ground: the sky is bright, pale at the horizon, blue at the zenith.
+  const Rgb zenith = sc.overcast ? Rgb{0.70, 0.70, 0.70} : Rgb{0.92, 0.66, 0.42};
+  const Rgb horizon_c = sc.overcast ? Rgb{0.84, 0.84, 0.84} : Rgb{0.97, 0.91, 0.86};
   const Rgb cloud_c = sc.overcast ? Rgb{0.86, 0.86, 0.86} : Rgb{0.96, 0.96, 0.96};
 
   // Ideal (undistorted) coordinates of every sub-sample and of every pixel centre.

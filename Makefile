@@ -1,0 +1,32 @@
+# Quick start (fresh Debian 12):  make demo   |   make test
+BUILD ?= build
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
+
+.PHONY: all setup configure build demo test bench eval clean
+
+all: build
+
+setup:
+	bash scripts/setup.sh
+
+configure: setup
+	cmake -S . -B $(BUILD) $(CMAKE_FLAGS)
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+# The main job on its built-in default: render a flight, detect, compare with the truth.
+demo: build
+	./$(BUILD)/horizon demo
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# The README's accuracy table (needs ../shared/data/horizon-uav-dev).
+eval: build
+	./$(BUILD)/horizon eval ../shared/data/horizon-uav-dev --out out/eval-default
+	./$(BUILD)/horizon eval ../shared/data/horizon-uav-dev --preset paper --out out/eval-paper
+
+clean:
+	rm -rf $(BUILD) out

@@ -1,0 +1,130 @@
+// Bad input gets a clear error naming it, or has_horizon = 0; never a crash or a made-up line.
+#include "horizon/detector.hpp"
+#include "horizon/image.hpp"
+#include "horizon/pipeline.hpp"
+#include "test_util.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+
+using namespace horizon;
+
+namespace {
+cv::Mat rendered(double roll = 10, double pitch = 2, cv::Size size = {480, 300}) {
+  return render_forward(test::test_camera(size), {roll, pitch}, 0, {0, 0}, test::clean_scene()).bgr;
+}
+std::string message_of(const std::function<void()>& f) {
+  try { f(); } catch (const Error& e) { return e.what(); }
+  return "";
+}
+}  // namespace
+
+TEST(BadInput, ImageConversions) {
+  const cv::Mat bgr = rendered();
+  cv::Mat grey, rgba, deep, flt;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(bgr, rgba, cv::COLOR_BGR2BGRA);
+  bgr.convertTo(deep, CV_16UC3, 257.0);
+  bgr.convertTo(flt, CV_32FC3, 1.0 / 255);
+  for (const cv::Mat& m : {grey, rgba, deep, flt}) {
+    const cv::Mat c = to_bgr8(m);
+    EXPECT_EQ(c.type(), CV_8UC3);
+    EXPECT_EQ(c.size(), bgr.size());
+  }
+  cv::Mat back = to_bgr8(deep);
+  EXPECT_LE(cv::norm(back, bgr, cv::NORM_INF), 1.0);
+  EXPECT_NE(message_of([] { to_bgr8(cv::Mat(), "frame 7"); }).find("frame 7"), std::string::npos);
+}
+
+TEST(BadInput, UnreadableFilesNameThePathAndTheReason) {
+  test::TempDir d("unreadable");
+  const auto missing = (d.path / "nope.png").string();
+  EXPECT_NE(message_of([&] { read_image_bgr8(missing); }).find("nope.png: no such file"), std::string::npos);
+  const auto corrupt = (d.path / "corrupt.jpg").string();
+  std::ofstream(corrupt) << "this is not a JPEG at all";
+  const std::string m = message_of([&] { read_image_bgr8(corrupt); });
+  EXPECT_NE(m.find("corrupt.jpg"), std::string::npos) << m;
+  EXPECT_NE(m.find("cannot decode"), std::string::npos) << m;
+  // A truncated real image.
+  std::vector<uint8_t> buf;
+  cv::imencode(".png", rendered(), buf);
+  const auto trunc = (d.path / "trunc.png").string();
+  std::ofstream(trunc, std::ios::binary).write(reinterpret_cast<const char*>(buf.data()), long(buf.size() / 3));
+  EXPECT_NE(message_of([&] { read_image_bgr8(trunc); }).find("trunc.png"), std::string::npos);
+}
+
+TEST(BadInput, GreyRgbaAndSixteenBitFramesStillDetect) {
+  auto det = make_detector({});
+  const cv::Mat bgr = rendered(15, 0);
+  const Detection ref = det->detect(bgr);
+  ASSERT_TRUE(ref.has_horizon);
+  cv::Mat grey, rgba, deep;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(bgr, rgba, cv::COLOR_BGR2BGRA);
+  bgr.convertTo(deep, CV_16UC3, 257.0);
+  for (const cv::Mat& m : {grey, rgba, deep}) {
+    const Detection d = det->detect(to_bgr8(m));
+    ASSERT_TRUE(d.has_horizon) << d.reason;
+    EXPECT_NEAR(d.line.angle_deg(), ref.line.angle_deg(), 0.2);
+  }
+}
+
+TEST(BadInput, TinyImagesGiveNoHorizonWithAReason) {
+  auto det = make_detector({});
+  for (cv::Size s : {cv::Size(1, 1), cv::Size(3, 2), cv::Size(7, 100)}) {
+    const Detection d = det->detect(cv::Mat(s, CV_8UC3, cv::Scalar(200, 150, 100)));
+    EXPECT_FALSE(d.has_horizon);
+    EXPECT_NE(d.reason.find("too small"), std::string::npos) << d.reason;
+  }
+  EXPECT_THROW(det->detect(cv::Mat()), Error);
+}
+
+TEST(BadInput, AllSkyAndAllGroundGiveNoConfidentLine) {
+  auto det = make_detector({});
+  const Detection sky = det->detect(rendered(0, 60));     // looking far above the horizon
+  EXPECT_FALSE(sky.has_horizon) << "confidence " << sky.confidence;
+  EXPECT_FALSE(sky.reason.empty());
+  const Detection ground = det->detect(rendered(0, -60));  // looking down at the fields
+  EXPECT_TRUE(!ground.has_horizon || ground.confidence < 0.5) << "confidence " << ground.confidence;
+  const Detection flat = det->detect(cv::Mat(300, 480, CV_8UC3, cv::Scalar(128, 128, 128)));
+  EXPECT_FALSE(flat.has_horizon);
+}
+
+TEST(BadInput, VeryLargeFrame) {
+  // 6000 × 3750: segmented at the coarse size, refined on the full frame.
+  cv::Mat big;
+  cv::resize(rendered(-20, 4), big, {6000, 3750}, 0, 0, cv::INTER_LINEAR);
+  auto det = make_detector({});
+  const Detection d = det->detect(big);
+  ASSERT_TRUE(d.has_horizon) << d.reason;
+  EXPECT_NEAR(d.line.angle_deg(), 20.0, 0.3);  // roll −20° ⇒ the line descends to the right
+}
+
+TEST(BadInput, InvalidOptionsAreRejectedWithTheReason) {
+  PipelineOptions o;
+  o.hfov_deg = std::nan("");
+  EXPECT_NE(message_of([&] { Pipeline p(o); }).find("--hfov"), std::string::npos);
+  o.hfov_deg = -30;
+  EXPECT_THROW(Pipeline p(o), Error);
+  o = PipelineOptions{};
+  CameraModel c = test::test_camera();
+  c.fx = -1;
+  o.camera = c;
+  EXPECT_NE(message_of([&] { Pipeline p(o); }).find("focal"), std::string::npos);
+  DetectorOptions d;
+  d.method = "magic";
+  EXPECT_NE(message_of([&] { make_detector(d); }).find("magic"), std::string::npos);
+  d = DetectorOptions{};
+  d.preset = "fast";
+  EXPECT_THROW(make_detector(d), Error);
+}
+
+TEST(BadInput, CameraFileForAnotherAspectRatioIsAClearErrorPerFrame) {
+  PipelineOptions o;
+  o.camera = test::test_camera({640, 480});
+  Pipeline p(o);
+  const std::string m = message_of([&] { p.process(rendered()); });
+  EXPECT_NE(m.find("aspect ratio"), std::string::npos) << m;
+}

@@ -1,0 +1,114 @@
+// The camera model: YAML readers, scaling, validation, distortion.
+#include "horizon/attitude.hpp"
+#include "horizon/camera.hpp"
+#include "test_util.hpp"
+
+#include <fstream>
+
+using namespace horizon;
+
+namespace {
+std::string write(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+  return p.string();
+}
+}  // namespace
+
+TEST(Camera, FromHfov) {
+  const CameraModel c = CameraModel::from_hfov({480, 300}, 73.3);
+  EXPECT_NEAR(c.hfov_deg(), 73.3, 1e-9);
+  EXPECT_DOUBLE_EQ(c.cx, 239.5);
+  EXPECT_DOUBLE_EQ(c.cy, 149.5);
+  EXPECT_DOUBLE_EQ(c.fx, c.fy);
+  EXPECT_THROW(CameraModel::from_hfov({480, 300}, -5), Error);
+  EXPECT_THROW(CameraModel::from_hfov({480, 300}, std::nan("")), Error);
+  EXPECT_THROW(CameraModel::from_hfov({0, 300}, 60), Error);
+}
+
+TEST(Camera, RosCameraInfo) {
+  test::TempDir d("ros");
+  const auto path = write(d.path / "cam.yaml", R"(image_width: 640
+image_height: 480
+camera_name: test
+camera_matrix:
+  rows: 3
+  cols: 3
+  data: [417.4831, 0, 327.8796, 0, 417.5472, 214.3221, 0, 0, 1]
+distortion_model: plumb_bob
+distortion_coefficients:
+  rows: 1
+  cols: 5
+  data: [-0.1, 0.02, 0.001, -0.002, 0]
+)");
+  const CameraModel c = CameraModel::from_yaml(path);
+  EXPECT_EQ(c.size, cv::Size(640, 480));
+  EXPECT_DOUBLE_EQ(c.fx, 417.4831);
+  EXPECT_DOUBLE_EQ(c.cy, 214.3221);
+  EXPECT_DOUBLE_EQ(c.dist[0], -0.1);
+  EXPECT_TRUE(c.has_distortion());
+  EXPECT_FALSE(c.has_calibrated_rotation);
+  // Round trip through the writer.
+  c.write_camera_info((d.path / "out.yaml").string());
+  const CameraModel c2 = CameraModel::from_yaml((d.path / "out.yaml").string());
+  EXPECT_NEAR(c2.fy, c.fy, 1e-9);
+  EXPECT_NEAR(c2.dist[3], c.dist[3], 1e-12);
+}
+
+TEST(Camera, KalibrCamchainWithRotation) {
+  test::TempDir d("kalibr");
+  // T_cam_imu for a camera looking along body x, pitched 3° up: R_cam_imu = (Ry(3°)·R_nominal)ᵀ.
+  const cv::Matx33d R_body_cam = rot_y(3 * CV_PI / 180) * CameraModel::nominal_R_body_cam();
+  const cv::Matx33d R = R_body_cam.t();
+  char buf[1024];
+  std::snprintf(buf, sizeof buf, R"(cam0:
+  camera_model: pinhole
+  intrinsics: [1290.0, 1291.0, 959.5, 599.5]
+  distortion_model: radtan
+  distortion_coeffs: [-0.05, 0.01, 0.0, 0.0]
+  resolution: [1920, 1200]
+  T_cam_imu:
+  - [%.12f, %.12f, %.12f, 0.01]
+  - [%.12f, %.12f, %.12f, 0.0]
+  - [%.12f, %.12f, %.12f, 0.02]
+  - [0.0, 0.0, 0.0, 1.0]
+)", R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+  const CameraModel c = CameraModel::from_yaml(write(d.path / "camchain.yaml", buf));
+  EXPECT_EQ(c.size, cv::Size(1920, 1200));
+  EXPECT_TRUE(c.has_calibrated_rotation);
+  EXPECT_NEAR(mounting_angles_xyz(c.R_body_cam).pitch_deg, 3.0, 1e-6);
+  // Scaled to the processing size: K scales, the pixel-centre origin is kept.
+  const CameraModel s = c.scaled_to({480, 300});
+  EXPECT_NEAR(s.fx, 1290.0 / 4, 1e-9);
+  EXPECT_NEAR(s.cx, (959.5 + 0.5) / 4 - 0.5, 1e-9);
+  EXPECT_THROW(c.scaled_to({480, 480}), Error);  // another aspect ratio is a crop
+}
+
+TEST(Camera, BadFilesAndValuesAreClearErrors) {
+  test::TempDir d("bad");
+  EXPECT_THROW(CameraModel::from_yaml((d.path / "missing.yaml").string()), Error);
+  const auto nan_path = write(d.path / "nan.yaml", "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [.nan, 0, 320, 0, 400, 240, 0, 0, 1]\n");
+  try {
+    CameraModel::from_yaml(nan_path);
+    FAIL() << "NaN focal length accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nan.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("focal"), std::string::npos) << e.what();
+  }
+  const auto neg = write(d.path / "neg.yaml", "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [-400, 0, 320, 0, 400, 240, 0, 0, 1]\n");
+  EXPECT_THROW(CameraModel::from_yaml(neg), Error);
+  const auto junk = write(d.path / "junk.yaml", "just: [a, list\n");
+  EXPECT_THROW(CameraModel::from_yaml(junk), Error);
+  const auto other = write(d.path / "other.yaml", "foo: 1\n");
+  EXPECT_THROW(CameraModel::from_yaml(other), Error);
+}
+
+TEST(Camera, DistortionRoundTrip) {
+  CameraModel c = CameraModel::from_hfov({640, 480}, 90);
+  c.dist = {-0.25, 0.08, 0.001, -0.0005, 0};
+  for (cv::Point2d p : {cv::Point2d(10, 12), cv::Point2d(320, 240), cv::Point2d(600, 50), cv::Point2d(100, 470)}) {
+    const cv::Point2d ideal = c.undistort_points({p})[0];
+    const cv::Point2d back = c.distort_point(ideal);
+    EXPECT_NEAR(back.x, p.x, 1e-3);
+    EXPECT_NEAR(back.y, p.y, 1e-3);
+  }
+}

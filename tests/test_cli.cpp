@@ -1,0 +1,120 @@
+// The `horizon` command line: the CSV contract, JSONL, batches with a bad frame, exit codes.
+#include "horizon/sim.hpp"
+#include "test_util.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+using namespace horizon;
+
+namespace {
+struct Result {
+  int status = -1;
+  std::string out, err;
+};
+Result run(const std::string& args, const std::filesystem::path& dir) {
+  const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = std::string(HORIZON_CLI) + " " + args + " > " + out.string() + " 2> " + err.string();
+  const int rc = std::system(cmd.c_str());
+  Result r;
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::stringstream a, b;
+  a << std::ifstream(out).rdbuf();
+  b << std::ifstream(err).rdbuf();
+  r.out = a.str();
+  r.err = b.str();
+  return r;
+}
+std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream ss(text);
+  std::string line;
+  while (std::getline(ss, line)) {
+    std::vector<std::string> v;
+    std::string cell;
+    std::stringstream ls(line);
+    while (std::getline(ls, cell, ',')) v.push_back(cell);
+    if (!line.empty() && line.back() == ',') v.emplace_back();
+    rows.push_back(v);
+  }
+  return rows;
+}
+const std::vector<std::string> kContract{"source", "frame", "has_horizon", "x1", "y1", "x2", "y2",
+                                         "roll_deg", "pitch_deg", "confidence", "ms"};
+}  // namespace
+
+TEST(Cli, SimulateThenDetectFollowsTheCsvContract) {
+  test::TempDir d("cli");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 4 --seed 2 --max-roll 40", d.path).status, 0);
+  const auto truth = read_truth_csv((d.path / "sim" / "truth.csv").string());
+  ASSERT_EQ(truth.size(), 4u);
+  const Result r = run("detect " + (d.path / "sim" / "images").string() + " --camera " +
+                           (d.path / "sim" / "camera.yaml").string() + " --out - -q",
+                       d.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = parse_csv(r.out);
+  ASSERT_EQ(rows.size(), 5u);
+  ASSERT_GE(rows[0].size(), kContract.size());
+  for (size_t i = 0; i < kContract.size(); ++i) EXPECT_EQ(rows[0][i], kContract[i]);
+  for (size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i][0], (d.path / "sim" / "images").string());
+    EXPECT_EQ(rows[i][1], std::to_string(i - 1));
+    EXPECT_EQ(rows[i][2], "1");
+    EXPECT_NEAR(std::stod(rows[i][7]), truth[i - 1].attitude.roll_deg, 0.5);
+    EXPECT_NEAR(std::stod(rows[i][8]), truth[i - 1].attitude.pitch_deg, 1.5);
+    EXPECT_GT(std::stod(rows[i][10]), 0.0);  // ms
+  }
+}
+
+TEST(Cli, JsonlOutput) {
+  test::TempDir d("jsonl");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 2", d.path).status, 0);
+  const auto out = d.path / "rows.jsonl";
+  ASSERT_EQ(run("detect " + (d.path / "sim" / "images" / "frame_000001.png").string() + " --out " + out.string(), d.path).status, 0);
+  std::ifstream f(out);
+  std::string line;
+  ASSERT_TRUE(std::getline(f, line));
+  const auto j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["frame"], 0);
+  EXPECT_EQ(j["has_horizon"], 1);
+  EXPECT_TRUE(j["roll_deg"].is_number());
+  EXPECT_FALSE(std::getline(f, line));
+}
+
+TEST(Cli, ABadFrameIsReportedAndTheBatchGoesOn) {
+  test::TempDir d("batch");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 3", d.path).status, 0);
+  const auto imgs = d.path / "sim" / "images";
+  std::ofstream(imgs / "frame_000001b.png") << "garbage";  // sorts between frames 1 and 2
+  const Result r = run("detect " + imgs.string() + " " + (d.path / "missing.png").string() + " --out - -q", d.path);
+  EXPECT_EQ(r.status, 1) << "the exit status must say that a frame failed";
+  EXPECT_NE(r.err.find("frame_000001b.png"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("missing.png"), std::string::npos) << r.err;
+  const auto rows = parse_csv(r.out);
+  ASSERT_EQ(rows.size(), 1u + 4u + 1u);
+  int detected = 0;
+  for (size_t i = 1; i < rows.size(); ++i) detected += rows[i][2] == "1";
+  EXPECT_EQ(detected, 3);
+  EXPECT_EQ(rows[3][2], "");  // the unreadable frame: nothing is known, nothing is made up
+}
+
+TEST(Cli, BadCameraFileExitsWithAClearMessage) {
+  test::TempDir d("cam");
+  std::ofstream(d.path / "cam.yaml") << "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [0, 0, 320, 0, 0, 240, 0, 0, 1]\n";
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 1", d.path).status, 0);
+  const Result r = run("detect " + (d.path / "sim" / "images").string() + " --camera " + (d.path / "cam.yaml").string(), d.path);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("cam.yaml"), std::string::npos) << r.err;
+}
+
+TEST(Cli, DemoRunsAndWritesItsOutputs) {
+  test::TempDir d("demo");
+  const Result r = run("demo --frames 12 -q --out " + (d.path / "demo").string(), d.path);
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("roll  error: RMSE"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(d.path / "demo" / "attitude.csv"));
+  EXPECT_GT(std::filesystem::file_size(d.path / "demo" / "overlay.avi"), 1000u);
+}

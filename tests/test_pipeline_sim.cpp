@@ -1,0 +1,73 @@
+// End to end on rendered frames with exact truth: roll within ±60°, pitch within ±18°.
+#include "horizon/eval.hpp"
+#include "horizon/pipeline.hpp"
+#include "test_util.hpp"
+
+#include <random>
+
+using namespace horizon;
+
+namespace {
+struct SimRun {
+  AttitudeErrorStats pinhole, paper;
+  int missed = 0;
+};
+SimRun run_frames(const CameraModel& render_cam, const CameraModel& detect_cam, int frames, uint64_t seed, SceneParams scene) {
+  PipelineOptions o;
+  o.camera = detect_cam;
+  Pipeline pipe(o);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<AttitudeSample> pin, pap;
+  SimRun r;
+  for (int i = 0; i < frames; ++i) {
+    const Attitude truth{60 * u(rng), 18 * u(rng)};
+    scene.seed = seed * 100 + uint64_t(i);
+    const RenderedFrame fr = render_forward(render_cam, truth, 180 * u(rng), {1000 * u(rng), 1000 * u(rng)}, scene);
+    const FrameResult res = pipe.process(fr.bgr);
+    if (!res.has_attitude) { ++r.missed; continue; }
+    pin.push_back({res.attitude_pinhole, truth});
+    pap.push_back({res.attitude_paper, truth});
+  }
+  r.pinhole = attitude_error_stats(pin);
+  r.paper = attitude_error_stats(pap);
+  return r;
+}
+}  // namespace
+
+TEST(PipelineSim, RollWithinHalfADegreeOnHazyCloudyNoisyFrames) {
+  const CameraModel cam = test::test_camera();
+  const SimRun r = run_frames(cam, cam, 24, 11, SceneParams{});
+  EXPECT_EQ(r.missed, 0);
+  EXPECT_LE(r.pinhole.roll_rmse, 0.5);
+  // Aerial haze lowers the visible edge a little: pitch reads high, but by well under a degree.
+  EXPECT_LE(r.pinhole.pitch_rmse, 1.0);
+  EXPECT_GT(r.pinhole.pitch_bias, 0.0);
+  // The paper's sky-fraction model is worse in pitch once the aircraft rolls (Fig. 8).
+  EXPECT_GT(r.paper.pitch_rmse, r.pinhole.pitch_rmse);
+}
+
+TEST(PipelineSim, NoHazeNoBias) {
+  const CameraModel cam = test::test_camera();
+  SceneParams clear;
+  clear.visibility_m = 0;
+  const SimRun r = run_frames(cam, cam, 12, 5, clear);
+  EXPECT_EQ(r.missed, 0);
+  EXPECT_LE(r.pinhole.roll_rmse, 0.3);
+  EXPECT_LE(std::fabs(r.pinhole.pitch_bias), 0.25);
+}
+
+TEST(PipelineSim, LensDistortionIsRemovedBeforeTheFit) {
+  CameraModel cam = test::test_camera({480, 300}, 90);
+  cam.dist = {-0.22, 0.05, 0, 0, 0};
+  CameraModel ignorant = cam;
+  ignorant.dist = {0, 0, 0, 0, 0};
+  SceneParams clear;
+  clear.visibility_m = 0;
+  const SimRun with = run_frames(cam, cam, 12, 9, clear);
+  const SimRun without = run_frames(cam, ignorant, 12, 9, clear);
+  EXPECT_EQ(with.missed, 0);
+  EXPECT_LE(with.pinhole.roll_rmse, 0.5);
+  EXPECT_LE(with.pinhole.pitch_rmse, 0.5);
+  EXPECT_GT(without.pinhole.pitch_rmse + without.pinhole.roll_rmse, with.pinhole.pitch_rmse + with.pinhole.roll_rmse);
+}

@@ -1,0 +1,119 @@
+// GHLD stage 1 (III-B): the modified graph segmentation.
+#include "ghld/segment.hpp"
+#include "horizon/types.hpp"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <set>
+
+using namespace horizon::ghld;
+
+namespace {
+// Top: bright smooth sky; bottom: dark ground with texture; a vertical `ramp` of pixels between.
+cv::Mat sky_over_ground(int W, int H, int ramp, uint64_t seed = 3) {
+  cv::Mat g(H, W, CV_8U);
+  cv::RNG rng(seed);
+  const int y0 = H / 2 - ramp / 2;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const double sky = 200 + 10.0 * y / H;
+      const double ground = 60 + rng.uniform(-15, 15);
+      double t = ramp > 0 ? std::clamp((y - y0) / double(ramp), 0.0, 1.0) : (y >= H / 2 ? 1.0 : 0.0);
+      g.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(sky * (1 - t) + ground * t);
+    }
+  return g;
+}
+}  // namespace
+
+TEST(Segment, UniformImageIsOneComponent) {
+  cv::Mat g(60, 80, CV_8U, cv::Scalar(128));
+  const auto s = segment_graph(g, SegmentParams{});
+  EXPECT_EQ(s.count, 1);
+}
+
+TEST(Segment, LabelsAreCompactAndComponentsAtLeastThrS) {
+  const cv::Mat g = sky_over_ground(160, 100, 0);
+  SegmentParams p;
+  const auto s = segment_graph(g, p);
+  ASSERT_GT(s.count, 1);
+  std::vector<int> size(size_t(s.count), 0);
+  for (int y = 0; y < g.rows; ++y)
+    for (int x = 0; x < g.cols; ++x) {
+      const int l = s.labels.at<int>(y, x);
+      ASSERT_GE(l, 0);
+      ASSERT_LT(l, s.count);
+      ++size[size_t(l)];
+    }
+  for (int n : size) EXPECT_GE(n, p.thr_s) << "post-processing must merge components below ThrS";
+}
+
+TEST(Segment, SkyIsOneComponentSeparateFromGround) {
+  // With d_n = 3 every edge of the last sky row towards the rows above or below spans the step,
+  // so that row forms its own thin strip along the edge; every other sky pixel is one component
+  // and no ground pixel joins it.
+  const cv::Mat g = sky_over_ground(160, 100, 0);
+  const auto s = segment_graph(g, SegmentParams{});
+  const int sky = s.labels.at<int>(5, 5);
+  for (int y = 0; y < 49; ++y)
+    for (int x = 0; x < 160; ++x) ASSERT_EQ(s.labels.at<int>(y, x), sky) << "at " << x << "," << y;
+  for (int y = 50; y < 100; ++y)
+    for (int x = 0; x < 160; ++x) ASSERT_NE(s.labels.at<int>(y, x), sky) << "at " << x << "," << y;
+  // With d_n = 1 ([28]) there is no strip: the sky is exactly the top half.
+  SegmentParams p;
+  p.d_n = 1;
+  const auto s1 = segment_graph(g, p);
+  for (int x = 0; x < 160; ++x) EXPECT_EQ(s1.labels.at<int>(49, x), s1.labels.at<int>(0, 0));
+}
+
+TEST(Segment, DistanceDnKeepsASlowRampApart) {
+  // A slow ramp (≈ 3 grey levels per pixel) between sky and ground: with d_n = 1 ([28]) each
+  // edge weighs ≈ 3 < b + Int and the sky leaks into the ground; with d_n = 3 the weights
+  // accumulate along the distance (≈ 9) and the boundary holds (III-B, modification 2).
+  const cv::Mat g = sky_over_ground(160, 120, 48);
+  SegmentParams p;
+  p.thr_i = 1000;  // isolate the effect of d_n from the global intensity term
+  p.thr_w = 1000;
+  p.d_n = 1;
+  const auto s1 = segment_graph(g, p);
+  p.d_n = 3;
+  const auto s3 = segment_graph(g, p);
+  auto same = [](const Segmentation& s) { return s.labels.at<int>(2, 80) == s.labels.at<int>(117, 80); };
+  EXPECT_TRUE(same(s1)) << "with d_n = 1 the ramp should not stop the merging";
+  EXPECT_FALSE(same(s3)) << "with d_n = 3 the ramp should separate sky from ground";
+}
+
+TEST(Segment, GlobalIntensityTermStopsMergingAcrossAGentleGradient) {
+  // 0.5 grey levels per pixel from 220 down to 100: every local edge is tiny, so without ThrI the
+  // whole image is one component; with ThrI = 50 the two ends cannot merge (eq. (1), line 2).
+  cv::Mat g(40, 240, CV_8U);
+  for (int y = 0; y < g.rows; ++y)
+    for (int x = 0; x < g.cols; ++x) g.at<uint8_t>(y, x) = uint8_t(220 - x / 2);
+  SegmentParams p;
+  p.thr_i = 1000;
+  EXPECT_EQ(segment_graph(g, p).count, 1);
+  p.thr_i = 50;
+  const auto s = segment_graph(g, p);
+  EXPECT_NE(s.labels.at<int>(20, 0), s.labels.at<int>(20, 239));
+}
+
+TEST(Segment, WorkspaceReuseGivesIdenticalResults) {
+  const cv::Mat a = sky_over_ground(160, 100, 10, 1), b = sky_over_ground(120, 90, 0, 2);
+  SegmentWorkspace ws;
+  const auto a1 = segment_graph(a, SegmentParams{}, ws);
+  segment_graph(b, SegmentParams{}, ws);
+  const auto a2 = segment_graph(a, SegmentParams{}, ws);
+  EXPECT_EQ(a1.count, a2.count);
+  EXPECT_EQ(cv::countNonZero(a1.labels != a2.labels), 0);
+}
+
+TEST(Segment, RejectsInvalidParameters) {
+  SegmentParams p;
+  p.d_n = 0;
+  EXPECT_THROW(p.validate(), horizon::Error);
+  p = SegmentParams{};
+  p.k = std::nan("");
+  EXPECT_THROW(p.validate(), horizon::Error);
+  cv::Mat colour(10, 10, CV_8UC3);
+  EXPECT_THROW(segment_graph(colour, SegmentParams{}), horizon::Error);
+}

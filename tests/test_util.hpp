@@ -1,0 +1,46 @@
+// Helpers shared by the tests: rendered scenes with exact truth, temporary folders.
+#pragma once
+
+#include "horizon/sim.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace horizon::test {
+
+// A clean, noise-free scene (no clouds, no haze) so the visible edge is the true horizon.
+inline SceneParams clean_scene(uint64_t seed = 1) {
+  SceneParams s;
+  s.visibility_m = 0;
+  s.cloud_cover = 0;
+  s.noise_sigma = 0;
+  s.seed = seed;
+  return s;
+}
+
+inline CameraModel test_camera(cv::Size size = {480, 300}, double hfov = 73.3) {
+  return CameraModel::from_hfov(size, hfov);
+}
+
+// The shared folder beside the project (or $HORIZON_SHARED).
+inline std::filesystem::path shared_dir() {
+  if (const char* e = std::getenv("HORIZON_SHARED")) return e;
+  return HORIZON_SHARED_DIR;
+}
+
+struct TempDir {
+  std::filesystem::path path;
+  explicit TempDir(const std::string& name) {
+    path = std::filesystem::temp_directory_path() /
+           ("horizon_test_" + name + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            std::to_string(reinterpret_cast<uintptr_t>(this)));
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() { std::error_code ec; std::filesystem::remove_all(path, ec); }
+};
+
+}  // namespace horizon::test
