@@ -20,6 +20,9 @@ build: configure
 demo: build
 	./$(BUILD)/horizon demo
 
+bench: build
+	./$(BUILD)/bench/bench_ghld --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
