@@ -23,6 +23,8 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-deprecated-enum-enu
 # The library: public API in include/, stages and internals in src/.
 add_library(horizon
   src/geometry/line.cpp
+  src/geometry/line_fit.cpp
+  src/refine/edge_refine.cpp
   src/geometry/camera.cpp
   src/geometry/attitude.cpp
   src/image/image.cpp
@@ -30,7 +32,6 @@ add_library(horizon
   src/ghld/cascade.cpp
   src/ghld/sky_grow.cpp
   src/ghld/line_extract.cpp
-  src/ghld/edge_refine.cpp
   src/ghld/detector.cpp
   src/pipeline/pipeline.cpp
   src/eval/metrics.cpp

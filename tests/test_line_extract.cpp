@@ -1,6 +1,7 @@
 // GHLD stage 3 (III-D, Algorithm 1) and the refinements beyond it, on rendered horizons.
 #include "ghld/detector.hpp"
 #include "ghld/line_extract.hpp"
+#include "geometry/line_fit.hpp"
 #include "horizon/attitude.hpp"
 #include "horizon/eval.hpp"
 #include "test_util.hpp"
@@ -63,10 +64,10 @@ TEST(LineExtract, CleanRenderedHorizonWithinATenthOfADegree) {
 TEST(LineExtract, FitLineTls) {
   std::vector<cv::Point2d> pts;
   for (int i = 0; i < 50; ++i) pts.emplace_back(i, 0.5 * i + 3);
-  const auto l = ghld::fit_line_tls(pts);
+  const auto l = fit_line_tls(pts);
   ASSERT_TRUE(l);
   EXPECT_NEAR(std::fabs(l->angle_deg()), std::atan(0.5) * 180 / CV_PI, 1e-9);
   EXPECT_NEAR(l->signed_distance({10, 8}), 0, 1e-9);
-  EXPECT_FALSE(ghld::fit_line_tls({{1, 1}}));
-  EXPECT_FALSE(ghld::fit_line_tls({{1, 1}, {1, 1}}));
+  EXPECT_FALSE(fit_line_tls({{1, 1}}));
+  EXPECT_FALSE(fit_line_tls({{1, 1}, {1, 1}}));
 }

@@ -1,6 +1,6 @@
 #include "horizon/attitude.hpp"
 
-#include "ghld/line_extract.hpp"  // fit_line_tls
+#include "geometry/line_fit.hpp"
 
 #include <cmath>
 
@@ -54,7 +54,7 @@ Line line_from_attitude(const Attitude& att, const CameraModel& cam) {
 Line undistort_line(const Line& line_raw, const std::vector<cv::Point2d>& boundary_raw, const CameraModel& cam) {
   if (!cam.has_distortion() || boundary_raw.size() < 2) return line_raw;
   const auto ideal = cam.undistort_points(boundary_raw);
-  auto fit = ghld::fit_line_tls(ideal);
+  auto fit = fit_line_tls(ideal);
   if (!fit) return line_raw;
   // Sky side: map a point 10 px into the sky (raw) to ideal coordinates.
   cv::Point2d foot(0, 0);

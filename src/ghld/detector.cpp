@@ -96,7 +96,7 @@ Detection GhldDetector::detect(const cv::Mat& bgr8) {
     // On the input frame's own edges, at its resolution (edge_refine.hpp).
     boundary_in_.clear();
     for (auto& p : lr.boundary) boundary_in_.push_back(to_input(p));
-    const EdgeRefineResult er = refine_on_edges(gray_, det.line, boundary_in_, params_.edges);
+    const refine::EdgeRefineResult er = refine::refine_on_edges(gray_, det.line, boundary_in_, params_.edges);
     if (er.refined) {
       det.line = er.line;
       det.boundary_px = er.points;

@@ -3,11 +3,11 @@
 #pragma once
 
 #include "ghld/cascade.hpp"
-#include "ghld/edge_refine.hpp"
 #include "ghld/line_extract.hpp"
 #include "ghld/segment.hpp"
 #include "ghld/sky_grow.hpp"
 #include "horizon/detector.hpp"
+#include "refine/edge_refine.hpp"
 
 namespace horizon::ghld {
 
@@ -16,7 +16,7 @@ struct GhldParams {
   CascadeParams cascade;
   SkyGrowParams grow;  // beyond the paper (sky_grow.hpp)
   LineParams line;
-  EdgeRefineParams edges;  // beyond the paper (edge_refine.hpp)
+  refine::EdgeRefineParams edges;  // beyond the paper (edge_refine.hpp)
   int process_max_side = 480;  // IV-A: frames were downsampled to 480×300 for real time
 
   // The parameters exactly as published (III-B, III-C, Algorithm 1).

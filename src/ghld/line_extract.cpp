@@ -1,5 +1,7 @@
 #include "ghld/line_extract.hpp"
 
+#include "geometry/line_fit.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -16,23 +18,6 @@ void LineParams::validate() const {
   if (!(refine_band_px > 0) || !(refine_min_band_px > 0)) fail("refine bands must be > 0");
 }
 
-std::optional<Line> fit_line_tls(const std::vector<cv::Point2d>& pts) {
-  if (pts.size() < 2) return std::nullopt;
-  double mx = 0, my = 0;
-  for (auto& p : pts) { mx += p.x; my += p.y; }
-  mx /= double(pts.size());
-  my /= double(pts.size());
-  double sxx = 0, sxy = 0, syy = 0;
-  for (auto& p : pts) {
-    const double dx = p.x - mx, dy = p.y - my;
-    sxx += dx * dx; sxy += dx * dy; syy += dy * dy;
-  }
-  if (sxx + syy <= 1e-12) return std::nullopt;
-  // Direction = principal eigenvector of the scatter matrix.
-  const double angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
-  return Line::from_angle_point(angle, {mx, my});
-}
-
 namespace {
 
 // Orientation of a segment folded into (−90°, 90°].
@@ -41,11 +26,6 @@ double segment_angle_deg(const cv::Vec4f& s) {
   while (a <= -90) a += 180;
   while (a > 90) a -= 180;
   return a;
-}
-double angle_diff_deg(double a, double b) {  // orientation difference in [0, 90]
-  double d = std::fabs(a - b);
-  d = std::fmod(d, 180.0);
-  return std::min(d, 180.0 - d);
 }
 double seg_len(const cv::Vec4f& s) { return std::hypot(double(s[2] - s[0]), double(s[3] - s[1])); }
 
@@ -232,19 +212,8 @@ LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, Li
       if (std::fabs(line->signed_distance(q)) < 2.0) out.inliers.push_back(q);
   }
 
-  // Sky side: the side where the mask has the larger sky fraction (sampled on a grid).
-  long long pos_n = 0, pos_sky = 0, neg_n = 0, neg_sky = 0;
-  const int step = std::max(1, std::min(W, H) / 64);
-  for (int y = 0; y < H; y += step) {
-    const uint8_t* M = ws.filled.ptr<uint8_t>(y);
-    for (int x = 0; x < W; x += step) {
-      const bool sky = M[x] != 0;
-      if (line->signed_distance({double(x), double(y)}) > 0) { ++pos_n; pos_sky += sky; }
-      else { ++neg_n; neg_sky += sky; }
-    }
-  }
-  const double fpos = pos_n ? double(pos_sky) / pos_n : 0, fneg = neg_n ? double(neg_sky) / neg_n : 0;
-  out.line = fpos >= fneg ? *line : line->flipped();
+  // Sky side: the side where the mask has the larger sky fraction.
+  out.line = orient_toward_mask(*line, ws.filled);
 
   size_t near = 0;
   for (auto& q : out.boundary) near += std::fabs(out.line.signed_distance(q)) < 2.0;

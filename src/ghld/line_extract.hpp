@@ -60,7 +60,4 @@ struct LineResult {
 
 LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws);
 
-// Total-least-squares line through points (orientation arbitrary). Requires ≥ 2 distinct points.
-std::optional<Line> fit_line_tls(const std::vector<cv::Point2d>& pts);
-
 }  // namespace horizon::ghld

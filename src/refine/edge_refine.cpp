@@ -1,14 +1,14 @@
-#include "ghld/edge_refine.hpp"
+#include "refine/edge_refine.hpp"
 
-#include "ghld/line_extract.hpp"  // fit_line_tls
+#include "geometry/line_fit.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace horizon::ghld {
+namespace horizon::refine {
 
 void EdgeRefineParams::validate() const {
-  auto fail = [](const std::string& m) { throw Error("GHLD edge refinement parameters: " + m); };
+  auto fail = [](const std::string& m) { throw Error("edge refinement parameters: " + m); };
   if (!(radius_fraction > 0 && radius_fraction < 0.5)) fail("radius_fraction must be in (0, 0.5)");
   if (!(departure > 0 && departure < 1)) fail("departure must be in (0, 1)");
   if (!(min_contrast >= 0)) fail("min_contrast must be >= 0");
@@ -98,4 +98,4 @@ EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::
   return out;
 }
 
-}  // namespace horizon::ghld
+}  // namespace horizon::refine

@@ -1,4 +1,5 @@
-// Beyond the paper: place the sky-ground boundary on the image's own edge, at input resolution.
+// Beyond the papers: place the sky-ground boundary on the image's own edge, at input resolution.
+// Shared by every detection method (GHLD and HSV both end with it in their default presets).
 //
 // The graph segmentation lets the sky component run a few pixels into the hazy band above distant
 // terrain (the slow intensity change of III-A property 3), so the component's boundary lies
@@ -18,7 +19,7 @@
 
 #include <vector>
 
-namespace horizon::ghld {
+namespace horizon::refine {
 
 struct EdgeRefineParams {
   bool enabled = false;
@@ -42,4 +43,4 @@ struct EdgeRefineResult {
 EdgeRefineResult refine_on_edges(const cv::Mat& gray8, const Line& line, const std::vector<cv::Point2d>& boundary,
                                  const EdgeRefineParams& params);
 
-}  // namespace horizon::ghld
+}  // namespace horizon::refine

@@ -1,0 +1,23 @@
+// Line fitting helpers shared by every detection method.
+#pragma once
+
+#include "horizon/types.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <vector>
+
+namespace horizon {
+
+// Total-least-squares line through points (orientation arbitrary). Requires ≥ 2 distinct points.
+std::optional<Line> fit_line_tls(const std::vector<cv::Point2d>& pts);
+
+// Orient `line` so that its positive side is the side of `sky_mask` (CV_8U, non-zero = sky, in
+// the line's pixels) with the larger sky fraction, sampled on a grid of about 64 × 64 points.
+Line orient_toward_mask(const Line& line, const cv::Mat& sky_mask);
+
+// Orientation difference of two directions in degrees, in [0, 90].
+double angle_diff_deg(double a_deg, double b_deg);
+
+}  // namespace horizon
