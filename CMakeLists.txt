@@ -33,6 +33,11 @@ add_library(horizon
   src/ghld/sky_grow.cpp
   src/ghld/line_extract.cpp
   src/ghld/detector.cpp
+  src/hsv/dehaze.cpp
+  src/hsv/segment.cpp
+  src/hsv/edges.cpp
+  src/hsv/detector.cpp
+  src/pipeline/detector_factory.cpp
   src/pipeline/pipeline.cpp
   src/eval/metrics.cpp
   src/eval/dataset.cpp
@@ -54,6 +59,7 @@ add_executable(horizon_cli
   apps/horizon/cmd_eval.cpp
   apps/horizon/cmd_simulate.cpp
   apps/horizon/cmd_demo.cpp
+  apps/horizon/cmd_enhance.cpp
 )
 set_target_properties(horizon_cli PROPERTIES OUTPUT_NAME horizon)
 target_include_directories(horizon_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -1,5 +1,7 @@
 // GHLD stage and pipeline timings on rendered frames (one thread). `make bench` runs it.
 #include "ghld/detector.hpp"
+#include "hsv/dehaze.hpp"
+#include "hsv/detector.hpp"
 #include "horizon/sim.hpp"
 
 #include <benchmark/benchmark.h>
@@ -35,8 +37,27 @@ void BM_Detect(benchmark::State& st, bool paper) {
   for (auto _ : st) benchmark::DoNotOptimize(det.detect(f));
   st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
 }
+void BM_Dehaze(benchmark::State& st) {
+  cv::setNumThreads(1);
+  const cv::Size s = kSizes[st.range(0)];
+  const cv::Mat f = frame(s);
+  hsv::DehazeWorkspace ws;
+  for (auto _ : st) benchmark::DoNotOptimize(hsv::dehaze(f, hsv::DehazeParams{}, ws));
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
+}
+
+void BM_DetectHsv(benchmark::State& st) {
+  cv::setNumThreads(1);
+  const cv::Size s = kSizes[st.range(0)];
+  const cv::Mat f = frame(s);
+  hsv::HsvDetector det(hsv::HsvParams::tuned());
+  for (auto _ : st) benchmark::DoNotOptimize(det.detect(f));
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
+}
 }  // namespace
 
+BENCHMARK(BM_Dehaze)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectHsv)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default, false)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, paper, true)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);

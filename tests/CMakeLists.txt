@@ -11,6 +11,8 @@ set(HORIZON_TESTS
   test_pipeline_sim
   test_eval_metrics
   test_bad_input
+  test_dehaze
+  test_hsv
   test_cli
   test_dataset
 )

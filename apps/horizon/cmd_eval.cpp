@@ -27,6 +27,8 @@ struct EvalArgs {
   std::string dataset;
   std::string out_dir;
   int worst = 12;
+  double blue_sky = 0;
+  std::string row_label;  // --row: print one Markdown table row instead of the report
   CommonArgs common;
 };
 
@@ -47,6 +49,7 @@ int run_eval(const EvalArgs& a) {
   EvalOptions o;
   o.dataset = a.dataset;
   o.pipeline = make_pipeline_options(a.common);
+  o.blue_sky_min_fraction = a.blue_sky;
   Progress progress(a.common.quiet, "eval");
   o.progress = [&](int d, int t) { progress.update(d, t); };
   const auto frames = evaluate_dataset(o);
@@ -56,8 +59,13 @@ int run_eval(const EvalArgs& a) {
   const std::string out_dir = a.out_dir.empty() ? "out/eval" : a.out_dir;
   fs::create_directories(out_dir);
 
-  std::printf("horizon eval %s  (method %s, preset %s, %d frames)\n", a.dataset.c_str(), a.common.method.c_str(),
-              a.common.preset.c_str(), s.frames);
+  if (!a.row_label.empty()) {
+    std::printf("| %s | %.1f %% | %.3f° | %.1f %% | %.2f ms | %d / %d |\n", a.row_label.c_str(), 100 * s.pass_rate,
+                s.mean_angle_deg, 100 * s.hlw_auc, s.ms_median, s.confident_wrong, s.frames);
+  }
+  if (!a.row_label.empty()) return s.decode_errors ? 1 : 0;
+  std::printf("horizon eval %s  (method %s%s, preset %s, %d frames)\n", a.dataset.c_str(), a.common.method.c_str(),
+              a.common.dehaze ? " + dehaze" : "", a.common.preset.c_str(), s.frames);
   std::printf("  %-28s %8.2f %%\n", "pass (angle<5°, |Δρ|/H<5%)", 100 * s.pass_rate);
   std::printf("  %-28s %8.3f °   (median %.3f °)\n", "mean angle error", s.mean_angle_deg, s.median_angle_deg);
   std::printf("  %-28s %8.2f px  (%.2f %% of H)\n", "mean |Δρ|", s.mean_rho_px, 100 * s.mean_rho_rel);
@@ -72,6 +80,7 @@ int run_eval(const EvalArgs& a) {
   j["dataset"] = a.dataset;
   j["method"] = a.common.method;
   j["preset"] = a.common.preset;
+  j["dehaze"] = a.common.dehaze;
   j["summary"] = {{"frames", s.frames}, {"pass_rate", num(s.pass_rate)}, {"mean_angle_deg", num(s.mean_angle_deg)},
                   {"median_angle_deg", num(s.median_angle_deg)}, {"mean_rho_px", num(s.mean_rho_px)},
                   {"mean_rho_rel", num(s.mean_rho_rel)}, {"hlw_auc", num(s.hlw_auc)}, {"mean_iou", num(s.mean_iou)},
@@ -160,6 +169,9 @@ Runner add_eval(CLI::App& app) {
   c->add_option("dataset", args->dataset, "Dataset folder")->required();
   c->add_option("--out,-o", args->out_dir, "Folder for eval.json and the worst frames' overlays (default out/eval)");
   c->add_option("--worst", args->worst, "How many worst frames to list and draw")->capture_default_str();
+  c->add_option("--blue-sky", args->blue_sky,
+                 "Only frames where at least this fraction of the labelled sky is blue by the second paper's rule (H in [0.5, 0.7], S >= 0.3)");
+  c->add_option("--row", args->row_label, "Print only one Markdown table row with this label (pass, angle, AUC, time, confident wrong)");
   add_common_options(c, args->common);
   return [args] { return run_eval(*args); };
 }

@@ -14,5 +14,6 @@ Runner add_detect(CLI::App& app);
 Runner add_eval(CLI::App& app);
 Runner add_simulate(CLI::App& app);
 Runner add_demo(CLI::App& app);
+Runner add_enhance(CLI::App& app);
 
 }  // namespace horizon::cli

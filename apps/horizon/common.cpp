@@ -15,6 +15,7 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
       ->check(CLI::IsMember({"pinhole", "paper"}))->capture_default_str();
   app->add_option("--process-max-side", a.process_max_side,
                   "Downscale frames whose longer side exceeds this before detection (0 = preset, -1 = full resolution)");
+  app->add_flag("--dehaze", a.dehaze, "Run the Retinex + dark-channel dehazing front end before the method");
   app->add_flag("--quiet,-q", a.quiet, "No progress on stderr");
 }
 
@@ -23,6 +24,7 @@ PipelineOptions make_pipeline_options(const CommonArgs& a) {
   o.detector.method = a.method;
   o.detector.preset = a.preset;
   o.detector.process_max_side = a.process_max_side;
+  o.detector.dehaze = a.dehaze;
   o.hfov_deg = a.hfov_deg;
   o.attitude_model = a.attitude_model;
   if (!a.camera_file.empty()) o.camera = CameraModel::from_yaml(a.camera_file);

@@ -17,6 +17,7 @@ struct CommonArgs {
   std::string attitude_model = "pinhole";
   int process_max_side = 0;
   bool quiet = false;
+  bool dehaze = false;
 };
 
 void add_common_options(CLI::App* app, CommonArgs& args);

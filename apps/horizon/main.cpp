@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   add(horizon::cli::add_eval(app));
   add(horizon::cli::add_simulate(app));
   add(horizon::cli::add_demo(app));
+  add(horizon::cli::add_enhance(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -13,11 +13,12 @@
 namespace horizon {
 
 struct DetectorOptions {
-  std::string method = "ghld";     // "ghld" (seed 000)
+  std::string method = "ghld";     // "ghld" (seed 000) or "hsv" (seed 001, Section 2)
   std::string preset = "default";  // "default": our tuned parameters; "paper": the paper's, as published
   // Frames whose longer side exceeds this are downscaled before detection (the paper works at
   // 480×300 and 240×150). 0 = the preset's own choice; < 0 = full resolution.
   int process_max_side = 0;
+  bool dehaze = false;  // run the Retinex + dark-channel front end (seed 001, 2.1) first
   void validate() const;  // throws horizon::Error
 };
 

@@ -66,7 +66,13 @@ struct EvalOptions {
   std::string dataset;          // folder with images/, label.csv and optionally masks/sky/
   PipelineOptions pipeline;
   std::function<void(int done, int total)> progress;  // optional
+  // Keep only "blue-sky" frames: at least this fraction of the labelled sky (masks/sky/) passes
+  // the second paper's colour rule H ∈ [0.5, 0.7], S ≥ 0.3. 0 = all frames.
+  double blue_sky_min_fraction = 0;
 };
+
+// Fraction of the sky pixels of `truth_mask` whose colour passes H ∈ [0.5, 0.7] and S ≥ 0.3.
+double blue_sky_fraction(const cv::Mat& bgr8, const cv::Mat& truth_mask);
 
 std::vector<FrameEval> evaluate_dataset(const EvalOptions& options);
 EvalSummary summarise(const std::vector<FrameEval>& frames);

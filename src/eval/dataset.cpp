@@ -62,6 +62,20 @@ std::vector<LineLabel> read_labels(const std::string& path) {
   return out;
 }
 
+double blue_sky_fraction(const cv::Mat& bgr8, const cv::Mat& truth) {
+  cv::Mat hsv;
+  cv::cvtColor(bgr8, hsv, cv::COLOR_BGR2HSV);
+  long long n = 0, blue = 0;
+  for (int y = 0; y < hsv.rows; ++y)
+    for (int x = 0; x < hsv.cols; ++x)
+      if (truth.at<uint8_t>(y, x)) {
+        const cv::Vec3b v = hsv.at<cv::Vec3b>(y, x);
+        ++n;
+        blue += v[0] >= 90 && v[0] <= 126 && v[1] >= 77;  // H·180 ∈ [90, 126], S·255 ≥ 76.5
+      }
+  return n ? double(blue) / double(n) : 0.0;
+}
+
 std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
   const fs::path root(o.dataset);
   if (!fs::is_directory(root)) throw Error(o.dataset + ": not a folder (expected a dataset with images/ and label.csv)");
@@ -79,6 +93,14 @@ std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
     cv::Mat img;
     try {
       img = read_image_bgr8(img_path.string());
+      if (o.blue_sky_min_fraction > 0) {
+        const fs::path mp = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
+        cv::Mat truth = cv::imread(mp.string(), cv::IMREAD_GRAYSCALE);
+        if (truth.empty() || truth.size() != img.size() || blue_sky_fraction(img, truth > 127) < o.blue_sky_min_fraction) {
+          if (o.progress) o.progress(++done, int(labels.size()));
+          continue;
+        }
+      }
       fe.result = pipe.process(img);
     } catch (const Error& e) {
       fe.error = e.what();

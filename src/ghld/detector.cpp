@@ -92,6 +92,7 @@ Detection GhldDetector::detect(const cv::Mat& bgr8) {
   }
   det.has_horizon = true;
   det.line = lr.line.mapped(sx, 0.5 * (sx - 1), sy, 0.5 * (sy - 1));
+  double sharpness = 1.0;
   if (params_.edges.enabled) {
     // On the input frame's own edges, at its resolution (edge_refine.hpp).
     boundary_in_.clear();
@@ -101,6 +102,7 @@ Detection GhldDetector::detect(const cv::Mat& bgr8) {
       det.line = er.line;
       det.boundary_px = er.points;
     }
+    sharpness = refine::sharpness_factor(er, params_.edges, bgr8.size());
   }
   if (det.boundary_px.empty()) {
     det.boundary_px.reserve(lr.inliers.size());
@@ -113,33 +115,10 @@ Detection GhldDetector::detect(const cv::Mat& bgr8) {
   }
   // Confidence: how sky-like the component is (its score (3), ≥ Thr_score), times how much of
   // its boundary the line explains (a ragged tree line or a wrong component explains little),
-  // times how much smoother it is than the rest (sky is smooth; a bright field is not).
-  det.confidence = std::clamp(det.sky_score * lr.support * smoothness_factor(*work, det.sky_mask), 0.0, 1.0);
+  // times how much smoother it is than the rest (sky is smooth; a bright field is not), times
+  // how sharp the edge is (a hazy transition leaves the true horizon's position uncertain).
+  det.confidence = std::clamp(det.sky_score * lr.support * smoothness_factor(*work, det.sky_mask) * sharpness, 0.0, 1.0);
   return det;
 }
 
 }  // namespace horizon::ghld
-
-namespace horizon {
-
-void DetectorOptions::validate() const {
-  const auto ms = detector_methods();
-  if (std::find(ms.begin(), ms.end(), method) == ms.end())
-    throw Error("detector: unknown method '" + method + "' (expected one of: ghld)");
-  const auto ps = detector_presets();
-  if (std::find(ps.begin(), ps.end(), preset) == ps.end())
-    throw Error("detector: unknown preset '" + preset + "' (expected default or paper)");
-}
-
-std::vector<std::string> detector_methods() { return {"ghld"}; }
-std::vector<std::string> detector_presets() { return {"default", "paper"}; }
-
-std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
-  o.validate();
-  auto p = o.preset == "paper" ? ghld::GhldParams::paper() : ghld::GhldParams::tuned();
-  if (o.process_max_side > 0) p.process_max_side = o.process_max_side;
-  if (o.process_max_side < 0) p.process_max_side = 0;
-  return std::make_unique<ghld::GhldDetector>(p);
-}
-
-}  // namespace horizon

@@ -15,6 +15,7 @@ void EdgeRefineParams::validate() const {
   if (!(band_fraction > 0) || !(min_band_fraction > 0)) fail("bands must be > 0");
   if (iterations < 1) fail("iterations must be >= 1");
   if (max_points < 2) fail("max_points must be >= 2");
+  if (!(width_tolerance > 0)) fail("width_tolerance must be > 0");
 }
 
 namespace {
@@ -34,6 +35,11 @@ double median_inplace(std::vector<float>& v) {
 }
 }  // namespace
 
+double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv::Size image) {
+  if (!r.refined) return 1.0;
+  return std::clamp(1.0 - r.transition_px / (p.width_tolerance * image.height), 0.0, 1.0);
+}
+
 EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
                                  const EdgeRefineParams& p) {
   p.validate();
@@ -48,6 +54,7 @@ EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::
 
   std::vector<float> prof(size_t(n_steps) + 1), tmp;
   std::vector<cv::Point2d> moved;
+  std::vector<double> widths;
   moved.reserve(boundary.size() / stride + 1);
   for (size_t i = 0; i < boundary.size(); i += stride) {
     const cv::Point2d q = boundary[i];
@@ -63,18 +70,26 @@ EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::
     const double ground = median_inplace(tmp);
     const double contrast = ground - sky;
     if (std::fabs(contrast) < p.min_contrast) continue;
-    const double thr = sky + p.departure * contrast;
-    for (int k = 1; k <= n_steps; ++k) {
-      const double a = prof[size_t(k - 1)], b = prof[size_t(k)];
-      if ((contrast > 0 && b >= thr && a < thr) || (contrast < 0 && b <= thr && a > thr)) {
-        const double f = (thr - a) / (b - a);
-        const double t = R - (k - 1 + f) * (2 * R / n_steps);
-        moved.emplace_back(q.x + t * n.x, q.y + t * n.y);
-        break;
+    const double thr = sky + p.departure * contrast, thr_end = sky + (1 - p.departure) * contrast;
+    // First crossing of `level` coming from the sky, as a sub-sample index (−1 if none).
+    auto crossing = [&](double level, int from) {
+      for (int k = std::max(1, from); k <= n_steps; ++k) {
+        const double a = prof[size_t(k - 1)], b = prof[size_t(k)];
+        if ((contrast > 0 && b >= level && a < level) || (contrast < 0 && b <= level && a > level))
+          return k - 1 + (level - a) / (b - a);
       }
-    }
+      return -1.0;
+    };
+    const double k0 = crossing(thr, 1);
+    if (k0 < 0) continue;
+    const double t = R - k0 * (2 * R / n_steps);
+    moved.emplace_back(q.x + t * n.x, q.y + t * n.y);
+    const double k1 = crossing(thr_end, int(std::floor(k0)) + 1);
+    widths.push_back(k1 < 0 ? 2 * R : (k1 - k0) * (2 * R / n_steps));
   }
   if (moved.size() < 8) return out;
+  std::nth_element(widths.begin(), widths.begin() + long(widths.size() / 2), widths.end());
+  out.transition_px = widths[widths.size() / 2];
 
   Line cur = line;
   double band = p.band_fraction * longer;

@@ -30,6 +30,9 @@ struct EdgeRefineParams {
   double min_band_fraction = 0.015;
   int iterations = 3;
   int max_points = 2000;           // boundary points used (evenly subsampled beyond this)
+  // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
+  // clamped to [0, 1] (the usual pass tolerance is 5 % of the height).
+  double width_tolerance = 0.05;
   void validate() const;
 };
 
@@ -37,7 +40,14 @@ struct EdgeRefineResult {
   bool refined = false;
   Line line;                        // input pixels, sky on the positive side
   std::vector<cv::Point2d> points;  // the moved boundary points the line was fitted to
+  // Median width of the sky-to-ground transition along the normal: from the departure crossing
+  // to where the profile has covered (1 − departure) of the contrast, in pixels. A sharp edge is
+  // a few pixels wide; aerial haze spreads it, and the true horizon can then lie anywhere in it.
+  double transition_px = 0;
 };
+
+// 1 − transition_px / (width_tolerance · image height), clamped to [0, 1].
+double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv::Size image);
 
 // `gray8`: the input frame's grey image; `line`, `boundary`: in the same pixels.
 EdgeRefineResult refine_on_edges(const cv::Mat& gray8, const Line& line, const std::vector<cv::Point2d>& boundary,
