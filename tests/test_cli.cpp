@@ -118,3 +118,32 @@ TEST(Cli, DemoRunsAndWritesItsOutputs) {
   EXPECT_TRUE(std::filesystem::exists(d.path / "demo" / "attitude.csv"));
   EXPECT_GT(std::filesystem::file_size(d.path / "demo" / "overlay.avi"), 1000u);
 }
+
+TEST(Cli, EnhanceWritesDehazedImagesAndQualityFigures) {
+  test::TempDir d("enhance");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 2 --visibility 1000", d.path).status, 0);
+  const Result r = run("enhance " + (d.path / "sim" / "images").string() + " --out " + (d.path / "enh").string(), d.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = parse_csv(r.out);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0][0], "file");
+  EXPECT_EQ(rows[0][1], "entropy_before");
+  for (size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_GT(std::stod(rows[i][2]), std::stod(rows[i][1])) << "entropy must rise on a hazy frame";
+    EXPECT_TRUE(std::filesystem::exists(rows[i].back()));
+  }
+}
+
+TEST(Cli, HsvMethodAbstainsOnOvercastAndDetectsUnderBlueSky) {
+  test::TempDir d("hsvcli");
+  ASSERT_EQ(run("simulate " + (d.path / "grey").string() + " --frames 2 --overcast --max-pitch 5", d.path).status, 0);
+  const Result g = run("detect " + (d.path / "grey" / "images").string() + " --method hsv -q", d.path);
+  ASSERT_EQ(g.status, 0) << g.err;
+  const auto grey_rows = parse_csv(g.out);
+  ASSERT_EQ(grey_rows.size(), 3u);
+  for (size_t i = 1; i < grey_rows.size(); ++i) EXPECT_EQ(grey_rows[i][2], "0");
+  ASSERT_EQ(run("simulate " + (d.path / "blue").string() + " --frames 2 --max-pitch 5 --seed 4", d.path).status, 0);
+  const Result b = run("detect " + (d.path / "blue" / "images").string() + " --method hsv --dehaze -q", d.path);
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_EQ(parse_csv(b.out).size(), 3u);
+}
