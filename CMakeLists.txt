@@ -37,6 +37,10 @@ add_library(horizon
   src/hsv/segment.cpp
   src/hsv/edges.cpp
   src/hsv/detector.cpp
+  src/track/kalman.cpp
+  src/track/gaussian.cpp
+  src/track/gyro_ekf.cpp
+  src/track/tracker.cpp
   src/pipeline/detector_factory.cpp
   src/pipeline/pipeline.cpp
   src/eval/metrics.cpp
@@ -60,6 +64,7 @@ add_executable(horizon_cli
   apps/horizon/cmd_simulate.cpp
   apps/horizon/cmd_demo.cpp
   apps/horizon/cmd_enhance.cpp
+  apps/horizon/cmd_compare.cpp
 )
 set_target_properties(horizon_cli PROPERTIES OUTPUT_NAME horizon)
 target_include_directories(horizon_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

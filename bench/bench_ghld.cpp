@@ -3,6 +3,7 @@
 #include "hsv/dehaze.hpp"
 #include "hsv/detector.hpp"
 #include "horizon/sim.hpp"
+#include "horizon/tracker.hpp"
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
@@ -54,8 +55,28 @@ void BM_DetectHsv(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(det.detect(f));
   st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
 }
+// One tracker update per frame (30 fps), with 0 or 7 gyro samples per frame (200 Hz).
+void BM_Tracker(benchmark::State& st, std::string filter, bool gyro) {
+  TrackerParams p;
+  p.filter = filter;
+  Tracker tr(p);
+  std::vector<ImuSample> imu;
+  if (gyro)
+    for (int i = 0; i < 200 * 3600; ++i) imu.push_back({i / 200.0, 0.01, -0.02, 0.005});
+  tr.add_imu(imu);
+  int frame = 0;
+  for (auto _ : st) {
+    const double t = frame / 30.0;
+    const double roll = 20 * std::sin(t), pitch = 5 * std::cos(0.7 * t);
+    benchmark::DoNotOptimize(tr.update(t, Attitude{roll, pitch}));
+    ++frame;
+  }
+}
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_Tracker, gaussian, std::string("gaussian"), false);
+BENCHMARK_CAPTURE(BM_Tracker, kalman, std::string("kalman"), false);
+BENCHMARK_CAPTURE(BM_Tracker, kalman_gyro, std::string("kalman"), true)->Iterations(100000);  // within the 1 h log
 BENCHMARK(BM_Dehaze)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectHsv)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);

@@ -13,6 +13,7 @@ set(HORIZON_TESTS
   test_bad_input
   test_dehaze
   test_hsv
+  test_tracker
   test_cli
   test_dataset
 )

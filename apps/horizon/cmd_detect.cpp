@@ -3,6 +3,7 @@
 #include "common.hpp"
 
 #include "horizon/io.hpp"
+#include "horizon/tracker.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -20,25 +21,52 @@ struct DetectArgs {
   std::string out = "-";
   std::string overlay_dir;
   double fps = 0;
+  std::string filter = "none";
+  std::string imu_file, telemetry_file;
+  double meas_sigma_roll = 0.3, meas_sigma_pitch = 0.5;
   CommonArgs common;
 };
 
 int run_detect(const DetectArgs& a) {
   Pipeline pipe(make_pipeline_options(a.common));
   if (!a.overlay_dir.empty()) fs::create_directories(a.overlay_dir);
+  const bool filtering = a.filter != "none" || !a.imu_file.empty();
+  if (!a.imu_file.empty() && a.filter != "kalman")
+    throw Error("--imu: gyro fusion runs in the Kalman filter; add --filter kalman");
+  ImuLog imu, telemetry;
+  if (!a.imu_file.empty()) imu = read_imu_csv(a.imu_file);
+  if (!a.telemetry_file.empty()) telemetry = read_telemetry_csv(a.telemetry_file);
+  const ImuLog& alt = !telemetry.altitude.empty() ? telemetry : imu;
+  TrackerParams tp;
+  tp.filter = a.filter;
+  tp.kalman.roll_meas_sigma_deg = a.meas_sigma_roll;
+  tp.kalman.pitch_meas_sigma_deg = a.meas_sigma_pitch;
+  tp.validate();
+
   std::vector<std::string> cols = contract_columns();
+  if (filtering) cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated"});
   cols.insert(cols.end(), {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "error"});
   RowWriter writer(a.out, cols);
   FrameSource source(a.inputs, a.fps);
   Progress progress(a.common.quiet, "detect");
   Frame f;
   int n = 0, failed = 0;
+  std::unique_ptr<Tracker> tracker;
+  std::string tracked_source;
   while (source.next(f)) {
+    if (filtering && (!tracker || f.source != tracked_source)) {  // one track per input sequence
+      tracker = std::make_unique<Tracker>(tp);
+      if (!imu.samples.empty()) tracker->add_imu(imu.samples);
+      tracked_source = f.source;
+    }
     std::unique_ptr<FrameResult> r;
     std::string error = f.error;
+    if (filtering && error.empty() && f.t_s < 0)
+      error = f.source + ": no timestamps for the filter (give --fps for folders and image lists)";
     if (error.empty()) {
       try {
-        r = std::make_unique<FrameResult>(pipe.process(f.bgr));
+        const std::optional<Attitude> pred = tracker ? tracker->predict(f.t_s) : std::nullopt;
+        r = std::make_unique<FrameResult>(pipe.process(f.bgr, pred ? &*pred : nullptr));
       } catch (const Error& e) {
         error = f.source + " frame " + std::to_string(f.index) + ": " + e.what();
       }
@@ -49,6 +77,18 @@ int run_detect(const DetectArgs& a) {
     }
     auto v = contract_values(f, r.get());
     const bool att = r && r->has_attitude;
+    if (filtering) {
+      TrackerOutput to;
+      if (r) {
+        to = tracker->update(f.t_s, att ? std::optional<Attitude>(r->attitude) : std::nullopt, alt.altitude_at(f.t_s));
+      }
+      // roll_deg, pitch_deg (contract columns 7, 8) become the filtered values.
+      v[7] = to.has_attitude ? format_number(to.attitude.roll_deg, 3) : "";
+      v[8] = to.has_attitude ? format_number(to.attitude.pitch_deg, 3) : "";
+      v.push_back(att ? format_number(r->attitude.roll_deg, 3) : "");
+      v.push_back(att ? format_number(r->attitude.pitch_deg, 3) : "");
+      v.push_back(r ? (to.gated ? "1" : "0") : "");
+    }
     v.push_back(f.file);
     v.push_back(f.t_s >= 0 ? format_number(f.t_s, 6) : "");
     v.push_back(att ? format_number(r->attitude_paper.roll_deg, 3) : "");
@@ -78,6 +118,12 @@ Runner add_detect(CLI::App& app) {
   c->add_option("--out,-o", args->out, "Output: FILE.csv, FILE.jsonl or - for CSV on stdout")->capture_default_str();
   c->add_option("--overlay", args->overlay_dir, "Write an overlay image per frame into this folder");
   c->add_option("--fps", args->fps, "Frame rate for timestamps of folders (and to override a video's)");
+  c->add_option("--filter", args->filter, "Temporal filter over the sequence: none, gaussian or kalman")
+      ->check(CLI::IsMember({"none", "gaussian", "kalman"}))->capture_default_str();
+  c->add_option("--imu", args->imu_file, "Gyro log t_s,gx_rad_s,gy_rad_s,gz_rad_s (body rates) to fuse (needs --filter kalman)");
+  c->add_option("--telemetry", args->telemetry_file, "CSV with t_s and altitude_m: detections below 8 m are not trusted");
+  c->add_option("--meas-sigma-roll", args->meas_sigma_roll, "Kalman measurement noise of roll, deg (from horizon compare)")->capture_default_str();
+  c->add_option("--meas-sigma-pitch", args->meas_sigma_pitch, "Kalman measurement noise of pitch, deg (from horizon compare)")->capture_default_str();
   add_common_options(c, args->common);
   return [args] { return run_detect(*args); };
 }

@@ -11,6 +11,10 @@ namespace {
 struct SimArgs {
   std::string out;
   SimOptions o;
+  bool flight = false;
+  FlightOptions f;
+  std::vector<double> gaps;  // start times of no-horizon stretches
+  double gap_s = 2.0, gap_pitch = 60.0;
   int width = 480, height = 300;
   uint64_t seed = 1;
 };
@@ -19,6 +23,19 @@ int run_simulate(SimArgs a) {
   a.o.size = {a.width, a.height};
   a.o.seed = a.seed;
   a.o.scene.seed = a.seed;
+  if (a.flight) {
+    a.f.frames = a.o.frames;
+    a.f.fps = a.o.fps;
+    a.f.seed = a.seed;
+    a.f.altitude_m = a.o.scene.altitude_m;
+    for (double g : a.gaps) a.f.gaps.push_back({g, a.gap_s, a.gap_pitch});
+    const auto rows = simulate_flight(a.out, a.f, a.o);
+    int with = 0;
+    for (auto& r : rows) with += r.has_horizon;
+    std::printf("horizon simulate --flight: %zu frames at %.0f fps (%d with a horizon) in %s: images/, masks/sky/, "
+                "label.csv, truth.csv, imu.csv, camera.yaml\n", rows.size(), a.o.fps, with, a.out.c_str());
+    return 0;
+  }
   const auto rows = simulate_dataset(a.out, a.o);
   int with = 0;
   for (auto& r : rows) with += r.has_horizon;
@@ -45,6 +62,17 @@ Runner add_simulate(CLI::App& app) {
   c->add_option("--noise", a->o.scene.noise_sigma, "Sensor noise sigma, grey levels")->capture_default_str();
   c->add_option("--brightness", a->o.scene.brightness, "Exposure factor (< 1 = low light)")->capture_default_str();
   c->add_flag("--overcast", a->o.scene.overcast, "Grey sky without blue");
+  c->add_flag("--flight", a->flight, "A continuous flight (smooth manoeuvres, turbulence, gyro log) instead of random attitudes");
+  c->add_option("--fps", a->o.fps, "Frame rate of the flight")->capture_default_str();
+  c->add_option("--turbulence", a->f.turbulence_deg, "Turbulence RMS per angle, degrees")->capture_default_str();
+  c->add_option("--roll-amplitude", a->f.roll_amplitude_deg, "Manoeuvre roll amplitude, degrees")->capture_default_str();
+  c->add_option("--pitch-amplitude", a->f.pitch_amplitude_deg, "Manoeuvre pitch amplitude, degrees")->capture_default_str();
+  c->add_option("--gap", a->gaps, "Start time (s) of a stretch without horizon (a pull-up); repeatable");
+  c->add_option("--gap-duration", a->gap_s, "Duration of each stretch, s")->capture_default_str();
+  c->add_option("--gap-pitch", a->gap_pitch, "Pitch added during a stretch, degrees (negative: a dive)")->capture_default_str();
+  c->add_option("--camera-jitter", a->f.camera_jitter_deg, "Camera vibration sigma per axis per frame, degrees (flight)")->capture_default_str();
+  c->add_option("--imu-rate", a->f.imu_rate_hz, "Gyro log rate, Hz")->capture_default_str();
+  c->add_option("--gyro-noise", a->f.gyro_noise_deg_s, "Gyro noise sigma, deg/s")->capture_default_str();
   return [a] { return run_simulate(*a); };
 }
 

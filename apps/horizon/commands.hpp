@@ -15,5 +15,6 @@ Runner add_eval(CLI::App& app);
 Runner add_simulate(CLI::App& app);
 Runner add_demo(CLI::App& app);
 Runner add_enhance(CLI::App& app);
+Runner add_compare(CLI::App& app);
 
 }  // namespace horizon::cli

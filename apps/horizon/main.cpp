@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   add(horizon::cli::add_simulate(app));
   add(horizon::cli::add_demo(app));
   add(horizon::cli::add_enhance(app));
+  add(horizon::cli::add_compare(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -27,11 +27,20 @@ class Detector {
   virtual ~Detector() = default;
   // `bgr8`: 8-bit, 3-channel (use to_bgr8 for anything else). Never throws for image content:
   // a frame without a usable horizon gives has_horizon = false and a reason.
-  virtual Detection detect(const cv::Mat& bgr8) = 0;
+  virtual Detection detect(const cv::Mat& bgr8) { return detect(bgr8, nullptr); }
+  // With a prior: the line the tracker predicts for this frame (input pixels, sky positive).
+  // It supervises the choice of the line (GHLD: the cluster centre, III-E end) and a frame whose
+  // line disagrees with it is scored down (confidence halved).
+  virtual Detection detect(const cv::Mat& bgr8, const Line* prior) = 0;
   virtual std::string name() const = 0;
 };
 
 std::unique_ptr<Detector> make_detector(const DetectorOptions& options);
+
+// Whether a detected line agrees with a prior: angles within `max_angle_deg` and the lines within
+// `max_offset_fraction` of the image height of each other at the image centre, sky on the same side.
+bool agrees_with_prior(const Line& detected, const Line& prior, cv::Size image, double max_angle_deg = 10.0,
+                       double max_offset_fraction = 0.1);
 std::vector<std::string> detector_methods();
 std::vector<std::string> detector_presets();
 

@@ -33,7 +33,8 @@ struct FrameResult {
 class Pipeline {
  public:
   explicit Pipeline(PipelineOptions options);
-  FrameResult process(const cv::Mat& bgr8);
+  // `predicted`: the tracker's attitude for this frame, fed back to the detector as a prior line.
+  FrameResult process(const cv::Mat& bgr8, const Attitude* predicted = nullptr);
   // The camera model for a frame of this size (the calibrated one scaled, or from hfov).
   const CameraModel& camera_for(cv::Size size);
   const PipelineOptions& options() const { return options_; }

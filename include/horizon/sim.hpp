@@ -79,13 +79,41 @@ std::vector<SimTruth> read_truth_csv(const std::string& path);
 namespace horizon {
 // A smooth manoeuvring flight: roll and pitch as sums of slow sinusoids (random phases from the
 // seed), yaw following the turn, constant altitude and speed. Frame times are i / fps.
+// Turbulence: a sum of eight sinusoids between 0.7 and 3 Hz per angle (random phases), scaled
+// to an RMS of `turbulence_deg` — smooth, so the gyro log is its exact derivative.
+// Gaps: stretches with no horizon, where the aircraft pulls up (or dives) by `gap_pitch_deg` for
+// `gap_s` seconds (raised-cosine ramps of `gap_ramp_s` on either side).
+struct FlightGap {
+  double start_s = 0, duration_s = 2.0, pitch_deg = 60.0;
+};
 struct FlightOptions {
   int frames = 90;
   double fps = 30;
   uint64_t seed = 1;
   double roll_amplitude_deg = 35, pitch_amplitude_deg = 8;
+  double turbulence_deg = 0.0;
+  std::vector<FlightGap> gaps;
+  double gap_ramp_s = 0.6;
+  // Camera vibration: per frame, the camera turns about its mount by a random rotation with this
+  // σ per axis (deg), unseen by the gyro — the kind of frame-to-frame measurement noise the
+  // temporal filters exist for (seed 000 reports raw error variances of 1.5–3.7 deg²).
+  double camera_jitter_deg = 0.0;
   double speed_m_s = 20;  // IV-A: the paper's UAV flew at 20 m/s
   double altitude_m = 50;
+  // The gyro log (body rates p, q, r with noise and a constant bias).
+  double imu_rate_hz = 200;
+  double gyro_noise_deg_s = 0.2;
+  cv::Vec3d gyro_bias_deg_s{0.4, -0.3, 0.2};
+  void validate() const;
 };
-std::vector<SimTruth> flight_trajectory(const FlightOptions& options, std::vector<cv::Point2d>* north_east_m = nullptr);
+struct FlightImu {
+  double t_s;
+  cv::Vec3d rate_rad_s;      // measured (noise and bias)
+  cv::Vec3d true_rate_rad_s;
+};
+std::vector<SimTruth> flight_trajectory(const FlightOptions& options, std::vector<cv::Point2d>* north_east_m = nullptr,
+                                        std::vector<FlightImu>* imu = nullptr);
+// Render the flight: images/, masks/sky/, label.csv, truth.csv, imu.csv
+// (t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m), camera.yaml.
+std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOptions& flight, const SimOptions& options);
 }  // namespace horizon

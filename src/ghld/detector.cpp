@@ -50,7 +50,7 @@ void GhldParams::validate() const {
 
 GhldDetector::GhldDetector(GhldParams params) : params_(std::move(params)) { params_.validate(); }
 
-Detection GhldDetector::detect(const cv::Mat& bgr8) {
+Detection GhldDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   Detection det;
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("GHLD: expected an 8-bit 3-channel image");
   if (bgr8.cols < 8 || bgr8.rows < 8) {
@@ -85,7 +85,10 @@ Detection GhldDetector::detect(const cv::Mat& bgr8) {
   det.sky_centroid_px = to_input(cascade_.sky.centroid);
 
   // Stage 3 (III-D).
-  const LineResult lr = extract_horizon_line(det.sky_mask, params_.line, line_ws_);
+  // The prior in processing pixels (x_p = (x_in − t)/s).
+  std::optional<Line> prior_p;
+  if (prior && prior->valid()) prior_p = prior->mapped(1 / sx, -0.5 * (sx - 1) / sx, 1 / sy, -0.5 * (sy - 1) / sy);
+  const LineResult lr = extract_horizon_line(det.sky_mask, params_.line, line_ws_, prior_p ? &*prior_p : nullptr);
   if (!lr.found) {
     det.reason = lr.reason;
     return det;
@@ -118,6 +121,7 @@ Detection GhldDetector::detect(const cv::Mat& bgr8) {
   // times how much smoother it is than the rest (sky is smooth; a bright field is not), times
   // how sharp the edge is (a hazy transition leaves the true horizon's position uncertain).
   det.confidence = std::clamp(det.sky_score * lr.support * smoothness_factor(*work, det.sky_mask) * sharpness, 0.0, 1.0);
+  if (prior && prior->valid() && !agrees_with_prior(det.line, *prior, bgr8.size())) det.confidence *= 0.5;
   return det;
 }
 

@@ -33,7 +33,8 @@ double smoothness_factor(const cv::Mat& gray8, const cv::Mat& sky_mask);
 class GhldDetector final : public Detector {
  public:
   explicit GhldDetector(GhldParams params);
-  Detection detect(const cv::Mat& bgr8) override;
+  using Detector::detect;
+  Detection detect(const cv::Mat& bgr8, const Line* prior) override;
   std::string name() const override { return "ghld"; }
   const GhldParams& params() const { return params_; }
   // Diagnostics of the last frame (segmentation and cascade), for tests and overlays.

@@ -31,7 +31,7 @@ double seg_len(const cv::Vec4f& s) { return std::hypot(double(s[2] - s[0]), doub
 
 }  // namespace
 
-LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWorkspace& ws) {
+LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWorkspace& ws, const Line* prior) {
   p.validate();
   LineResult out;
   const int W = sky_mask.cols, H = sky_mask.rows;
@@ -117,6 +117,10 @@ LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, Li
       for (size_t q = 0; q < m; ++q) {
         const double d = angle_diff_deg(A[pi], A[q]);
         if (d < p.a_thr_deg) score += (1.0 - d / (2.0 * p.a_thr_deg)) * L[q];
+      }
+      if (prior) {  // the prediction supervises the choice of the cluster centre
+        const double da = angle_diff_deg(A[pi], prior->angle_deg()) / p.a_thr_deg;
+        score *= 1.0 + p.prior_gain * std::exp(-0.5 * da * da);
       }
       if (score > best_score) { best_score = score; best_p = pi; }
     }

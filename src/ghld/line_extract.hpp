@@ -38,7 +38,7 @@ struct LineParams {
   double refine_band_px = 20.0;     // first band; later bands shrink to 3·(robust residual σ)
   double refine_min_band_px = 12.0;
   double refine_min_span_fraction = 0.08;  // the refit's points must span this fraction of the longer image side
-  // A prior line (from the tracker, issue 4) may supervise the choice of the cluster centre.
+  double prior_gain = 1.0;          // III-E end: how strongly a prior line favours its cluster
   void validate() const;
 };
 
@@ -58,6 +58,10 @@ struct LineResult {
   double support = 0;                      // fraction of the boundary within 2 px of the line
 };
 
-LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws);
+// `prior` (optional, processing pixels): the line predicted from the previous frames. Its angle
+// supervises the cluster centre: each centre's score (step 5) is multiplied by
+// 1 + prior_gain·exp(−½(ΔA/A_thr)²), ΔA = the centre's angle difference to the prior.
+LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws,
+                                const Line* prior = nullptr);
 
 }  // namespace horizon::ghld

@@ -29,7 +29,7 @@ void HsvParams::validate() const {
 
 HsvDetector::HsvDetector(HsvParams p) : params_(std::move(p)) { params_.validate(); }
 
-Detection HsvDetector::detect(const cv::Mat& bgr8) {
+Detection HsvDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   Detection det;
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("HSV: expected an 8-bit 3-channel image");
   if (bgr8.cols < 8 || bgr8.rows < 8) {
@@ -115,6 +115,7 @@ Detection HsvDetector::detect(const cv::Mat& bgr8) {
   // the line explains (a patchy mask, blue holes in clouds, explains little) × the edge's
   // sharpness (refine/edge_refine.hpp).
   det.confidence = std::clamp(pick.agreement * support * sharpness, 0.0, 1.0);
+  if (prior && prior->valid() && !agrees_with_prior(det.line, *prior, bgr8.size())) det.confidence *= 0.5;
   det.sky_score = frac;
   cv::Moments m = cv::moments(mask, true);
   if (m.m00 > 0) det.sky_centroid_px = to_input({m.m10 / m.m00, m.m01 / m.m00});
@@ -126,10 +127,10 @@ DehazedDetector::DehazedDetector(std::unique_ptr<Detector> inner, DehazeParams p
   params_.validate();
 }
 
-Detection DehazedDetector::detect(const cv::Mat& bgr8) {
+Detection DehazedDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("dehaze: expected an 8-bit 3-channel image");
-  if (bgr8.cols < 8 || bgr8.rows < 8) return inner_->detect(bgr8);
-  return inner_->detect(dehaze(bgr8, params_, ws_));
+  if (bgr8.cols < 8 || bgr8.rows < 8) return inner_->detect(bgr8, prior);
+  return inner_->detect(dehaze(bgr8, params_, ws_), prior);
 }
 
 }  // namespace horizon::hsv

@@ -27,7 +27,8 @@ struct HsvParams {
 class HsvDetector final : public Detector {
  public:
   explicit HsvDetector(HsvParams params);
-  Detection detect(const cv::Mat& bgr8) override;
+  using Detector::detect;
+  Detection detect(const cv::Mat& bgr8, const Line* prior) override;
   std::string name() const override { return "hsv"; }
 
  private:
@@ -41,7 +42,8 @@ class HsvDetector final : public Detector {
 class DehazedDetector final : public Detector {
  public:
   DehazedDetector(std::unique_ptr<Detector> inner, DehazeParams params);
-  Detection detect(const cv::Mat& bgr8) override;
+  using Detector::detect;
+  Detection detect(const cv::Mat& bgr8, const Line* prior) override;
   std::string name() const override { return inner_->name() + "+dehaze"; }
 
  private:

@@ -28,11 +28,13 @@ const CameraModel& Pipeline::camera_for(cv::Size s) {
   return it->second;
 }
 
-FrameResult Pipeline::process(const cv::Mat& bgr8) {
+FrameResult Pipeline::process(const cv::Mat& bgr8, const Attitude* predicted) {
   const auto t0 = std::chrono::steady_clock::now();
   FrameResult r;
   const CameraModel& cam = camera_for(bgr8.size());  // may throw on a mismatched camera file
-  r.detection = detector_->detect(bgr8);
+  Line prior;
+  if (predicted) prior = line_from_attitude(*predicted, cam);
+  r.detection = detector_->detect(bgr8, predicted && prior.valid() ? &prior : nullptr);
   const Detection& d = r.detection;
   if (d.has_horizon && clip_to_image(d.line, bgr8.size(), r.p1, r.p2)) {
     // Lens distortion is removed from the boundary points before the line is fitted.

@@ -268,29 +268,166 @@ std::vector<SimTruth> read_truth_csv(const std::string& path) {
 
 namespace horizon {
 
-std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::Point2d>* ne_out) {
-  if (o.frames < 1 || !(o.fps > 0)) throw Error("flight: frames must be >= 1 and fps > 0");
-  std::mt19937_64 rng(o.seed);
-  std::uniform_real_distribution<double> phase(0, 2 * CV_PI);
-  const double pr1 = phase(rng), pr2 = phase(rng), pp1 = phase(rng), pp2 = phase(rng), yaw0 = phase(rng);
-  std::vector<SimTruth> rows;
-  double yaw = yaw0 * 180 / CV_PI, n = 0, e = 0;
-  for (int i = 0; i < o.frames; ++i) {
-    const double t = i / o.fps;
-    SimTruth s;
-    s.frame = i;
-    s.t_s = t;
-    s.attitude.roll_deg = o.roll_amplitude_deg * (0.75 * std::sin(2 * CV_PI * t / 6.0 + pr1) + 0.25 * std::sin(2 * CV_PI * t / 2.3 + pr2));
-    s.attitude.pitch_deg = o.pitch_amplitude_deg * (0.7 * std::sin(2 * CV_PI * t / 5.0 + pp1) + 0.3 * std::sin(2 * CV_PI * t / 1.9 + pp2));
-    s.altitude_m = o.altitude_m;
-    // Coordinated turn: yaw rate = g·tan(roll)/v.
-    if (i > 0) yaw += (9.81 * std::tan(s.attitude.roll_deg * CV_PI / 180) / o.speed_m_s) * (180 / CV_PI) / o.fps;
-    s.yaw_deg = wrap_deg_180(yaw);
-    n += o.speed_m_s / o.fps * std::cos(yaw * CV_PI / 180);
-    e += o.speed_m_s / o.fps * std::sin(yaw * CV_PI / 180);
-    if (ne_out) ne_out->emplace_back(n, e);
-    rows.push_back(s);
+void FlightOptions::validate() const {
+  if (frames < 1 || !(fps > 0)) throw Error("flight: frames must be >= 1 and fps > 0");
+  if (!(turbulence_deg >= 0) || !(speed_m_s > 0) || !(imu_rate_hz > 0) || !(gyro_noise_deg_s >= 0))
+    throw Error("flight: turbulence, speed, IMU rate and gyro noise must be positive");
+  for (const auto& g : gaps)
+    if (!(g.duration_s > 0)) throw Error("flight: a gap needs a positive duration");
+}
+
+namespace {
+struct Trajectory {
+  const FlightOptions& o;
+  double pr1, pr2, pp1, pp2;
+  double tf[2][8], tp[2][8], ta[2];
+  explicit Trajectory(const FlightOptions& opt) : o(opt) {
+    std::mt19937_64 rng(o.seed);
+    std::uniform_real_distribution<double> ph(0, 2 * CV_PI), fr(0.7, 3.0);
+    pr1 = ph(rng); pr2 = ph(rng); pp1 = ph(rng); pp2 = ph(rng);
+    for (int a = 0; a < 2; ++a) {
+      for (int i = 0; i < 8; ++i) { tf[a][i] = fr(rng); tp[a][i] = ph(rng); }
+      ta[a] = o.turbulence_deg / std::sqrt(8 * 0.5);  // RMS of eight unit sinusoids = 2
+    }
   }
+  double turbulence(int a, double t) const {
+    double s = 0;
+    for (int i = 0; i < 8; ++i) s += std::sin(2 * CV_PI * tf[a][i] * t + tp[a][i]);
+    return ta[a] * s;
+  }
+  double gap_pitch(double t) const {
+    double p = 0;
+    for (const auto& g : o.gaps) {
+      const double r = o.gap_ramp_s, t0 = g.start_s - r, t1 = g.start_s + g.duration_s + r;
+      if (t <= t0 || t >= t1) continue;
+      double w = 1;
+      if (t < g.start_s) w = 0.5 - 0.5 * std::cos(CV_PI * (t - t0) / r);
+      else if (t > g.start_s + g.duration_s) w = 0.5 + 0.5 * std::cos(CV_PI * (t - g.start_s - g.duration_s) / r);
+      p += w * g.pitch_deg;
+    }
+    return p;
+  }
+  // Roll and pitch (deg) at t.
+  Attitude at(double t) const {
+    Attitude a;
+    a.roll_deg = o.roll_amplitude_deg * (0.75 * std::sin(2 * CV_PI * t / 6.0 + pr1) + 0.25 * std::sin(2 * CV_PI * t / 2.3 + pr2)) +
+                 turbulence(0, t);
+    a.pitch_deg = o.pitch_amplitude_deg * (0.7 * std::sin(2 * CV_PI * t / 5.0 + pp1) + 0.3 * std::sin(2 * CV_PI * t / 1.9 + pp2)) +
+                  turbulence(1, t) + gap_pitch(t);
+    return a;
+  }
+  double yaw_rate_rad_s(double t) const {  // coordinated turn: ψ̇ = g·tan φ / v
+    return 9.81 * std::tan(at(t).roll_deg * CV_PI / 180) / o.speed_m_s;
+  }
+};
+}  // namespace
+
+std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::Point2d>* ne_out, std::vector<FlightImu>* imu) {
+  o.validate();
+  const Trajectory tr(o);
+  std::mt19937_64 rng(o.seed * 7 + 3);
+  std::normal_distribution<double> noise(0.0, o.gyro_noise_deg_s * CV_PI / 180);
+  const double d2r = CV_PI / 180;
+  const double t_end = (o.frames - 1) / o.fps;
+  const double dt = 1.0 / o.imu_rate_hz;
+  // Integrate yaw and position on the IMU grid; sample frames on the way.
+  double yaw = std::uniform_real_distribution<double>(-CV_PI, CV_PI)(rng), n = 0, e = 0, t = 0;
+  std::vector<SimTruth> rows;
+  int next_frame = 0;
+  const double h = 1e-4;  // central differences for the Euler-angle rates
+  while (next_frame < o.frames) {
+    const double tf = next_frame / o.fps;
+    if (t + 1e-12 >= tf) {
+      SimTruth s;
+      s.frame = next_frame;
+      s.t_s = tf;
+      s.attitude = tr.at(tf);
+      s.yaw_deg = wrap_deg_180(yaw / d2r);
+      s.altitude_m = o.altitude_m;
+      rows.push_back(s);
+      if (ne_out) ne_out->emplace_back(n, e);
+      ++next_frame;
+    }
+    if (imu && t <= t_end + 1e-9) {
+      const Attitude a = tr.at(t), a1 = tr.at(t + h), a0 = tr.at(t - h);
+      const double phi = a.roll_deg * d2r, theta = a.pitch_deg * d2r;
+      const double phid = (a1.roll_deg - a0.roll_deg) * d2r / (2 * h), thetad = (a1.pitch_deg - a0.pitch_deg) * d2r / (2 * h);
+      const double psid = tr.yaw_rate_rad_s(t);
+      // Body rates from Euler-angle rates (inverse of the kinematics in track/gyro_ekf.hpp).
+      const cv::Vec3d w(phid - psid * std::sin(theta), thetad * std::cos(phi) + psid * std::sin(phi) * std::cos(theta),
+                        -thetad * std::sin(phi) + psid * std::cos(phi) * std::cos(theta));
+      const cv::Vec3d m = w + o.gyro_bias_deg_s * d2r + cv::Vec3d(noise(rng), noise(rng), noise(rng));
+      imu->push_back({t, m, w});
+    }
+    // Advance one IMU step (midpoint yaw rate).
+    const double psid = tr.yaw_rate_rad_s(t + 0.5 * dt);
+    yaw += psid * dt;
+    n += o.speed_m_s * dt * std::cos(yaw);
+    e += o.speed_m_s * dt * std::sin(yaw);
+    t += dt;
+  }
+  return rows;
+}
+
+std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOptions& fo, const SimOptions& so) {
+  so.validate();
+  const fs::path root(out_dir);
+  fs::create_directories(root / "images");
+  fs::create_directories(root / "masks" / "sky");
+  const CameraModel cam = CameraModel::from_hfov(so.size, so.hfov_deg);
+  cam.write_camera_info((root / "camera.yaml").string());
+  std::vector<cv::Point2d> ne;
+  std::vector<FlightImu> imu;
+  auto rows = flight_trajectory(fo, &ne, &imu);
+  std::ofstream labels(root / "label.csv");
+  if (!labels) throw Error(out_dir + ": cannot write label.csv");
+  labels.precision(12);
+  labels << "filename,has_horizon,slope,offset\n";
+  SceneParams sc = so.scene;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    SimTruth& t = rows[i];
+    sc.seed = so.scene.seed * 1000003ull + uint64_t(i);  // noise per frame; the world is fixed below
+    SceneParams world = sc;  // one world (textures, clouds) for the whole flight, noise added per frame
+    world.seed = so.scene.seed;
+    world.noise_sigma = 0;
+    CameraModel shaken = cam;
+    if (fo.camera_jitter_deg > 0) {
+      cv::RNG jr(so.scene.seed * 31 + uint64_t(i) * 7 + 1);
+      const double s = fo.camera_jitter_deg * CV_PI / 180;
+      shaken.R_body_cam = rot_x(jr.gaussian(s)) * rot_y(jr.gaussian(s)) * rot_z(jr.gaussian(s)) * cam.R_body_cam;
+    }
+    RenderedFrame fr = render_forward(shaken, t.attitude, t.yaw_deg, ne[i], world);
+    if (sc.noise_sigma > 0) {  // fresh sensor noise per frame on the same world
+      cv::Mat noise(fr.bgr.size(), CV_16SC3);
+      cv::RNG rng(sc.seed * 7919 + 17);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, sc.noise_sigma);
+      cv::Mat f16;
+      fr.bgr.convertTo(f16, CV_16SC3);
+      f16 += noise;
+      f16.convertTo(fr.bgr, CV_8UC3);
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%06d.png", int(i));
+    t.filename = name;
+    t.has_horizon = fr.has_horizon;
+    t.horizon = fr.horizon;
+    if (t.has_horizon) clip_to_image(fr.horizon, so.size, t.p1, t.p2);
+    cv::imwrite((root / "images" / name).string(), fr.bgr);
+    cv::imwrite((root / "masks" / "sky" / name).string(), fr.sky_mask);
+    labels << name << ',' << (t.has_horizon ? 1 : 0) << ',';
+    if (t.has_horizon) {
+      const double b = std::fabs(fr.horizon.b) > 1e-9 ? fr.horizon.b : std::copysign(1e-9, fr.horizon.b);
+      labels << -fr.horizon.a / b << ',' << (-fr.horizon.c / b) / so.size.height << '\n';
+    } else {
+      labels << ",\n";
+    }
+  }
+  write_truth_csv((root / "truth.csv").string(), rows);
+  std::ofstream f(root / "imu.csv");
+  f.precision(10);
+  f << "t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m\n";
+  for (const auto& s : imu)
+    f << s.t_s << ',' << s.rate_rad_s[0] << ',' << s.rate_rad_s[1] << ',' << s.rate_rad_s[2] << ',' << fo.altitude_m << '\n';
   return rows;
 }
 

@@ -1,0 +1,109 @@
+// Attitude over time (seed 000, end of III-E and IV-C): consistency gating, a second-order
+// Kalman filter and a Gaussian-weighted filter per angle, the prediction fed back to the
+// detector, and (beyond the paper) gyro fusion and an altitude gate.
+//
+// Units: degrees, seconds, degrees/s at this interface; radians inside the gyro filter.
+// Frames: roll and pitch of body FRD in world NED (R_wb = Rz·Ry(pitch)·Rx(roll)); gyro rates
+// p, q, r are body rates about body x, y, z in rad/s.
+#pragma once
+
+#include "horizon/types.hpp"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace horizon {
+
+struct GateParams {
+  double base_deg = 6.0;            // allowed jump at dt → 0 (detection noise, a few σ)
+  double max_roll_rate_deg_s = 180.0;   // expected motion: fastest roll rate of the airframe
+  double max_pitch_rate_deg_s = 90.0;   // and pitch rate
+  int reinit_after = 5;             // rejections in a row that mean the track, not the frame, is wrong
+  void validate() const;
+};
+
+struct KalmanParams {
+  // Measurement noise σ of one detection (deg), from offline statistics: `horizon compare`
+  // prints the raw error σ of a run against its reference; use that figure here.
+  double roll_meas_sigma_deg = 0.3, pitch_meas_sigma_deg = 0.5;
+  // Process noise: white jerk with spectral density q (deg²/s⁵), for the model
+  // angle'' ' = jerk (second-order motion: angle, rate, acceleration).
+  double roll_jerk_psd = 2.0e4, pitch_jerk_psd = 5.0e3;
+  int init_measurements = 3;        // the state starts from differences of the first ones
+  void validate() const;
+};
+
+struct GaussianParams {
+  int window = 10;      // IV-C: K, the number of recent measurements
+  double sigma = 3.0;   // IV-C: coefficients exp(−0.5 (k/σ)²), normalised
+  void validate() const;
+  // The normalised coefficients, oldest first (IV-C: [0.0026 … 0.2350] for K = 10, σ = 3).
+  std::vector<double> coefficients() const;
+};
+
+struct GyroParams {
+  double rate_noise_deg_s = 0.3;        // gyro white noise σ per sample (deg/s)
+  double bias_walk_deg_s_sqrt_s = 0.02; // bias random walk (deg/s/√s)
+  double initial_bias_sigma_deg_s = 1.0;
+  void validate() const;
+};
+
+struct TrackerParams {
+  std::string filter = "kalman";  // "none", "gaussian" or "kalman"
+  GateParams gate;
+  KalmanParams kalman;
+  GaussianParams gaussian;
+  GyroParams gyro;
+  double min_altitude_m = 8.0;    // IV-A: detection trusted only above this altitude
+  void validate() const;
+};
+
+struct ImuSample {
+  double t_s = 0;
+  double gx_rad_s = 0, gy_rad_s = 0, gz_rad_s = 0;  // body rates p, q, r
+};
+
+struct TrackerOutput {
+  bool has_attitude = false;   // false before the first fix (and without a gyro in a long gap)
+  Attitude attitude;           // filtered (the raw measurement with filter "none")
+  bool gated = false;          // the gate rejected this frame's measurement
+  bool used = false;           // the measurement updated the filter
+  bool reinitialised = false;
+  std::string note;            // why a measurement was not used
+};
+
+// One Tracker per sequence. Feed frames in time order.
+class Tracker {
+ public:
+  explicit Tracker(TrackerParams params);
+  ~Tracker();
+  // Gyro samples with t_s ≤ the next frame's time (any rate); they drive the prediction.
+  void add_imu(const std::vector<ImuSample>& samples);
+  // The predicted attitude at t_s (for the detector's prior), if the track is up.
+  std::optional<Attitude> predict(double t_s) const;
+  // One frame: `measurement` is the detector's attitude (nullopt: no horizon);
+  // `altitude_m` < 0 when unknown.
+  TrackerOutput update(double t_s, const std::optional<Attitude>& measurement, double altitude_m = -1);
+  bool has_gyro() const;
+  // Estimated gyro bias (deg/s), when a gyro is used.
+  cv::Vec3d gyro_bias_deg_s() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Read an IMU CSV `t_s,gx_rad_s,gy_rad_s,gz_rad_s` (more columns may follow; an `altitude_m`
+// column, if present, is returned in `altitude`). Throws horizon::Error naming the file and row.
+struct ImuLog {
+  std::vector<ImuSample> samples;
+  std::vector<std::pair<double, double>> altitude;  // (t_s, altitude_m)
+  double altitude_at(double t_s) const;             // linear interpolation; −1 when none
+};
+ImuLog read_imu_csv(const std::string& path);
+// Telemetry CSV with `t_s,altitude_m` (more columns may follow): only `altitude` is filled.
+ImuLog read_telemetry_csv(const std::string& path);
+
+}  // namespace horizon

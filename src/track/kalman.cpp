@@ -1,0 +1,91 @@
+#include "track/kalman.hpp"
+
+#include "horizon/attitude.hpp"
+
+#include <cmath>
+
+namespace horizon::track {
+
+AngleKalman::AngleKalman(double meas_sigma_deg, double jerk_psd, int init_measurements, bool wraps)
+    : r_(meas_sigma_deg * meas_sigma_deg), q_(jerk_psd), n_init_(std::max(1, init_measurements)), wraps_(wraps) {}
+
+void AngleKalman::reset() {
+  init_ = false;
+  first_.clear();
+}
+
+double AngleKalman::predicted_deg(double t_s) const {
+  const double dt = t_s - t_;
+  const double a = x_[0] + x_[1] * dt + 0.5 * x_[2] * dt * dt;
+  return wraps_ ? wrap_deg_180(a) : a;
+}
+
+double AngleKalman::angle_sigma_deg() const { return std::sqrt(std::max(0.0, P_[0][0])); }
+
+void AngleKalman::predict_to(double t_s) {
+  if (!init_) return;
+  const double dt = t_s - t_;
+  if (dt <= 0) return;
+  // x ← F x
+  x_[0] += x_[1] * dt + 0.5 * x_[2] * dt * dt;
+  x_[1] += x_[2] * dt;
+  if (wraps_) x_[0] = wrap_deg_180(x_[0]);
+  // P ← F P Fᵀ + Q
+  const double F[3][3] = {{1, dt, 0.5 * dt * dt}, {0, 1, dt}, {0, 0, 1}};
+  double FP[3][3] = {};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) FP[i][j] += F[i][k] * P_[k][j];
+  const double d2 = dt * dt, d3 = d2 * dt, d4 = d3 * dt, d5 = d4 * dt;
+  const double Q[3][3] = {{d5 / 20, d4 / 8, d3 / 6}, {d4 / 8, d3 / 3, d2 / 2}, {d3 / 6, d2 / 2, dt}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double s = 0;
+      for (int k = 0; k < 3; ++k) s += FP[i][k] * F[j][k];
+      P_[i][j] = s + q_ * Q[i][j];
+    }
+  t_ = t_s;
+}
+
+void AngleKalman::update(double t_s, double z) {
+  if (!init_) {
+    // Unwrap against the previous one so differences across ±180° are right.
+    if (wraps_ && !first_.empty()) z = first_.back().second + wrap_deg_180(z - first_.back().second);
+    first_.emplace_back(t_s, z);
+    if (int(first_.size()) < n_init_) return;
+    // Initial state from differences of the first measurements.
+    const size_t n = first_.size();
+    x_ = {first_[n - 1].second, 0, 0};
+    double var_v = 1e4, var_a = 1e6;
+    if (n >= 2) {
+      const double dt1 = std::max(1e-6, first_[n - 1].first - first_[n - 2].first);
+      x_[1] = (first_[n - 1].second - first_[n - 2].second) / dt1;
+      var_v = 2 * r_ / (dt1 * dt1);
+      if (n >= 3) {
+        const double dt0 = std::max(1e-6, first_[n - 2].first - first_[n - 3].first);
+        const double v0 = (first_[n - 2].second - first_[n - 3].second) / dt0;
+        x_[2] = (x_[1] - v0) / (0.5 * (dt0 + dt1));
+        var_a = 4 * var_v / (0.25 * (dt0 + dt1) * (dt0 + dt1));
+      }
+    }
+    if (wraps_) x_[0] = wrap_deg_180(x_[0]);
+    P_ = {{{r_, 0, 0}, {0, var_v, 0}, {0, 0, var_a}}};
+    t_ = t_s;
+    init_ = true;
+    first_.clear();
+    return;
+  }
+  // y = z − H x (wrapped for roll), S = H P Hᵀ + R, K = P Hᵀ / S.
+  double y = z - x_[0];
+  if (wraps_) y = wrap_deg_180(y);
+  const double S = P_[0][0] + r_;
+  const double K[3] = {P_[0][0] / S, P_[1][0] / S, P_[2][0] / S};
+  for (int i = 0; i < 3; ++i) x_[i] += K[i] * y;
+  if (wraps_) x_[0] = wrap_deg_180(x_[0]);
+  // P ← (I − K H) P
+  const double row0[3] = {P_[0][0], P_[0][1], P_[0][2]};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) P_[i][j] -= K[i] * row0[j];
+}
+
+}  // namespace horizon::track

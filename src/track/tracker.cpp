@@ -1,0 +1,282 @@
+#include "horizon/tracker.hpp"
+
+#include "horizon/attitude.hpp"
+#include "track/gaussian.hpp"
+#include "track/gyro_ekf.hpp"
+#include "track/kalman.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace horizon {
+
+namespace {
+constexpr double kD2R = CV_PI / 180.0, kR2D = 180.0 / CV_PI;
+constexpr double kMaxCoastS = 0.1;  // without a gyro, the prediction stands in for at most this long
+}  // namespace
+
+void GateParams::validate() const {
+  if (!(base_deg > 0 && max_roll_rate_deg_s > 0 && max_pitch_rate_deg_s > 0))
+    throw Error("gate: base_deg and the maximum rates must be > 0");
+  if (reinit_after < 1) throw Error("gate: reinit_after must be >= 1");
+}
+void KalmanParams::validate() const {
+  if (!(roll_meas_sigma_deg > 0 && pitch_meas_sigma_deg > 0)) throw Error("kalman: measurement sigmas must be > 0");
+  if (!(roll_jerk_psd > 0 && pitch_jerk_psd > 0)) throw Error("kalman: process noise must be > 0");
+  if (init_measurements < 1 || init_measurements > 3) throw Error("kalman: init_measurements must be 1, 2 or 3");
+}
+void GaussianParams::validate() const {
+  if (window < 1) throw Error("gaussian: window must be >= 1");
+  if (!(sigma > 0)) throw Error("gaussian: sigma must be > 0");
+}
+std::vector<double> GaussianParams::coefficients() const { return track::GaussianWindow::coefficients(window, sigma); }
+void GyroParams::validate() const {
+  if (!(rate_noise_deg_s > 0 && bias_walk_deg_s_sqrt_s > 0 && initial_bias_sigma_deg_s > 0))
+    throw Error("gyro: noise figures must be > 0");
+}
+void TrackerParams::validate() const {
+  if (filter != "none" && filter != "gaussian" && filter != "kalman")
+    throw Error("tracker: unknown filter '" + filter + "' (expected none, gaussian or kalman)");
+  gate.validate();
+  kalman.validate();
+  gaussian.validate();
+  gyro.validate();
+  if (!std::isfinite(min_altitude_m)) throw Error("tracker: min_altitude_m must be finite");
+}
+
+struct Tracker::Impl {
+  TrackerParams p;
+  track::AngleKalman kroll, kpitch;
+  track::GaussianWindow groll, gpitch;
+  track::GyroEkf ekf;
+  std::vector<ImuSample> imu;  // pending samples, time order
+  size_t imu_next = 0;
+  bool have_imu = false;
+  int rejections = 0;
+  double last_used_t = -1;
+  std::optional<Attitude> last_raw;
+
+  explicit Impl(TrackerParams params)
+      : p(std::move(params)),
+        kroll(p.kalman.roll_meas_sigma_deg, p.kalman.roll_jerk_psd, p.kalman.init_measurements, true),
+        kpitch(p.kalman.pitch_meas_sigma_deg, p.kalman.pitch_jerk_psd, p.kalman.init_measurements, false),
+        groll(p.gaussian.window, p.gaussian.sigma, true),
+        gpitch(p.gaussian.window, p.gaussian.sigma, false),
+        ekf({p.gyro.rate_noise_deg_s * kD2R, p.gyro.bias_walk_deg_s_sqrt_s * kD2R, p.gyro.initial_bias_sigma_deg_s * kD2R,
+             p.kalman.roll_meas_sigma_deg * kD2R, p.kalman.pitch_meas_sigma_deg * kD2R}) {}
+
+  bool track_up() const { return have_imu ? ekf.initialised() : kroll.initialised(); }
+
+  // Gyro propagation up to t_s: each sample's rate is held until the next sample.
+  void propagate_gyro(double t_s) {
+    if (!ekf.initialised()) {
+      while (imu_next < imu.size() && imu[imu_next].t_s <= t_s) ++imu_next;
+      return;
+    }
+    while (imu_next < imu.size() && imu[imu_next].t_s <= t_s) {
+      const ImuSample& s = imu[imu_next];
+      if (s.t_s > ekf.time_s() && imu_next > 0) {
+        const ImuSample& prev = imu[imu_next - 1];
+        ekf.predict(s.t_s, {prev.gx_rad_s, prev.gy_rad_s, prev.gz_rad_s});
+      }
+      ++imu_next;
+    }
+    if (imu_next > 0 && t_s > ekf.time_s()) {
+      const ImuSample& last = imu[imu_next - 1];
+      ekf.predict(t_s, {last.gx_rad_s, last.gy_rad_s, last.gz_rad_s});
+    }
+  }
+
+  std::optional<Attitude> prediction(double t_s) const {
+    if (have_imu) {
+      if (!ekf.initialised()) return std::nullopt;
+      return Attitude{wrap_deg_180(ekf.roll_rad() * kR2D), ekf.pitch_rad() * kR2D};  // at the last propagation
+    }
+    if (!kroll.initialised() || last_used_t < 0 || t_s - last_used_t > kMaxCoastS) return std::nullopt;
+    return Attitude{kroll.predicted_deg(t_s), kpitch.predicted_deg(t_s)};
+  }
+
+  void reinitialise() {
+    kroll.reset();
+    kpitch.reset();
+    groll.clear();
+    gpitch.clear();
+    ekf.reset();
+    rejections = 0;
+  }
+
+  void use(double t_s, const Attitude& z) {
+    if (have_imu) {
+      if (!ekf.initialised()) ekf.initialise(t_s, z.roll_deg * kD2R, z.pitch_deg * kD2R);
+      else ekf.update(z.roll_deg * kD2R, z.pitch_deg * kD2R);
+    }
+    kroll.update(t_s, z.roll_deg);
+    kpitch.update(t_s, z.pitch_deg);
+    groll.push(z.roll_deg);
+    gpitch.push(z.pitch_deg);
+    last_used_t = t_s;
+  }
+};
+
+Tracker::Tracker(TrackerParams params) {
+  params.validate();
+  impl_ = std::make_unique<Impl>(std::move(params));
+}
+Tracker::~Tracker() = default;
+
+void Tracker::add_imu(const std::vector<ImuSample>& s) {
+  for (const auto& x : s) {
+    if (!impl_->imu.empty() && x.t_s < impl_->imu.back().t_s) throw Error("tracker: IMU samples must be in time order");
+    impl_->imu.push_back(x);
+  }
+  impl_->have_imu = !impl_->imu.empty();
+}
+
+bool Tracker::has_gyro() const { return impl_->have_imu; }
+cv::Vec3d Tracker::gyro_bias_deg_s() const { return impl_->ekf.bias_rad_s() * kR2D; }
+
+std::optional<Attitude> Tracker::predict(double t_s) const { return impl_->prediction(t_s); }
+
+TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measurement, double altitude_m) {
+  Impl& m = *impl_;
+  TrackerOutput out;
+  // 1. Propagate to this frame's time.
+  if (m.have_imu) m.propagate_gyro(t_s);
+  m.kroll.predict_to(t_s);
+  m.kpitch.predict_to(t_s);
+  const std::optional<Attitude> pred = m.prediction(t_s);
+
+  // 2. Altitude gate (IV-A): below the threshold the ground clutter makes detections unreliable.
+  std::optional<Attitude> z = measurement;
+  if (z && altitude_m >= 0 && altitude_m < m.p.min_altitude_m) {
+    z.reset();
+    out.note = "below the altitude gate";
+  }
+  // 3. Consistency gate: the jump from the prediction must fit the expected motion.
+  if (z && pred && m.last_used_t >= 0) {
+    const double dt = std::max(0.0, t_s - m.last_used_t);
+    const double droll = std::fabs(wrap_deg_180(z->roll_deg - pred->roll_deg));
+    const double dpitch = std::fabs(z->pitch_deg - pred->pitch_deg);
+    const bool ok = droll <= m.p.gate.base_deg + m.p.gate.max_roll_rate_deg_s * dt &&
+                    dpitch <= m.p.gate.base_deg + m.p.gate.max_pitch_rate_deg_s * dt;
+    if (!ok) {
+      out.gated = true;
+      if (++m.rejections >= m.p.gate.reinit_after) {
+        m.reinitialise();
+        out.reinitialised = true;
+        out.gated = false;  // this measurement restarts the track
+      } else {
+        out.note = "gated: too far from the prediction";
+        z.reset();
+      }
+    } else {
+      m.rejections = 0;
+    }
+  }
+  if (z && !pred && !m.have_imu && m.kroll.initialised()) {
+    m.reinitialise();  // the coast ran out: the old state says nothing about this frame
+    out.reinitialised = true;
+  }
+  if (z) {
+    m.use(t_s, *z);
+    out.used = true;
+    m.last_raw = z;
+  }
+
+  // 4. The output of the chosen filter.
+  if (m.p.filter == "none") {
+    if (measurement && !out.gated && out.note.empty()) {
+      out.has_attitude = true;
+      out.attitude = *measurement;
+    }
+  } else if (m.p.filter == "gaussian") {
+    if (out.used && !m.groll.empty()) {
+      out.has_attitude = true;
+      out.attitude = {m.groll.value_deg(), m.gpitch.value_deg()};
+    }
+  } else if (m.have_imu && m.ekf.initialised()) {
+    out.has_attitude = true;
+    out.attitude = {wrap_deg_180(m.ekf.roll_rad() * kR2D), m.ekf.pitch_rad() * kR2D};
+  } else if (m.kroll.initialised()) {
+    if (out.used || (out.gated && t_s - m.last_used_t <= kMaxCoastS)) {  // no horizon, no attitude (but a gated frame keeps the prediction)
+      out.has_attitude = true;
+      out.attitude = {m.kroll.predicted_deg(t_s), m.kpitch.predicted_deg(t_s)};
+    }
+  } else if (out.used) {
+    out.has_attitude = true;  // still initialising: the measurement itself
+    out.attitude = *z;
+  }
+  return out;
+}
+
+namespace {
+ImuLog read_log(const std::string& path, bool rates);
+}  // namespace
+ImuLog read_imu_csv(const std::string& path) { return read_log(path, true); }
+ImuLog read_telemetry_csv(const std::string& path) { return read_log(path, false); }
+
+namespace {
+ImuLog read_log(const std::string& path, bool rates) {
+  std::ifstream f(path);
+  if (!f) throw Error(path + ": cannot open the IMU file");
+  std::string line;
+  if (!std::getline(f, line)) throw Error(path + ": empty IMU file");
+  std::vector<std::string> head;
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) {
+      while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
+      head.push_back(c);
+    }
+  }
+  auto col = [&](const char* n) {
+    auto it = std::find(head.begin(), head.end(), n);
+    return it == head.end() ? -1 : int(it - head.begin());
+  };
+  const int ct = col("t_s"), cx = col("gx_rad_s"), cy = col("gy_rad_s"), cz = col("gz_rad_s"), ca = col("altitude_m");
+  if (rates && (ct < 0 || cx < 0 || cy < 0 || cz < 0))
+    throw Error(path + ": expected the header t_s,gx_rad_s,gy_rad_s,gz_rad_s");
+  if (!rates && (ct < 0 || ca < 0)) throw Error(path + ": expected the columns t_s and altitude_m");
+  ImuLog log;
+  int row = 1;
+  while (std::getline(f, line)) {
+    ++row;
+    if (line.empty() || line == "\r") continue;
+    std::vector<std::string> v;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) v.push_back(c);
+    try {
+      ImuSample s{std::stod(v.at(size_t(ct))), 0, 0, 0};
+      if (rates) s = {s.t_s, std::stod(v.at(size_t(cx))), std::stod(v.at(size_t(cy))), std::stod(v.at(size_t(cz)))};
+      if (!std::isfinite(s.t_s) || !std::isfinite(s.gx_rad_s) || !std::isfinite(s.gy_rad_s) || !std::isfinite(s.gz_rad_s))
+        throw std::invalid_argument("not finite");
+      if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s) throw Error(path + ": row " + std::to_string(row) + " goes back in time");
+      if (rates) log.samples.push_back(s);
+      if (ca >= 0 && size_t(ca) < v.size() && !v[size_t(ca)].empty()) log.altitude.emplace_back(s.t_s, std::stod(v[size_t(ca)]));
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception&) {
+      throw Error(path + ": row " + std::to_string(row) + " is malformed: '" + line + "'");
+    }
+  }
+  if (rates && log.samples.empty()) throw Error(path + ": no IMU samples");
+  return log;
+}
+}  // namespace
+
+double ImuLog::altitude_at(double t) const {
+  if (altitude.empty()) return -1;
+  if (t <= altitude.front().first) return altitude.front().second;
+  if (t >= altitude.back().first) return altitude.back().second;
+  auto it = std::lower_bound(altitude.begin(), altitude.end(), std::make_pair(t, -1e300));
+  const auto& b = *it;
+  const auto& a = *(it - 1);
+  const double f = (t - a.first) / std::max(1e-12, b.first - a.first);
+  return a.second + f * (b.second - a.second);
+}
+
+}  // namespace horizon

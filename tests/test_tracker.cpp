@@ -1,0 +1,175 @@
+// Attitude over time: Gaussian coefficients, the Kalman filter, the gate, gyro fusion, wrap-around.
+#include "horizon/attitude.hpp"
+#include "horizon/sim.hpp"
+#include "horizon/tracker.hpp"
+#include "track/gaussian.hpp"
+#include "track/gyro_ekf.hpp"
+#include "track/kalman.hpp"
+#include "test_util.hpp"
+
+#include <fstream>
+#include <random>
+
+using namespace horizon;
+
+TEST(Gaussian, ThePapersTenCoefficients) {
+  const std::vector<double> paper{0.0026, 0.0067, 0.0154, 0.0318, 0.0586, 0.0966, 0.1426, 0.1882, 0.2223, 0.2350};
+  const auto c = GaussianParams{}.coefficients();
+  ASSERT_EQ(c.size(), paper.size());
+  double sum = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    EXPECT_NEAR(c[i], paper[i], 5e-5) << i;
+    sum += c[i];
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+}
+
+TEST(Gaussian, WindowAverageAndWrap) {
+  track::GaussianWindow g(10, 3.0, true);
+  for (int i = 0; i < 20; ++i) g.push(5.0);
+  EXPECT_NEAR(g.value_deg(), 5.0, 1e-12);
+  track::GaussianWindow w(10, 3.0, true);
+  w.push(179.0);
+  w.push(-179.0);  // across ±180°: the mean is near 180, not 0
+  EXPECT_GT(std::fabs(w.value_deg()), 179.0);
+}
+
+TEST(Kalman, ConstantRateHasNoLagAndLessNoise) {
+  // A constant-rate ramp with white noise σ = 1°: once settled, no lag (the model has a rate state)
+  // and the error variance is well below the measurement's.
+  track::AngleKalman k(1.0, 50.0, 3, false);
+  std::mt19937 rng(1);
+  std::normal_distribution<double> n(0, 1.0);
+  double se = 0, sm = 0, bias = 0;
+  int cnt = 0;
+  for (int i = 0; i < 600; ++i) {
+    const double t = i / 30.0, truth = 20.0 * t;
+    k.predict_to(t);
+    const double z = truth + n(rng);
+    k.update(t, z);
+    if (i > 100) {
+      const double e = k.angle_deg() - truth;
+      se += e * e; sm += (z - truth) * (z - truth); bias += e; ++cnt;
+    }
+  }
+  EXPECT_LT(std::fabs(bias / cnt), 0.1);
+  EXPECT_LT(se / cnt, 0.5 * sm / cnt);
+  EXPECT_NEAR(k.rate_deg_s(), 20.0, 1.0);
+}
+
+TEST(Kalman, StepIsFollowedWithinAFewFrames) {
+  track::AngleKalman k(0.3, 2e4, 3, false);
+  int settled = -1;
+  for (int i = 0; i < 60; ++i) {
+    const double t = i / 30.0, truth = i < 20 ? 0.0 : 10.0;
+    k.predict_to(t);
+    k.update(t, truth);
+    if (i >= 20 && settled < 0 && std::fabs(k.angle_deg() - 10.0) < 0.5) settled = i - 20;
+  }
+  ASSERT_GE(settled, 0);
+  EXPECT_LE(settled, 6);
+}
+
+TEST(Kalman, RollWrapsAtPlusMinus180) {
+  track::AngleKalman k(0.3, 2e4, 3, true);
+  for (int i = 0; i < 90; ++i) {  // 170° → 190° (= −170°) at 10°/s... then on
+    const double t = i / 30.0, truth = wrap_deg_180(170.0 + 10.0 * t);
+    k.predict_to(t);
+    k.update(t, truth);
+    if (!k.initialised()) continue;
+    EXPECT_LT(std::fabs(wrap_deg_180(k.angle_deg() - truth)), 0.5) << "t " << t;
+    EXPECT_GT(k.angle_deg(), -180.0);
+    EXPECT_LE(k.angle_deg(), 180.0);
+  }
+}
+
+TEST(Tracker, GateRejectsAnOutlierAndRecoversAfterARealManoeuvre) {
+  TrackerParams p;
+  p.filter = "kalman";
+  Tracker tr(p);
+  for (int i = 0; i < 30; ++i) tr.update(i / 30.0, Attitude{2.0, 1.0});
+  // One wild detection (a wrong line): rejected, reported, the output stays put.
+  const TrackerOutput o = tr.update(30 / 30.0, Attitude{70.0, -20.0});
+  EXPECT_TRUE(o.gated);
+  EXPECT_FALSE(o.used);
+  EXPECT_NEAR(o.attitude.roll_deg, 2.0, 0.5);
+  // A real, sudden change that persists: after `reinit_after` rejections the track restarts on it.
+  bool reinit = false;
+  TrackerOutput last;
+  for (int i = 31; i < 45; ++i) {
+    last = tr.update(i / 30.0, Attitude{40.0, 5.0});
+    reinit |= last.reinitialised;
+  }
+  EXPECT_TRUE(reinit);
+  EXPECT_NEAR(last.attitude.roll_deg, 40.0, 0.5);
+  EXPECT_FALSE(last.gated);
+}
+
+TEST(Tracker, AltitudeGate) {
+  TrackerParams p;
+  p.filter = "none";
+  Tracker tr(p);
+  EXPECT_FALSE(tr.update(0.0, Attitude{1, 1}, 3.0).has_attitude);  // below 8 m: not trusted
+  EXPECT_TRUE(tr.update(0.1, Attitude{1, 1}, 20.0).has_attitude);
+  EXPECT_TRUE(tr.update(0.2, Attitude{1, 1}, -1).has_attitude);    // unknown altitude: trusted
+}
+
+TEST(Tracker, GyroCarriesTheAttitudeThroughATwoSecondGap) {
+  FlightOptions f;
+  f.frames = 240;
+  f.fps = 30;
+  f.seed = 3;
+  f.turbulence_deg = 1.0;
+  f.gaps = {{3.0, 2.0, 60.0}};
+  std::vector<FlightImu> imu;
+  const auto truth = flight_trajectory(f, nullptr, &imu);
+  std::vector<ImuSample> samples;
+  for (auto& s : imu) samples.push_back({s.t_s, s.rate_rad_s[0], s.rate_rad_s[1], s.rate_rad_s[2]});
+  TrackerParams p;
+  p.filter = "kalman";
+  Tracker tr(p);
+  tr.add_imu(samples);
+  std::mt19937 rng(2);
+  std::normal_distribution<double> n(0, 0.3);
+  double gap_err = 0;
+  int without = 0;
+  for (const auto& t : truth) {
+    // The horizon is seen outside the pull-up (2.4 s to 5.6 s includes the ramps).
+    const bool seen = t.t_s < 2.5 || t.t_s > 5.5;
+    const auto z = seen ? std::optional<Attitude>(Attitude{t.attitude.roll_deg + n(rng), t.attitude.pitch_deg + n(rng)}) : std::nullopt;
+    const TrackerOutput o = tr.update(t.t_s, z);
+    if (!o.has_attitude) ++without;
+    if (!seen) gap_err = std::max({gap_err, std::fabs(wrap_deg_180(o.attitude.roll_deg - t.attitude.roll_deg)),
+                                   std::fabs(o.attitude.pitch_deg - t.attitude.pitch_deg)});
+  }
+  EXPECT_EQ(without, 0);
+  // Bias 0.4/−0.3/0.2 deg/s, mostly estimated before the gap: 3 s × the residual stays under 1°.
+  EXPECT_LT(gap_err, 1.0);
+  const cv::Vec3d b = tr.gyro_bias_deg_s();
+  EXPECT_NEAR(b[0], 0.4, 0.3);
+}
+
+TEST(Tracker, WithoutAGyroNoHorizonMeansNoAttitude) {
+  TrackerParams p;
+  p.filter = "kalman";
+  Tracker tr(p);
+  for (int i = 0; i < 10; ++i) tr.update(i / 30.0, Attitude{5, 2});
+  int with = 0;
+  for (int i = 10; i < 40; ++i) with += tr.update(i / 30.0, std::nullopt).has_attitude;
+  EXPECT_EQ(with, 0);
+}
+
+TEST(Tracker, ImuCsvErrorsNameTheFile) {
+  test::TempDir d("imu");
+  std::ofstream(d.path / "bad.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0,0,0\n0.1,x,0,0\n";
+  try {
+    read_imu_csv((d.path / "bad.csv").string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv: row 3"), std::string::npos) << e.what();
+  }
+  std::ofstream(d.path / "ok.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m\n0,0.1,0,0,5\n1,0.1,0,0,15\n";
+  const ImuLog log = read_imu_csv((d.path / "ok.csv").string());
+  EXPECT_EQ(log.samples.size(), 2u);
+  EXPECT_NEAR(log.altitude_at(0.5), 10.0, 1e-12);
+}
