@@ -60,7 +60,7 @@ double num(const std::vector<std::string>& r, int c) {
   try { return std::stod(r[size_t(c)]); } catch (...) { return std::nan(""); }
 }
 
-struct Series { std::vector<double> t, ref_roll, ref_pitch, roll[3], pitch[3]; };  // raw, kalman, gaussian
+struct Series { std::vector<double> t, ref_roll, ref_pitch, roll[4], pitch[4]; std::vector<bool> has; };  // raw, kalman, gaussian, as written
 
 void stats(const std::vector<double>& e, double& mean, double& var, int& n) {
   n = 0; mean = 0; var = 0;
@@ -169,6 +169,9 @@ int run_compare(const CompareArgs& a) {
     s.pitch[1].push_back(ko.has_attitude ? ko.attitude.pitch_deg : std::nan(""));
     s.roll[2].push_back(go.has_attitude ? go.attitude.roll_deg : std::nan(""));
     s.pitch[2].push_back(go.has_attitude ? go.attitude.pitch_deg : std::nan(""));
+    s.roll[3].push_back(num(row, p.col("roll_deg")));
+    s.pitch[3].push_back(num(row, p.col("pitch_deg")));
+    s.has.push_back(has);
   }
   if (s.t.empty()) throw Error(a.pred + " and " + a.ref + ": no rows match (by frame or by t_s)");
   std::printf("horizon compare %s against %s (%zu matched frames)\n", a.pred.c_str(), a.ref.c_str(), s.t.size());
@@ -189,6 +192,22 @@ int run_compare(const CompareArgs& a) {
     raw_sigma[angle] = std::sqrt(var[0]);
     std::printf("| %s | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %d/%d/%d |\n", angle == 0 ? "Roll" : "Pitch", mean[0], var[0],
                 mean[1], var[1], mean[2], var[2], n[0], n[1], n[2]);
+  }
+  if (p.col("roll_raw_deg") >= 0) {  // the file was filtered: its own roll_deg/pitch_deg too
+    double mr, vr, mp, vp, gap_max = 0;
+    int nr, np, without = 0, gap_n = 0;
+    std::vector<double> er, ep;
+    for (size_t i = 0; i < s.t.size(); ++i) {
+      er.push_back(wrap_deg_180(s.roll[3][i] - s.ref_roll[i]));
+      ep.push_back(s.pitch[3][i] - s.ref_pitch[i]);
+      if (!std::isfinite(s.roll[3][i])) ++without;
+      else if (!s.has[i]) { ++gap_n; gap_max = std::max({gap_max, std::fabs(er.back()), std::fabs(ep.back())}); }
+    }
+    stats(er, mr, vr, nr);
+    stats(ep, mp, vp, np);
+    std::printf("as written in %s (roll_deg, pitch_deg): roll mean %.4f° var %.4f°², pitch mean %.4f° var %.4f°²; "
+                "%d frames without attitude; %d frames without horizon, max error there %.3f°\n",
+                a.pred.c_str(), mr, vr, mp, vp, without, gap_n, gap_max);
   }
   std::printf("raw error sigma: roll %.4f°, pitch %.4f° (the Kalman measurement noise: --meas-sigma-roll/--meas-sigma-pitch)\n",
               raw_sigma[0], raw_sigma[1]);
