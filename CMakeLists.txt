@@ -17,6 +17,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_library(ERFA_LIBRARY erfa REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-deprecated-enum-enum-conversion)
 
@@ -46,6 +47,10 @@ add_library(horizon
   src/eval/metrics.cpp
   src/eval/dataset.cpp
   src/sim/forward_camera.cpp
+  src/sim/rayleigh_sky.cpp
+  src/polar/sun.cpp
+  src/polar/stokes.cpp
+  src/polar/heading.cpp
   src/io/frame_source.cpp
   src/io/writer.cpp
   src/io/overlay.cpp
@@ -53,7 +58,7 @@ add_library(horizon
 target_include_directories(horizon
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(horizon PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(horizon PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads ${ERFA_LIBRARY})
 
 # The command-line tool: one file per subcommand.
 add_executable(horizon_cli
@@ -65,6 +70,7 @@ add_executable(horizon_cli
   apps/horizon/cmd_demo.cpp
   apps/horizon/cmd_enhance.cpp
   apps/horizon/cmd_compare.cpp
+  apps/horizon/cmd_heading.cpp
 )
 set_target_properties(horizon_cli PROPERTIES OUTPUT_NAME horizon)
 target_include_directories(horizon_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

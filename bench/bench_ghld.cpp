@@ -4,6 +4,7 @@
 #include "hsv/detector.hpp"
 #include "horizon/sim.hpp"
 #include "horizon/tracker.hpp"
+#include "horizon/polar.hpp"
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
@@ -72,8 +73,20 @@ void BM_Tracker(benchmark::State& st, std::string filter, bool gyro) {
     ++frame;
   }
 }
+// A 640×512 division-of-focal-plane mosaic: Stokes analysis and the compensated + uncompensated fit.
+void BM_HeadingMosaic640x512(benchmark::State& st) {
+  const CameraModel cam = sky_camera_from_hfov({320, 256}, 90);
+  const SunPosition sun{140, 35};
+  const Attitude att{20, -15};
+  const PolarizerImages im = render_polarized_sky(cam, sun, 77, att);
+  for (auto _ : st) {
+    const StokesImage s = stokes_from_mosaic(im.mosaic);
+    benchmark::DoNotOptimize(estimate_heading(s, cam, sun, att));
+  }
+}
 }  // namespace
 
+BENCHMARK(BM_HeadingMosaic640x512)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Tracker, gaussian, std::string("gaussian"), false);
 BENCHMARK_CAPTURE(BM_Tracker, kalman, std::string("kalman"), false);
 BENCHMARK_CAPTURE(BM_Tracker, kalman_gyro, std::string("kalman"), true)->Iterations(100000);  // within the 1 h log

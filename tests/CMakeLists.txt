@@ -14,6 +14,7 @@ set(HORIZON_TESTS
   test_dehaze
   test_hsv
   test_tracker
+  test_polar
   test_cli
   test_dataset
 )

@@ -1,6 +1,7 @@
 // horizon simulate OUT : rendered frames with exact truth, in the dataset layout `eval` reads.
 #include "commands.hpp"
 
+#include "horizon/polar.hpp"
 #include "horizon/sim.hpp"
 
 #include <cstdio>
@@ -12,6 +13,8 @@ struct SimArgs {
   std::string out;
   SimOptions o;
   bool flight = false;
+  bool sky = false, mosaic = false;
+  double max_tilt = 30, dop_noise = 0.02;
   FlightOptions f;
   std::vector<double> gaps;  // start times of no-horizon stretches
   double gap_s = 2.0, gap_pitch = 60.0;
@@ -23,6 +26,19 @@ int run_simulate(SimArgs a) {
   a.o.size = {a.width, a.height};
   a.o.seed = a.seed;
   a.o.scene.seed = a.seed;
+  if (a.sky) {
+    SkySimOptions so;
+    so.rows = a.o.frames;
+    so.seed = a.seed;
+    so.max_tilt_deg = a.max_tilt;
+    so.mosaic = a.mosaic;
+    so.sky.dop_noise = a.dop_noise;
+    if (a.width != 480 || a.height != 300) so.size = {a.width, a.height};
+    simulate_sky_batch(a.out, so);
+    std::printf("horizon simulate --sky: %d rows in %s: batch.csv (the input of horizon heading --batch), truth.csv, "
+                "camera.yaml, images/\n", so.rows, a.out.c_str());
+    return 0;
+  }
   if (a.flight) {
     a.f.frames = a.o.frames;
     a.f.fps = a.o.fps;
@@ -62,6 +78,10 @@ Runner add_simulate(CLI::App& app) {
   c->add_option("--noise", a->o.scene.noise_sigma, "Sensor noise sigma, grey levels")->capture_default_str();
   c->add_option("--brightness", a->o.scene.brightness, "Exposure factor (< 1 = low light)")->capture_default_str();
   c->add_flag("--overcast", a->o.scene.overcast, "Grey sky without blue");
+  c->add_flag("--sky", a->sky, "Polarizer images of a Rayleigh sky for horizon heading (size 320x256 unless --width/--height)");
+  c->add_flag("--mosaic", a->mosaic, "With --sky: write IMX250MZR mosaics instead of four images");
+  c->add_option("--max-tilt", a->max_tilt, "With --sky: roll and pitch uniform in ±this, degrees")->capture_default_str();
+  c->add_option("--dop-noise", a->dop_noise, "With --sky: DoP noise")->capture_default_str();
   c->add_flag("--flight", a->flight, "A continuous flight (smooth manoeuvres, turbulence, gyro log) instead of random attitudes");
   c->add_option("--fps", a->o.fps, "Frame rate of the flight")->capture_default_str();
   c->add_option("--turbulence", a->f.turbulence_deg, "Turbulence RMS per angle, degrees")->capture_default_str();

@@ -16,5 +16,6 @@ Runner add_simulate(CLI::App& app);
 Runner add_demo(CLI::App& app);
 Runner add_enhance(CLI::App& app);
 Runner add_compare(CLI::App& app);
+Runner add_heading(CLI::App& app);
 
 }  // namespace horizon::cli

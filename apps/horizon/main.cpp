@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   add(horizon::cli::add_demo(app));
   add(horizon::cli::add_enhance(app));
   add(horizon::cli::add_compare(app));
+  add(horizon::cli::add_heading(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,205 @@
+// horizon heading : polarized-light heading with tilt compensation (seed 001, Sections 3–4).
+#include "commands.hpp"
+
+#include "horizon/polar.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace horizon::cli {
+
+namespace {
+struct HeadingArgs {
+  std::string i0, i45, i90, i135, mosaic, time, batch, out = "-", camera_file, sun_model = "erfa";
+  double lat = std::nan(""), lon = std::nan(""), roll = 0, pitch = 0, hfov = 90, height = 0;
+  double pressure = 1013.25, temperature = 15;
+  std::string truth;
+};
+
+cv::Mat read_grey(const std::string& path) {
+  if (!fs::exists(path)) throw Error(path + ": no such file");
+  cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (m.empty()) throw Error(path + ": cannot decode");
+  return m;
+}
+
+struct Row {
+  std::string i0, i45, i90, i135, mosaic, time;
+  double lat = std::nan(""), lon = std::nan(""), roll = 0, pitch = 0;
+};
+
+HeadingResult solve(const HeadingArgs& a, const Row& r, double& ms) {
+  if (r.time.empty()) throw Error("missing time (--time or a time_utc column)");
+  if (!std::isfinite(r.lat) || !std::isfinite(r.lon)) throw Error("missing place (--lat and --lon, or lat_deg/lon_deg columns)");
+  if (!std::isfinite(r.roll) || !std::isfinite(r.pitch)) throw Error("roll and pitch must be finite");
+  Observer o;
+  o.lat_deg = r.lat;
+  o.lon_deg = r.lon;
+  o.height_m = a.height;
+  o.pressure_hpa = a.pressure;
+  o.temperature_c = a.temperature;
+  const UtcTime t = parse_utc(r.time);
+  const SunPosition sun = a.sun_model == "paper" ? sun_position_paper(t, o) : sun_position_erfa(t, o);
+  StokesImage st;
+  cv::Mat first;
+  if (!r.mosaic.empty()) {
+    first = read_grey(r.mosaic);
+  } else {
+    if (r.i0.empty() || r.i45.empty() || r.i90.empty() || r.i135.empty())
+      throw Error("give the four polarizer images (--i0 --i45 --i90 --i135) or --mosaic");
+    first = read_grey(r.i0);
+  }
+  cv::Mat others[3];
+  if (r.mosaic.empty()) others[0] = read_grey(r.i45), others[1] = read_grey(r.i90), others[2] = read_grey(r.i135);
+  CameraModel cam;
+  if (!a.camera_file.empty()) {
+    cam = CameraModel::from_yaml(a.camera_file);
+    if (!cam.has_calibrated_rotation) cam.R_body_cam = sky_R_body_cam();
+  } else {
+    cam = sky_camera_from_hfov(r.mosaic.empty() ? first.size() : cv::Size(first.cols / 2, first.rows / 2), a.hfov);
+  }
+  // ms: Stokes analysis and the fit, decoding and the camera file excluded.
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!r.mosaic.empty()) st = stokes_from_mosaic(first);
+  else st = stokes_from_four(first, others[0], others[1], others[2]);
+  const HeadingResult h = estimate_heading(st, cam, sun, Attitude{r.roll, r.pitch});
+  ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return h;
+}
+
+std::string f3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", v);
+  return b;
+}
+
+int run_heading(const HeadingArgs& a) {
+  if (a.batch.empty()) {
+    Row r{a.i0, a.i45, a.i90, a.i135, a.mosaic, a.time, a.lat, a.lon, a.roll, a.pitch};
+    double ms = 0;
+    const HeadingResult h = solve(a, r, ms);
+    std::printf("heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual_deg,ms,reason\n");
+    std::printf("%s,%s,%.4f,%.4f,%s,%s,%.3f,%s\n", h.ok ? f3(h.heading_deg).c_str() : "",
+                h.ok ? f3(h.heading_uncompensated_deg).c_str() : "", h.sun.azimuth_deg, h.sun.elevation_deg,
+                h.ok ? f3(h.dop).c_str() : "", h.ok ? f3(h.residual_deg).c_str() : "", ms, h.reason.c_str());
+    if (!h.ok) std::fprintf(stderr, "horizon heading: no heading: %s\n", h.reason.c_str());
+    return h.ok ? 0 : 1;
+  }
+  // Batch: paths relative to the CSV.
+  std::ifstream f(a.batch);
+  if (!f) throw Error(a.batch + ": cannot open the batch file");
+  const fs::path base = fs::path(a.batch).parent_path();
+  std::string line;
+  std::getline(f, line);
+  std::vector<std::string> head;
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) { while (!c.empty() && c.back() == '\r') c.pop_back(); head.push_back(c); }
+  }
+  auto col = [&](const char* n) { auto it = std::find(head.begin(), head.end(), n); return it == head.end() ? -1 : int(it - head.begin()); };
+  const int c0 = col("i0"), c45 = col("i45"), c90 = col("i90"), c135 = col("i135"), cm = col("mosaic"), ct = col("time_utc"),
+            clat = col("lat_deg"), clon = col("lon_deg"), cr = col("roll_deg"), cp = col("pitch_deg");
+  if ((cm < 0 && (c0 < 0 || c45 < 0 || c90 < 0 || c135 < 0)) || ct < 0 || clat < 0 || clon < 0)
+    throw Error(a.batch + ": expected columns i0,i45,i90,i135 (or mosaic),time_utc,lat_deg,lon_deg,roll_deg,pitch_deg");
+  std::ofstream file;
+  std::ostream* out = &std::cout;
+  if (a.out != "-") {
+    file.open(a.out);
+    if (!file) throw Error(a.out + ": cannot write");
+    out = &file;
+  }
+  *out << "row,heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual,ms,reason\n";
+  int row = -1, failed = 0;
+  std::vector<std::pair<double, double>> got;  // (compensated, uncompensated) per row, NaN if none
+  while (std::getline(f, line)) {
+    if (line.empty() || line == "\r") continue;
+    ++row;
+    std::vector<std::string> v;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) { while (!c.empty() && c.back() == '\r') c.pop_back(); v.push_back(c); }
+    auto get = [&](int i) { return i >= 0 && size_t(i) < v.size() ? v[size_t(i)] : std::string(); };
+    auto path = [&](int i) { const std::string s = get(i); return s.empty() ? s : (base / s).string(); };
+    auto number = [&](int i, double d) { const std::string s = get(i); if (s.empty()) return d; try { return std::stod(s); } catch (...) { return std::nan(""); } };
+    Row r{path(c0), path(c45), path(c90), path(c135), path(cm), get(ct), number(clat, std::nan("")), number(clon, std::nan("")),
+          number(cr, 0.0), number(cp, 0.0)};
+    double ms = 0;
+    try {
+      const HeadingResult h = solve(a, r, ms);
+      *out << row << ',' << (h.ok ? f3(h.heading_deg) : "") << ',' << (h.ok ? f3(h.heading_uncompensated_deg) : "") << ','
+           << f3(h.sun.azimuth_deg) << ',' << f3(h.sun.elevation_deg) << ',' << (h.ok ? f3(h.dop) : "") << ','
+           << (h.ok ? f3(h.residual_deg) : "") << ',' << f3(ms) << ',' << h.reason << '\n';
+      if (!h.ok) { ++failed; std::fprintf(stderr, "horizon heading: row %d: %s\n", row, h.reason.c_str()); }
+      got.emplace_back(h.ok ? h.heading_deg : std::nan(""), h.ok ? h.heading_uncompensated_deg : std::nan(""));
+    } catch (const Error& e) {
+      ++failed;
+      std::fprintf(stderr, "horizon heading: row %d: %s\n", row, e.what());
+      std::string why = e.what();
+      std::replace(why.begin(), why.end(), ',', ';');
+      *out << row << ",,,,,,,," << why << '\n';
+      got.emplace_back(std::nan(""), std::nan(""));
+    }
+  }
+  if (!a.truth.empty()) {  // RMSE against simulate --sky's truth.csv
+    std::ifstream tf(a.truth);
+    if (!tf) throw Error(a.truth + ": cannot open");
+    std::getline(tf, line);
+    double se = 0, su = 0;
+    int n = 0;
+    for (size_t i = 0; i < got.size() && std::getline(tf, line); ++i) {
+      std::stringstream ss(line);
+      std::string c;
+      std::getline(ss, c, ',');
+      std::getline(ss, c, ',');
+      const double h = std::stod(c);
+      if (!std::isfinite(got[i].first)) continue;
+      const double e = std::remainder(got[i].first - h, 360.0), eu = std::remainder(got[i].second - h, 360.0);
+      se += e * e;
+      su += eu * eu;
+      ++n;
+    }
+    std::fprintf(stderr, "heading RMSE over %d rows: compensated %.4f°, uncompensated %.4f° (%.1f %% lower)\n", n,
+                 std::sqrt(se / std::max(1, n)), std::sqrt(su / std::max(1, n)),
+                 100.0 * (1 - std::sqrt(se / std::max(1, n)) / std::max(1e-12, std::sqrt(su / std::max(1, n)))));
+  }
+  if (failed) std::fprintf(stderr, "horizon heading: %d of %d rows without a heading\n", failed, row + 1);
+  return failed ? 1 : 0;
+}
+}  // namespace
+
+Runner add_heading(CLI::App& app) {
+  auto a = std::make_shared<HeadingArgs>();
+  CLI::App* c = app.add_subcommand("heading", "Polarized-light heading with tilt compensation");
+  c->add_option("--i0", a->i0, "Image behind the 0° polarizer");
+  c->add_option("--i45", a->i45, "Image behind the 45° polarizer");
+  c->add_option("--i90", a->i90, "Image behind the 90° polarizer");
+  c->add_option("--i135", a->i135, "Image behind the 135° polarizer");
+  c->add_option("--mosaic", a->mosaic, "Division-of-focal-plane mosaic (IMX250MZR layout)");
+  c->add_option("--time", a->time, "UTC time, ISO 8601 (2026-06-21T10:00:00Z)");
+  c->add_option("--lat", a->lat, "Latitude, degrees north");
+  c->add_option("--lon", a->lon, "Longitude, degrees east");
+  c->add_option("--roll", a->roll, "Roll from the horizon, degrees")->capture_default_str();
+  c->add_option("--pitch", a->pitch, "Pitch from the horizon, degrees")->capture_default_str();
+  c->add_option("--camera", a->camera_file, "Sky camera: ROS camera_info or Kalibr camchain YAML");
+  c->add_option("--hfov", a->hfov, "Sky camera horizontal field of view without --camera, degrees")->capture_default_str();
+  c->add_option("--height", a->height, "Height above the ellipsoid, m")->capture_default_str();
+  c->add_option("--pressure", a->pressure, "Air pressure for refraction, hPa")->capture_default_str();
+  c->add_option("--temperature", a->temperature, "Air temperature for refraction, °C")->capture_default_str();
+  c->add_option("--sun", a->sun_model, "Sun model: erfa (default) or paper")->check(CLI::IsMember({"erfa", "paper"}))->capture_default_str();
+  c->add_option("--batch", a->batch, "CSV: i0,i45,i90,i135 (or mosaic),time_utc,lat_deg,lon_deg,roll_deg,pitch_deg");
+  c->add_option("--out,-o", a->out, "Batch output CSV (- = stdout)")->capture_default_str();
+  c->add_option("--truth", a->truth, "With --batch: truth.csv of horizon simulate --sky; prints the heading RMSE");
+  return [a] { return run_heading(*a); };
+}
+
+}  // namespace horizon::cli

@@ -1,0 +1,134 @@
+// Polarized-light heading with tilt compensation (seed 001, Sections 3–4), and the sun's position.
+//
+// Frames: world NED, body FRD, R_wb = Rz(heading)·Ry(pitch)·Rx(roll). The sky camera looks along
+// body up (−z); the image's top edge points to body forward, so image +x is body left:
+// R_body_cam = [cam x → −y_b, cam y → −x_b, cam z → −z_b]. Polarizer and AoP angles are measured in
+// the image from +x toward +y (clockwise as displayed); the AoP of a pixel is the angle of the
+// E-vector's projection on the sensor plane, atan2(e_y, e_x); a polarizer at angle a passes
+// I/2·(1 + DoP·cos 2(AoP − a)). Heading: true north, clockwise, [0, 360).
+#pragma once
+
+#include "horizon/camera.hpp"
+#include "horizon/types.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <limits>
+#include <string>
+
+namespace horizon {
+
+struct UtcTime {
+  int year = 2000, month = 1, day = 1, hour = 0, minute = 0;
+  double second = 0;
+};
+// "2026-06-21T10:00:00Z" (a trailing Z or +00:00; other offsets are applied). Throws horizon::Error.
+UtcTime parse_utc(const std::string& iso);
+
+struct Observer {
+  double lat_deg = 0, lon_deg = 0;  // geodetic, east positive
+  double height_m = 0;
+  double pressure_hpa = 1013.25;    // 0 = no refraction
+  double temperature_c = 15;
+  // TT − UT1 in seconds, as NREL SPA takes it (UT1 = UTC): the ephemeris is read at UTC + ΔT.
+  // NaN = TT from the leap-second table. UT1 is taken as UTC (|UT1 − UTC| < 0.9 s).
+  double delta_t_s = std::numeric_limits<double>::quiet_NaN();
+  void validate() const;
+};
+
+struct SunPosition {
+  double azimuth_deg = 0;    // from true north, clockwise (eastward), [0, 360)
+  double elevation_deg = 0;  // above the horizon, refraction included where the model has it
+};
+
+// IAU SOFA/ERFA (Debian's liberfa): the Sun's barycentric place from eraEpv00, then eraAtco13
+// (light time, aberration, precession–nutation, Earth rotation, diurnal parallax, refraction).
+SunPosition sun_position_erfa(const UtcTime& utc, const Observer& obs);
+// Seed 001, Section 3: declination from the day angle θ = 2π(D − D0)/365.2422 with the 1985
+// vernal-equinox term D0 = 79.6764 + 0.2422(Y − 1985) − INT((Y − 1985)/4); equation of time E_t;
+// true solar time S_t = UTC + lon/15 + E_t/60; hour angle ω = 15°(S_t − 12); altitude and
+// azimuth from the spherical triangle. No refraction.
+SunPosition sun_position_paper(const UtcTime& utc, const Observer& obs);
+
+// The sky camera: optical axis along body up, image top toward body forward.
+cv::Matx33d sky_R_body_cam();
+CameraModel sky_camera_from_hfov(cv::Size size, double hfov_deg);
+
+struct StokesParams {
+  int min_level = 6;    // any polarizer image at or below: under-exposed, masked (8-bit levels)
+  int max_level = 250;  // any at or above: saturated, masked
+  void validate() const;
+};
+struct StokesImage {
+  cv::Mat I, Q, U;     // CV_32F
+  cv::Mat aop_rad;     // ½·atan2(U, Q), in (−π/2, π/2]
+  cv::Mat dop;         // √(Q² + U²)/I
+  cv::Mat valid;       // CV_8U, 255 where usable
+  double pixel_pitch = 1;  // input pixels per Stokes pixel (2 for a mosaic)
+};
+// Four 8-bit grey images behind polarizers at 0°, 45°, 90°, 135°. Throws on unequal sizes/types.
+StokesImage stokes_from_four(const cv::Mat& i0, const cv::Mat& i45, const cv::Mat& i90, const cv::Mat& i135,
+                             const StokesParams& params = {});
+// A division-of-focal-plane mosaic (IMX250MZR: row 0 = 90°, 45°; row 1 = 135°, 0°), one Stokes
+// pixel per 2×2 super-pixel.
+StokesImage stokes_from_mosaic(const cv::Mat& mosaic, const StokesParams& params = {});
+
+struct HeadingParams {
+  int max_pixels = 1500;     // pixels used in the fit (an even grid of the valid ones)
+  double min_dop = 0.03;     // less polarized pixels carry no direction
+  double coarse_step_deg = 2.0;
+  void validate() const;
+};
+struct HeadingResult {
+  bool ok = false;
+  std::string reason;                 // why there is no heading
+  double heading_deg = 0;             // compensated with roll and pitch
+  double heading_uncompensated_deg = 0;  // the image centre taken as the zenith
+  double residual_deg = 0;            // RMS AoP residual of the compensated fit
+  double dop = 0;                     // mean DoP of the pixels used
+  int pixels = 0;
+  SunPosition sun;
+};
+// Fit the heading to the measured AoP field (single-scattering Rayleigh sky: the E-vector is
+// perpendicular to the plane through the sun and the viewing direction). Every pixel's ray is
+// rotated by the roll and pitch into the level frame (seed 001 eq. 22 and its transfer matrix),
+// so tilt does not bias the heading. The 180° ambiguity of the AoP is resolved with the known
+// sun: of the two fits ψ and ψ + 180°, the one whose predicted DoP pattern fits better.
+HeadingResult estimate_heading(const StokesImage& stokes, const CameraModel& sky_camera, const SunPosition& sun,
+                               const Attitude& attitude, const HeadingParams& params = {});
+
+// A single-scattering Rayleigh sky seen by the sky camera: DoP = δmax·sin²γ/(1 + cos²γ), E-vector
+// ⟂ the scattering plane, intensity ∝ the Rayleigh phase (1 + cos²γ) with a darkening toward the
+// horizon, sensor noise σ such that the DoP noise is `dop_noise` (2 % by default).
+struct RayleighSkyParams {
+  double dop_max = 0.7;
+  double dop_noise = 0.02;
+  double brightness = 150;  // grey level of the unpolarized part at the zenith
+  uint64_t seed = 1;
+};
+struct PolarizerImages {
+  cv::Mat i0, i45, i90, i135;  // CV_8U
+  cv::Mat mosaic;              // CV_8U, twice the size, IMX250MZR layout
+};
+PolarizerImages render_polarized_sky(const CameraModel& sky_camera, const SunPosition& sun, double heading_deg,
+                                     const Attitude& attitude, const RayleighSkyParams& params = {});
+
+}  // namespace horizon
+
+namespace horizon {
+// `horizon simulate --sky`: rows of rendered polarizer images with random time and place (sun
+// elevation within [min_sun_elevation_deg, max_sun_elevation_deg] by ERFA), heading and tilt, and
+// their truth. Writes batch.csv (the `horizon heading --batch` input), truth.csv
+// (row,heading_deg,roll_deg,pitch_deg,sun_azimuth_deg,sun_elevation_deg) and the images.
+struct SkySimOptions {
+  int rows = 20;
+  uint64_t seed = 1;
+  cv::Size size{320, 256};  // polarizer image size (the mosaic is twice this)
+  double hfov_deg = 90;
+  double max_tilt_deg = 30;
+  double min_sun_elevation_deg = 10, max_sun_elevation_deg = 70;
+  bool mosaic = false;
+  RayleighSkyParams sky;
+};
+void simulate_sky_batch(const std::string& out_dir, const SkySimOptions& options);
+}  // namespace horizon

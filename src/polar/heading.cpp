@@ -1,0 +1,165 @@
+// Heading from the sky's AoP field with tilt compensation (seed 001, Section 4, eq. 22).
+#include "horizon/attitude.hpp"
+#include "horizon/polar.hpp"
+
+#include <cmath>
+
+namespace horizon {
+
+namespace {
+constexpr double kD2R = CV_PI / 180.0, kR2D = 180.0 / CV_PI;
+cv::Vec3d sun_ned(const SunPosition& s, double heading_deg) {
+  // Sun direction in NED, azimuth relative to the body heading (the sun turned by −ψ).
+  const double az = (s.azimuth_deg - heading_deg) * kD2R, el = s.elevation_deg * kD2R;
+  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)};
+}
+}  // namespace
+
+cv::Matx33d sky_R_body_cam() {
+  // Columns: camera x → body −y (left), camera y → body −x (backward), camera z → body −z (up).
+  return {0, -1, 0,
+          -1, 0, 0,
+          0, 0, -1};
+}
+
+CameraModel sky_camera_from_hfov(cv::Size size, double hfov_deg) {
+  CameraModel c = CameraModel::from_hfov(size, hfov_deg);
+  c.R_body_cam = sky_R_body_cam();
+  return c;
+}
+
+void HeadingParams::validate() const {
+  if (max_pixels < 10) throw Error("heading: max_pixels must be >= 10");
+  if (!(min_dop >= 0 && min_dop < 1)) throw Error("heading: min_dop must be in [0, 1)");
+  if (!(coarse_step_deg > 0 && coarse_step_deg <= 30)) throw Error("heading: coarse_step_deg must be in (0, 30]");
+}
+
+HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in, const SunPosition& sun,
+                               const Attitude& att, const HeadingParams& p) {
+  p.validate();
+  HeadingResult out;
+  out.sun = sun;
+  if (!(sun.elevation_deg > 0)) {
+    out.reason = "the sun is below the horizon (night): no skylight polarization pattern";
+    return out;
+  }
+  if (st.aop_rad.empty()) throw Error("heading: empty Stokes image");
+  const CameraModel cam = cam_in.scaled_to(st.aop_rad.size());
+  // Pixels: an even grid over the valid, polarized ones.
+  int n_valid = 0;
+  for (int y = 0; y < st.valid.rows; ++y)
+    for (int x = 0; x < st.valid.cols; ++x) n_valid += st.valid.at<uint8_t>(y, x) && st.dop.at<float>(y, x) >= p.min_dop;
+  if (n_valid < 50) {
+    out.reason = n_valid == 0 ? "no usable pixel (the sky is saturated, under-exposed or unpolarized)"
+                              : "too few usable pixels (" + std::to_string(n_valid) + ")";
+    return out;
+  }
+  const int step = std::max(1, int(std::floor(std::sqrt(double(n_valid) / p.max_pixels))));
+  const cv::Matx33d Kinv = cam.K().inv();
+  // Per pixel: v = the ray in the level frame without heading, m1, m2 = the camera's x and y axes
+  // in that frame; measured (cos 2A, sin 2A) and the DoP weight.
+  struct Px { cv::Vec3d v, a, b; double c2, s2, w, dop; };
+  auto make = [&](const Attitude& level) {
+    const cv::Matx33d M = rot_y(level.pitch_deg * kD2R) * rot_x(level.roll_deg * kD2R) * cam.R_body_cam;  // camera → level (ψ = 0)
+    const cv::Vec3d m1(M(0, 0), M(1, 0), M(2, 0)), m2(M(0, 1), M(1, 1), M(2, 1));
+    std::vector<Px> px;
+    for (int y = 0; y < st.valid.rows; y += step)
+      for (int x = 0; x < st.valid.cols; x += step) {
+        if (!st.valid.at<uint8_t>(y, x)) continue;
+        const double dop = st.dop.at<float>(y, x);
+        if (dop < p.min_dop) continue;
+        cv::Vec3d r = Kinv * cv::Vec3d(x, y, 1);
+        r /= cv::norm(r);
+        const cv::Vec3d v = M * r;
+        // Measured doubled angle straight from the Stokes vector: (cos 2A, sin 2A) = (Q, U)/√(Q² + U²).
+        const double q = st.Q.at<float>(y, x), u = st.U.at<float>(y, x), n = std::hypot(q, u);
+        if (n <= 0) continue;
+        // e_c.x = m1·(s × v) = s·(v × m1), e_c.y = s·(v × m2).
+        px.push_back({v, v.cross(m1), v.cross(m2), q / n, u / n, dop, dop});
+      }
+    return px;
+  };
+  auto cost = [](const std::vector<Px>& px, const cv::Vec3d& s) {  // Σ w·sin²(A_meas − A_model)
+    double c = 0, ws = 0;
+    for (const auto& q : px) {
+      const double ex = s.dot(q.a), ey = s.dot(q.b), n2 = ex * ex + ey * ey;
+      if (n2 < 1e-12) continue;
+      const double cm = (ex * ex - ey * ey) / n2, sm = 2 * ex * ey / n2;
+      c += q.w * 0.5 * (1 - (q.c2 * cm + q.s2 * sm));
+      ws += q.w;
+    }
+    return ws > 0 ? c / ws : 1.0;
+  };
+  auto dop_misfit = [](const std::vector<Px>& px, const cv::Vec3d& s) {  // best δmax, then residual
+    double sxy = 0, sxx = 0;
+    std::vector<double> model(px.size());
+    for (size_t i = 0; i < px.size(); ++i) {
+      const double cg = s.dot(px[i].v);
+      model[i] = (1 - cg * cg) / (1 + cg * cg);
+      sxy += model[i] * px[i].dop;
+      sxx += model[i] * model[i];
+    }
+    const double k = sxx > 0 ? sxy / sxx : 0;
+    double r = 0;
+    for (size_t i = 0; i < px.size(); ++i) r += (px[i].dop - k * model[i]) * (px[i].dop - k * model[i]);
+    return r;
+  };
+  auto fit = [&](const std::vector<Px>& px, double& residual) {
+    // Coarse scan of ψ, the two best minima (≈ ψ and ψ + 180°), golden-section refinement of each,
+    // and the DoP pattern to choose between them.
+    // The coarse scan on every k-th pixel (about 300), the refinement on all of them.
+    std::vector<Px> few;
+    const size_t k = std::max<size_t>(1, px.size() / 300);
+    for (size_t i = 0; i < px.size(); i += k) few.push_back(px[i]);
+    std::vector<std::pair<double, double>> scan;
+    for (double h = 0; h < 360; h += p.coarse_step_deg) scan.emplace_back(cost(few, sun_ned(sun, h)), h);
+    std::vector<double> minima;
+    const size_t n = scan.size();
+    std::vector<std::pair<double, double>> local;
+    for (size_t i = 0; i < n; ++i)
+      if (scan[i].first <= scan[(i + n - 1) % n].first && scan[i].first <= scan[(i + 1) % n].first) local.push_back(scan[i]);
+    std::sort(local.begin(), local.end());
+    auto refine = [&](double h0) {
+      double a = h0 - 1.5 * p.coarse_step_deg, b = h0 + 1.5 * p.coarse_step_deg;
+      const double g = 0.5 * (std::sqrt(5.0) - 1);
+      double c = b - g * (b - a), d = a + g * (b - a);
+      double fc = cost(px, sun_ned(sun, c)), fd = cost(px, sun_ned(sun, d));
+      for (int it = 0; it < 40 && b - a > 2e-3; ++it) {
+        if (fc < fd) { b = d; d = c; fd = fc; c = b - g * (b - a); fc = cost(px, sun_ned(sun, c)); }
+        else { a = c; c = d; fc = fd; d = a + g * (b - a); fd = cost(px, sun_ned(sun, d)); }
+      }
+      return 0.5 * (a + b);
+    };
+    double best = refine(local.empty() ? scan.front().second : local[0].second);
+    if (local.size() > 1) {
+      // The runner-up about 180° away: decide by the DoP pattern (and the AoP cost).
+      for (size_t i = 1; i < local.size(); ++i) {
+        const double d = std::fabs(std::remainder(local[i].second - best, 360.0));
+        if (d > 150) {
+          const double alt = refine(local[i].second);
+          const double c1 = cost(px, sun_ned(sun, best)), c2 = cost(px, sun_ned(sun, alt));
+          const double d1 = dop_misfit(px, sun_ned(sun, best)), d2 = dop_misfit(px, sun_ned(sun, alt));
+          if (c2 + 0.5 * d2 / px.size() < c1 + 0.5 * d1 / px.size()) best = alt;
+          break;
+        }
+      }
+    }
+    // RMS of sin(A_meas − A_model) is √cost; as an angle:
+    residual = std::asin(std::min(1.0, std::sqrt(std::max(0.0, cost(px, sun_ned(sun, best)))))) * kR2D;
+    return std::fmod(std::fmod(best, 360.0) + 360.0, 360.0);
+  };
+  const auto px_comp = make(att);
+  const auto px_flat = make(Attitude{0, 0});
+  double r_comp = 0, r_flat = 0;
+  out.heading_deg = fit(px_comp, r_comp);
+  out.heading_uncompensated_deg = fit(px_flat, r_flat);
+  out.residual_deg = r_comp;
+  double dsum = 0;
+  for (auto& q : px_comp) dsum += q.dop;
+  out.dop = dsum / double(px_comp.size());
+  out.pixels = int(px_comp.size());
+  out.ok = true;
+  return out;
+}
+
+}  // namespace horizon

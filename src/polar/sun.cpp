@@ -1,0 +1,120 @@
+// The sun's position: ERFA (the default) and seed 001's formulas (Section 3).
+#include "horizon/polar.hpp"
+
+#include <erfa.h>
+#include <erfam.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace horizon {
+
+namespace {
+constexpr double kD2R = CV_PI / 180.0, kR2D = 180.0 / CV_PI;
+bool leap(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
+int day_of_year(int y, int m, int d) {
+  static const int cum[12] = {0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334};
+  return cum[m - 1] + d + (m > 2 && leap(y) ? 1 : 0);
+}
+}  // namespace
+
+UtcTime parse_utc(const std::string& s) {
+  UtcTime t;
+  int n = 0;
+  char tz[16] = {0};
+  const int got = std::sscanf(s.c_str(), "%d-%d-%dT%d:%d:%lf%n", &t.year, &t.month, &t.day, &t.hour, &t.minute, &t.second, &n);
+  if (got != 6) throw Error("time '" + s + "': expected ISO 8601 UTC like 2026-06-21T10:00:00Z");
+  std::snprintf(tz, sizeof tz, "%s", s.c_str() + n);
+  double offset_h = 0;
+  if (tz[0] == 'Z' || tz[0] == '\0') {
+    offset_h = 0;
+  } else if (tz[0] == '+' || tz[0] == '-') {
+    int hh = 0, mm = 0;
+    if (std::sscanf(tz + 1, "%d:%d", &hh, &mm) < 1) throw Error("time '" + s + "': bad UTC offset");
+    offset_h = (tz[0] == '+' ? 1 : -1) * (hh + mm / 60.0);
+  } else {
+    throw Error("time '" + s + "': expected Z or an offset after the seconds");
+  }
+  if (t.month < 1 || t.month > 12 || t.day < 1 || t.day > 31 || t.hour < 0 || t.hour > 23 || t.minute < 0 ||
+      t.minute > 59 || !(t.second >= 0 && t.second < 61))
+    throw Error("time '" + s + "': a field is out of range");
+  if (offset_h != 0) {  // to UTC through ERFA's calendar
+    double d1, d2;
+    if (eraDtf2d("UTC", t.year, t.month, t.day, t.hour, t.minute, t.second, &d1, &d2) < 0)
+      throw Error("time '" + s + "': not a valid date");
+    d2 -= offset_h / 24.0;
+    int iy, im, id, ihmsf[4];
+    eraD2dtf("UTC", 3, d1, d2, &iy, &im, &id, ihmsf);
+    t = {iy, im, id, ihmsf[0], ihmsf[1], ihmsf[2] + ihmsf[3] / 1000.0};
+  }
+  return t;
+}
+
+void Observer::validate() const {
+  if (!std::isfinite(lat_deg) || lat_deg < -90 || lat_deg > 90) throw Error("observer: latitude must be in [-90, 90] degrees");
+  if (!std::isfinite(lon_deg) || lon_deg < -180 || lon_deg > 360) throw Error("observer: longitude must be in [-180, 360] degrees");
+  if (!std::isfinite(height_m) || !std::isfinite(pressure_hpa) || pressure_hpa < 0 || !std::isfinite(temperature_c))
+    throw Error("observer: height, pressure (>= 0) and temperature must be finite");
+}
+
+SunPosition sun_position_erfa(const UtcTime& t, const Observer& o) {
+  o.validate();
+  double u1, u2, tai1, tai2, tt1, tt2;
+  if (eraDtf2d("UTC", t.year, t.month, t.day, t.hour, t.minute, t.second, &u1, &u2) < 0)
+    throw Error("sun: invalid UTC date");
+  eraUtctai(u1, u2, &tai1, &tai2);
+  eraTaitt(tai1, tai2, &tt1, &tt2);
+  // With ΔT given (NREL SPA's convention: UT1 = UTC, TT = UT1 + ΔT), the ephemeris is read at
+  // that TT; otherwise at TT from the leap seconds. Earth rotation uses UT1 = UTC either way.
+  if (std::isfinite(o.delta_t_s)) {
+    tt1 = u1;
+    tt2 = u2 + o.delta_t_s / ERFA_DAYSEC;
+  }
+  // The Sun's barycentric position: Earth barycentric − Earth heliocentric (au, BCRS).
+  double pvh[2][3], pvb[2][3];
+  eraEpv00(tt1, tt2, pvh, pvb);
+  double sun[3] = {pvb[0][0] - pvh[0][0], pvb[0][1] - pvh[0][1], pvb[0][2] - pvh[0][2]};
+  const double dist_au = std::sqrt(sun[0] * sun[0] + sun[1] * sun[1] + sun[2] * sun[2]);
+  double ra, dec;
+  eraC2s(sun, &ra, &dec);
+  ra = eraAnp(ra);
+  // As a "catalogue" source at that place with its parallax: eraAtco13 then moves it to the
+  // observer exactly (space motion and parallax), and applies light time, aberration, precession,
+  // nutation, Earth rotation and refraction.
+  const double px_arcsec = ERFA_DR2AS / dist_au;
+  const double dut1 = 0.0;  // UT1 − UTC: below 0.9 s by definition; not known here
+  double aob, zob, hob, dob, rob, eo;
+  const int rc = eraAtco13(ra, dec, 0, 0, px_arcsec, 0, u1, u2, dut1,
+                           o.lon_deg * kD2R, o.lat_deg * kD2R, o.height_m, 0, 0, o.pressure_hpa, o.temperature_c, 0.0,
+                           0.55, &aob, &zob, &hob, &dob, &rob, &eo);
+  if (rc < 0) throw Error("sun: ERFA could not compute the position (unacceptable date)");
+  SunPosition s;
+  s.azimuth_deg = eraAnp(aob) * kR2D;
+  s.elevation_deg = 90.0 - zob * kR2D;
+  return s;
+}
+
+SunPosition sun_position_paper(const UtcTime& t, const Observer& o) {
+  o.validate();
+  const double hours = t.hour + t.minute / 60.0 + t.second / 3600.0;
+  // Day angle θ with the day of year D (plus the time of day, in days) and the 1985 equinox term.
+  const double D = day_of_year(t.year, t.month, t.day) + hours / 24.0;
+  const double D0 = 79.6764 + 0.2422 * (t.year - 1985) - std::trunc((t.year - 1985) / 4.0);
+  const double th = 2 * CV_PI * (D - D0) / 365.2422;
+  const double decl = 0.3723 + 23.2567 * std::sin(th) + 0.1149 * std::sin(2 * th) - 0.1712 * std::sin(3 * th) -
+                      0.758 * std::cos(th) + 0.3656 * std::cos(2 * th) + 0.0201 * std::cos(3 * th);  // degrees
+  const double Et = 0.0028 - 1.9857 * std::sin(th) + 9.9059 * std::sin(2 * th) - 7.0924 * std::cos(th) -
+                    0.6882 * std::cos(2 * th);  // minutes
+  const double Sd = hours + o.lon_deg / 15.0;    // local mean solar time, hours
+  const double St = Sd + Et / 60.0;              // true solar time
+  const double w = 15.0 * (St - 12.0) * kD2R;    // hour angle, positive in the afternoon
+  const double phi = o.lat_deg * kD2R, d = decl * kD2R;
+  const double sin_h = std::sin(phi) * std::sin(d) + std::cos(phi) * std::cos(d) * std::cos(w);
+  SunPosition s;
+  s.elevation_deg = std::asin(std::clamp(sin_h, -1.0, 1.0)) * kR2D;
+  const double az = std::atan2(-std::cos(d) * std::sin(w), std::sin(d) * std::cos(phi) - std::cos(d) * std::cos(w) * std::sin(phi));
+  s.azimuth_deg = std::fmod(az * kR2D + 360.0, 360.0);
+  return s;
+}
+
+}  // namespace horizon
