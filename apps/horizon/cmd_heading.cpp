@@ -203,3 +203,41 @@ Runner add_heading(CLI::App& app) {
 }
 
 }  // namespace horizon::cli
+
+namespace horizon::cli {
+
+namespace {
+struct SunArgs {
+  std::string time;
+  double lat = std::nan(""), lon = std::nan(""), height = 0, pressure = 1013.25, temperature = 15, delta_t = std::nan("");
+};
+}  // namespace
+
+Runner add_sun(CLI::App& app) {
+  auto a = std::make_shared<SunArgs>();
+  CLI::App* c = app.add_subcommand("sun", "The sun's azimuth and elevation by ERFA and by the second paper's formulas");
+  c->add_option("--time", a->time, "UTC time, ISO 8601 (an offset like -07:00 is applied)")->required();
+  c->add_option("--lat", a->lat, "Latitude, degrees north")->required();
+  c->add_option("--lon", a->lon, "Longitude, degrees east")->required();
+  c->add_option("--height", a->height, "Height, m")->capture_default_str();
+  c->add_option("--pressure", a->pressure, "Pressure, hPa (0 = no refraction)")->capture_default_str();
+  c->add_option("--temperature", a->temperature, "Temperature, °C")->capture_default_str();
+  c->add_option("--delta-t", a->delta_t, "TT − UT1 in seconds (NREL SPA's ΔT); default: from the leap seconds");
+  return [a] {
+    Observer o;
+    o.lat_deg = a->lat;
+    o.lon_deg = a->lon;
+    o.height_m = a->height;
+    o.pressure_hpa = a->pressure;
+    o.temperature_c = a->temperature;
+    o.delta_t_s = a->delta_t;
+    const UtcTime t = parse_utc(a->time);
+    const SunPosition e = sun_position_erfa(t, o), p = sun_position_paper(t, o);
+    std::printf("model,azimuth_deg,elevation_deg,zenith_deg\n");
+    std::printf("erfa,%.5f,%.5f,%.5f\n", e.azimuth_deg, e.elevation_deg, 90 - e.elevation_deg);
+    std::printf("paper,%.5f,%.5f,%.5f\n", p.azimuth_deg, p.elevation_deg, 90 - p.elevation_deg);
+    return 0;
+  };
+}
+
+}  // namespace horizon::cli

@@ -17,5 +17,6 @@ Runner add_demo(CLI::App& app);
 Runner add_enhance(CLI::App& app);
 Runner add_compare(CLI::App& app);
 Runner add_heading(CLI::App& app);
+Runner add_sun(CLI::App& app);
 
 }  // namespace horizon::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   add(horizon::cli::add_enhance(app));
   add(horizon::cli::add_compare(app));
   add(horizon::cli::add_heading(app));
+  add(horizon::cli::add_sun(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
