@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc/segmentation.hpp>
 
 using namespace horizon;
 
@@ -28,6 +29,18 @@ void BM_Segment(benchmark::State& st) {
   cv::cvtColor(frame(s), g, cv::COLOR_BGR2GRAY);
   ghld::SegmentWorkspace ws;
   for (auto _ : st) benchmark::DoNotOptimize(ghld::segment_graph(g, ghld::SegmentParams{}, ws));
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
+}
+
+// The yardstick for the segmentation stage: OpenCV's Felzenszwalb–Huttenlocher implementation.
+void BM_OpenCvGraphSegmentation(benchmark::State& st) {
+  cv::setNumThreads(1);
+  const cv::Size s = kSizes[st.range(0)];
+  cv::Mat g;
+  cv::cvtColor(frame(s), g, cv::COLOR_BGR2GRAY);
+  auto gs = cv::ximgproc::segmentation::createGraphSegmentation(0.5, 300, 100);
+  cv::Mat out;
+  for (auto _ : st) gs->processImage(g, out);
   st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
 }
 
@@ -93,6 +106,7 @@ BENCHMARK_CAPTURE(BM_Tracker, kalman_gyro, std::string("kalman"), true)->Iterati
 BENCHMARK(BM_Dehaze)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectHsv)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OpenCvGraphSegmentation)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default, false)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, paper, true)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -147,3 +147,23 @@ TEST(Cli, HsvMethodAbstainsOnOvercastAndDetectsUnderBlueSky) {
   ASSERT_EQ(b.status, 0) << b.err;
   EXPECT_EQ(parse_csv(b.out).size(), 3u);
 }
+
+TEST(Cli, ParallelDetectWritesTheSameRowsInFrameOrder) {
+  test::TempDir d("parallel");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 9 --seed 8", d.path).status, 0);
+  std::ofstream(d.path / "sim" / "images" / "frame_000004b.png") << "broken";
+  const std::string in = (d.path / "sim" / "images").string();
+  const Result one = run("detect " + in + " --threads 1 -q", d.path);
+  const Result two = run("detect " + in + " --threads 2 -q", d.path);
+  EXPECT_EQ(one.status, 1);
+  EXPECT_EQ(two.status, 1);
+  auto strip_ms = [](const std::string& text) {  // the ms column differs run to run
+    auto rows = parse_csv(text);
+    for (auto& r : rows) if (r.size() > 10) r[10] = "";
+    return rows;
+  };
+  const auto a = strip_ms(one.out), b = strip_ms(two.out);
+  ASSERT_EQ(a.size(), 11u);
+  EXPECT_EQ(a, b);
+  for (size_t i = 1; i < b.size(); ++i) EXPECT_EQ(b[i][1], std::to_string(i - 1));
+}

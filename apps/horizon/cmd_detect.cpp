@@ -5,11 +5,14 @@
 #include "horizon/io.hpp"
 #include "horizon/tracker.hpp"
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <thread>
 
 namespace fs = std::filesystem;
 
@@ -22,10 +25,85 @@ struct DetectArgs {
   std::string overlay_dir;
   double fps = 0;
   std::string filter = "none";
+  int threads = 0;  // 0 = every core
   std::string imu_file, telemetry_file;
   double meas_sigma_roll = 0.3, meas_sigma_pitch = 0.5;
   CommonArgs common;
 };
+
+void write_overlay(const DetectArgs& a, const Frame& f, const FrameResult& r) {
+  const std::string stem = f.file.empty() ? fs::path(f.source).stem().string() : fs::path(f.file).stem().string();
+  char name[32];
+  std::snprintf(name, sizeof name, "_%06d.jpg", f.index);
+  cv::imwrite((fs::path(a.overlay_dir) / (stem + name)).string(), draw_overlay(f.bgr, r));
+}
+
+std::vector<std::string> row_values(const Frame& f, const FrameResult* r, const std::string& error) {
+  auto v = contract_values(f, r);
+  const bool att = r && r->has_attitude;
+  v.push_back(f.file);
+  v.push_back(f.t_s >= 0 ? format_number(f.t_s, 6) : "");
+  v.push_back(att ? format_number(r->attitude_paper.roll_deg, 3) : "");
+  v.push_back(att ? format_number(r->attitude_paper.pitch_deg, 3) : "");
+  v.push_back(r ? r->detection.reason : "");
+  v.push_back(error);
+  return v;
+}
+
+// Without a temporal filter frames are independent: batches of frames are decoded and detected
+// on every core (one Pipeline per worker), and written in frame order.
+int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, int threads) {
+  source.set_lazy_images(true);
+  cv::setNumThreads(1);  // the parallelism is across frames; OpenCV's own pool would oversubscribe
+  std::vector<std::unique_ptr<Pipeline>> pipes;
+  for (int i = 0; i < threads; ++i) pipes.push_back(std::make_unique<Pipeline>(make_pipeline_options(a.common)));
+  const size_t batch = size_t(8 * threads);
+  std::vector<Frame> frames;
+  std::vector<std::unique_ptr<FrameResult>> results;
+  std::vector<std::string> errors;
+  int n = 0, failed = 0;
+  bool more = true;
+  while (more) {
+    frames.clear();
+    Frame f;
+    while (frames.size() < batch && (more = source.next(f))) frames.push_back(std::move(f));
+    if (frames.empty()) break;
+    results.clear();
+    results.resize(frames.size());
+    errors.assign(frames.size(), "");
+    std::atomic<size_t> next{0};
+    auto worker = [&](int w) {
+      for (size_t i; (i = next.fetch_add(1)) < frames.size();) {
+        Frame& fr = frames[i];
+        fr.decode();
+        errors[i] = fr.error;
+        if (!fr.error.empty()) continue;
+        try {
+          results[i] = std::make_unique<FrameResult>(pipes[size_t(w)]->process(fr.bgr));
+          if (!a.overlay_dir.empty()) write_overlay(a, fr, *results[i]);
+        } catch (const Error& e) {
+          errors[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < threads; ++w) pool.emplace_back(worker, w);
+    worker(0);
+    for (auto& t : pool) t.join();
+    for (size_t i = 0; i < frames.size(); ++i) {
+      if (!errors[i].empty()) {
+        ++failed;
+        std::fprintf(stderr, "horizon detect: %s\n", errors[i].c_str());
+      }
+      writer.write(row_values(frames[i], results[i].get(), errors[i]));
+      progress.update(++n, 0);
+    }
+  }
+  progress.finish();
+  writer.flush();
+  if (failed) std::fprintf(stderr, "horizon detect: %d of %d frames failed\n", failed, n);
+  return failed ? 1 : 0;
+}
 
 int run_detect(const DetectArgs& a) {
   Pipeline pipe(make_pipeline_options(a.common));
@@ -51,6 +129,8 @@ int run_detect(const DetectArgs& a) {
   Progress progress(a.common.quiet, "detect");
   Frame f;
   int n = 0, failed = 0;
+  const int threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  if (!filtering && threads > 1) return run_parallel(a, source, writer, progress, threads);
   std::unique_ptr<Tracker> tracker;
   std::string tracked_source;
   while (source.next(f)) {
@@ -118,6 +198,7 @@ Runner add_detect(CLI::App& app) {
   c->add_option("--out,-o", args->out, "Output: FILE.csv, FILE.jsonl or - for CSV on stdout")->capture_default_str();
   c->add_option("--overlay", args->overlay_dir, "Write an overlay image per frame into this folder");
   c->add_option("--fps", args->fps, "Frame rate for timestamps of folders (and to override a video's)");
+  c->add_option("--threads", args->threads, "Worker threads without a filter (0 = every core)")->capture_default_str();
   c->add_option("--filter", args->filter, "Temporal filter over the sequence: none, gaussian or kalman")
       ->check(CLI::IsMember({"none", "gaussian", "kalman"}))->capture_default_str();
   c->add_option("--imu", args->imu_file, "Gyro log t_s,gx_rad_s,gy_rad_s,gz_rad_s (body rates) to fuse (needs --filter kalman)");

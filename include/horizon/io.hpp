@@ -19,6 +19,9 @@ struct Frame {
   double t_s = -1;     // timestamp in seconds (video time, or index / fps); < 0 when unknown
   cv::Mat bgr;         // 8-bit BGR, empty when `error` is set
   std::string error;   // why this frame could not be read
+  bool lazy = false;   // an image file left for the caller to decode (see FrameSource::set_lazy_images)
+  // Decode a lazy frame (sets bgr or error).
+  void decode();
 };
 
 // Image files, folders (their images in name order) and videos (what OpenCV's FFmpeg backend
@@ -29,6 +32,9 @@ class FrameSource {
   explicit FrameSource(std::vector<std::string> inputs, double fps = 0);
   ~FrameSource();
   bool next(Frame& frame);
+  // Image files are then not decoded by next(): `frame.file` is set and `frame.bgr` left empty
+  // (`frame.lazy` true), so that workers can decode them in parallel. Videos are always decoded.
+  void set_lazy_images(bool lazy);
   static bool is_video_path(const std::string& path);
   static bool is_image_path(const std::string& path);
   // The image files of a folder in name order.

@@ -46,7 +46,16 @@ struct FrameSource::Impl {
   bool is_video = false;
   int index = 0;
   std::string open_error;
+  bool lazy = false;
 };
+
+void FrameSource::set_lazy_images(bool lazy) { impl_->lazy = lazy; }
+
+void Frame::decode() {
+  if (!lazy) return;
+  lazy = false;
+  try { bgr = read_image_bgr8(file); } catch (const Error& e) { error = e.what(); }
+}
 
 FrameSource::FrameSource(std::vector<std::string> inputs, double fps) : impl_(std::make_unique<Impl>()) {
   impl_->inputs = std::move(inputs);
@@ -108,7 +117,8 @@ bool FrameSource::next(Frame& f) {
       f.file = m.files[m.file_i++];
       f.index = m.index++;
       if (m.fps > 0) f.t_s = f.index / m.fps;
-      try { f.bgr = read_image_bgr8(f.file); } catch (const Error& e) { f.error = e.what(); }
+      f.lazy = true;
+      if (!m.lazy) f.decode();
       return true;
     }
     ++m.input;
