@@ -29,6 +29,7 @@ add_library(horizon
   src/geometry/camera.cpp
   src/geometry/attitude.cpp
   src/image/image.cpp
+  src/image/processing.cpp
   src/ghld/segment.cpp
   src/ghld/cascade.cpp
   src/ghld/sky_grow.cpp

@@ -169,19 +169,10 @@ int run_detect(const DetectArgs& a) {
       v.push_back(att ? format_number(r->attitude.pitch_deg, 3) : "");
       v.push_back(r ? (to.gated ? "1" : "0") : "");
     }
-    v.push_back(f.file);
-    v.push_back(f.t_s >= 0 ? format_number(f.t_s, 6) : "");
-    v.push_back(att ? format_number(r->attitude_paper.roll_deg, 3) : "");
-    v.push_back(att ? format_number(r->attitude_paper.pitch_deg, 3) : "");
-    v.push_back(r ? r->detection.reason : "");
-    v.push_back(error);
+    const auto tail = row_values(f, r.get(), error);  // the columns after the contract's
+    v.insert(v.end(), tail.begin() + long(contract_columns().size()), tail.end());
     writer.write(v);
-    if (r && !a.overlay_dir.empty()) {
-      const std::string stem = f.file.empty() ? fs::path(f.source).stem().string() : fs::path(f.file).stem().string();
-      char name[32];
-      std::snprintf(name, sizeof name, "_%06d.jpg", f.index);
-      cv::imwrite((fs::path(a.overlay_dir) / (stem + name)).string(), draw_overlay(f.bgr, *r));
-    }
+    if (r && !a.overlay_dir.empty()) write_overlay(a, f, *r);
     progress.update(++n, 0);
   }
   progress.finish();

@@ -1,4 +1,5 @@
 #include "ghld/detector.hpp"
+#include "image/processing.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -53,21 +54,10 @@ GhldDetector::GhldDetector(GhldParams params) : params_(std::move(params)) { par
 Detection GhldDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   Detection det;
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("GHLD: expected an 8-bit 3-channel image");
-  if (bgr8.cols < 8 || bgr8.rows < 8) {
-    det.reason = "image too small (" + std::to_string(bgr8.cols) + "x" + std::to_string(bgr8.rows) +
-                 " px; at least 8x8 expected)";
-    return det;
-  }
+  det.reason = too_small_reason(bgr8.size());
+  if (!det.reason.empty()) return det;
   cv::cvtColor(bgr8, gray_, cv::COLOR_BGR2GRAY);
-  const cv::Mat* work = &gray_;
-  const int max_side = params_.process_max_side;
-  const int longer = std::max(bgr8.cols, bgr8.rows);
-  if (max_side > 0 && longer > max_side) {
-    const double f = double(max_side) / longer;
-    const cv::Size ps(std::max(8, int(std::lround(bgr8.cols * f))), std::max(8, int(std::lround(bgr8.rows * f))));
-    cv::resize(gray_, small_, ps, 0, 0, cv::INTER_AREA);
-    work = &small_;
-  }
+  const cv::Mat* work = &to_processing_size(gray_, params_.process_max_side, small_);
   const double sx = double(bgr8.cols) / work->cols, sy = double(bgr8.rows) / work->rows;
   auto to_input = [&](cv::Point2d p) { return cv::Point2d(sx * p.x + 0.5 * (sx - 1), sy * p.y + 0.5 * (sy - 1)); };
 

@@ -1,6 +1,7 @@
 #include "hsv/detector.hpp"
 
 #include "geometry/line_fit.hpp"
+#include "image/processing.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -32,19 +33,9 @@ HsvDetector::HsvDetector(HsvParams p) : params_(std::move(p)) { params_.validate
 Detection HsvDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   Detection det;
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("HSV: expected an 8-bit 3-channel image");
-  if (bgr8.cols < 8 || bgr8.rows < 8) {
-    det.reason = "image too small (" + std::to_string(bgr8.cols) + "x" + std::to_string(bgr8.rows) +
-                 " px; at least 8x8 expected)";
-    return det;
-  }
-  const cv::Mat* work = &bgr8;
-  const int longer = std::max(bgr8.cols, bgr8.rows);
-  if (params_.process_max_side > 0 && longer > params_.process_max_side) {
-    const double f = double(params_.process_max_side) / longer;
-    cv::resize(bgr8, small_, {std::max(8, int(std::lround(bgr8.cols * f))), std::max(8, int(std::lround(bgr8.rows * f)))},
-               0, 0, cv::INTER_AREA);
-    work = &small_;
-  }
+  det.reason = too_small_reason(bgr8.size());
+  if (!det.reason.empty()) return det;
+  const cv::Mat* work = &to_processing_size(bgr8, params_.process_max_side, small_);
   const double sx = double(bgr8.cols) / work->cols, sy = double(bgr8.rows) / work->rows;
   auto to_input = [&](cv::Point2d p) { return cv::Point2d(sx * p.x + 0.5 * (sx - 1), sy * p.y + 0.5 * (sy - 1)); };
 
@@ -129,7 +120,7 @@ DehazedDetector::DehazedDetector(std::unique_ptr<Detector> inner, DehazeParams p
 
 Detection DehazedDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("dehaze: expected an 8-bit 3-channel image");
-  if (bgr8.cols < 8 || bgr8.rows < 8) return inner_->detect(bgr8, prior);
+  if (!too_small_reason(bgr8.size()).empty()) return inner_->detect(bgr8, prior);
   return inner_->detect(dehaze(bgr8, params_, ws_), prior);
 }
 

@@ -178,6 +178,28 @@ void write_truth_csv(const std::string& path, const std::vector<SimTruth>& rows)
   }
 }
 
+namespace {
+// One rendered frame into the dataset layout: images/, masks/sky/ and its label.csv row
+// (y = slope·x + offset·H; a vertical line is written with a very steep slope).
+void write_frame(const fs::path& root, int index, const RenderedFrame& fr, SimTruth& t, std::ofstream& labels) {
+  char name[64];
+  std::snprintf(name, sizeof name, "frame_%06d.png", index);
+  t.filename = name;
+  t.has_horizon = fr.has_horizon;
+  t.horizon = fr.horizon;
+  if (t.has_horizon) clip_to_image(fr.horizon, fr.bgr.size(), t.p1, t.p2);
+  cv::imwrite((root / "images" / name).string(), fr.bgr);
+  cv::imwrite((root / "masks" / "sky" / name).string(), fr.sky_mask);
+  labels << name << ',' << (t.has_horizon ? 1 : 0) << ',';
+  if (t.has_horizon) {
+    const double b = std::fabs(fr.horizon.b) > 1e-9 ? fr.horizon.b : std::copysign(1e-9, fr.horizon.b);
+    labels << -fr.horizon.a / b << ',' << (-fr.horizon.c / b) / fr.bgr.rows << '\n';
+  } else {
+    labels << ",\n";
+  }
+}
+}  // namespace
+
 std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOptions& o) {
   o.validate();
   const fs::path root(out_dir);
@@ -203,22 +225,7 @@ std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOpti
     SceneParams sc = o.scene;
     sc.seed = o.scene.seed * 1000003ull + uint64_t(i);
     const RenderedFrame fr = render_forward(cam, t.attitude, t.yaw_deg, ne, sc);
-    char name[64];
-    std::snprintf(name, sizeof name, "frame_%06d.png", i);
-    t.filename = name;
-    t.has_horizon = fr.has_horizon;
-    t.horizon = fr.horizon;
-    if (t.has_horizon) clip_to_image(fr.horizon, o.size, t.p1, t.p2);
-    cv::imwrite((root / "images" / name).string(), fr.bgr);
-    cv::imwrite((root / "masks" / "sky" / name).string(), fr.sky_mask);
-    labels << name << ',' << (t.has_horizon ? 1 : 0) << ',';
-    if (t.has_horizon) {
-      // y = slope·x + offset·H; a vertical line is written with a very steep slope.
-      const double b = std::fabs(fr.horizon.b) > 1e-9 ? fr.horizon.b : std::copysign(1e-9, fr.horizon.b);
-      labels << -fr.horizon.a / b << ',' << (-fr.horizon.c / b) / o.size.height << '\n';
-    } else {
-      labels << ",\n";
-    }
+    write_frame(root, i, fr, t, labels);
     rows.push_back(t);
   }
   write_truth_csv((root / "truth.csv").string(), rows);
@@ -406,21 +413,7 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
       f16 += noise;
       f16.convertTo(fr.bgr, CV_8UC3);
     }
-    char name[64];
-    std::snprintf(name, sizeof name, "frame_%06d.png", int(i));
-    t.filename = name;
-    t.has_horizon = fr.has_horizon;
-    t.horizon = fr.horizon;
-    if (t.has_horizon) clip_to_image(fr.horizon, so.size, t.p1, t.p2);
-    cv::imwrite((root / "images" / name).string(), fr.bgr);
-    cv::imwrite((root / "masks" / "sky" / name).string(), fr.sky_mask);
-    labels << name << ',' << (t.has_horizon ? 1 : 0) << ',';
-    if (t.has_horizon) {
-      const double b = std::fabs(fr.horizon.b) > 1e-9 ? fr.horizon.b : std::copysign(1e-9, fr.horizon.b);
-      labels << -fr.horizon.a / b << ',' << (-fr.horizon.c / b) / so.size.height << '\n';
-    } else {
-      labels << ",\n";
-    }
+    write_frame(root, int(i), fr, t, labels);
   }
   write_truth_csv((root / "truth.csv").string(), rows);
   std::ofstream f(root / "imu.csv");
