@@ -167,3 +167,31 @@ TEST(Cli, ParallelDetectWritesTheSameRowsInFrameOrder) {
   EXPECT_EQ(a, b);
   for (size_t i = 1; i < b.size(); ++i) EXPECT_EQ(b[i][1], std::to_string(i - 1));
 }
+
+TEST(Cli, HeadingBatchFromSimulatedSkies) {
+  test::TempDir d("sky");
+  ASSERT_EQ(run("simulate " + (d.path / "sky").string() + " --sky --frames 3 --seed 2 --width 160 --height 128", d.path).status, 0);
+  // A fourth row whose images are missing: reported, the batch goes on.
+  std::ofstream(d.path / "sky" / "batch.csv", std::ios::app) << "nope0.png,nope45.png,nope90.png,nope135.png,2026-06-21T10:00:00Z,48,11,0,0\n";
+  const Result r = run("heading --batch " + (d.path / "sky" / "batch.csv").string() + " --camera " +
+                           (d.path / "sky" / "camera.yaml").string() + " --truth " + (d.path / "sky" / "truth.csv").string(),
+                       d.path);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("nope0.png"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("heading RMSE over 3 rows"), std::string::npos) << r.err;
+  const auto rows = parse_csv(r.out);
+  ASSERT_EQ(rows.size(), 5u);
+  const std::vector<std::string> head{"row", "heading_deg", "heading_uncompensated_deg", "sun_azimuth_deg",
+                                      "sun_elevation_deg", "dop", "residual", "ms"};
+  for (size_t i = 0; i < head.size(); ++i) EXPECT_EQ(rows[0][i], head[i]);
+  std::ifstream tf(d.path / "sky" / "truth.csv");
+  std::string line;
+  std::getline(tf, line);
+  for (int i = 1; i <= 3; ++i) {
+    std::getline(tf, line);
+    const double truth = std::stod(parse_csv(line)[0][1]);
+    EXPECT_LT(std::fabs(std::remainder(std::stod(rows[size_t(i)][1]) - truth, 360.0)), 1.0) << "row " << i - 1;
+  }
+  EXPECT_EQ(rows[4][0], "3");
+  EXPECT_EQ(rows[4][1], "");
+}
