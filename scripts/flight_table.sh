@@ -11,3 +11,9 @@ rm -rf "$F"
 "$H" detect "$F/images" --fps 30 --camera "$F/camera.yaml" --filter kalman --imu "$F/imu.csv" \
   --meas-sigma-roll 0.5 --meas-sigma-pitch 0.46 -q --out "$F/gyro.csv"
 "$H" compare "$F/gyro.csv" "$F/truth.csv" --meas-sigma-roll 0.5 --meas-sigma-pitch 0.46 --plot "$F/compare-gyro.png"
+# The same flight, calmer and in clear air: where the Kalman filter alone does help.
+C=out/flight-calm
+rm -rf "$C"
+"$H" simulate "$C" --flight --frames 300 --fps 30 --turbulence 0.5 --camera-jitter 0.5 --gap 4 --seed 5 --visibility 0
+"$H" detect "$C/images" --fps 30 --camera "$C/camera.yaml" -q --out "$C/raw.csv"
+"$H" compare "$C/raw.csv" "$C/truth.csv" --meas-sigma-roll 0.5 --meas-sigma-pitch 0.46 --plot "$C/compare.png"

@@ -30,8 +30,8 @@ struct KalmanParams {
   double roll_meas_sigma_deg = 0.3, pitch_meas_sigma_deg = 0.5;
   // Process noise: white jerk with spectral density q (deg²/s⁵), for the model
   // angle'' ' = jerk (second-order motion: angle, rate, acceleration).
-  double roll_jerk_psd = 2.0e4, pitch_jerk_psd = 5.0e3;
-  int init_measurements = 3;        // the state starts from differences of the first ones
+  double roll_jerk_psd = 2.0e4, pitch_jerk_psd = 2.0e4;
+  int init_measurements = 5;        // the state starts from a line fitted to the first ones
   void validate() const;
 };
 

@@ -53,21 +53,24 @@ void AngleKalman::update(double t_s, double z) {
     if (wraps_ && !first_.empty()) z = first_.back().second + wrap_deg_180(z - first_.back().second);
     first_.emplace_back(t_s, z);
     if (int(first_.size()) < n_init_) return;
-    // Initial state from differences of the first measurements.
+    // Initial state from the first measurements (IV-C: "computed by differentiating the recent
+    // measurements"): a least-squares line through them gives the angle and the rate — the
+    // difference quotient of noisy neighbours would start the rate tens of °/s off; the
+    // acceleration starts at 0 with a wide variance.
     const size_t n = first_.size();
-    x_ = {first_[n - 1].second, 0, 0};
-    double var_v = 1e4, var_a = 1e6;
-    if (n >= 2) {
-      const double dt1 = std::max(1e-6, first_[n - 1].first - first_[n - 2].first);
-      x_[1] = (first_[n - 1].second - first_[n - 2].second) / dt1;
-      var_v = 2 * r_ / (dt1 * dt1);
-      if (n >= 3) {
-        const double dt0 = std::max(1e-6, first_[n - 2].first - first_[n - 3].first);
-        const double v0 = (first_[n - 2].second - first_[n - 3].second) / dt0;
-        x_[2] = (x_[1] - v0) / (0.5 * (dt0 + dt1));
-        var_a = 4 * var_v / (0.25 * (dt0 + dt1) * (dt0 + dt1));
-      }
+    const double t_ref = first_[n - 1].first;
+    double st = 0, sz = 0, stt = 0, stz = 0;
+    for (const auto& [t, zz] : first_) {
+      const double dt = t - t_ref;
+      st += dt; sz += zz; stt += dt * dt; stz += dt * zz;
     }
+    const double den = double(n) * stt - st * st;
+    const double rate = (n >= 2 && den > 1e-12) ? (double(n) * stz - st * sz) / den : 0.0;
+    const double a0 = (sz - rate * st) / double(n);  // the line's value at t_ref
+    x_ = {a0, rate, 0};
+    double span = n >= 2 ? std::max(1e-3, t_ref - first_.front().first) : 1.0;
+    double var_v = n >= 2 ? 12.0 * r_ / (double(n) * span * span) : 1e4;
+    double var_a = 1e4;
     if (wraps_) x_[0] = wrap_deg_180(x_[0]);
     P_ = {{{r_, 0, 0}, {0, var_v, 0}, {0, 0, var_a}}};
     t_ = t_s;

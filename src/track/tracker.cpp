@@ -25,7 +25,7 @@ void GateParams::validate() const {
 void KalmanParams::validate() const {
   if (!(roll_meas_sigma_deg > 0 && pitch_meas_sigma_deg > 0)) throw Error("kalman: measurement sigmas must be > 0");
   if (!(roll_jerk_psd > 0 && pitch_jerk_psd > 0)) throw Error("kalman: process noise must be > 0");
-  if (init_measurements < 1 || init_measurements > 3) throw Error("kalman: init_measurements must be 1, 2 or 3");
+  if (init_measurements < 1 || init_measurements > 30) throw Error("kalman: init_measurements must be in [1, 30]");
 }
 void GaussianParams::validate() const {
   if (window < 1) throw Error("gaussian: window must be >= 1");
