@@ -76,7 +76,6 @@ void plot(const Series& s, const std::string& path) {
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   const double t0 = s.t.front(), t1 = std::max(s.t.back(), t0 + 1e-3);
   const cv::Scalar colours[3] = {{150, 150, 150}, {200, 80, 0}, {0, 0, 220}};
-  const char* names[3] = {"raw", "Kalman", "Gaussian"};
   for (int panel = 0; panel < 2; ++panel) {
     const std::vector<double>& ref = panel == 0 ? s.ref_roll : s.ref_pitch;
     const std::vector<double>* series = panel == 0 ? s.roll : s.pitch;
@@ -107,7 +106,6 @@ void plot(const Series& s, const std::string& path) {
     draw(ref, {0, 0, 0}, false);
     draw(series[1], colours[1], false);
     draw(series[2], colours[2], false);
-    (void)names;
   }
   cv::putText(img, "time (s)", {W / 2, H - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
   if (!cv::imwrite(path, img)) throw Error(path + ": cannot write the plot");

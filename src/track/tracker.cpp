@@ -56,7 +56,6 @@ struct Tracker::Impl {
   bool have_imu = false;
   int rejections = 0;
   double last_used_t = -1;
-  std::optional<Attitude> last_raw;
 
   explicit Impl(TrackerParams params)
       : p(std::move(params)),
@@ -182,7 +181,6 @@ TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measure
   if (z) {
     m.use(t_s, *z);
     out.used = true;
-    m.last_raw = z;
   }
 
   // 4. The output of the chosen filter.
