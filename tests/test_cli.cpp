@@ -195,3 +195,34 @@ TEST(Cli, HeadingBatchFromSimulatedSkies) {
   EXPECT_EQ(rows[4][0], "3");
   EXPECT_EQ(rows[4][1], "");
 }
+
+TEST(Cli, FilteredSequenceAddsRawAndGatedColumns) {
+  test::TempDir d("filter");
+  ASSERT_EQ(run("simulate " + (d.path / "fl").string() + " --flight --frames 40 --fps 30 --gap 0.5 --gap-duration 0.3 --seed 3", d.path).status, 0);
+  const std::string in = (d.path / "fl" / "images").string(), cam = (d.path / "fl" / "camera.yaml").string();
+  // A folder without --fps has no time steps for the filter: every frame says so.
+  const Result no_fps = run("detect " + in + " --filter kalman -q", d.path);
+  EXPECT_EQ(no_fps.status, 1);
+  EXPECT_NE(no_fps.err.find("--fps"), std::string::npos);
+  const Result k = run("detect " + in + " --fps 30 --camera " + cam + " --filter kalman --imu " +
+                           (d.path / "fl" / "imu.csv").string() + " -q",
+                       d.path);
+  ASSERT_EQ(k.status, 0) << k.err;
+  const auto rows = parse_csv(k.out);
+  ASSERT_EQ(rows.size(), 41u);
+  for (size_t i = 0; i < kContract.size(); ++i) EXPECT_EQ(rows[0][i], kContract[i]);
+  EXPECT_EQ(rows[0][11], "roll_raw_deg");
+  EXPECT_EQ(rows[0][12], "pitch_raw_deg");
+  EXPECT_EQ(rows[0][13], "gated");
+  const auto truth = read_truth_csv((d.path / "fl" / "truth.csv").string());
+  int no_horizon = 0;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_FALSE(rows[i][7].empty()) << "with the gyro every frame has an attitude (frame " << i - 1 << ")";
+    EXPECT_NEAR(std::stod(rows[i][7]), truth[i - 1].attitude.roll_deg, 1.5);
+    if (rows[i][2] == "0") {
+      ++no_horizon;
+      EXPECT_EQ(rows[i][11], "");  // no detection: the raw columns are empty
+    }
+  }
+  EXPECT_GT(no_horizon, 0);
+}

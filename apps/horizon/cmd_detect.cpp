@@ -133,7 +133,8 @@ int run_detect(const DetectArgs& a) {
   if (!filtering && threads > 1) return run_parallel(a, source, writer, progress, threads);
   std::unique_ptr<Tracker> tracker;
   std::string tracked_source;
-  while (source.next(f)) {
+  PrefetchedFrames frames(source);  // decoding overlaps detection
+  while (frames.next(f)) {
     if (filtering && (!tracker || f.source != tracked_source)) {  // one track per input sequence
       tracker = std::make_unique<Tracker>(tp);
       if (!imu.samples.empty()) tracker->add_imu(imu.samples);

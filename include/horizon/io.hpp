@@ -45,6 +45,19 @@ class FrameSource {
   std::unique_ptr<Impl> impl_;
 };
 
+// Reads (and decodes) frames of a FrameSource on a background thread, `depth` frames ahead, so
+// that decoding overlaps the caller's detection. Frames come out in the source's order.
+class PrefetchedFrames {
+ public:
+  PrefetchedFrames(FrameSource& source, int depth = 2);
+  ~PrefetchedFrames();
+  bool next(Frame& frame);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 // The per-frame table: the contract's columns first, more may follow.
 // source,frame,has_horizon,x1,y1,x2,y2,roll_deg,pitch_deg,confidence,ms
 const std::vector<std::string>& contract_columns();

@@ -4,7 +4,11 @@
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
+#include <condition_variable>
+#include <deque>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 
 namespace fs = std::filesystem;
 
@@ -125,6 +129,55 @@ bool FrameSource::next(Frame& f) {
     m.opened = false;
   }
   return false;
+}
+
+struct PrefetchedFrames::Impl {
+  FrameSource& source;
+  size_t depth;
+  std::mutex m;
+  std::condition_variable cv;
+  std::deque<Frame> queue;
+  bool done = false, stop = false;
+  std::thread reader;
+
+  Impl(FrameSource& s, int d) : source(s), depth(size_t(std::max(1, d))) {
+    reader = std::thread([this] {
+      Frame f;
+      while (true) {
+        {
+          std::unique_lock<std::mutex> lock(m);
+          cv.wait(lock, [this] { return stop || queue.size() < depth; });
+          if (stop) break;
+        }
+        const bool more = source.next(f);  // decoding happens here, off the caller's thread
+        std::lock_guard<std::mutex> lock(m);
+        if (!more) { done = true; cv.notify_all(); break; }
+        queue.push_back(std::move(f));
+        cv.notify_all();
+      }
+    });
+  }
+  ~Impl() {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      stop = true;
+    }
+    cv.notify_all();
+    if (reader.joinable()) reader.join();
+  }
+};
+
+PrefetchedFrames::PrefetchedFrames(FrameSource& source, int depth) : impl_(std::make_unique<Impl>(source, depth)) {}
+PrefetchedFrames::~PrefetchedFrames() = default;
+
+bool PrefetchedFrames::next(Frame& f) {
+  std::unique_lock<std::mutex> lock(impl_->m);
+  impl_->cv.wait(lock, [this] { return !impl_->queue.empty() || impl_->done; });
+  if (impl_->queue.empty()) return false;
+  f = std::move(impl_->queue.front());
+  impl_->queue.pop_front();
+  impl_->cv.notify_all();
+  return true;
 }
 
 }  // namespace horizon
