@@ -31,8 +31,9 @@ struct EdgeRefineParams {
   int iterations = 3;
   int max_points = 2000;           // boundary points used (evenly subsampled beyond this)
   // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
-  // clamped to [0, 1] (the usual pass tolerance is 5 % of the height).
-  double width_tolerance = 0.05;
+  // clamped to [0, 1]. The usual pass tolerance is 5 % of the height and the line lies within
+  // the transition, so a transition twice that wide leaves the pass a coin toss.
+  double width_tolerance = 0.10;
   void validate() const;
 };
 
