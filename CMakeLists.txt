@@ -52,6 +52,7 @@ add_library(horizon
   src/polar/sun.cpp
   src/polar/stokes.cpp
   src/polar/heading.cpp
+  src/io/csv.cpp
   src/io/frame_source.cpp
   src/io/writer.cpp
   src/io/overlay.cpp

@@ -5,6 +5,7 @@
 
 #include "horizon/attitude.hpp"
 #include "horizon/tracker.hpp"
+#include "io/csv.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -25,36 +26,6 @@ struct CompareArgs {
   double jerk_roll = KalmanParams{}.roll_jerk_psd, jerk_pitch = KalmanParams{}.pitch_jerk_psd;
 };
 
-struct Table {
-  std::vector<std::string> head;
-  std::vector<std::vector<std::string>> rows;
-  int col(const std::string& n) const {
-    for (size_t i = 0; i < head.size(); ++i) if (head[i] == n) return int(i);
-    return -1;
-  }
-};
-Table read_csv(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw Error(path + ": cannot open");
-  Table t;
-  std::string line;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> v;
-    std::string c;
-    bool q = false;
-    for (char ch : l) {
-      if (ch == '"') q = !q;
-      else if (ch == ',' && !q) { v.push_back(c); c.clear(); }
-      else if (ch != '\r') c += ch;
-    }
-    v.push_back(c);
-    return v;
-  };
-  if (!std::getline(f, line)) throw Error(path + ": empty");
-  t.head = split(line);
-  while (std::getline(f, line)) if (!line.empty()) t.rows.push_back(split(line));
-  return t;
-}
 double num(const std::vector<std::string>& r, int c) {
   if (c < 0 || size_t(c) >= r.size() || r[size_t(c)].empty()) return std::nan("");
   try { return std::stod(r[size_t(c)]); } catch (...) { return std::nan(""); }
@@ -112,11 +83,12 @@ void plot(const Series& s, const std::string& path) {
 }
 
 int run_compare(const CompareArgs& a) {
-  const Table p = read_csv(a.pred), r = read_csv(a.ref);
-  const int p_frame = p.col("frame"), p_t = p.col("t_s"), p_has = p.col("has_horizon");
-  int p_roll = p.col("roll_raw_deg"), p_pitch = p.col("pitch_raw_deg");
-  if (p_roll < 0) { p_roll = p.col("roll_deg"); p_pitch = p.col("pitch_deg"); }
-  const int r_frame = r.col("frame"), r_t = r.col("t_s"), r_roll = r.col("roll_deg"), r_pitch = r.col("pitch_deg");
+  const CsvTable p = read_csv(a.pred, "prediction table"), r = read_csv(a.ref, "reference table");
+  const int p_frame = p.column("frame"), p_t = p.column("t_s"), p_has = p.column("has_horizon");
+  int p_roll = p.column("roll_raw_deg"), p_pitch = p.column("pitch_raw_deg");
+  const int p_roll_written = p.column("roll_deg"), p_pitch_written = p.column("pitch_deg");
+  if (p_roll < 0) { p_roll = p_roll_written; p_pitch = p_pitch_written; }
+  const int r_frame = r.column("frame"), r_t = r.column("t_s"), r_roll = r.column("roll_deg"), r_pitch = r.column("pitch_deg");
   if (p_roll < 0 || p_pitch < 0) throw Error(a.pred + ": no roll_deg/pitch_deg columns (expected horizon detect output)");
   if (r_roll < 0 || r_pitch < 0) throw Error(a.ref + ": no roll_deg/pitch_deg columns");
   const bool by_frame = p_frame >= 0 && r_frame >= 0 && r_t < 0;
@@ -167,8 +139,8 @@ int run_compare(const CompareArgs& a) {
     s.pitch[1].push_back(ko.has_attitude ? ko.attitude.pitch_deg : std::nan(""));
     s.roll[2].push_back(go.has_attitude ? go.attitude.roll_deg : std::nan(""));
     s.pitch[2].push_back(go.has_attitude ? go.attitude.pitch_deg : std::nan(""));
-    s.roll[3].push_back(num(row, p.col("roll_deg")));
-    s.pitch[3].push_back(num(row, p.col("pitch_deg")));
+    s.roll[3].push_back(num(row, p_roll_written));
+    s.pitch[3].push_back(num(row, p_pitch_written));
     s.has.push_back(has);
   }
   if (s.t.empty()) throw Error(a.pred + " and " + a.ref + ": no rows match (by frame or by t_s)");
@@ -191,7 +163,7 @@ int run_compare(const CompareArgs& a) {
     std::printf("| %s | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %d/%d/%d |\n", angle == 0 ? "Roll" : "Pitch", mean[0], var[0],
                 mean[1], var[1], mean[2], var[2], n[0], n[1], n[2]);
   }
-  if (p.col("roll_raw_deg") >= 0) {  // the file was filtered: its own roll_deg/pitch_deg too
+  if (p.column("roll_raw_deg") >= 0) {  // the file was filtered: its own roll_deg/pitch_deg too
     double mr, vr, mp, vp, gap_max = 0;
     int nr, np, without = 0, gap_n = 0;
     std::vector<double> er, ep;

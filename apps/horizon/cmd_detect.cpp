@@ -38,8 +38,9 @@ void write_overlay(const DetectArgs& a, const Frame& f, const FrameResult& r) {
   cv::imwrite((fs::path(a.overlay_dir) / (stem + name)).string(), draw_overlay(f.bgr, r));
 }
 
-std::vector<std::string> row_values(const Frame& f, const FrameResult* r, const std::string& error) {
-  auto v = contract_values(f, r);
+// The columns after the contract's (and after the filter's, when there is one).
+std::vector<std::string> tail_values(const Frame& f, const FrameResult* r, const std::string& error) {
+  std::vector<std::string> v;
   const bool att = r && r->has_attitude;
   v.push_back(f.file);
   v.push_back(f.t_s >= 0 ? format_number(f.t_s, 6) : "");
@@ -47,6 +48,13 @@ std::vector<std::string> row_values(const Frame& f, const FrameResult* r, const 
   v.push_back(att ? format_number(r->attitude_paper.pitch_deg, 3) : "");
   v.push_back(r ? r->detection.reason : "");
   v.push_back(error);
+  return v;
+}
+
+std::vector<std::string> row_values(const Frame& f, const FrameResult* r, const std::string& error) {
+  auto v = contract_values(f, r);
+  const auto tail = tail_values(f, r, error);
+  v.insert(v.end(), tail.begin(), tail.end());
   return v;
 }
 
@@ -170,8 +178,8 @@ int run_detect(const DetectArgs& a) {
       v.push_back(att ? format_number(r->attitude.pitch_deg, 3) : "");
       v.push_back(r ? (to.gated ? "1" : "0") : "");
     }
-    const auto tail = row_values(f, r.get(), error);  // the columns after the contract's
-    v.insert(v.end(), tail.begin() + long(contract_columns().size()), tail.end());
+    const auto tail = tail_values(f, r.get(), error);
+    v.insert(v.end(), tail.begin(), tail.end());
     writer.write(v);
     if (r && !a.overlay_dir.empty()) write_overlay(a, f, *r);
     progress.update(++n, 0);

@@ -2,6 +2,7 @@
 #include "commands.hpp"
 
 #include "horizon/polar.hpp"
+#include "io/csv.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -95,20 +96,11 @@ int run_heading(const HeadingArgs& a) {
     return h.ok ? 0 : 1;
   }
   // Batch: paths relative to the CSV.
-  std::ifstream f(a.batch);
-  if (!f) throw Error(a.batch + ": cannot open the batch file");
+  const CsvTable batch = read_csv(a.batch, "batch file");
   const fs::path base = fs::path(a.batch).parent_path();
-  std::string line;
-  std::getline(f, line);
-  std::vector<std::string> head;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) { while (!c.empty() && c.back() == '\r') c.pop_back(); head.push_back(c); }
-  }
-  auto col = [&](const char* n) { auto it = std::find(head.begin(), head.end(), n); return it == head.end() ? -1 : int(it - head.begin()); };
-  const int c0 = col("i0"), c45 = col("i45"), c90 = col("i90"), c135 = col("i135"), cm = col("mosaic"), ct = col("time_utc"),
-            clat = col("lat_deg"), clon = col("lon_deg"), cr = col("roll_deg"), cp = col("pitch_deg");
+  const int c0 = batch.column("i0"), c45 = batch.column("i45"), c90 = batch.column("i90"), c135 = batch.column("i135"),
+            cm = batch.column("mosaic"), ct = batch.column("time_utc"), clat = batch.column("lat_deg"),
+            clon = batch.column("lon_deg"), cr = batch.column("roll_deg"), cp = batch.column("pitch_deg");
   if ((cm < 0 && (c0 < 0 || c45 < 0 || c90 < 0 || c135 < 0)) || ct < 0 || clat < 0 || clon < 0)
     throw Error(a.batch + ": expected columns i0,i45,i90,i135 (or mosaic),time_utc,lat_deg,lon_deg,roll_deg,pitch_deg");
   std::ofstream file;
@@ -121,16 +113,11 @@ int run_heading(const HeadingArgs& a) {
   *out << "row,heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual,ms,reason\n";
   int row = -1, failed = 0;
   std::vector<std::pair<double, double>> got;  // (compensated, uncompensated) per row, NaN if none
-  while (std::getline(f, line)) {
-    if (line.empty() || line == "\r") continue;
+  for (size_t i = 0; i < batch.rows.size(); ++i) {
     ++row;
-    std::vector<std::string> v;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) { while (!c.empty() && c.back() == '\r') c.pop_back(); v.push_back(c); }
-    auto get = [&](int i) { return i >= 0 && size_t(i) < v.size() ? v[size_t(i)] : std::string(); };
-    auto path = [&](int i) { const std::string s = get(i); return s.empty() ? s : (base / s).string(); };
-    auto number = [&](int i, double d) { const std::string s = get(i); if (s.empty()) return d; try { return std::stod(s); } catch (...) { return std::nan(""); } };
+    auto get = [&](int c) { return batch.cell(i, c); };
+    auto path = [&](int c) { const std::string& v = get(c); return v.empty() ? v : (base / v).string(); };
+    auto number = [&](int c, double d) { const std::string& v = get(c); if (v.empty()) return d; try { return std::stod(v); } catch (...) { return std::nan(""); } };
     Row r{path(c0), path(c45), path(c90), path(c135), path(cm), get(ct), number(clat, std::nan("")), number(clon, std::nan("")),
           number(cr, 0.0), number(cp, 0.0)};
     double ms = 0;
@@ -151,18 +138,14 @@ int run_heading(const HeadingArgs& a) {
     }
   }
   if (!a.truth.empty()) {  // RMSE against simulate --sky's truth.csv
-    std::ifstream tf(a.truth);
-    if (!tf) throw Error(a.truth + ": cannot open");
-    std::getline(tf, line);
+    const CsvTable truth = read_csv(a.truth, "truth file");
+    const int ch = truth.column("heading_deg");
+    if (ch < 0) throw Error(a.truth + ": no heading_deg column (expected simulate --sky's truth.csv)");
     double se = 0, su = 0;
     int n = 0;
-    for (size_t i = 0; i < got.size() && std::getline(tf, line); ++i) {
-      std::stringstream ss(line);
-      std::string c;
-      std::getline(ss, c, ',');
-      std::getline(ss, c, ',');
-      const double h = std::stod(c);
+    for (size_t i = 0; i < got.size() && i < truth.rows.size(); ++i) {
       if (!std::isfinite(got[i].first)) continue;
+      const double h = std::stod(truth.cell(i, ch));
       const double e = std::remainder(got[i].first - h, 360.0), eu = std::remainder(got[i].second - h, 360.0);
       se += e * e;
       su += eu * eu;

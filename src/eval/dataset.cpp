@@ -1,5 +1,6 @@
 #include "horizon/eval.hpp"
 #include "horizon/image.hpp"
+#include "io/csv.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,48 +15,24 @@ namespace fs = std::filesystem;
 
 namespace horizon {
 
-namespace {
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::stringstream ss(line);
-  while (std::getline(ss, cur, ',')) {
-    while (!cur.empty() && (cur.back() == '\r' || cur.back() == ' ')) cur.pop_back();
-    out.push_back(cur);
-  }
-  return out;
-}
-}  // namespace
-
 std::vector<LineLabel> read_labels(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw Error(path + ": cannot open the label file");
-  std::string line;
-  if (!std::getline(f, line)) throw Error(path + ": empty label file");
-  const auto header = split_csv(line);
-  auto col = [&](const std::string& name) {
-    auto it = std::find(header.begin(), header.end(), name);
-    return it == header.end() ? -1 : int(it - header.begin());
-  };
-  const int c_file = col("filename"), c_has = col("has_horizon"), c_slope = col("slope"), c_off = col("offset");
+  const CsvTable t = read_csv(path, "label file");
+  const int c_file = t.column("filename"), c_has = t.column("has_horizon"), c_slope = t.column("slope"),
+            c_off = t.column("offset");
   if (c_file < 0 || c_slope < 0 || c_off < 0)
     throw Error(path + ": expected a header 'filename,slope,offset' or 'filename,has_horizon,slope,offset'");
   std::vector<LineLabel> out;
-  int row = 1;
-  while (std::getline(f, line)) {
-    ++row;
-    if (line.empty() || line == "\r") continue;
-    const auto v = split_csv(line);
+  for (size_t i = 0; i < t.rows.size(); ++i) {
     LineLabel l;
     try {
-      l.filename = v.at(size_t(c_file));
-      if (c_has >= 0) l.has_horizon = v.at(size_t(c_has)) == "1";
+      l.filename = t.rows[i].at(size_t(c_file));
+      if (c_has >= 0) l.has_horizon = t.cell(i, c_has) == "1";
       if (l.has_horizon) {
-        l.slope = std::stod(v.at(size_t(c_slope)));
-        l.offset = std::stod(v.at(size_t(c_off)));
+        l.slope = std::stod(t.cell(i, c_slope));
+        l.offset = std::stod(t.cell(i, c_off));
       }
     } catch (const std::exception&) {
-      throw Error(path + ": row " + std::to_string(row) + " is malformed: '" + line + "'");
+      throw Error(path + ": row " + std::to_string(t.line[i]) + " is malformed: '" + t.raw(i) + "'");
     }
     out.push_back(l);
   }

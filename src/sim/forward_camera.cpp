@@ -1,5 +1,6 @@
 #include "horizon/attitude.hpp"
 #include "horizon/sim.hpp"
+#include "io/csv.hpp"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -237,36 +238,30 @@ std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOpti
 namespace horizon {
 
 std::vector<SimTruth> read_truth_csv(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw Error(path + ": cannot open the truth file");
-  std::string line;
-  std::getline(f, line);
-  if (line.rfind("frame,filename,t_s,roll_deg,pitch_deg", 0) != 0) throw Error(path + ": not a horizon truth.csv");
+  const CsvTable t = read_csv(path, "truth file");
+  static const char* kHead[] = {"frame", "filename", "t_s", "roll_deg", "pitch_deg"};
+  for (int i = 0; i < 5; ++i)
+    if (t.header.size() <= size_t(i) || t.header[size_t(i)] != kHead[i]) throw Error(path + ": not a horizon truth.csv");
   std::vector<SimTruth> out;
-  while (std::getline(f, line)) {
-    if (line.empty()) continue;
-    std::vector<std::string> v;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) v.push_back(cell);
-    while (v.size() < 12) v.emplace_back();
-    SimTruth t;
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    auto num = [&](int c) { return std::stod(t.cell(i, c)); };
+    SimTruth s;
     try {
-      t.frame = std::stoi(v[0]);
-      t.filename = v[1];
-      t.t_s = std::stod(v[2]);
-      t.attitude = {std::stod(v[3]), std::stod(v[4])};
-      t.yaw_deg = std::stod(v[5]);
-      t.altitude_m = std::stod(v[6]);
-      t.has_horizon = v[7] == "1";
-      if (t.has_horizon) {
-        t.p1 = {std::stod(v[8]), std::stod(v[9])};
-        t.p2 = {std::stod(v[10]), std::stod(v[11])};
+      s.frame = std::stoi(t.cell(i, 0));
+      s.filename = t.cell(i, 1);
+      s.t_s = num(2);
+      s.attitude = {num(3), num(4)};
+      s.yaw_deg = num(5);
+      s.altitude_m = num(6);
+      s.has_horizon = t.cell(i, 7) == "1";
+      if (s.has_horizon) {
+        s.p1 = {num(8), num(9)};
+        s.p2 = {num(10), num(11)};
       }
     } catch (const std::exception&) {
-      throw Error(path + ": malformed row '" + line + "'");
+      throw Error(path + ": malformed row '" + t.raw(i) + "'");
     }
-    out.push_back(t);
+    out.push_back(s);
   }
   return out;
 }

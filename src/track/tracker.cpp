@@ -4,6 +4,7 @@
 #include "track/gaussian.hpp"
 #include "track/gyro_ekf.hpp"
 #include "track/kalman.hpp"
+#include "io/csv.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -210,61 +211,37 @@ TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measure
 }
 
 namespace {
-ImuLog read_log(const std::string& path, bool rates);
-}  // namespace
-ImuLog read_imu_csv(const std::string& path) { return read_log(path, true); }
-ImuLog read_telemetry_csv(const std::string& path) { return read_log(path, false); }
-
-namespace {
 ImuLog read_log(const std::string& path, bool rates) {
-  std::ifstream f(path);
-  if (!f) throw Error(path + ": cannot open the IMU file");
-  std::string line;
-  if (!std::getline(f, line)) throw Error(path + ": empty IMU file");
-  std::vector<std::string> head;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) {
-      while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
-      head.push_back(c);
-    }
-  }
-  auto col = [&](const char* n) {
-    auto it = std::find(head.begin(), head.end(), n);
-    return it == head.end() ? -1 : int(it - head.begin());
-  };
-  const int ct = col("t_s"), cx = col("gx_rad_s"), cy = col("gy_rad_s"), cz = col("gz_rad_s"), ca = col("altitude_m");
+  const CsvTable t = read_csv(path, rates ? "IMU file" : "telemetry file");
+  const int ct = t.column("t_s"), cx = t.column("gx_rad_s"), cy = t.column("gy_rad_s"), cz = t.column("gz_rad_s"),
+            ca = t.column("altitude_m");
   if (rates && (ct < 0 || cx < 0 || cy < 0 || cz < 0))
     throw Error(path + ": expected the header t_s,gx_rad_s,gy_rad_s,gz_rad_s");
   if (!rates && (ct < 0 || ca < 0)) throw Error(path + ": expected the columns t_s and altitude_m");
   ImuLog log;
-  int row = 1;
-  while (std::getline(f, line)) {
-    ++row;
-    if (line.empty() || line == "\r") continue;
-    std::vector<std::string> v;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) v.push_back(c);
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    const std::string row = std::to_string(t.line[i]);
     try {
-      ImuSample s{std::stod(v.at(size_t(ct))), 0, 0, 0};
-      if (rates) s = {s.t_s, std::stod(v.at(size_t(cx))), std::stod(v.at(size_t(cy))), std::stod(v.at(size_t(cz)))};
+      ImuSample s{std::stod(t.cell(i, ct)), 0, 0, 0};
+      if (rates) s = {s.t_s, std::stod(t.cell(i, cx)), std::stod(t.cell(i, cy)), std::stod(t.cell(i, cz))};
       if (!std::isfinite(s.t_s) || !std::isfinite(s.gx_rad_s) || !std::isfinite(s.gy_rad_s) || !std::isfinite(s.gz_rad_s))
         throw std::invalid_argument("not finite");
-      if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s) throw Error(path + ": row " + std::to_string(row) + " goes back in time");
+      if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s) throw Error(path + ": row " + row + " goes back in time");
       if (rates) log.samples.push_back(s);
-      if (ca >= 0 && size_t(ca) < v.size() && !v[size_t(ca)].empty()) log.altitude.emplace_back(s.t_s, std::stod(v[size_t(ca)]));
+      if (!t.cell(i, ca).empty()) log.altitude.emplace_back(s.t_s, std::stod(t.cell(i, ca)));
     } catch (const Error&) {
       throw;
     } catch (const std::exception&) {
-      throw Error(path + ": row " + std::to_string(row) + " is malformed: '" + line + "'");
+      throw Error(path + ": row " + row + " is malformed: '" + t.raw(i) + "'");
     }
   }
   if (rates && log.samples.empty()) throw Error(path + ": no IMU samples");
   return log;
 }
 }  // namespace
+
+ImuLog read_imu_csv(const std::string& path) { return read_log(path, true); }
+ImuLog read_telemetry_csv(const std::string& path) { return read_log(path, false); }
 
 double ImuLog::altitude_at(double t) const {
   if (altitude.empty()) return -1;

@@ -1,0 +1,69 @@
+#include "io/csv.hpp"
+
+#include "horizon/types.hpp"
+
+#include <fstream>
+
+namespace horizon {
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  auto finish = [&] {
+    while (!cur.empty() && (cur.back() == '\r' || cur.back() == ' ')) cur.pop_back();
+    out.push_back(cur);
+    cur.clear();
+  };
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (ch == '"') {
+      if (quoted && i + 1 < line.size() && line[i + 1] == '"') { cur += '"'; ++i; }
+      else quoted = !quoted;
+    } else if (ch == ',' && !quoted) {
+      finish();
+    } else {
+      cur += ch;
+    }
+  }
+  finish();
+  return out;
+}
+
+int CsvTable::column(const std::string& name) const {
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return int(i);
+  return -1;
+}
+
+const std::string& CsvTable::cell(size_t row, int c) const {
+  static const std::string empty;
+  if (c < 0 || row >= rows.size() || size_t(c) >= rows[row].size()) return empty;
+  return rows[row][size_t(c)];
+}
+
+std::string CsvTable::raw(size_t row) const {
+  std::string s;
+  for (size_t i = 0; i < rows[row].size(); ++i) s += (i ? "," : "") + rows[row][i];
+  return s;
+}
+
+CsvTable read_csv(const std::string& path, const std::string& what) {
+  std::ifstream f(path);
+  if (!f) throw Error(path + ": cannot open the " + what);
+  CsvTable t;
+  t.path = path;
+  std::string line;
+  if (!std::getline(f, line)) throw Error(path + ": empty " + what);
+  t.header = split_csv_line(line);
+  int n = 1;
+  while (std::getline(f, line)) {
+    ++n;
+    if (line.empty() || line == "\r") continue;
+    t.rows.push_back(split_csv_line(line));
+    t.line.push_back(n);
+  }
+  return t;
+}
+
+}  // namespace horizon
