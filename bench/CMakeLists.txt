@@ -1,4 +1,4 @@
-add_executable(bench_ghld bench_ghld.cpp)
+add_executable(bench_ghld bench_ghld.cpp alloc_counter.cpp)
 target_include_directories(bench_ghld PRIVATE ${PROJECT_SOURCE_DIR}/src)
 find_package(OpenCV 4 REQUIRED COMPONENTS ximgproc)
 target_link_libraries(bench_ghld PRIVATE horizon benchmark::benchmark opencv_ximgproc)

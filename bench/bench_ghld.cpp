@@ -1,5 +1,10 @@
-// GHLD stage and pipeline timings on rendered frames (one thread). `make bench` runs it.
+// Stage and pipeline timings (one thread) on rendered frames and on a dev-set frame resized to
+// the benchmark sizes. `make bench` runs it. Detection benchmarks also report the heap
+// allocations a frame costs in steady state (alloc_counter.hpp).
+#include "alloc_counter.hpp"
 #include "ghld/detector.hpp"
+#include "image/processing.hpp"
+#include "refine/edge_refine.hpp"
 #include "hsv/dehaze.hpp"
 #include "hsv/detector.hpp"
 #include "horizon/sim.hpp"
@@ -9,7 +14,11 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/ximgproc/segmentation.hpp>
+
+#include <algorithm>
+#include <filesystem>
 
 using namespace horizon;
 
@@ -44,13 +53,87 @@ void BM_OpenCvGraphSegmentation(benchmark::State& st) {
   st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
 }
 
-void BM_Detect(benchmark::State& st, bool paper) {
+// A real frame: the first dev-set image in name order, resized; empty when ../shared is absent.
+cv::Mat dev_frame(cv::Size size) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(HORIZON_SHARED_DIR) / "data/horizon-uav-dev/images";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return {};
+  std::vector<fs::path> files;
+  for (auto& e : fs::directory_iterator(dir)) files.push_back(e.path());
+  if (files.empty()) return {};
+  std::sort(files.begin(), files.end());
+  cv::Mat f = cv::imread(files.front().string(), cv::IMREAD_COLOR), out;
+  if (f.empty()) return {};
+  cv::resize(f, out, size, 0, 0, size.width > f.cols ? cv::INTER_LINEAR : cv::INTER_AREA);
+  return out;
+}
+
+// Heap allocations per call of f in steady state (after warm-up), counted outside the timing.
+template <class F>
+double allocations_per_call(F&& f) {
+  for (int i = 0; i < 3; ++i) f();
+  const uint64_t a0 = bench::allocation_count();
+  for (int i = 0; i < 10; ++i) f();
+  return double(bench::allocation_count() - a0) / 10.0;
+}
+
+enum class Input { rendered, dev };
+enum class Path { fine, full_resolution, paper };
+
+void BM_Detect(benchmark::State& st, Path path, Input input) {
+  cv::setNumThreads(1);
+  const cv::Size s = kSizes[st.range(0)];
+  const cv::Mat f = input == Input::dev ? dev_frame(s) : frame(s);
+  if (f.empty()) {
+    st.SkipWithError("../shared/data/horizon-uav-dev is absent");
+    return;
+  }
+  ghld::GhldParams params = path == Path::paper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned();
+  if (path == Path::full_resolution) params.process_max_side = 0;  // segment the input as it is
+  ghld::GhldDetector det(params);
+  st.counters["allocs_per_frame"] = allocations_per_call([&] { benchmark::DoNotOptimize(det.detect(f)); });
+  for (auto _ : st) benchmark::DoNotOptimize(det.detect(f));
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
+}
+
+// The default pipeline's stages one by one, on the rendered frame at the benchmark size:
+// colour conversion, the downscale to the 160 px processing size, cascade filter (III-C), sky
+// growing, line extraction (III-D) and the edge refinement on the input frame.
+void BM_Stage(benchmark::State& st, std::string stage) {
   cv::setNumThreads(1);
   const cv::Size s = kSizes[st.range(0)];
   const cv::Mat f = frame(s);
-  ghld::GhldDetector det(paper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned());
-  for (auto _ : st) benchmark::DoNotOptimize(det.detect(f));
-  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
+  const ghld::GhldParams p = ghld::GhldParams::tuned();
+  cv::Mat gray, small;
+  cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY);
+  const cv::Mat& work = to_processing_size(gray, p.process_max_side, small);
+  ghld::SegmentWorkspace sws;
+  const ghld::Segmentation seg = ghld::segment_graph(work, p.segment, sws);
+  const ghld::CascadeResult cas = ghld::cascade_filter(seg, work, p.cascade);
+  const cv::Mat mask = ghld::grow_sky(seg, work, cas, p.grow);
+  ghld::LineWorkspace lws;
+  const ghld::LineResult lr = ghld::extract_horizon_line(mask, p.line, lws, nullptr);
+  const double sx = double(s.width) / work.cols, sy = double(s.height) / work.rows;
+  const Line line_in = lr.line.mapped(sx, 0.5 * (sx - 1), sy, 0.5 * (sy - 1));
+  std::vector<cv::Point2d> boundary_in;
+  for (auto& q : lr.boundary) boundary_in.emplace_back(sx * q.x + 0.5 * (sx - 1), sy * q.y + 0.5 * (sy - 1));
+  if (stage == "cvt_gray")
+    for (auto _ : st) cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY);
+  else if (stage == "downscale")
+    for (auto _ : st) benchmark::DoNotOptimize(to_processing_size(gray, p.process_max_side, small).data);
+  else if (stage == "segment")
+    for (auto _ : st) benchmark::DoNotOptimize(ghld::segment_graph(work, p.segment, sws));
+  else if (stage == "cascade")
+    for (auto _ : st) benchmark::DoNotOptimize(ghld::cascade_filter(seg, work, p.cascade));
+  else if (stage == "grow")
+    for (auto _ : st) benchmark::DoNotOptimize(ghld::grow_sky(seg, work, cas, p.grow));
+  else if (stage == "line")
+    for (auto _ : st) benchmark::DoNotOptimize(ghld::extract_horizon_line(mask, p.line, lws, nullptr));
+  else if (stage == "edge_refine")
+    for (auto _ : st) benchmark::DoNotOptimize(refine::refine_on_edges(gray, line_in, boundary_in, p.edges));
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " (processing " +
+              std::to_string(work.cols) + "x" + std::to_string(work.rows) + ")");
 }
 void BM_Dehaze(benchmark::State& st) {
   cv::setNumThreads(1);
@@ -107,6 +190,16 @@ BENCHMARK(BM_Dehaze)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectHsv)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvGraphSegmentation)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Detect, default, false)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Detect, paper, true)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, default, Path::fine, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, default_dev, Path::fine, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, full_resolution, Path::full_resolution, Input::rendered)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, paper, Path::paper, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, paper_dev, Path::paper, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Stage, cvt_gray, std::string("cvt_gray"))->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Stage, downscale, std::string("downscale"))->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Stage, segment, std::string("segment"))->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Stage, cascade, std::string("cascade"))->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Stage, grow, std::string("grow"))->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Stage, line, std::string("line"))->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Stage, edge_refine, std::string("edge_refine"))->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -101,10 +101,16 @@ TEST(Segment, WorkspaceReuseGivesIdenticalResults) {
   const cv::Mat a = sky_over_ground(160, 100, 10, 1), b = sky_over_ground(120, 90, 0, 2);
   SegmentWorkspace ws;
   const auto a1 = segment_graph(a, SegmentParams{}, ws);
+  const cv::Mat a1_labels = a1.labels.clone();  // the result shares the workspace's buffer
   segment_graph(b, SegmentParams{}, ws);
   const auto a2 = segment_graph(a, SegmentParams{}, ws);
   EXPECT_EQ(a1.count, a2.count);
-  EXPECT_EQ(cv::countNonZero(a1.labels != a2.labels), 0);
+  EXPECT_EQ(cv::countNonZero(a1_labels != a2.labels), 0);
+  // Same size again: the buffer is reused in place, and the answer is that of a fresh workspace.
+  const uchar* buffer = a2.labels.data;
+  const auto a3 = segment_graph(a, SegmentParams{}, ws);
+  EXPECT_EQ(a3.labels.data, buffer);
+  EXPECT_EQ(cv::countNonZero(segment_graph(a, SegmentParams{}).labels != a3.labels), 0);
 }
 
 TEST(Segment, RejectsInvalidParameters) {

@@ -35,9 +35,11 @@ GhldParams GhldParams::tuned() {
   p.cascade.score_over_survivors = true;  // beyond the paper: see cascade.hpp
   p.grow.enabled = true;                  // beyond the paper: see sky_grow.hpp
   p.edges.enabled = true;                 // beyond the paper: see edge_refine.hpp
-  // Coarse to fine: segment at 240 px (the paper's onboard size, IV-C) and place the line on the
-  // input frame's own edges; as accurate as segmenting at 480 and four times cheaper.
-  p.process_max_side = 240;
+  // Coarse to fine: segment at 160 px and place the line on the input frame's own edges. On the
+  // dev set as accurate as the full-resolution path (98.2 % / 0.393° against 98.5 % / 0.406°;
+  // 240 px: 98.8 % / 0.397°, 120 px: 97.4 % / 0.471°), on rendered sets the same or better, and
+  // 2.2× cheaper than 240 px (the paper's onboard size, IV-C).
+  p.process_max_side = 160;
   return p;
 }
 

@@ -20,7 +20,7 @@ void SegmentParams::validate() const {
 
 namespace {
 
-inline uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
+inline uint32_t find_root(uint32_t* parent, uint32_t x) {
   // Path halving: every other node on the path points to its grandparent.
   while (parent[x] != x) {
     parent[x] = parent[parent[x]];
@@ -29,37 +29,32 @@ inline uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
   return x;
 }
 
-// Visit each undirected edge once with its d_n-spaced weight. f(a, b, w).
+// Each undirected edge once, as (pixel p, direction): q = p + (dx, dy) with the four forward
+// directions of the 8-neighbourhood (4-neighbourhood: the first two).
+constexpr int kDx[4] = {1, 0, 1, 1};
+constexpr int kDy[4] = {0, 1, 1, -1};
+
+// The d_n-spaced weight of every edge of one direction that stays in the image:
+// f(p_index, weight), in row-major order.
 template <class F>
-void for_each_edge(const cv::Mat& g, int d_n, bool eight, F&& f) {
+void for_each_edge_of_direction(const cv::Mat& g, int d_n, int dir, F&& f) {
   const int W = g.cols, H = g.rows;
-  const int h = (d_n - 1) / 2;        // samples at p − h·e and q + (d_n − 1 − h)·e
+  const int h = (d_n - 1) / 2;  // samples at p − h·e and q + (d_n − 1 − h)·e
   const int t = d_n - 1 - h;
-  const int ndir = eight ? 4 : 2;
-  static const int DX[4] = {1, 0, 1, 1};
-  static const int DY[4] = {0, 1, 1, -1};
+  const int dx = kDx[dir], dy = kDy[dir];
   for (int y = 0; y < H; ++y) {
-    for (int dir = 0; dir < ndir; ++dir) {
-      const int dx = DX[dir], dy = DY[dir];
-      const int qy = y + dy;
-      if (qy < 0 || qy >= H) continue;
-      const int sy0 = std::clamp(y - h * dy, 0, H - 1);
-      const int sy1 = std::clamp(qy + t * dy, 0, H - 1);
-      const uint8_t* r0 = g.ptr<uint8_t>(sy0);
-      const uint8_t* r1 = g.ptr<uint8_t>(sy1);
-      const int xmax = W - dx;  // q.x = x + dx < W
-      const uint32_t base_p = uint32_t(y) * W, base_q = uint32_t(qy) * W;
-      if (dx == 0) {
-        for (int x = 0; x < W; ++x) {
-          f(base_p + x, base_q + x, uint8_t(std::abs(int(r0[x]) - int(r1[x]))));
-        }
-      } else {
-        // Interior run where neither sample needs clamping in x, edges handled with clamps.
-        for (int x = 0; x < xmax; ++x) {
-          const int sx0 = std::max(x - h, 0);
-          const int sx1 = std::min(x + 1 + t, W - 1);
-          f(base_p + x, base_q + x + 1, uint8_t(std::abs(int(r0[sx0]) - int(r1[sx1]))));
-        }
+    const int qy = y + dy;
+    if (qy < 0 || qy >= H) continue;
+    const uint8_t* r0 = g.ptr<uint8_t>(std::clamp(y - h * dy, 0, H - 1));
+    const uint8_t* r1 = g.ptr<uint8_t>(std::clamp(qy + t * dy, 0, H - 1));
+    const uint32_t base = uint32_t(y) * uint32_t(W);
+    if (dx == 0) {
+      for (int x = 0; x < W; ++x) f(base + x, uint8_t(std::abs(int(r0[x]) - int(r1[x]))));
+    } else {
+      for (int x = 0; x + 1 < W; ++x) {
+        const int sx0 = std::max(x - h, 0);
+        const int sx1 = std::min(x + 1 + t, W - 1);
+        f(base + x, uint8_t(std::abs(int(r0[sx0]) - int(r1[sx1]))));
       }
     }
   }
@@ -74,87 +69,140 @@ Segmentation segment_graph(const cv::Mat& gray8, const SegmentParams& p, Segment
   p.validate();
   const int W = gray8.cols, H = gray8.rows;
   const uint32_t N = uint32_t(W) * uint32_t(H);
+  if (N >= (1u << 30)) throw Error("segment_graph: image too large (at most 2^30 pixels)");
+  const int ndir = p.eight_connected ? 4 : 2;
+  // Index offset from p to q for each direction.
+  const int64_t q_offset[4] = {1, W, int64_t(W) + 1, 1 - int64_t(W)};
 
-  // --- Counting sort of the edges by weight (weights are integers in [0, 255]).
+  // --- Counting sort of the edges by weight (weights are integers in [0, 255]). The edges are
+  // generated direction by direction, row-major within a direction, and the sort is stable, so
+  // the visiting order (and the result) does not depend on anything but the image. An edge is
+  // one 32-bit word: pixel index << 2 | direction; the weight is implied by its bucket.
   ws.count.assign(257, 0);
+  ws.rejected_end.resize(256);
+  uint32_t* count = ws.count.data();
+  ws.weight.resize(size_t(N) * ndir);
   size_t n_edges = 0;
-  for_each_edge(gray8, p.d_n, p.eight_connected, [&](uint32_t, uint32_t, uint8_t w) {
-    ++ws.count[size_t(w) + 1];
-    ++n_edges;
-  });
-  for (int i = 1; i < 257; ++i) ws.count[i] += ws.count[i - 1];
-  ws.edge_a.resize(n_edges);
-  ws.edge_b.resize(n_edges);
-  ws.edge_w_sorted.resize(n_edges);
-  for_each_edge(gray8, p.d_n, p.eight_connected, [&](uint32_t a, uint32_t b, uint8_t w) {
-    const uint32_t at = ws.count[w]++;
-    ws.edge_a[at] = a;
-    ws.edge_b[at] = b;
-    ws.edge_w_sorted[at] = w;
-  });
+  for (int dir = 0; dir < ndir; ++dir) {
+    uint8_t* wd = ws.weight.data() + size_t(dir) * N;
+    for_each_edge_of_direction(gray8, p.d_n, dir, [&](uint32_t a, uint8_t w) {
+      wd[a] = w;
+      ++count[size_t(w) + 1];
+    });
+  }
+  for (int i = 1; i < 257; ++i) count[i] += count[i - 1];
+  n_edges = count[256];
+  ws.edges.resize(n_edges);
+  uint32_t* edges = ws.edges.data();
+  // Scatter row by row, the directions of a row in turn (the order of the original loop).
+  for (int y = 0; y < H; ++y) {
+    const uint32_t base = uint32_t(y) * uint32_t(W);
+    for (int dir = 0; dir < ndir; ++dir) {
+      const int qy = y + kDy[dir];
+      if (qy < 0 || qy >= H) continue;
+      const uint8_t* wd = ws.weight.data() + size_t(dir) * N + base;
+      const int xmax = W - kDx[dir];
+      for (int x = 0; x < xmax; ++x) edges[count[wd[x]]++] = ((base + uint32_t(x)) << 2) | uint32_t(dir);
+    }
+  }
+  // After the scatter count[w] is the end of bucket w: bucket w spans [count[w-1], count[w]).
 
-  // --- Union-find with the statistics of criterion (1).
+  // --- Union-find. Each root carries the statistics of criterion (1) and, precomputed when it
+  // changes (at most N − 1 times, against 4N edge visits), the three quantities the criterion
+  // compares: MInt's half τ-term Int(C) + k/|C| + b (2), MnI(C) and MnW(C).
   ws.parent.resize(N);
-  ws.size.assign(N, 1);
-  ws.int_w.assign(N, 0.f);
-  ws.sum_w.assign(N, 0.f);
-  ws.sum_i.resize(N);
-  for (uint32_t i = 0; i < N; ++i) ws.parent[i] = i;
+  ws.node.resize(N);
+  ws.sums.resize(N);
+  uint32_t* parent = ws.parent.data();
+  SegmentWorkspace::Node* node = ws.node.data();
+  SegmentWorkspace::Sums* sums = ws.sums.data();
+  const float k = float(p.k), b = float(p.b), thr_i = float(p.thr_i), thr_w = float(p.thr_w);
   for (int y = 0; y < H; ++y) {
     const uint8_t* r = gray8.ptr<uint8_t>(y);
-    float* si = ws.sum_i.data() + size_t(y) * W;
-    for (int x = 0; x < W; ++x) si[x] = r[x];
+    const uint32_t base = uint32_t(y) * uint32_t(W);
+    for (int x = 0; x < W; ++x) {
+      parent[base + x] = base + x;
+      sums[base + x] = {0.f, 0.f, float(r[x])};
+      node[base + x] = {0.f + k / 1.f + b, float(r[x]), 0.f, 1u};
+    }
   }
-
-  auto join = [&](uint32_t a, uint32_t b, float w) {  // a, b roots; w = merging edge weight
-    if (ws.size[a] < ws.size[b]) std::swap(a, b);
-    ws.parent[b] = a;
-    ws.size[a] += ws.size[b];
-    ws.int_w[a] = std::max({ws.int_w[a], ws.int_w[b], w});
-    ws.sum_w[a] += ws.sum_w[b] + w;
-    ws.sum_i[a] += ws.sum_i[b];
+  auto join = [&](uint32_t ra, uint32_t rb, float w) {  // ra, rb roots; w = merging edge weight
+    if (node[ra].size < node[rb].size) std::swap(ra, rb);
+    parent[rb] = ra;
+    SegmentWorkspace::Node& A = node[ra];
+    SegmentWorkspace::Sums& SA = sums[ra];
+    const SegmentWorkspace::Sums& SB = sums[rb];
+    A.size += node[rb].size;
+    SA.int_w = std::max({SA.int_w, SB.int_w, w});
+    SA.sum_w += SB.sum_w + w;
+    SA.sum_i += SB.sum_i;
+    A.tau = SA.int_w + k / float(A.size) + b;
+    A.mean_i = SA.sum_i / float(A.size);
+    A.mean_w = A.size > 1 ? SA.sum_w / float(A.size - 1) : 0.f;
   };
-  auto mean_w = [&](uint32_t r) { return ws.size[r] > 1 ? ws.sum_w[r] / float(ws.size[r] - 1) : 0.f; };
-  auto mean_i = [&](uint32_t r) { return ws.sum_i[r] / float(ws.size[r]); };
+  auto endpoints = [&](uint32_t e, uint32_t& a, uint32_t& q) {
+    a = e >> 2;
+    q = uint32_t(int64_t(a) + q_offset[e & 3u]);
+  };
 
-  const float k = float(p.k), b = float(p.b), thr_i = float(p.thr_i), thr_w = float(p.thr_w);
-  for (size_t e = 0; e < n_edges; ++e) {
-    uint32_t ra = find_root(ws.parent, ws.edge_a[e]);
-    uint32_t rb = find_root(ws.parent, ws.edge_b[e]);
-    if (ra == rb) continue;
-    const float w = ws.edge_w_sorted[e];  // Dif(Cm, Cn): edges come in ascending order
-    const float mint = std::min(ws.int_w[ra] + k / float(ws.size[ra]) + b,
-                                ws.int_w[rb] + k / float(ws.size[rb]) + b);  // eq. (2)
-    if (!(w < mint)) continue;                                               // eq. (1), line 1
-    if (!(std::fabs(mean_i(ra) - mean_i(rb)) < thr_i)) continue;             // eq. (1), line 2
-    if (!(std::fabs(mean_w(ra) - mean_w(rb)) < thr_w)) continue;             // eq. (1), line 3
-    join(ra, rb, w);
+  // Edges that join two components but fail the criterion are kept, in order, for the
+  // post-processing: every other edge lies inside one component for good.
+  ws.rejected.resize(n_edges);
+  uint32_t* rejected = ws.rejected.data();
+  uint32_t* rejected_end = ws.rejected_end.data();  // per weight
+  uint32_t n_rejected = 0;
+  for (int wi = 0; wi < 256; ++wi) {
+    const float w = float(wi);  // Dif(Cm, Cn): edges come in ascending order
+    for (uint32_t e = wi == 0 ? 0 : count[wi - 1], end = count[wi]; e < end; ++e) {
+      uint32_t a, q;
+      endpoints(edges[e], a, q);
+      const uint32_t ra = find_root(parent, a), rb = find_root(parent, q);
+      if (ra == rb) continue;
+      const SegmentWorkspace::Node& A = node[ra];
+      const SegmentWorkspace::Node& B = node[rb];
+      if (w < std::min(A.tau, B.tau) &&                    // eq. (1), line 1 with (2)
+          std::fabs(A.mean_i - B.mean_i) < thr_i &&        // eq. (1), line 2
+          std::fabs(A.mean_w - B.mean_w) < thr_w) {        // eq. (1), line 3
+        join(ra, rb, w);
+      } else {
+        rejected[n_rejected++] = edges[e];
+      }
+    }
+    rejected_end[wi] = n_rejected;
   }
 
   // --- Post-processing: merge components smaller than ThrS across their lightest edge.
   if (p.thr_s > 1) {
     const uint32_t thr_s = uint32_t(p.thr_s);
-    for (size_t e = 0; e < n_edges; ++e) {
-      uint32_t ra = find_root(ws.parent, ws.edge_a[e]);
-      uint32_t rb = find_root(ws.parent, ws.edge_b[e]);
-      if (ra != rb && (ws.size[ra] < thr_s || ws.size[rb] < thr_s)) join(ra, rb, ws.edge_w_sorted[e]);
+    for (int wi = 0; wi < 256; ++wi) {
+      const float w = float(wi);
+      for (uint32_t e = wi == 0 ? 0 : rejected_end[wi - 1], end = rejected_end[wi]; e < end; ++e) {
+        uint32_t a, q;
+        endpoints(rejected[e], a, q);
+        const uint32_t ra = find_root(parent, a), rb = find_root(parent, q);
+        if (ra != rb && (node[ra].size < thr_s || node[rb].size < thr_s)) join(ra, rb, w);
+      }
     }
   }
 
-  // --- Compact labels.
-  Segmentation out;
-  out.labels.create(H, W, CV_32S);
-  ws.root_to_label.assign(N, -1);
+  // --- Compact labels, numbered in raster order of first appearance.
+  ws.labels.create(H, W, CV_32S);
+  ws.root_to_label.resize(N);
+  int32_t* root_to_label = ws.root_to_label.data();
+  std::fill(root_to_label, root_to_label + N, -1);
   int next = 0;
   for (int y = 0; y < H; ++y) {
-    int32_t* L = out.labels.ptr<int32_t>(y);
+    int32_t* L = ws.labels.ptr<int32_t>(y);
+    const uint32_t base = uint32_t(y) * uint32_t(W);
     for (int x = 0; x < W; ++x) {
-      const uint32_t r = find_root(ws.parent, uint32_t(y) * W + x);
-      int32_t& lab = ws.root_to_label[r];
+      const uint32_t r = find_root(parent, base + x);
+      int32_t& lab = root_to_label[r];
       if (lab < 0) lab = next++;
       L[x] = lab;
     }
   }
+  Segmentation out;
+  out.labels = ws.labels;  // shares the workspace's buffer: valid until the next call with ws
   out.count = next;
   return out;
 }
