@@ -54,7 +54,10 @@ TEST(PipelineSim, NoHazeNoBias) {
   const SimRun r = run_frames(cam, cam, 12, 5, clear);
   EXPECT_EQ(r.missed, 0);
   EXPECT_LE(r.pinhole.roll_rmse, 0.3);
-  EXPECT_LE(std::fabs(r.pinhole.pitch_bias), 0.25);
+  // A sharp edge's departure crossing lies half a pixel on the sky side; the footprint offset of
+  // the edge refinement takes it back (without it the bias here is about −0.1°, 0.55 px).
+  EXPECT_LE(std::fabs(r.pinhole.pitch_bias), 0.04) << "pitch bias " << r.pinhole.pitch_bias;
+  EXPECT_LE(r.pinhole.pitch_rmse, 0.06) << "pitch RMSE " << r.pinhole.pitch_rmse;
 }
 
 TEST(PipelineSim, LensDistortionIsRemovedBeforeTheFit) {

@@ -181,6 +181,37 @@ int run_compare(const CompareArgs& a) {
   }
   std::printf("raw error sigma: roll %.4f°, pitch %.4f° (the Kalman measurement noise: --meas-sigma-roll/--meas-sigma-pitch)\n",
               raw_sigma[0], raw_sigma[1]);
+  // The process noise, from the same offline statistics: replay the raw detections through the
+  // Kalman filter with the measured σ for q on a log grid (10² … 10⁶ deg²/s⁵, four per decade)
+  // and keep, per angle, the q with the smallest error variance. Choose it on one flight and use
+  // it on others (scripts/flight_table.sh does), not on the flight it was chosen on.
+  double best_q[2] = {0, 0}, best_var[2] = {1e300, 1e300};
+  for (int step = 0; step <= 16; ++step) {
+    const double q = std::pow(10.0, 2.0 + step / 4.0);
+    TrackerParams tp = kp;
+    tp.kalman.roll_meas_sigma_deg = std::max(raw_sigma[0], 1e-3);
+    tp.kalman.pitch_meas_sigma_deg = std::max(raw_sigma[1], 1e-3);
+    tp.kalman.roll_jerk_psd = tp.kalman.pitch_jerk_psd = q;
+    Tracker tr(tp);
+    std::vector<double> e[2];
+    for (size_t i = 0; i < s.t.size(); ++i) {
+      std::optional<Attitude> z;
+      if (std::isfinite(s.roll[0][i])) z = Attitude{s.roll[0][i], s.pitch[0][i]};
+      const TrackerOutput o = tr.update(s.t[i], z);
+      if (!o.has_attitude) continue;
+      e[0].push_back(wrap_deg_180(o.attitude.roll_deg - s.ref_roll[i]));
+      e[1].push_back(o.attitude.pitch_deg - s.ref_pitch[i]);
+    }
+    for (int angle = 0; angle < 2; ++angle) {
+      double m, v;
+      int n;
+      stats(e[angle], m, v, n);
+      if (n > 0 && v < best_var[angle]) { best_var[angle] = v; best_q[angle] = q; }
+    }
+  }
+  std::printf("process noise with the least Kalman error variance on this run (at the raw sigma): "
+              "--jerk-psd-roll %.3g --jerk-psd-pitch %.3g (variance %.4f, %.4f deg²)\n",
+              best_q[0], best_q[1], best_var[0], best_var[1]);
   plot(s, a.plot);
   std::printf("plot: %s\n", a.plot.c_str());
   return 0;

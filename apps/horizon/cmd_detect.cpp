@@ -28,6 +28,7 @@ struct DetectArgs {
   int threads = 0;  // 0 = every core
   std::string imu_file, telemetry_file;
   double meas_sigma_roll = 0.3, meas_sigma_pitch = 0.5;
+  double jerk_psd_roll = KalmanParams{}.roll_jerk_psd, jerk_psd_pitch = KalmanParams{}.pitch_jerk_psd;
   CommonArgs common;
 };
 
@@ -65,7 +66,10 @@ int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Pr
   cv::setNumThreads(1);  // the parallelism is across frames; OpenCV's own pool would oversubscribe
   std::vector<std::unique_ptr<Pipeline>> pipes;
   for (int i = 0; i < threads; ++i) pipes.push_back(std::make_unique<Pipeline>(make_pipeline_options(a.common)));
-  const size_t batch = size_t(8 * threads);
+  // Frames in flight: 8 per worker, fewer when decoded frames are large (a video source decodes
+  // as it reads), so that the batch holds at most ~32 MB of pixels: 1920×1200 BGR is 6.9 MB.
+  size_t batch = size_t(8 * threads);
+  constexpr size_t kBatchBytes = size_t(32) << 20;
   std::vector<Frame> frames;
   std::vector<std::unique_ptr<FrameResult>> results;
   std::vector<std::string> errors;
@@ -74,7 +78,13 @@ int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Pr
   while (more) {
     frames.clear();
     Frame f;
-    while (frames.size() < batch && (more = source.next(f))) frames.push_back(std::move(f));
+    while (frames.size() < batch && (more = source.next(f))) {
+      if (!f.bgr.empty()) {
+        const size_t bytes = f.bgr.total() * f.bgr.elemSize();
+        batch = std::clamp(kBatchBytes / std::max<size_t>(bytes, 1), size_t(threads), size_t(8 * threads));
+      }
+      frames.push_back(std::move(f));
+    }
     if (frames.empty()) break;
     results.clear();
     results.resize(frames.size());
@@ -92,6 +102,7 @@ int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Pr
         } catch (const Error& e) {
           errors[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what();
         }
+        fr.bgr.release();  // the row needs only the result: keep the decoded pixels no longer
       }
     };
     std::vector<std::thread> pool;
@@ -127,6 +138,8 @@ int run_detect(const DetectArgs& a) {
   tp.filter = a.filter;
   tp.kalman.roll_meas_sigma_deg = a.meas_sigma_roll;
   tp.kalman.pitch_meas_sigma_deg = a.meas_sigma_pitch;
+  tp.kalman.roll_jerk_psd = a.jerk_psd_roll;
+  tp.kalman.pitch_jerk_psd = a.jerk_psd_pitch;
   tp.validate();
 
   std::vector<std::string> cols = contract_columns();
@@ -205,6 +218,8 @@ Runner add_detect(CLI::App& app) {
   c->add_option("--telemetry", args->telemetry_file, "CSV with t_s and altitude_m: detections below 8 m are not trusted");
   c->add_option("--meas-sigma-roll", args->meas_sigma_roll, "Kalman measurement noise of roll, deg (from horizon compare)")->capture_default_str();
   c->add_option("--meas-sigma-pitch", args->meas_sigma_pitch, "Kalman measurement noise of pitch, deg (from horizon compare)")->capture_default_str();
+  c->add_option("--jerk-psd-roll", args->jerk_psd_roll, "Kalman process noise of roll, deg²/s⁵ (from horizon compare)")->capture_default_str();
+  c->add_option("--jerk-psd-pitch", args->jerk_psd_pitch, "Kalman process noise of pitch, deg²/s⁵ (from horizon compare)")->capture_default_str();
   add_common_options(c, args->common);
   return [args] { return run_detect(*args); };
 }

@@ -17,6 +17,7 @@ struct SimArgs {
   double max_tilt = 30, dop_noise = 0.02;
   FlightOptions f;
   std::vector<double> gaps;  // start times of no-horizon stretches
+  std::vector<double> turbulence_band{0.7, 3.0};
   double gap_s = 2.0, gap_pitch = 60.0;
   int width = 480, height = 300;
   uint64_t seed = 1;
@@ -45,6 +46,8 @@ int run_simulate(SimArgs a) {
     a.f.seed = a.seed;
     a.f.altitude_m = a.o.scene.altitude_m;
     for (double g : a.gaps) a.f.gaps.push_back({g, a.gap_s, a.gap_pitch});
+    a.f.turbulence_band_hz[0] = a.turbulence_band[0];
+    a.f.turbulence_band_hz[1] = a.turbulence_band[1];
     const auto rows = simulate_flight(a.out, a.f, a.o);
     int with = 0;
     for (auto& r : rows) with += r.has_horizon;
@@ -85,6 +88,10 @@ Runner add_simulate(CLI::App& app) {
   c->add_flag("--flight", a->flight, "A continuous flight (smooth manoeuvres, turbulence, gyro log) instead of random attitudes");
   c->add_option("--fps", a->o.fps, "Frame rate of the flight")->capture_default_str();
   c->add_option("--turbulence", a->f.turbulence_deg, "Turbulence RMS per angle, degrees")->capture_default_str();
+  c->add_option("--turbulence-band", a->turbulence_band, "Turbulence frequency band LO,HI in Hz")
+      ->delimiter(',')
+      ->expected(2)
+      ->capture_default_str();
   c->add_option("--roll-amplitude", a->f.roll_amplitude_deg, "Manoeuvre roll amplitude, degrees")->capture_default_str();
   c->add_option("--pitch-amplitude", a->f.pitch_amplitude_deg, "Manoeuvre pitch amplitude, degrees")->capture_default_str();
   c->add_option("--gap", a->gaps, "Start time (s) of a stretch without horizon (a pull-up); repeatable");

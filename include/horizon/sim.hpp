@@ -79,8 +79,10 @@ std::vector<SimTruth> read_truth_csv(const std::string& path);
 namespace horizon {
 // A smooth manoeuvring flight: roll and pitch as sums of slow sinusoids (random phases from the
 // seed), yaw following the turn, constant altitude and speed. Frame times are i / fps.
-// Turbulence: a sum of eight sinusoids between 0.7 and 3 Hz per angle (random phases), scaled
-// to an RMS of `turbulence_deg` — smooth, so the gyro log is its exact derivative.
+// Turbulence: a sum of eight sinusoids with frequencies uniform in `turbulence_band_hz` per angle
+// (random phases), scaled to an RMS of `turbulence_deg` — smooth, so the gyro log is its exact
+// derivative. The default band, 0.7–3 Hz, is a harsh case (rates up to ~40°/s at 1.5° RMS); an
+// airframe's roll and short-period modes filter gusts to roughly 0.2–1.2 Hz.
 // Gaps: stretches with no horizon, where the aircraft pulls up (or dives) by `gap_pitch_deg` for
 // `gap_s` seconds (raised-cosine ramps of `gap_ramp_s` on either side).
 struct FlightGap {
@@ -92,6 +94,7 @@ struct FlightOptions {
   uint64_t seed = 1;
   double roll_amplitude_deg = 35, pitch_amplitude_deg = 8;
   double turbulence_deg = 0.0;
+  double turbulence_band_hz[2] = {0.7, 3.0};
   std::vector<FlightGap> gaps;
   double gap_ramp_s = 0.6;
   // Camera vibration: per frame, the camera turns about its mount by a random rotation with this

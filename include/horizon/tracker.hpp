@@ -31,7 +31,7 @@ struct KalmanParams {
   // Process noise: white jerk with spectral density q (deg²/s⁵), for the model
   // angle'' ' = jerk (second-order motion: angle, rate, acceleration).
   double roll_jerk_psd = 2.0e4, pitch_jerk_psd = 2.0e4;
-  int init_measurements = 5;        // the state starts from a line fitted to the first ones
+  int init_measurements = 5;        // the state starts from a quadratic fitted to the first ones
   void validate() const;
 };
 

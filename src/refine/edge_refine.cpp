@@ -11,6 +11,7 @@ void EdgeRefineParams::validate() const {
   auto fail = [](const std::string& m) { throw Error("edge refinement parameters: " + m); };
   if (!(radius_fraction > 0 && radius_fraction < 0.5)) fail("radius_fraction must be in (0, 0.5)");
   if (!(departure > 0 && departure < 1)) fail("departure must be in (0, 1)");
+  if (!(std::fabs(footprint_offset_px) <= 2)) fail("footprint_offset_px must be in [-2, 2]");
   if (!(min_contrast >= 0)) fail("min_contrast must be >= 0");
   if (!(band_fraction > 0) || !(min_band_fraction > 0)) fail("bands must be > 0");
   if (iterations < 1) fail("iterations must be >= 1");
@@ -82,7 +83,7 @@ EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::
     };
     const double k0 = crossing(thr, 1);
     if (k0 < 0) continue;
-    const double t = R - k0 * (2 * R / n_steps);
+    const double t = R - k0 * (2 * R / n_steps) - p.footprint_offset_px;
     moved.emplace_back(q.x + t * n.x, q.y + t * n.y);
     const double k1 = crossing(thr_end, int(std::floor(k0)) + 1);
     widths.push_back(k1 < 0 ? 2 * R : (k1 - k0) * (2 * R / n_steps));

@@ -25,6 +25,12 @@ struct EdgeRefineParams {
   bool enabled = false;
   double radius_fraction = 0.10;   // R = this × the image's longer side (48 px at 480)
   double departure = 0.15;         // fraction of the sky-ground contrast that ends the sky
+  // A pixel integrates the scene over its footprint, so a sampled profile leaves the sky level
+  // about half a pixel before the edge does (for a sharp step the `departure` crossing between
+  // bilinear samples lies 0.55 px on the sky side on average over the edge's sub-pixel phase).
+  // The crossing is moved this far toward the ground. Without it the rendered clear-air horizon
+  // reads 0.10° low in pitch (0.55 px at f = 322 px).
+  double footprint_offset_px = 0.5;
   double min_contrast = 8.0;       // grey levels; flatter profiles are not used
   double band_fraction = 0.04;     // first fitting band = this × longer side; then 3·robust σ
   double min_band_fraction = 0.015;

@@ -274,6 +274,8 @@ void FlightOptions::validate() const {
   if (frames < 1 || !(fps > 0)) throw Error("flight: frames must be >= 1 and fps > 0");
   if (!(turbulence_deg >= 0) || !(speed_m_s > 0) || !(imu_rate_hz > 0) || !(gyro_noise_deg_s >= 0))
     throw Error("flight: turbulence, speed, IMU rate and gyro noise must be positive");
+  if (!(turbulence_band_hz[0] > 0 && turbulence_band_hz[1] >= turbulence_band_hz[0]))
+    throw Error("flight: the turbulence band must be LO,HI with 0 < LO <= HI (Hz)");
   for (const auto& g : gaps)
     if (!(g.duration_s > 0)) throw Error("flight: a gap needs a positive duration");
 }
@@ -285,7 +287,7 @@ struct Trajectory {
   double tf[2][8], tp[2][8], ta[2];
   explicit Trajectory(const FlightOptions& opt) : o(opt) {
     std::mt19937_64 rng(o.seed);
-    std::uniform_real_distribution<double> ph(0, 2 * CV_PI), fr(0.7, 3.0);
+    std::uniform_real_distribution<double> ph(0, 2 * CV_PI), fr(o.turbulence_band_hz[0], o.turbulence_band_hz[1]);
     pr1 = ph(rng); pr2 = ph(rng); pp1 = ph(rng); pp2 = ph(rng);
     for (int a = 0; a < 2; ++a) {
       for (int i = 0; i < 8; ++i) { tf[a][i] = fr(rng); tp[a][i] = ph(rng); }

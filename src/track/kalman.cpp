@@ -2,6 +2,8 @@
 
 #include "horizon/attitude.hpp"
 
+#include <opencv2/core.hpp>
+
 #include <cmath>
 
 namespace horizon::track {
@@ -54,25 +56,36 @@ void AngleKalman::update(double t_s, double z) {
     first_.emplace_back(t_s, z);
     if (int(first_.size()) < n_init_) return;
     // Initial state from the first measurements (IV-C: "computed by differentiating the recent
-    // measurements"): a least-squares line through them gives the angle and the rate — the
-    // difference quotient of noisy neighbours would start the rate tens of °/s off; the
-    // acceleration starts at 0 with a wide variance.
+    // measurements"), as a least-squares polynomial in (t − t_last) of degree up to 2: angle,
+    // rate and acceleration at the last one, with their covariance r·(AᵀA)⁻¹. The difference
+    // quotient of noisy neighbours would start the rate tens of °/s off; a straight line (degree
+    // 1) lags behind a manoeuvre that is still accelerating, as when the horizon comes back
+    // during a pull-out, and its error then outlasts the initialisation.
     const size_t n = first_.size();
     const double t_ref = first_[n - 1].first;
-    double st = 0, sz = 0, stt = 0, stz = 0;
+    const int degree = n >= 3 ? 2 : int(n) - 1;
+    cv::Matx33d AtA = cv::Matx33d::zeros();
+    cv::Vec3d Atz(0, 0, 0);
     for (const auto& [t, zz] : first_) {
       const double dt = t - t_ref;
-      st += dt; sz += zz; stt += dt * dt; stz += dt * zz;
+      const double basis[3] = {1.0, dt, 0.5 * dt * dt};
+      for (int i = 0; i <= degree; ++i) {
+        Atz[i] += basis[i] * zz;
+        for (int j = 0; j <= degree; ++j) AtA(i, j) += basis[i] * basis[j];
+      }
     }
-    const double den = double(n) * stt - st * st;
-    const double rate = (n >= 2 && den > 1e-12) ? (double(n) * stz - st * sz) / den : 0.0;
-    const double a0 = (sz - rate * st) / double(n);  // the line's value at t_ref
-    x_ = {a0, rate, 0};
-    double span = n >= 2 ? std::max(1e-3, t_ref - first_.front().first) : 1.0;
-    double var_v = n >= 2 ? 12.0 * r_ / (double(n) * span * span) : 1e4;
-    double var_a = 1e4;
+    for (int i = degree + 1; i < 3; ++i) AtA(i, i) = 1.0;  // unused terms: identity, state 0
+    bool ok = true;
+    const cv::Matx33d C = AtA.inv(cv::DECOMP_SVD, &ok);
+    x_ = {0, 0, 0};
+    const cv::Vec3d sol = C * Atz;
+    for (int i = 0; i <= degree; ++i) x_[size_t(i)] = sol[i];
     if (wraps_) x_[0] = wrap_deg_180(x_[0]);
-    P_ = {{{r_, 0, 0}, {0, var_v, 0}, {0, 0, var_a}}};
+    P_ = {{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}};
+    for (int i = 0; i <= degree; ++i)
+      for (int j = 0; j <= degree; ++j) P_[size_t(i)][size_t(j)] = r_ * C(i, j);
+    if (degree < 1) P_[1][1] = 1e4;  // rate unknown: (100 °/s)²
+    if (degree < 2) P_[2][2] = 1e6;  // acceleration unknown: (1000 °/s²)²
     t_ = t_s;
     init_ = true;
     first_.clear();
