@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 
 using namespace horizon;
 
@@ -92,8 +93,13 @@ void BM_Detect(benchmark::State& st, Path path, Input input) {
   ghld::GhldParams params = path == Path::paper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned();
   if (path == Path::full_resolution) params.process_max_side = 0;  // segment the input as it is
   ghld::GhldDetector det(params);
-  st.counters["allocs_per_frame"] = allocations_per_call([&] { benchmark::DoNotOptimize(det.detect(f)); });
-  for (auto _ : st) benchmark::DoNotOptimize(det.detect(f));
+  // The steady-state interface: one Detection reused frame after frame (detector.hpp).
+  Detection out;
+  st.counters["allocs_per_frame"] = allocations_per_call([&] { det.detect_into(f, nullptr, out); });
+  for (auto _ : st) {
+    det.detect_into(f, nullptr, out);
+    benchmark::DoNotOptimize(out.line);
+  }
   st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
 }
 
@@ -110,28 +116,35 @@ void BM_Stage(benchmark::State& st, std::string stage) {
   const cv::Mat& work = to_processing_size(gray, p.process_max_side, small);
   ghld::SegmentWorkspace sws;
   const ghld::Segmentation seg = ghld::segment_graph(work, p.segment, sws);
-  const ghld::CascadeResult cas = ghld::cascade_filter(seg, work, p.cascade);
-  const cv::Mat mask = ghld::grow_sky(seg, work, cas, p.grow);
+  ghld::CascadeWorkspace cws;
+  ghld::CascadeResult cas;
+  ghld::cascade_filter(seg, work, p.cascade, cws, cas);
+  ghld::SkyGrowWorkspace gws;
+  cv::Mat mask;
+  ghld::grow_sky(seg, work, cas, p.grow, gws, mask);
   ghld::LineWorkspace lws;
-  const ghld::LineResult lr = ghld::extract_horizon_line(mask, p.line, lws, nullptr);
+  ghld::LineResult lr;
+  ghld::extract_horizon_line(mask, p.line, lws, nullptr, lr);
   const double sx = double(s.width) / work.cols, sy = double(s.height) / work.rows;
   const Line line_in = lr.line.mapped(sx, 0.5 * (sx - 1), sy, 0.5 * (sy - 1));
   std::vector<cv::Point2d> boundary_in;
   for (auto& q : lr.boundary) boundary_in.emplace_back(sx * q.x + 0.5 * (sx - 1), sy * q.y + 0.5 * (sy - 1));
-  if (stage == "cvt_gray")
-    for (auto _ : st) cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY);
-  else if (stage == "downscale")
-    for (auto _ : st) benchmark::DoNotOptimize(to_processing_size(gray, p.process_max_side, small).data);
-  else if (stage == "segment")
-    for (auto _ : st) benchmark::DoNotOptimize(ghld::segment_graph(work, p.segment, sws));
-  else if (stage == "cascade")
-    for (auto _ : st) benchmark::DoNotOptimize(ghld::cascade_filter(seg, work, p.cascade));
-  else if (stage == "grow")
-    for (auto _ : st) benchmark::DoNotOptimize(ghld::grow_sky(seg, work, cas, p.grow));
-  else if (stage == "line")
-    for (auto _ : st) benchmark::DoNotOptimize(ghld::extract_horizon_line(mask, p.line, lws, nullptr));
-  else if (stage == "edge_refine")
-    for (auto _ : st) benchmark::DoNotOptimize(refine::refine_on_edges(gray, line_in, boundary_in, p.edges));
+  refine::EdgeRefineWorkspace ews;
+  refine::EdgeRefineResult er;
+  // Each stage as the detector calls it, into reused buffers.
+  std::function<void()> once;
+  if (stage == "cvt_gray") once = [&] { cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY); };
+  else if (stage == "downscale") once = [&] { to_processing_size(gray, p.process_max_side, small); };
+  else if (stage == "segment") once = [&] { ghld::segment_graph(work, p.segment, sws); };
+  else if (stage == "cascade") once = [&] { ghld::cascade_filter(seg, work, p.cascade, cws, cas); };
+  else if (stage == "grow") once = [&] { ghld::grow_sky(seg, work, cas, p.grow, gws, mask); };
+  else if (stage == "line") once = [&] { ghld::extract_horizon_line(mask, p.line, lws, nullptr, lr); };
+  else if (stage == "edge_refine") once = [&] { refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews, er); };
+  st.counters["allocs_per_call"] = allocations_per_call(once);
+  for (auto _ : st) {
+    once();
+    benchmark::ClobberMemory();
+  }
   st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " (processing " +
               std::to_string(work.cols) + "x" + std::to_string(work.rows) + ")");
 }

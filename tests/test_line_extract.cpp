@@ -61,6 +61,67 @@ TEST(LineExtract, CleanRenderedHorizonWithinATenthOfADegree) {
   }
 }
 
+TEST(LineExtract, OuterContourMatchesFindContours) {
+  // Random blobs with holes, islands and diagonal pinches: the filled outer contour and its
+  // points off the image border must be exactly OpenCV's (RETR_EXTERNAL, CHAIN_APPROX_NONE).
+  cv::RNG rng(7);
+  for (int trial = 0; trial < 40; ++trial) {
+    const cv::Size s(60 + trial, 40 + trial / 2);
+    cv::Mat noise(s, CV_32F), mask;
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 1);
+    if (trial % 2) cv::GaussianBlur(noise, noise, {0, 0}, 1.0 + trial % 5);
+    cv::Scalar mean = cv::mean(noise);
+    cv::compare(noise, mean[0], mask, cv::CMP_GT);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    cv::Mat filled_cv = cv::Mat::zeros(s, CV_8U), boundary_cv = cv::Mat::zeros(s, CV_8U);
+    cv::drawContours(filled_cv, contours, -1, cv::Scalar(255), cv::FILLED);
+    for (auto& c : contours)
+      for (auto& q : c)
+        if (q.x > 0 && q.y > 0 && q.x < s.width - 1 && q.y < s.height - 1) boundary_cv.at<uint8_t>(q) = 255;
+    cv::Mat filled, boundary;
+    std::vector<int> stack;
+    ghld::outer_contour(mask, filled, boundary, stack);
+    EXPECT_EQ(cv::countNonZero(filled != filled_cv), 0) << "trial " << trial;
+    EXPECT_EQ(cv::countNonZero(boundary != boundary_cv), 0) << "trial " << trial;
+  }
+}
+
+TEST(LineExtract, DetectIntoReusesBuffersAndAgreesWithDetect) {
+  // detect_into keeps the caller's buffers across frames; each frame's answer must be the one a
+  // fresh detect() gives (nothing left over from the previous frame, including a failed one).
+  const CameraModel cam = test::test_camera();
+  ghld::GhldDetector reused(ghld::GhldParams::tuned()), fresh(ghld::GhldParams::tuned());
+  Detection out;
+  const uint8_t* mask_buffer = nullptr;
+  for (double roll : {-20.0, 5.0, 0.0, 30.0}) {
+    const RenderedFrame fr = render_forward(cam, {roll, 2.0}, 30.0, {0, 0}, test::clean_scene());
+    if (roll == 0.0) {
+      // A frame with no horizon in between (a uniform grey sky): no line, a reason, no mask.
+      const cv::Mat blank(cam.size, CV_8UC3, cv::Scalar(128, 128, 128));
+      reused.detect_into(blank, nullptr, out);
+      EXPECT_FALSE(out.has_horizon);
+      EXPECT_FALSE(out.reason.empty());
+      EXPECT_TRUE(out.sky_mask.empty());
+      mask_buffer = nullptr;
+    }
+    reused.detect_into(fr.bgr, nullptr, out);
+    const Detection ref = fresh.detect(fr.bgr);
+    ASSERT_TRUE(out.has_horizon) << out.reason;
+    EXPECT_DOUBLE_EQ(out.line.a, ref.line.a);
+    EXPECT_DOUBLE_EQ(out.line.c, ref.line.c);
+    EXPECT_DOUBLE_EQ(out.confidence, ref.confidence);
+    EXPECT_EQ(out.boundary_px.size(), ref.boundary_px.size());
+    EXPECT_EQ(out.segments_px.size(), ref.segments_px.size());
+    EXPECT_EQ(cv::countNonZero(out.sky_mask != ref.sky_mask), 0);
+    EXPECT_TRUE(out.reason.empty());
+    if (mask_buffer) {
+      EXPECT_EQ(out.sky_mask.data, mask_buffer) << "the mask buffer should be reused";
+    }
+    mask_buffer = out.sky_mask.data;
+  }
+}
+
 TEST(LineExtract, FitLineTls) {
   std::vector<cv::Point2d> pts;
   for (int i = 0; i < 50; ++i) pts.emplace_back(i, 0.5 * i + 3);

@@ -1,5 +1,6 @@
 // GHLD stage 1 (III-B): the modified graph segmentation.
 #include "ghld/segment.hpp"
+#include "image/processing.hpp"
 #include "horizon/types.hpp"
 
 #include <gtest/gtest.h>
@@ -122,4 +123,20 @@ TEST(Segment, RejectsInvalidParameters) {
   EXPECT_THROW(p.validate(), horizon::Error);
   cv::Mat colour(10, 10, CV_8UC3);
   EXPECT_THROW(segment_graph(colour, SegmentParams{}), horizon::Error);
+}
+
+TEST(Processing, OtsuThresholdIsOpenCvs) {
+  // Sky growing uses our own Otsu (no thresholded image written); it must pick OpenCV's level,
+  // ties and empty classes included.
+  cv::RNG rng(3);
+  for (int trial = 0; trial < 30; ++trial) {
+    cv::Mat g(37 + trial, 51, CV_8U);
+    if (trial % 3 == 0) rng.fill(g, cv::RNG::UNIFORM, 0, 256);
+    else if (trial % 3 == 1) rng.fill(g, cv::RNG::NORMAL, 60 + 4 * trial, 10 + trial);
+    else g.setTo(trial * 7 % 256);  // one grey level: no split
+    if (trial % 5 == 4) g(cv::Rect(0, 0, 20, 10)).setTo(250);
+    cv::Mat dummy;
+    EXPECT_EQ(horizon::otsu_threshold(g), cv::threshold(g, dummy, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU))
+        << "trial " << trial;
+  }
 }

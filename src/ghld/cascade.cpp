@@ -12,41 +12,52 @@ void CascadeParams::validate() const {
   if (!(thr_score >= 0 && thr_score <= 1)) throw Error("GHLD cascade: thr_score must be in [0, 1]");
 }
 
-CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& p) {
+void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& p, CascadeWorkspace& ws,
+                    CascadeResult& out) {
   p.validate();
-  CascadeResult out;
+  out.found = false;
+  out.sky = ComponentStats{};
+  out.reason.clear();
   const int W = gray8.cols, H = gray8.rows;
-  const int n = seg.count;
-  struct Acc {
-    long long size = 0, sx = 0, sy = 0, si = 0, border = 0;
-    int x0 = INT_MAX, y0 = INT_MAX, x1 = -1, y1 = -1;
-  };
-  std::vector<Acc> acc(size_t(std::max(n, 0)));
+  const int n = std::max(seg.count, 0);
+  ws.acc.assign(size_t(n), CascadeWorkspace::Acc{0, 0, 0, 0, 0, INT_MAX, INT_MAX, -1, -1});
+  CascadeWorkspace::Acc* acc = ws.acc.data();
   long long total_i = 0;
+  // Labels are constant along long runs of a row: accumulate run by run (sum of x over a run
+  // [x0, x1) is (x0 + x1 − 1)·len / 2; its border pixels are all of it on the first and last row,
+  // else its ends at columns 0 and W − 1).
   for (int y = 0; y < H; ++y) {
     const int32_t* L = seg.labels.ptr<int32_t>(y);
     const uint8_t* G = gray8.ptr<uint8_t>(y);
     const bool edge_row = (y == 0 || y == H - 1);
-    for (int x = 0; x < W; ++x) {
-      Acc& a = acc[size_t(L[x])];
-      ++a.size;
-      a.sx += x;
-      a.sy += y;
-      a.si += G[x];
-      total_i += G[x];
-      if (edge_row || x == 0 || x == W - 1) ++a.border;
-      a.x0 = std::min(a.x0, x);
-      a.x1 = std::max(a.x1, x);
+    int x0 = 0;
+    while (x0 < W) {
+      const int32_t l = L[x0];
+      int x1 = x0 + 1;
+      long long si = G[x0];
+      while (x1 < W && L[x1] == l) si += G[x1++];
+      CascadeWorkspace::Acc& a = acc[size_t(l)];
+      const long long len = x1 - x0;
+      a.size += len;
+      a.sx += (static_cast<long long>(x0) + x1 - 1) * len / 2;
+      a.sy += len * y;
+      a.si += si;
+      total_i += si;
+      a.border += edge_row ? len : (x0 == 0) + (x1 == W);
+      a.x0 = std::min(a.x0, x0);
+      a.x1 = std::max(a.x1, x1 - 1);
       a.y0 = std::min(a.y0, y);
       a.y1 = std::max(a.y1, y);
+      x0 = x1;
     }
   }
   out.image_mean = double(total_i) / double(std::max(1, W * H));
 
   out.components.resize(size_t(n));
   for (int i = 0; i < n; ++i) {
-    const Acc& a = acc[size_t(i)];
+    const CascadeWorkspace::Acc& a = acc[size_t(i)];
     ComponentStats& c = out.components[size_t(i)];
+    c = ComponentStats{};
     c.label = i;
     c.size = int(a.size);
     if (a.size > 0) {
@@ -73,11 +84,13 @@ CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, cons
   }
 
   // The cascade, in the paper's order; remember which filter emptied the candidate set.
-  std::vector<const ComponentStats*> cand;
+  std::vector<const ComponentStats*>& cand = ws.cand;
+  cand.clear();
   for (const auto& c : out.components) if (c.border_pixels > 0) cand.push_back(&c);
   auto keep = [&](auto pred, const char* why) {
     if (cand.empty()) return;
-    std::vector<const ComponentStats*> next;
+    std::vector<const ComponentStats*>& next = ws.next;
+    next.clear();
     for (auto* c : cand) if (pred(*c)) next.push_back(c);
     if (next.empty()) out.reason = why;
     cand.swap(next);
@@ -89,11 +102,17 @@ CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, cons
        "no large border component is brighter than the image mean (intensity filter)");
   keep([&](const ComponentStats& c) { return c.score >= p.thr_score; },
        "no bright border component reaches the score threshold (score filter)");
-  if (cand.empty()) return out;
+  if (cand.empty()) return;
   const ComponentStats* best = *std::max_element(
       cand.begin(), cand.end(), [](auto* a, auto* b) { return a->score < b->score; });
   out.found = true;
   out.sky = *best;
+}
+
+CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params) {
+  CascadeWorkspace ws;
+  CascadeResult out;
+  cascade_filter(seg, gray8, params, ws, out);
   return out;
 }
 

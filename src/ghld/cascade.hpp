@@ -47,6 +47,19 @@ struct CascadeResult {
   double image_mean = 0;
 };
 
+// Per-component accumulators and candidate lists, reused across frames.
+struct CascadeWorkspace {
+  struct Acc {
+    long long size = 0, sx = 0, sy = 0, si = 0, border = 0;
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  };
+  std::vector<Acc> acc;
+  std::vector<const ComponentStats*> cand, next;
+};
+
+// Fills `out` (its vectors keep their capacity: at a steady frame size nothing is allocated).
+void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params,
+                    CascadeWorkspace& ws, CascadeResult& out);
 CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params);
 
 }  // namespace horizon::ghld

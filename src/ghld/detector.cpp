@@ -55,9 +55,27 @@ GhldDetector::GhldDetector(GhldParams params) : params_(std::move(params)) { par
 
 Detection GhldDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   Detection det;
+  detect_into(bgr8, prior, det);
+  return det;
+}
+
+void GhldDetector::detect_into(const cv::Mat& bgr8, const Line* prior, Detection& det) {
+  // Reset everything but the buffers.
+  det.has_horizon = false;
+  det.line = Line{};
+  det.confidence = 0.0;
+  det.reason.clear();
+  det.mask_scale = 1.0;
+  det.boundary_px.clear();
+  det.segments_px.clear();
+  det.sky_score = 0.0;
+  det.sky_centroid_px = {0, 0};
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("GHLD: expected an 8-bit 3-channel image");
   det.reason = too_small_reason(bgr8.size());
-  if (!det.reason.empty()) return det;
+  if (!det.reason.empty()) {
+    det.sky_mask.release();
+    return;
+  }
   cv::cvtColor(bgr8, gray_, cv::COLOR_BGR2GRAY);
   const cv::Mat* work = &to_processing_size(gray_, params_.process_max_side, small_);
   const double sx = double(bgr8.cols) / work->cols, sy = double(bgr8.rows) / work->rows;
@@ -66,12 +84,13 @@ Detection GhldDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   // Stage 1 (III-B).
   seg_ = segment_graph(*work, params_.segment, seg_ws_);
   // Stage 2 (III-C).
-  cascade_ = cascade_filter(seg_, *work, params_.cascade);
+  cascade_filter(seg_, *work, params_.cascade, cascade_ws_, cascade_);
   if (!cascade_.found) {
     det.reason = cascade_.reason;
-    return det;
+    det.sky_mask.release();
+    return;
   }
-  det.sky_mask = grow_sky(seg_, *work, cascade_, params_.grow);
+  grow_sky(seg_, *work, cascade_, params_.grow, grow_ws_, det.sky_mask);
   det.mask_scale = sx;
   det.sky_score = cascade_.sky.score;
   det.sky_centroid_px = to_input(cascade_.sky.centroid);
@@ -80,10 +99,11 @@ Detection GhldDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   // The prior in processing pixels (x_p = (x_in − t)/s).
   std::optional<Line> prior_p;
   if (prior && prior->valid()) prior_p = prior->mapped(1 / sx, -0.5 * (sx - 1) / sx, 1 / sy, -0.5 * (sy - 1) / sy);
-  const LineResult lr = extract_horizon_line(det.sky_mask, params_.line, line_ws_, prior_p ? &*prior_p : nullptr);
+  LineResult& lr = line_;
+  extract_horizon_line(det.sky_mask, params_.line, line_ws_, prior_p ? &*prior_p : nullptr, lr);
   if (!lr.found) {
     det.reason = lr.reason;
-    return det;
+    return;
   }
   det.has_horizon = true;
   det.line = lr.line.mapped(sx, 0.5 * (sx - 1), sy, 0.5 * (sy - 1));
@@ -92,15 +112,14 @@ Detection GhldDetector::detect(const cv::Mat& bgr8, const Line* prior) {
     // On the input frame's own edges, at its resolution (edge_refine.hpp).
     boundary_in_.clear();
     for (auto& p : lr.boundary) boundary_in_.push_back(to_input(p));
-    const refine::EdgeRefineResult er = refine::refine_on_edges(gray_, det.line, boundary_in_, params_.edges);
-    if (er.refined) {
-      det.line = er.line;
-      det.boundary_px = er.points;
+    refine::refine_on_edges(gray_, det.line, boundary_in_, params_.edges, edge_ws_, edge_);
+    if (edge_.refined) {
+      det.line = edge_.line;
+      det.boundary_px = edge_.points;
     }
-    sharpness = refine::sharpness_factor(er, params_.edges, bgr8.size());
+    sharpness = refine::sharpness_factor(edge_, params_.edges, bgr8.size());
   }
   if (det.boundary_px.empty()) {
-    det.boundary_px.reserve(lr.inliers.size());
     for (auto& p : lr.inliers) det.boundary_px.push_back(to_input(p));
   }
   for (int i : lr.ransac_inliers) {
@@ -114,7 +133,6 @@ Detection GhldDetector::detect(const cv::Mat& bgr8, const Line* prior) {
   // how sharp the edge is (a hazy transition leaves the true horizon's position uncertain).
   det.confidence = std::clamp(det.sky_score * lr.support * smoothness_factor(*work, det.sky_mask) * sharpness, 0.0, 1.0);
   if (prior && prior->valid() && !agrees_with_prior(det.line, *prior, bgr8.size())) det.confidence *= 0.5;
-  return det;
 }
 
 }  // namespace horizon::ghld

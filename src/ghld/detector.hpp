@@ -35,6 +35,7 @@ class GhldDetector final : public Detector {
   explicit GhldDetector(GhldParams params);
   using Detector::detect;
   Detection detect(const cv::Mat& bgr8, const Line* prior) override;
+  void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) override;
   std::string name() const override { return "ghld"; }
   const GhldParams& params() const { return params_; }
   // Diagnostics of the last frame (segmentation and cascade), for tests and overlays.
@@ -43,10 +44,16 @@ class GhldDetector final : public Detector {
 
  private:
   GhldParams params_;
+  // Every stage's buffers, kept across frames.
   SegmentWorkspace seg_ws_;
+  CascadeWorkspace cascade_ws_;
+  SkyGrowWorkspace grow_ws_;
   LineWorkspace line_ws_;
+  refine::EdgeRefineWorkspace edge_ws_;
   Segmentation seg_;
   CascadeResult cascade_;
+  LineResult line_;
+  refine::EdgeRefineResult edge_;
   cv::Mat gray_, small_;
   std::vector<cv::Point2d> boundary_in_;
 };

@@ -29,68 +29,149 @@ double segment_angle_deg(const cv::Vec4f& s) {
 }
 double seg_len(const cv::Vec4f& s) { return std::hypot(double(s[2] - s[0]), double(s[3] - s[1])); }
 
+// The sky mask without its holes: every pixel that is not background 4-connected to the image
+// border (8-connected sky, 4-connected ground — the pairing findContours uses, so this is the
+// filled outer contour, RETR_EXTERNAL + FILLED). 255 = inside.
+void fill_holes(const cv::Mat& mask, cv::Mat& filled, std::vector<int>& stack) {
+  const int W = mask.cols, H = mask.rows;
+  filled.create(H, W, CV_8U);
+  filled.setTo(255);
+  stack.clear();
+  uint8_t* F = filled.data;  // continuous (created here)
+  auto seed = [&](int x, int y) {
+    const int i = y * W + x;
+    if (F[i] && !mask.ptr<uint8_t>(y)[x]) {
+      F[i] = 0;
+      stack.push_back(i);
+    }
+  };
+  for (int x = 0; x < W; ++x) { seed(x, 0); seed(x, H - 1); }
+  for (int y = 1; y + 1 < H; ++y) { seed(0, y); seed(W - 1, y); }
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    const int x = i % W, y = i / W;
+    if (x > 0) seed(x - 1, y);
+    if (x + 1 < W) seed(x + 1, y);
+    if (y > 0) seed(x, y - 1);
+    if (y + 1 < H) seed(x, y + 1);
+  }
+}
+
 }  // namespace
 
-LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWorkspace& ws, const Line* prior) {
+void outer_contour(const cv::Mat& sky_mask, cv::Mat& filled, cv::Mat& boundary, std::vector<int>& stack) {
+  CV_Assert(sky_mask.type() == CV_8UC1);
+  const int W = sky_mask.cols, H = sky_mask.rows;
+  fill_holes(sky_mask, filled, stack);
+  boundary.create(H, W, CV_8U);
+  boundary.setTo(0);
+  for (int y = 1; y + 1 < H; ++y) {
+    const uint8_t* F = filled.ptr<uint8_t>(y);
+    const uint8_t* Fu = filled.ptr<uint8_t>(y - 1);
+    const uint8_t* Fd = filled.ptr<uint8_t>(y + 1);
+    uint8_t* B = boundary.ptr<uint8_t>(y);
+    for (int x = 1; x + 1 < W; ++x)
+      if (F[x] && !(F[x - 1] & F[x + 1] & Fu[x] & Fd[x])) B[x] = 255;
+  }
+}
+
+void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWorkspace& ws, const Line* prior,
+                          LineResult& out) {
   p.validate();
-  LineResult out;
+  out.found = false;
+  out.reason.clear();
+  out.line = Line{};
+  out.boundary.clear();
+  out.inliers.clear();
+  out.segments.clear();
+  out.cluster.clear();
+  out.ransac_inliers.clear();
+  out.support = 0;
   const int W = sky_mask.cols, H = sky_mask.rows;
 
-  // Step 1: outer contours only (holes, i.e. contours with a parent, are dropped); the filled
-  // outer contour is the sky mask without holes, which LSD sees.
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(sky_mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  ws.filled.create(H, W, CV_8U);
-  ws.filled.setTo(0);
-  cv::drawContours(ws.filled, contours, -1, cv::Scalar(255), cv::FILLED);
+  // Step 1: outer contours only (holes, i.e. contours with a parent, are dropped). The filled
+  // outer contour is the sky mask without holes, which LSD sees; the outer contour's points are
+  // its pixels with a 4-neighbour outside. Points on the image border are removed.
+  outer_contour(sky_mask, ws.filled, ws.boundary, ws.stack);
 
-  // Remove the contour points on the image border; draw the rest for 8-connected labelling.
-  ws.boundary.create(H, W, CV_8U);
-  ws.boundary.setTo(0);
-  for (auto& c : contours)
-    for (auto& q : c)
-      if (q.x > 0 && q.y > 0 && q.x < W - 1 && q.y < H - 1) ws.boundary.at<uint8_t>(q) = 255;
-
-  // Step 2: label, keep the largest boundary.
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(ws.boundary, labels, stats, centroids, 8, CV_32S);
-  int best = -1, best_area = 0;
-  for (int i = 1; i < n; ++i) {
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area > best_area) { best_area = area; best = i; }
+  // Step 2: label the boundary 8-connected and keep the largest part (the first in raster order
+  // among equals). Visited pixels are marked 1, the kept part 2.
+  uint8_t* Bd = ws.boundary.data;
+  auto flood = [&](int start, uint8_t from, uint8_t to, cv::Rect& bb) {
+    int n = 0, x0 = W, y0 = H, x1 = -1, y1 = -1;
+    ws.stack.clear();
+    Bd[start] = to;
+    ws.stack.push_back(start);
+    while (!ws.stack.empty()) {
+      const int i = ws.stack.back();
+      ws.stack.pop_back();
+      ++n;
+      const int x = i % W, y = i / W;
+      x0 = std::min(x0, x); x1 = std::max(x1, x); y0 = std::min(y0, y); y1 = std::max(y1, y);
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;  // boundary pixels are never on the image border
+          const int j = yy * W + xx;
+          if (Bd[j] == from) {
+            Bd[j] = to;
+            ws.stack.push_back(j);
+          }
+        }
+    }
+    bb = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+    return n;
+  };
+  int best_seed = -1, best_area = 0;
+  for (int i = 0; i < W * H; ++i)
+    if (Bd[i] == 255) {
+      cv::Rect unused;
+      const int area = flood(i, 255, 1, unused);
+      if (area > best_area) { best_area = area; best_seed = i; }
+    }
+  if (best_seed < 0 || best_area < p.min_boundary_points) {
+    out.reason = best_seed < 0 ? "the sky component has no boundary inside the image"
+                               : "the sky-ground boundary is too short";
+    return;
   }
-  if (best < 0 || best_area < p.min_boundary_points) {
-    out.reason = best < 0 ? "the sky component has no boundary inside the image"
-                          : "the sky-ground boundary is too short";
-    return out;
-  }
-  const cv::Rect bb(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
-                    stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
-  ws.boundary.setTo(0);
+  cv::Rect bb;
+  flood(best_seed, 1, 2, bb);
   out.boundary.reserve(size_t(best_area));
   for (int y = bb.y; y < bb.y + bb.height; ++y) {
-    const int32_t* L = labels.ptr<int32_t>(y);
+    const uint8_t* B = ws.boundary.ptr<uint8_t>(y);
     for (int x = bb.x; x < bb.x + bb.width; ++x)
-      if (L[x] == best) {
-        out.boundary.emplace_back(x, y);
-        ws.boundary.at<uint8_t>(y, x) = 255;
-      }
+      if (B[x] == 2) out.boundary.emplace_back(x, y);
   }
+  ws.boundary.setTo(0);
+  for (auto& q : out.boundary) ws.boundary.at<uint8_t>(int(q.y), int(q.x)) = 255;
 
   // Step 3: LSD on the binary mask, in the band around the boundary only (a crop around it).
   const int margin = int(std::ceil(p.band_px)) + 3;
   const cv::Rect roi = cv::Rect(bb.x - margin, bb.y - margin, bb.width + 2 * margin, bb.height + 2 * margin) &
                        cv::Rect(0, 0, W, H);
+  // The band is the boundary dilated by an elliptic (2r+1)² neighbourhood; only segment ends and
+  // midpoints are tested, so test them against the boundary directly instead of dilating.
   const int r = int(std::ceil(p.band_px));
-  cv::dilate(ws.boundary(roi), ws.band, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+  if (ws.band_kernel.rows != 2 * r + 1)
+    ws.band_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
   if (!ws.lsd) ws.lsd = cv::createLineSegmentDetector(cv::LSD_REFINE_STD);
-  std::vector<cv::Vec4f> raw;
-  ws.lsd->detect(ws.filled(roi), raw);
+  ws.lsd->detect(ws.filled(roi), ws.raw);
   auto in_band = [&](double x, double y) {
-    const int xi = int(std::lround(x)) - roi.x, yi = int(std::lround(y)) - roi.y;
-    return xi >= 0 && yi >= 0 && xi < roi.width && yi < roi.height && ws.band.at<uint8_t>(yi, xi);
+    const int xi = int(std::lround(x)), yi = int(std::lround(y));
+    if (!roi.contains({xi, yi})) return false;
+    for (int ky = 0; ky <= 2 * r; ++ky) {
+      const int yy = yi + ky - r;
+      if (yy < 0 || yy >= H) continue;
+      const uint8_t* K = ws.band_kernel.ptr<uint8_t>(ky);
+      const uint8_t* B = ws.boundary.ptr<uint8_t>(yy);
+      for (int kx = 0; kx <= 2 * r; ++kx) {
+        const int xx = xi + kx - r;
+        if (K[kx] && xx >= 0 && xx < W && B[xx]) return true;
+      }
+    }
+    return false;
   };
-  for (auto s : raw) {
+  for (auto s : ws.raw) {
     s[0] += float(roi.x); s[1] += float(roi.y); s[2] += float(roi.x); s[3] += float(roi.y);
     if (seg_len(s) < p.min_segment_length_px) continue;
     if (in_band(s[0], s[1]) && in_band(s[2], s[3]) && in_band(0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3])))
@@ -101,8 +182,12 @@ LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, Li
   if (!out.segments.empty()) {
     // Step 4.
     const size_t m = out.segments.size();
-    std::vector<double> A(m), L(m);
-    std::vector<cv::Point2d> mid(m);
+    ws.angle_deg.resize(m);
+    ws.length.resize(m);
+    ws.mid.resize(m);
+    std::vector<double>& A = ws.angle_deg;
+    std::vector<double>& L = ws.length;
+    std::vector<cv::Point2d>& mid = ws.mid;
     for (size_t i = 0; i < m; ++i) {
       const auto& s = out.segments[i];
       A[i] = segment_angle_deg(s);
@@ -142,7 +227,7 @@ LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, Li
       }
       return sc;
     };
-    std::vector<int> idx;
+    std::vector<int>& idx = ws.idx;
     double best_sc = -1;
     int tried = 0;
     auto try_h = [&](const Line& h) {
@@ -179,15 +264,17 @@ LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, Li
   }
   if (!line) {
     out.reason = "no line segment along the sky-ground boundary";
-    return out;
+    return;
   }
 
   // Beyond the paper: TLS refinement on the boundary points in a shrinking band.
   out.inliers.clear();
   double band = p.refine_band_px;
   for (int it = 0; it < p.refine_iterations; ++it) {
-    std::vector<cv::Point2d> pts;
-    std::vector<double> res;
+    std::vector<cv::Point2d>& pts = ws.pts;
+    std::vector<double>& res = ws.res;
+    pts.clear();
+    res.clear();
     for (auto& q : out.boundary) {
       const double d = line->signed_distance(q);
       if (std::fabs(d) < band) { pts.push_back(q); res.push_back(std::fabs(d)); }
@@ -223,6 +310,12 @@ LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, Li
   for (auto& q : out.boundary) near += std::fabs(out.line.signed_distance(q)) < 2.0;
   out.support = double(near) / double(out.boundary.size());
   out.found = true;
+}
+
+LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws,
+                                const Line* prior) {
+  LineResult out;
+  extract_horizon_line(sky_mask, params, ws, prior, out);
   return out;
 }
 

@@ -42,9 +42,17 @@ struct LineParams {
   void validate() const;
 };
 
+// Buffers reused across frames (only OpenCV's LSD still allocates inside, see the .cpp).
 struct LineWorkspace {
   cv::Ptr<cv::LineSegmentDetector> lsd;
-  cv::Mat boundary, band, filled;
+  cv::Mat boundary, filled;   // CV_8U, mask size
+  cv::Mat band_kernel;        // step 3's elliptic neighbourhood
+  std::vector<int> stack;     // flood fills
+  std::vector<cv::Vec4f> raw;  // LSD output
+  std::vector<double> angle_deg, length;
+  std::vector<cv::Point2d> mid, pts;
+  std::vector<double> res;
+  std::vector<int> idx;
 };
 
 struct LineResult {
@@ -61,6 +69,15 @@ struct LineResult {
 // `prior` (optional, processing pixels): the line predicted from the previous frames. Its angle
 // supervises the cluster centre: each centre's score (step 5) is multiplied by
 // 1 + prior_gain·exp(−½(ΔA/A_thr)²), ΔA = the centre's angle difference to the prior.
+// Step 1's two sets without findContours: `filled` = the sky mask with its holes filled (255),
+// `boundary` = 255 at the pixels of its outer contour that are not on the image border. For an
+// 8-connected sky and 4-connected ground, identical to the points of findContours(RETR_EXTERNAL,
+// CHAIN_APPROX_NONE) and drawContours(FILLED) (tests/test_line_extract.cpp checks it).
+void outer_contour(const cv::Mat& sky_mask, cv::Mat& filled, cv::Mat& boundary, std::vector<int>& stack);
+
+// Fills `out`; its vectors keep their capacity across calls.
+void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws, const Line* prior,
+                          LineResult& out);
 LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws,
                                 const Line* prior = nullptr);
 

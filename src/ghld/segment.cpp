@@ -34,30 +34,45 @@ inline uint32_t find_root(uint32_t* parent, uint32_t x) {
 constexpr int kDx[4] = {1, 0, 1, 1};
 constexpr int kDy[4] = {0, 1, 1, -1};
 
-// The d_n-spaced weight of every edge of one direction that stays in the image:
-// f(p_index, weight), in row-major order.
-template <class F>
-void for_each_edge_of_direction(const cv::Mat& g, int d_n, int dir, F&& f) {
+// The d_n-spaced weight of every edge of one direction that stays in the image, written at its
+// pixel p in `wd` (row-major) and counted in `hist` (weights are in [0, 255]).
+void edge_weights_of_direction(const cv::Mat& g, int d_n, int dir, uint8_t* wd, uint32_t* hist) {
   const int W = g.cols, H = g.rows;
   const int h = (d_n - 1) / 2;  // samples at p − h·e and q + (d_n − 1 − h)·e
   const int t = d_n - 1 - h;
   const int dx = kDx[dir], dy = kDy[dir];
+  // Four interleaved histograms: consecutive equal weights (flat sky) do not wait on each other.
+  uint32_t hist4[4][256] = {};
   for (int y = 0; y < H; ++y) {
     const int qy = y + dy;
     if (qy < 0 || qy >= H) continue;
     const uint8_t* r0 = g.ptr<uint8_t>(std::clamp(y - h * dy, 0, H - 1));
     const uint8_t* r1 = g.ptr<uint8_t>(std::clamp(qy + t * dy, 0, H - 1));
-    const uint32_t base = uint32_t(y) * uint32_t(W);
+    uint8_t* out = wd + size_t(y) * size_t(W);
+    const int n = W - dx;  // edges of this row
     if (dx == 0) {
-      for (int x = 0; x < W; ++x) f(base + x, uint8_t(std::abs(int(r0[x]) - int(r1[x]))));
+      for (int x = 0; x < W; ++x) out[x] = uint8_t(std::abs(int(r0[x]) - int(r1[x])));
     } else {
-      for (int x = 0; x + 1 < W; ++x) {
-        const int sx0 = std::max(x - h, 0);
-        const int sx1 = std::min(x + 1 + t, W - 1);
-        f(base + x, uint8_t(std::abs(int(r0[sx0]) - int(r1[sx1]))));
-      }
+      // Clamped samples near the two ends only; the interior loop has none (and vectorises).
+      const int x_lo = std::min(h, n), x_hi = std::max(x_lo, W - 2 - t);
+      for (int x = 0; x < x_lo; ++x)
+        out[x] = uint8_t(std::abs(int(r0[std::max(x - h, 0)]) - int(r1[std::min(x + 1 + t, W - 1)])));
+      const uint8_t* a = r0 - h;
+      const uint8_t* c = r1 + 1 + t;
+      for (int x = x_lo; x < x_hi; ++x) out[x] = uint8_t(std::abs(int(a[x]) - int(c[x])));
+      for (int x = x_hi; x < n; ++x)
+        out[x] = uint8_t(std::abs(int(r0[std::max(x - h, 0)]) - int(r1[std::min(x + 1 + t, W - 1)])));
     }
+    int x = 0;
+    for (; x + 4 <= n; x += 4) {
+      ++hist4[0][out[x]];
+      ++hist4[1][out[x + 1]];
+      ++hist4[2][out[x + 2]];
+      ++hist4[3][out[x + 3]];
+    }
+    for (; x < n; ++x) ++hist4[0][out[x]];
   }
+  for (int w = 0; w < 256; ++w) hist[w] += hist4[0][w] + hist4[1][w] + hist4[2][w] + hist4[3][w];
 }
 
 }  // namespace
@@ -83,13 +98,8 @@ Segmentation segment_graph(const cv::Mat& gray8, const SegmentParams& p, Segment
   uint32_t* count = ws.count.data();
   ws.weight.resize(size_t(N) * ndir);
   size_t n_edges = 0;
-  for (int dir = 0; dir < ndir; ++dir) {
-    uint8_t* wd = ws.weight.data() + size_t(dir) * N;
-    for_each_edge_of_direction(gray8, p.d_n, dir, [&](uint32_t a, uint8_t w) {
-      wd[a] = w;
-      ++count[size_t(w) + 1];
-    });
-  }
+  for (int dir = 0; dir < ndir; ++dir)
+    edge_weights_of_direction(gray8, p.d_n, dir, ws.weight.data() + size_t(dir) * N, count + 1);
   for (int i = 1; i < 257; ++i) count[i] += count[i - 1];
   n_edges = count[256];
   ws.edges.resize(n_edges);

@@ -14,6 +14,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
+#include <vector>
+
 namespace horizon::ghld {
 
 struct SkyGrowParams {
@@ -23,7 +26,20 @@ struct SkyGrowParams {
   void validate() const;
 };
 
-// Returns the sky mask (CV_8U, 255 = sky) of the chosen component and the components it absorbed.
+// Per-component texture sums and the component adjacency (compressed rows), reused across frames.
+struct SkyGrowWorkspace {
+  std::vector<uint64_t> tex_sum, tex_n;
+  std::vector<uint32_t> pairs;      // (a, b) label pairs across a pixel edge, flattened
+  std::vector<uint32_t> adj_start;  // adjacency of component c: adj[adj_start[c] .. adj_start[c+1])
+  std::vector<uint32_t> adj;
+  std::vector<uint8_t> sky;
+  std::vector<int> stack;
+};
+
+// Writes the sky mask (CV_8U, 255 = sky) of the chosen component and the components it absorbed
+// into `mask` (its buffer is reused at a steady size).
+void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade,
+              const SkyGrowParams& params, SkyGrowWorkspace& ws, cv::Mat& mask);
 cv::Mat grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade,
                  const SkyGrowParams& params);
 

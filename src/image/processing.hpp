@@ -18,4 +18,8 @@ std::string too_small_reason(cv::Size input);
 // work on (`input` itself or `out`).
 const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out);
 
+// Otsu's threshold of a CV_8U image: the grey level that maximises the between-class variance,
+// the value cv::threshold(…, THRESH_OTSU) returns, without writing a thresholded image.
+double otsu_threshold(const cv::Mat& gray8);
+
 }  // namespace horizon

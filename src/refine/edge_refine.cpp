@@ -41,22 +41,27 @@ double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv
   return std::clamp(1.0 - r.transition_px / (p.width_tolerance * image.height), 0.0, 1.0);
 }
 
-EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
-                                 const EdgeRefineParams& p) {
+void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
+                     const EdgeRefineParams& p, EdgeRefineWorkspace& ws, EdgeRefineResult& out) {
   p.validate();
-  EdgeRefineResult out;
+  out.refined = false;
   out.line = line;
-  if (!p.enabled || boundary.size() < 2 || g.empty()) return out;
+  out.points.clear();
+  out.transition_px = 0;
+  if (!p.enabled || boundary.size() < 2 || g.empty()) return;
   const double longer = std::max(g.cols, g.rows);
   const double R = std::max(3.0, p.radius_fraction * longer);
   const int n_steps = int(std::ceil(2 * R));  // samples every R/n along [−R, R] (1 px at most)
   const cv::Point2d n(line.a, line.b);        // unit normal toward the sky
   const size_t stride = std::max<size_t>(1, boundary.size() / size_t(p.max_points));
 
-  std::vector<float> prof(size_t(n_steps) + 1), tmp;
-  std::vector<cv::Point2d> moved;
-  std::vector<double> widths;
-  moved.reserve(boundary.size() / stride + 1);
+  std::vector<float>& prof = ws.profile;
+  std::vector<float>& tmp = ws.tmp;
+  std::vector<cv::Point2d>& moved = ws.moved;
+  std::vector<double>& widths = ws.widths;
+  prof.resize(size_t(n_steps) + 1);
+  moved.clear();
+  widths.clear();
   for (size_t i = 0; i < boundary.size(); i += stride) {
     const cv::Point2d q = boundary[i];
     // prof[k] at t = R − k·(2R/n_steps): k = 0 is deepest in the sky.
@@ -88,14 +93,14 @@ EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::
     const double k1 = crossing(thr_end, int(std::floor(k0)) + 1);
     widths.push_back(k1 < 0 ? 2 * R : (k1 - k0) * (2 * R / n_steps));
   }
-  if (moved.size() < 8) return out;
+  if (moved.size() < 8) return;
   std::nth_element(widths.begin(), widths.begin() + long(widths.size() / 2), widths.end());
   out.transition_px = widths[widths.size() / 2];
 
   Line cur = line;
   double band = p.band_fraction * longer;
-  std::vector<cv::Point2d> pts;
-  std::vector<double> res;
+  std::vector<cv::Point2d>& pts = ws.pts;
+  std::vector<double>& res = ws.res;
   for (int it = 0; it < p.iterations; ++it) {
     pts.clear();
     for (auto& q : moved)
@@ -111,6 +116,13 @@ EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::
     band = std::max(p.min_band_fraction * longer, 3.0 * 1.4826 * res[res.size() / 2]);
   }
   out.line = cur;
+}
+
+EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
+                                 const EdgeRefineParams& p) {
+  EdgeRefineWorkspace ws;
+  EdgeRefineResult out;
+  refine_on_edges(g, line, boundary, p, ws, out);
   return out;
 }
 

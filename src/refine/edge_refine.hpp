@@ -56,7 +56,16 @@ struct EdgeRefineResult {
 // 1 − transition_px / (width_tolerance · image height), clamped to [0, 1].
 double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv::Size image);
 
-// `gray8`: the input frame's grey image; `line`, `boundary`: in the same pixels.
+struct EdgeRefineWorkspace {  // reused across frames
+  std::vector<float> profile, tmp;
+  std::vector<cv::Point2d> moved, pts;
+  std::vector<double> widths, res;
+};
+
+// `gray8`: the input frame's grey image; `line`, `boundary`: in the same pixels. Fills `out`
+// (its points keep their capacity).
+void refine_on_edges(const cv::Mat& gray8, const Line& line, const std::vector<cv::Point2d>& boundary,
+                     const EdgeRefineParams& params, EdgeRefineWorkspace& ws, EdgeRefineResult& out);
 EdgeRefineResult refine_on_edges(const cv::Mat& gray8, const Line& line, const std::vector<cv::Point2d>& boundary,
                                  const EdgeRefineParams& params);
 
