@@ -112,8 +112,9 @@ void BM_Stage(benchmark::State& st, std::string stage) {
   const cv::Mat f = frame(s);
   const ghld::GhldParams p = ghld::GhldParams::tuned();
   cv::Mat gray, small;
+  DownscaleScratch scratch;
   cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY);
-  const cv::Mat& work = to_processing_size(gray, p.process_max_side, small);
+  const cv::Mat& work = to_processing_size(gray, p.process_max_side, small, scratch);
   ghld::SegmentWorkspace sws;
   const ghld::Segmentation seg = ghld::segment_graph(work, p.segment, sws);
   ghld::CascadeWorkspace cws;
@@ -134,7 +135,7 @@ void BM_Stage(benchmark::State& st, std::string stage) {
   // Each stage as the detector calls it, into reused buffers.
   std::function<void()> once;
   if (stage == "cvt_gray") once = [&] { cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY); };
-  else if (stage == "downscale") once = [&] { to_processing_size(gray, p.process_max_side, small); };
+  else if (stage == "downscale") once = [&] { to_processing_size(gray, p.process_max_side, small, scratch); };
   else if (stage == "segment") once = [&] { ghld::segment_graph(work, p.segment, sws); };
   else if (stage == "cascade") once = [&] { ghld::cascade_filter(seg, work, p.cascade, cws, cas); };
   else if (stage == "grow") once = [&] { ghld::grow_sky(seg, work, cas, p.grow, gws, mask); };

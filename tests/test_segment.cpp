@@ -140,3 +140,27 @@ TEST(Processing, OtsuThresholdIsOpenCvs) {
         << "trial " << trial;
   }
 }
+
+TEST(Processing, AreaDownscaleAgreesWithOpenCvInterArea) {
+  // Our allocation-free area averaging against cv::resize(INTER_AREA): integer ratios (box sums)
+  // and fractional ones (area weights), on noise and on a smooth ramp. ±1 grey level (rounding).
+  cv::RNG rng(11);
+  horizon::DownscaleScratch scratch;
+  const cv::Size cases[][2] = {{{480, 300}, {160, 100}}, {{240, 150}, {160, 100}}, {{1920, 1200}, {160, 100}},
+                               {{333, 207}, {160, 99}},  {{97, 61}, {41, 23}},    {{480, 480}, {160, 160}}};
+  for (auto& c : cases) {
+    cv::Mat noise(c[0], CV_8U), ramp(c[0], CV_8U);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    for (int y = 0; y < ramp.rows; ++y)
+      for (int x = 0; x < ramp.cols; ++x) ramp.at<uint8_t>(y, x) = uint8_t((x * 255) / ramp.cols ^ (y & 16));
+    for (const cv::Mat* in : {&noise, &ramp}) {
+      cv::Mat ours, ref;
+      horizon::downscale_area_u8(*in, c[1], ours, scratch);
+      cv::resize(*in, ref, c[1], 0, 0, cv::INTER_AREA);
+      double max_diff = 0;
+      cv::minMaxLoc(cv::abs(cv::Mat_<int>(ours) - cv::Mat_<int>(ref)), nullptr, &max_diff);
+      EXPECT_LE(max_diff, 1.0) << c[0] << " -> " << c[1];
+      EXPECT_NEAR(cv::mean(ours)[0], cv::mean(ref)[0], 0.5) << c[0] << " -> " << c[1];
+    }
+  }
+}

@@ -77,7 +77,7 @@ void GhldDetector::detect_into(const cv::Mat& bgr8, const Line* prior, Detection
     return;
   }
   cv::cvtColor(bgr8, gray_, cv::COLOR_BGR2GRAY);
-  const cv::Mat* work = &to_processing_size(gray_, params_.process_max_side, small_);
+  const cv::Mat* work = &to_processing_size(gray_, params_.process_max_side, small_, resize_scratch_);
   const double sx = double(bgr8.cols) / work->cols, sy = double(bgr8.rows) / work->rows;
   auto to_input = [&](cv::Point2d p) { return cv::Point2d(sx * p.x + 0.5 * (sx - 1), sy * p.y + 0.5 * (sy - 1)); };
 

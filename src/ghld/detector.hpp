@@ -7,6 +7,7 @@
 #include "ghld/segment.hpp"
 #include "ghld/sky_grow.hpp"
 #include "horizon/detector.hpp"
+#include "image/processing.hpp"
 #include "refine/edge_refine.hpp"
 
 namespace horizon::ghld {
@@ -55,6 +56,7 @@ class GhldDetector final : public Detector {
   LineResult line_;
   refine::EdgeRefineResult edge_;
   cv::Mat gray_, small_;
+  DownscaleScratch resize_scratch_;
   std::vector<cv::Point2d> boundary_in_;
 };
 

@@ -1,6 +1,9 @@
 #include "ghld/line_extract.hpp"
 
 #include "geometry/line_fit.hpp"
+#include "image/processing.hpp"
+
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +13,7 @@ namespace horizon::ghld {
 
 void LineParams::validate() const {
   auto fail = [](const std::string& m) { throw Error("GHLD line extraction parameters: " + m); };
+  lsd.validate();
   if (!(band_px > 0)) fail("band_px must be > 0");
   if (!(a_thr_deg > 0 && a_thr_deg <= 90)) fail("a_thr_deg must be in (0, 90]");
   if (!(ransac_threshold_px > 0)) fail("ransac_threshold_px must be > 0");
@@ -35,7 +39,7 @@ double seg_len(const cv::Vec4f& s) { return std::hypot(double(s[2] - s[0]), doub
 void fill_holes(const cv::Mat& mask, cv::Mat& filled, std::vector<int>& stack) {
   const int W = mask.cols, H = mask.rows;
   filled.create(H, W, CV_8U);
-  filled.setTo(255);
+  fill_u8(filled, 255);
   stack.clear();
   uint8_t* F = filled.data;  // continuous (created here)
   auto seed = [&](int x, int y) {
@@ -65,7 +69,7 @@ void outer_contour(const cv::Mat& sky_mask, cv::Mat& filled, cv::Mat& boundary, 
   const int W = sky_mask.cols, H = sky_mask.rows;
   fill_holes(sky_mask, filled, stack);
   boundary.create(H, W, CV_8U);
-  boundary.setTo(0);
+  fill_u8(boundary, 0);
   for (int y = 1; y + 1 < H; ++y) {
     const uint8_t* F = filled.ptr<uint8_t>(y);
     const uint8_t* Fu = filled.ptr<uint8_t>(y - 1);
@@ -142,7 +146,7 @@ void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWork
     for (int x = bb.x; x < bb.x + bb.width; ++x)
       if (B[x] == 2) out.boundary.emplace_back(x, y);
   }
-  ws.boundary.setTo(0);
+  fill_u8(ws.boundary, 0);
   for (auto& q : out.boundary) ws.boundary.at<uint8_t>(int(q.y), int(q.x)) = 255;
 
   // Step 3: LSD on the binary mask, in the band around the boundary only (a crop around it).
@@ -154,11 +158,11 @@ void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWork
   const int r = int(std::ceil(p.band_px));
   if (ws.band_kernel.rows != 2 * r + 1)
     ws.band_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
-  if (!ws.lsd) ws.lsd = cv::createLineSegmentDetector(cv::LSD_REFINE_STD);
-  ws.lsd->detect(ws.filled(roi), ws.raw);
+  lsd_detect(ws.filled(roi), p.lsd, ws.lsd, ws.raw);
   auto in_band = [&](double x, double y) {
-    const int xi = int(std::lround(x)), yi = int(std::lround(y));
-    if (!roi.contains({xi, yi})) return false;
+    // LSD's rectangle ends may overshoot the crop by a pixel where a segment runs out of it.
+    const int xi = std::clamp(int(std::lround(x)), roi.x, roi.x + roi.width - 1);
+    const int yi = std::clamp(int(std::lround(y)), roi.y, roi.y + roi.height - 1);
     for (int ky = 0; ky <= 2 * r; ++ky) {
       const int yy = yi + ky - r;
       if (yy < 0 || yy >= H) continue;

@@ -15,10 +15,10 @@
 // more information than the few LSD segments.
 #pragma once
 
+#include "ghld/lsd.hpp"
 #include "horizon/types.hpp"
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <optional>
 #include <string>
@@ -27,6 +27,7 @@
 namespace horizon::ghld {
 
 struct LineParams {
+  LsdParams lsd;                   // Alg. 1 step 3: LSD [29] with its published defaults (lsd.hpp)
   double band_px = 2.5;            // Alg. 1 step 3: band around the boundary that LSD segments must lie in
   double a_thr_deg = 10.0;         // Alg. 1 step 5: A_thr
   double ransac_threshold_px = 2.0;  // Alg. 1 step 6 (paper silent): endpoint distance to be an inlier
@@ -42,9 +43,9 @@ struct LineParams {
   void validate() const;
 };
 
-// Buffers reused across frames (only OpenCV's LSD still allocates inside, see the .cpp).
+// Buffers reused across frames: at a steady frame size the stage allocates nothing.
 struct LineWorkspace {
-  cv::Ptr<cv::LineSegmentDetector> lsd;
+  LsdWorkspace lsd;
   cv::Mat boundary, filled;   // CV_8U, mask size
   cv::Mat band_kernel;        // step 3's elliptic neighbourhood
   std::vector<int> stack;     // flood fills

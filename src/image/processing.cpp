@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 
 namespace horizon {
 
@@ -14,14 +15,96 @@ std::string too_small_reason(cv::Size s) {
          std::to_string(kMinDetectSide) + "x" + std::to_string(kMinDetectSide) + " expected)";
 }
 
-const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out) {
-  const int longer = std::max(input.cols, input.rows);
+cv::Size processing_size(cv::Size input, int max_side) {
+  const int longer = std::max(input.width, input.height);
   if (max_side <= 0 || longer <= max_side) return input;
   const double f = double(max_side) / longer;
-  const cv::Size ps(std::max(kMinDetectSide, int(std::lround(input.cols * f))),
-                    std::max(kMinDetectSide, int(std::lround(input.rows * f))));
-  cv::resize(input, out, ps, 0, 0, cv::INTER_AREA);
+  return {std::max(kMinDetectSide, int(std::lround(input.width * f))),
+          std::max(kMinDetectSide, int(std::lround(input.height * f)))};
+}
+
+void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, DownscaleScratch& sc) {
+  CV_Assert(in.type() == CV_8UC1 && size.width >= 1 && size.height >= 1 && size.width <= in.cols &&
+            size.height <= in.rows);
+  out.create(size, CV_8UC1);
+  const int Wi = in.cols, Hi = in.rows, Wo = size.width, Ho = size.height;
+  if (Wi % Wo == 0 && Hi % Ho == 0) {
+    // Integer ratios: exact box sums (rows first, then groups of kx columns), rounded half up.
+    const int kx = Wi / Wo, ky = Hi / Ho;
+    const uint32_t area = uint32_t(kx * ky);
+    sc.column_sum.resize(size_t(Wi));
+    uint32_t* col = sc.column_sum.data();
+    for (int yo = 0; yo < Ho; ++yo) {
+      const uint8_t* r0 = in.ptr<uint8_t>(yo * ky);
+      for (int i = 0; i < Wi; ++i) col[i] = r0[i];
+      for (int j = 1; j < ky; ++j) {
+        const uint8_t* r = in.ptr<uint8_t>(yo * ky + j);
+        for (int i = 0; i < Wi; ++i) col[i] += r[i];
+      }
+      uint8_t* o = out.ptr<uint8_t>(yo);
+      for (int xo = 0; xo < Wo; ++xo) {
+        uint32_t sum = 0;
+        for (int i = 0; i < kx; ++i) sum += col[xo * kx + i];
+        o[xo] = uint8_t((sum + area / 2) / area);
+      }
+    }
+    return;
+  }
+  // Fractional ratios: output pixel i covers input [i·s, (i+1)·s) on each axis and each input
+  // pixel counts by its overlap with that interval (the pixel-area relation), normalised by s.
+  const double sx = double(Wi) / Wo, sy = double(Hi) / Ho;
+  sc.x_first.resize(size_t(Wo));
+  sc.x_count.resize(size_t(Wo));
+  sc.x_weight.clear();
+  for (int xo = 0; xo < Wo; ++xo) {
+    const double x0 = xo * sx, x1 = std::min(double(Wi), (xo + 1) * sx);
+    sc.x_first[size_t(xo)] = int(x0);
+    int n = 0;
+    for (int i = int(x0); i < Wi && i < x1; ++i, ++n)
+      sc.x_weight.push_back(float((std::min(double(i + 1), x1) - std::max(double(i), x0)) / sx));
+    sc.x_count[size_t(xo)] = n;
+  }
+  sc.column_acc.resize(size_t(Wi));
+  float* acc = sc.column_acc.data();
+  for (int yo = 0; yo < Ho; ++yo) {
+    std::fill(acc, acc + Wi, 0.f);
+    const double y0 = yo * sy, y1 = std::min(double(Hi), (yo + 1) * sy);
+    for (int j = int(y0); j < Hi && j < y1; ++j) {
+      const float wy = float((std::min(double(j + 1), y1) - std::max(double(j), y0)) / sy);
+      const uint8_t* r = in.ptr<uint8_t>(j);
+      for (int i = 0; i < Wi; ++i) acc[i] += wy * r[i];
+    }
+    uint8_t* o = out.ptr<uint8_t>(yo);
+    const float* w = sc.x_weight.data();
+    for (int xo = 0; xo < Wo; ++xo) {
+      const float* a = acc + sc.x_first[size_t(xo)];
+      float v = 0;
+      for (int k = 0; k < sc.x_count[size_t(xo)]; ++k) v += w[k] * a[k];
+      w += sc.x_count[size_t(xo)];
+      o[xo] = cv::saturate_cast<uint8_t>(v);
+    }
+  }
+}
+
+const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out, DownscaleScratch& scratch) {
+  const cv::Size ps = processing_size(input.size(), max_side);
+  if (ps == input.size()) return input;
+  if (input.type() == CV_8UC1)
+    downscale_area_u8(input, ps, out, scratch);
+  else
+    cv::resize(input, out, ps, 0, 0, cv::INTER_AREA);
   return out;
+}
+
+const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out) {
+  DownscaleScratch scratch;
+  return to_processing_size(input, max_side, out, scratch);
+}
+
+void fill_u8(cv::Mat& m, uint8_t value) {
+  CV_Assert(m.depth() == CV_8U);
+  const size_t row_bytes = size_t(m.cols) * m.elemSize();
+  for (int y = 0; y < m.rows; ++y) std::memset(m.ptr(y), value, row_bytes);
 }
 
 double otsu_threshold(const cv::Mat& gray8) {

@@ -5,7 +5,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace horizon {
 
@@ -15,8 +17,26 @@ constexpr int kMinDetectSide = 8;
 std::string too_small_reason(cv::Size input);
 
 // `input` downscaled into `out` when its longer side exceeds max_side (> 0); returns the image to
-// work on (`input` itself or `out`).
+// work on (`input` itself or `out`). Grey images are averaged over each output pixel's area here
+// (integer box sums at integer ratios, separable area weights otherwise), allocating nothing once
+// `out` and `scratch` have their size; colour images go to cv::resize(INTER_AREA).
+struct DownscaleScratch {  // reused across frames
+  std::vector<uint32_t> column_sum;  // integer ratios: sum of the rows of one output row
+  std::vector<float> column_acc;     // fractional ratios: area-weighted sum of those rows
+  std::vector<int> x_first, x_count;  // per output column: first input column and how many
+  std::vector<float> x_weight;        // their weights, x_count per output column, in order
+};
+const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out, DownscaleScratch& scratch);
 const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out);
+
+// The output size to_processing_size uses (the input's own when it is small enough).
+cv::Size processing_size(cv::Size input, int max_side);
+
+// Area-average downscale of a CV_8UC1 image to `size` (each side at most the input's).
+void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, DownscaleScratch& scratch);
+
+// Every byte of a CV_8U matrix set to `value` (cv::Mat::setTo allocates for its scalar on each call).
+void fill_u8(cv::Mat& m, uint8_t value);
 
 // Otsu's threshold of a CV_8U image: the grey level that maximises the between-class variance,
 // the value cv::threshold(…, THRESH_OTSU) returns, without writing a thresholded image.

@@ -1,0 +1,300 @@
+#include "ghld/lsd.hpp"
+
+#include "horizon/types.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace horizon::ghld {
+
+void LsdParams::validate() const {
+  auto fail = [](const std::string& m) { throw Error("LSD parameters: " + m); };
+  if (!(scale > 0 && scale <= 1)) fail("scale must be in (0, 1]");
+  if (!(sigma_scale > 0)) fail("sigma_scale must be > 0");
+  if (!(quant >= 0)) fail("quant must be >= 0");
+  if (!(ang_th_deg > 0 && ang_th_deg < 180)) fail("ang_th_deg must be in (0, 180)");
+  if (!(density_th >= 0 && density_th < 1)) fail("density_th must be in [0, 1)");
+  if (n_bins < 1) fail("n_bins must be >= 1");
+}
+
+namespace {
+
+constexpr float kNotDef = -1024.f;  // the reference code's NOTDEF angle
+constexpr double kPi = 3.14159265358979323846;
+
+// Step 1: separable Gaussian filtering and resampling in one pass per axis. Output pixel x reads
+// the input around xx = x / scale with a kernel centred on xx (not on the nearest pixel), so the
+// sub-pixel phase of the resampling is kept; the image is mirrored at its borders.
+void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWorkspace& ws, int& W, int& H) {
+  const int X = in.cols, Y = in.rows;
+  W = int(std::ceil(X * scale));
+  H = int(std::ceil(Y * scale));
+  const double sigma = scale < 1 ? sigma_scale / scale : sigma_scale;
+  const int h = int(std::ceil(sigma * std::sqrt(2 * 3.0 * std::log(10.0))));  // 10^−3 kernel tail
+  const int n = 1 + 2 * h;
+  ws.kernel.resize(size_t(n));
+  ws.tmp.resize(size_t(W) * size_t(Y));
+  ws.scaled.resize(size_t(W) * size_t(H));
+  auto kernel_at = [&](double mean) {
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double v = (i - mean) / sigma;
+      ws.kernel[size_t(i)] = float(std::exp(-0.5 * v * v));
+      sum += ws.kernel[size_t(i)];
+    }
+    for (int i = 0; i < n; ++i) ws.kernel[size_t(i)] = float(ws.kernel[size_t(i)] / sum);
+  };
+  auto mirror = [](int j, int size) {
+    const int period = 2 * size;
+    j %= period;
+    if (j < 0) j += period;
+    return j >= size ? period - 1 - j : j;
+  };
+  // x axis: in (X × Y, 8 bit) → tmp (W × Y).
+  for (int x = 0; x < W; ++x) {
+    const double xx = x / scale;
+    const int xc = int(std::floor(xx + 0.5));
+    kernel_at(h + xx - xc);
+    const int j0 = xc - h;
+    const bool inside = j0 >= 0 && j0 + n <= X;
+    for (int y = 0; y < Y; ++y) {
+      const uint8_t* r = in.ptr<uint8_t>(y);
+      float sum = 0;
+      if (inside)
+        for (int i = 0; i < n; ++i) sum += r[j0 + i] * ws.kernel[size_t(i)];
+      else
+        for (int i = 0; i < n; ++i) sum += r[mirror(j0 + i, X)] * ws.kernel[size_t(i)];
+      ws.tmp[size_t(y) * size_t(W) + size_t(x)] = sum;
+    }
+  }
+  // y axis: tmp → scaled (W × H).
+  for (int y = 0; y < H; ++y) {
+    const double yy = y / scale;
+    const int yc = int(std::floor(yy + 0.5));
+    kernel_at(h + yy - yc);
+    float* out = ws.scaled.data() + size_t(y) * size_t(W);
+    std::fill(out, out + W, 0.f);
+    for (int i = 0; i < n; ++i) {
+      const float k = ws.kernel[size_t(i)];
+      const float* src = ws.tmp.data() + size_t(mirror(yc - h + i, Y)) * size_t(W);
+      for (int x = 0; x < W; ++x) out[x] += k * src[x];
+    }
+  }
+}
+
+// Step 2: gradient norm and level-line angle from the 2×2 neighbourhood; the pseudo-ordering.
+void ll_angle(int W, int H, double threshold, int n_bins, LsdWorkspace& ws) {
+  const size_t N = size_t(W) * size_t(H);
+  ws.angle.assign(N, kNotDef);  // the last row and column stay NOTDEF
+  ws.modgrad.assign(N, 0.f);
+  const float* img = ws.scaled.data();
+  float max_grad = -1;
+  size_t n_defined = 0;
+  for (int y = 0; y + 1 < H; ++y)
+    for (int x = 0; x + 1 < W; ++x) {
+      const size_t a = size_t(y) * size_t(W) + size_t(x);
+      const float com1 = img[a + size_t(W) + 1] - img[a];  // D − A
+      const float com2 = img[a + 1] - img[a + size_t(W)];  // B − C
+      const float gx = com1 + com2, gy = com1 - com2;
+      const float norm = std::sqrt((gx * gx + gy * gy) / 4.f);
+      ws.modgrad[a] = norm;
+      if (norm > threshold) {
+        ws.angle[a] = std::atan2(gx, -gy);
+        max_grad = std::max(max_grad, norm);
+        ++n_defined;
+      }
+    }
+  // Counting sort of the defined pixels by norm bin, strongest first, raster order within a bin
+  // (NOTDEF pixels never seed a region, so they are left out).
+  const double bin_coef = max_grad > 0 ? double(n_bins - 1) / max_grad : 0;
+  ws.bin_count.assign(size_t(n_bins) + 1, 0);
+  auto bin_of = [&](size_t a) { return n_bins - 1 - std::min(n_bins - 1, int(ws.modgrad[a] * bin_coef)); };
+  for (size_t a = 0; a < N; ++a)
+    if (ws.angle[a] != kNotDef) ++ws.bin_count[size_t(bin_of(a)) + 1];
+  for (int b = 0; b < n_bins; ++b) ws.bin_count[size_t(b) + 1] += ws.bin_count[size_t(b)];
+  ws.ordered.resize(n_defined);
+  for (size_t a = 0; a < N; ++a)
+    if (ws.angle[a] != kNotDef) ws.ordered[ws.bin_count[size_t(bin_of(a))]++] = int(a);
+}
+
+inline bool is_aligned(const LsdWorkspace& ws, int W, int H, int x, int y, double theta, double prec) {
+  if (x < 0 || y < 0 || x >= W || y >= H) return false;
+  const float a = ws.angle[size_t(y) * size_t(W) + size_t(x)];
+  if (a == kNotDef) return false;
+  double d = std::fabs(theta - a);  // both in [−π, π]
+  if (d > 1.5 * kPi) d = std::fabs(d - 2 * kPi);
+  return d <= prec;
+}
+
+double angle_diff_signed(double a, double b) {
+  double d = a - b;
+  while (d <= -kPi) d += 2 * kPi;
+  while (d > kPi) d -= 2 * kPi;
+  return d;
+}
+
+// Step 3: grow a region of aligned pixels from seed (x, y); returns its mean level-line angle.
+double region_grow(int sx, int sy, double prec, int W, int H, LsdWorkspace& ws) {
+  auto& reg = ws.region;
+  reg.clear();
+  const size_t s = size_t(sy) * size_t(W) + size_t(sx);
+  double reg_angle = ws.angle[s];
+  reg.push_back({sx, sy, ws.angle[s], ws.modgrad[s]});
+  ws.used[s] = 1;
+  double sum_dx = std::cos(reg_angle), sum_dy = std::sin(reg_angle);
+  for (size_t i = 0; i < reg.size(); ++i) {
+    const int px = reg[i].x, py = reg[i].y;
+    for (int yy = std::max(py - 1, 0); yy <= std::min(py + 1, H - 1); ++yy)
+      for (int xx = std::max(px - 1, 0); xx <= std::min(px + 1, W - 1); ++xx) {
+        const size_t a = size_t(yy) * size_t(W) + size_t(xx);
+        if (ws.used[a] || !is_aligned(ws, W, H, xx, yy, reg_angle, prec)) continue;
+        ws.used[a] = 1;
+        reg.push_back({xx, yy, ws.angle[a], ws.modgrad[a]});
+        sum_dx += std::cos(double(ws.angle[a]));
+        sum_dy += std::sin(double(ws.angle[a]));
+        reg_angle = std::atan2(sum_dy, sum_dx);
+      }
+  }
+  return reg_angle;
+}
+
+struct Rect {
+  double x1, y1, x2, y2, width;
+};
+
+// Step 4: the rectangle of the region (false when the region has no extent to orient).
+bool region2rect(const std::vector<LsdWorkspace::RegionPoint>& reg, double reg_angle, double prec, Rect& rec) {
+  double x = 0, y = 0, sum = 0;
+  for (auto& q : reg) {
+    x += q.x * double(q.modgrad);
+    y += q.y * double(q.modgrad);
+    sum += q.modgrad;
+  }
+  if (!(sum > 0)) return false;
+  x /= sum;
+  y /= sum;
+  // Principal axis of the weighted inertia matrix: the eigenvector of its smallest eigenvalue.
+  double ixx = 0, iyy = 0, ixy = 0;
+  for (auto& q : reg) {
+    const double dx = q.x - x, dy = q.y - y, w = q.modgrad;
+    ixx += dy * dy * w;
+    iyy += dx * dx * w;
+    ixy -= dx * dy * w;
+  }
+  if (std::fabs(ixx) + std::fabs(iyy) + std::fabs(ixy) <= 1e-12) return false;
+  const double lambda = 0.5 * (ixx + iyy - std::sqrt((ixx - iyy) * (ixx - iyy) + 4.0 * ixy * ixy));
+  double theta = std::fabs(ixx) > std::fabs(iyy) ? std::atan2(lambda - ixx, ixy) : std::atan2(ixy, lambda - iyy);
+  if (std::fabs(angle_diff_signed(theta, reg_angle)) > prec) theta += kPi;  // along the level lines
+  const double dx = std::cos(theta), dy = std::sin(theta);
+  double l_min = 0, l_max = 0, w_min = 0, w_max = 0;
+  for (auto& q : reg) {
+    const double rx = q.x - x, ry = q.y - y;
+    const double l = rx * dx + ry * dy, w = -rx * dy + ry * dx;
+    l_max = std::max(l_max, l);
+    l_min = std::min(l_min, l);
+    w_max = std::max(w_max, w);
+    w_min = std::min(w_min, w);
+  }
+  rec = {x + l_min * dx, y + l_min * dy, x + l_max * dx, y + l_max * dy, std::max(1.0, w_max - w_min)};
+  return true;
+}
+
+double density_of(const std::vector<LsdWorkspace::RegionPoint>& reg, const Rect& r) {
+  return double(reg.size()) / (std::hypot(r.x1 - r.x2, r.y1 - r.y2) * r.width);
+}
+
+// Step 5b: drop the points farthest from the seed (radius × 0.75 each round) until dense enough.
+bool reduce_region_radius(double reg_angle, double prec, double density, double density_th, int W,
+                          LsdWorkspace& ws, Rect& rec) {
+  auto& reg = ws.region;
+  const double xc = reg[0].x, yc = reg[0].y;
+  double rad_sq = std::max((xc - rec.x1) * (xc - rec.x1) + (yc - rec.y1) * (yc - rec.y1),
+                           (xc - rec.x2) * (xc - rec.x2) + (yc - rec.y2) * (yc - rec.y2));
+  while (density < density_th) {
+    rad_sq *= 0.75 * 0.75;
+    for (size_t i = 0; i < reg.size(); ++i) {
+      const double dx = reg[i].x - xc, dy = reg[i].y - yc;
+      if (dx * dx + dy * dy > rad_sq) {
+        ws.used[size_t(reg[i].y) * size_t(W) + size_t(reg[i].x)] = 0;
+        std::swap(reg[i], reg.back());
+        reg.pop_back();
+        --i;
+      }
+    }
+    if (reg.size() < 2) return false;
+    if (!region2rect(reg, reg_angle, prec, rec)) return false;
+    density = density_of(reg, rec);
+  }
+  return true;
+}
+
+// Step 5: LSD_REFINE_STD's refinement of a region whose rectangle is not dense enough.
+bool refine(double reg_angle, double prec, double density_th, int W, int H, LsdWorkspace& ws, Rect& rec) {
+  auto& reg = ws.region;
+  double density = density_of(reg, rec);
+  if (density >= density_th) return true;
+  // A tighter tolerance: twice the standard deviation of the angles near the seed.
+  const int sx = reg[0].x, sy = reg[0].y;
+  const double ang_c = reg[0].angle;
+  double sum = 0, s_sum = 0;
+  int n = 0;
+  for (auto& q : reg) {
+    ws.used[size_t(q.y) * size_t(W) + size_t(q.x)] = 0;
+    if (std::hypot(double(q.x - sx), double(q.y - sy)) < rec.width) {
+      const double d = angle_diff_signed(q.angle, ang_c);
+      sum += d;
+      s_sum += d * d;
+      ++n;
+    }
+  }
+  const double mean = sum / n;
+  const double tau = 2.0 * std::sqrt(std::max(0.0, (s_sum - 2.0 * mean * sum) / n + mean * mean));
+  reg_angle = region_grow(sx, sy, tau, W, H, ws);
+  if (reg.size() < 2) return false;
+  if (!region2rect(reg, reg_angle, prec, rec)) return false;
+  density = density_of(reg, rec);
+  if (density < density_th) return reduce_region_radius(reg_angle, prec, density, density_th, W, ws, rec);
+  return true;
+}
+
+}  // namespace
+
+void lsd_detect(const cv::Mat& gray8, const LsdParams& p, LsdWorkspace& ws, std::vector<cv::Vec4f>& lines) {
+  p.validate();
+  if (gray8.empty() || gray8.type() != CV_8UC1) throw Error("lsd_detect: expected a non-empty 8-bit grey image");
+  lines.clear();
+  const double prec = kPi * p.ang_th_deg / 180;   // τ in radians
+  const double prob = p.ang_th_deg / 180;          // p: probability of an aligned point
+  const double rho = p.quant / std::sin(prec);     // gradient norm threshold
+  int W = gray8.cols, H = gray8.rows;
+  if (p.scale != 1) {
+    gaussian_sampler(gray8, p.scale, p.sigma_scale, ws, W, H);
+  } else {
+    ws.scaled.resize(size_t(W) * size_t(H));
+    for (int y = 0; y < H; ++y) {
+      const uint8_t* r = gray8.ptr<uint8_t>(y);
+      std::copy(r, r + W, ws.scaled.begin() + std::ptrdiff_t(y) * W);
+    }
+  }
+  if (W < 2 || H < 2) return;
+  ll_angle(W, H, rho, p.n_bins, ws);
+  const double log_nt = 5 * (std::log10(double(W)) + std::log10(double(H))) / 2 + std::log10(11.0);
+  const size_t min_reg_size = size_t(-log_nt / std::log10(prob));  // smallest meaningful region
+  ws.used.assign(size_t(W) * size_t(H), 0);
+  for (int a : ws.ordered) {
+    if (ws.used[size_t(a)]) continue;
+    const int sx = a % W, sy = a / W;
+    const double reg_angle = region_grow(sx, sy, prec, W, H, ws);
+    if (ws.region.size() < min_reg_size) continue;
+    Rect rec;
+    if (!region2rect(ws.region, reg_angle, prec, rec)) continue;
+    if (!refine(reg_angle, prec, p.density_th, W, H, ws, rec)) continue;
+    // Gradient samples sit at pixel corners (the 2×2 mask): half a pixel, then back to the input.
+    const double s = p.scale;
+    lines.emplace_back(float((rec.x1 + 0.5) / s), float((rec.y1 + 0.5) / s), float((rec.x2 + 0.5) / s),
+                       float((rec.y2 + 0.5) / s));
+  }
+}
+
+}  // namespace horizon::ghld

@@ -1,0 +1,58 @@
+// LSD, the line segment detector of Grompone von Gioi, Jakubowicz, Morel and Randall ("LSD: a
+// Line Segment Detector", IPOL 2012), the tool of GHLD's Algorithm 1 step 3 [29] — our own
+// implementation, so that step 3 allocates nothing per frame and runs only over the crop it is
+// given. The steps and their names follow the paper and its reference code:
+//   1. gaussian_sampler: Gaussian anti-aliasing (σ = sigma_scale / scale) and resampling by `scale`;
+//   2. ll_angle: the 2×2 gradient, its norm and level-line angle; pixels whose norm is at most
+//      ρ = quant / sin(τ) are NOTDEF (their angle is unreliable); pixels are pseudo-ordered by
+//      norm into n_bins bins (strongest first, raster order within a bin);
+//   3. region_grow: from each unused seed, 8-connected pixels whose level-line angle is within τ of
+//      the region's running mean angle;
+//   4. region2rect: the rectangle of the region — centre and principal axis of the gradient-norm
+//      weighted inertia, length and width from the extreme projections;
+//   5. refine (OpenCV's LSD_REFINE_STD, the configuration GHLD used): a rectangle whose density of
+//      region points is below density_th is regrown with τ = 2·σ of the angles near the seed, then
+//      shrunk (reduce_region_radius) until it is dense enough or too small.
+// Regions smaller than −log10(NT)/log10(p) points (p = τ/π, NT = (W·H)^(5/2)·11) cannot be
+// meaningful and are skipped. Like LSD_REFINE_STD, no NFA validation (its log_eps is only used by
+// the advanced refinement). Differences from OpenCV's implementation: the resampling is the
+// reference code's gaussian_sampler in floating point (OpenCV blurs, resizes and rounds to 8 bits)
+// and the pseudo-order is stable; segments agree with OpenCV's to a fraction of a pixel
+// (tests/test_line_extract.cpp).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace horizon::ghld {
+
+struct LsdParams {
+  double scale = 0.8;        // LSD §4 / OpenCV default: image resampled by this factor first
+  double sigma_scale = 0.6;  // Gaussian σ = sigma_scale / scale (σ = 0.75 at 0.8)
+  double quant = 2.0;        // bound on the gradient's quantisation error, in grey levels
+  double ang_th_deg = 22.5;  // τ: angle tolerance of the region growing
+  double density_th = 0.7;   // minimal density of region points in their rectangle
+  int n_bins = 1024;         // pseudo-ordering bins of the gradient norm
+  void validate() const;
+};
+
+struct LsdWorkspace {  // reused across calls
+  std::vector<float> tmp, scaled, kernel;  // gaussian_sampler: row pass, result, kernel taps
+  std::vector<float> angle, modgrad;       // ll_angle, per scaled pixel (angle NOTDEF = −1024)
+  std::vector<uint8_t> used;
+  std::vector<uint32_t> bin_count;         // pseudo-ordering (counting sort)
+  std::vector<int> ordered;                // pixel indices, strongest norm first
+  struct RegionPoint {
+    int x, y;
+    float angle, modgrad;
+  };
+  std::vector<RegionPoint> region;
+};
+
+// Segments (x1, y1, x2, y2) in the pixel coordinates of `gray8` (CV_8UC1), appended to `lines`
+// after clearing it.
+void lsd_detect(const cv::Mat& gray8, const LsdParams& params, LsdWorkspace& ws, std::vector<cv::Vec4f>& lines);
+
+}  // namespace horizon::ghld
