@@ -177,9 +177,9 @@ TEST(Lsd, StraightStepGivesOneSegmentOnTheLine) {
 }
 
 TEST(Lsd, FindsWhatOpenCvsLsdFindsOnARenderedFrame) {
-  // Same algorithm and parameters as cv::createLineSegmentDetector(LSD_REFINE_STD); the
-  // resampling differs (floating point vs 8-bit), so segments may split at other places: compare
-  // coverage, both ways.
+  // Same algorithm, parameters and resampling as cv::createLineSegmentDetector(LSD_REFINE_STD);
+  // only the order of equal-norm seeds differs, so a few segments may split at other places:
+  // compare coverage both ways, and how many of OpenCV's longer segments we find end to end.
   const CameraModel cam = test::test_camera();
   SceneParams sc;
   cv::Mat gray;
@@ -189,9 +189,20 @@ TEST(Lsd, FindsWhatOpenCvsLsdFindsOnARenderedFrame) {
   ghld::lsd_detect(gray, ghld::LsdParams{}, ws, ours);
   cv::createLineSegmentDetector(cv::LSD_REFINE_STD)->detect(gray, theirs);
   ASSERT_GT(theirs.size(), 20u);
-  EXPECT_GT(coverage(theirs, ours, gray.size()), 0.9);
-  EXPECT_GT(coverage(ours, theirs, gray.size()), 0.85);
-  EXPECT_NEAR(double(ours.size()), double(theirs.size()), 0.4 * double(theirs.size()));
+  EXPECT_GT(coverage(theirs, ours, gray.size()), 0.97);
+  EXPECT_GT(coverage(ours, theirs, gray.size()), 0.97);
+  EXPECT_NEAR(double(ours.size()), double(theirs.size()), 0.1 * double(theirs.size()));
+  int longer = 0, matched = 0;
+  for (auto& t : theirs) {
+    if (std::hypot(t[2] - t[0], t[3] - t[1]) < 10) continue;
+    ++longer;
+    for (auto& o : ours) {
+      const double same = std::max(std::hypot(o[0] - t[0], o[1] - t[1]), std::hypot(o[2] - t[2], o[3] - t[3]));
+      const double flipped = std::max(std::hypot(o[0] - t[2], o[1] - t[3]), std::hypot(o[2] - t[0], o[3] - t[1]));
+      if (std::min(same, flipped) < 1.5) { ++matched; break; }
+    }
+  }
+  EXPECT_GT(double(matched), 0.85 * longer) << matched << " of " << longer;
 }
 
 TEST(LineExtract, FitLineTls) {

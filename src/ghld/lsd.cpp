@@ -23,62 +23,81 @@ namespace {
 constexpr float kNotDef = -1024.f;  // the reference code's NOTDEF angle
 constexpr double kPi = 3.14159265358979323846;
 
-// Step 1: separable Gaussian filtering and resampling in one pass per axis. Output pixel x reads
-// the input around xx = x / scale with a kernel centred on xx (not on the nearest pixel), so the
-// sub-pixel phase of the resampling is kept; the image is mirrored at its borders.
+// Step 1: Gaussian anti-aliasing (σ = sigma_scale / scale, kernel 1 + 2·⌈σ·√(2·3·ln 10)⌉ taps, the
+// reference code's 10⁻³ tail) of the 8-bit image, then bilinear resampling by `scale` with pixel
+// centres aligned, each result rounded to 8 bits — what OpenCV's LSD does (GaussianBlur, then
+// resize INTER_LINEAR_EXACT), so segments agree with the detector GHLD was built on. (The reference
+// code's gaussian_sampler samples the kernel at the fractional position instead; its effective
+// blur is smaller and, on binary sky masks, breaks a staircase edge into shorter segments.)
 void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWorkspace& ws, int& W, int& H) {
   const int X = in.cols, Y = in.rows;
-  W = int(std::ceil(X * scale));
-  H = int(std::ceil(Y * scale));
+  W = std::max(1, int(std::lround(X * scale)));
+  H = std::max(1, int(std::lround(Y * scale)));
   const double sigma = scale < 1 ? sigma_scale / scale : sigma_scale;
-  const int h = int(std::ceil(sigma * std::sqrt(2 * 3.0 * std::log(10.0))));  // 10^−3 kernel tail
+  const int h = int(std::ceil(sigma * std::sqrt(2 * 3.0 * std::log(10.0))));
   const int n = 1 + 2 * h;
   ws.kernel.resize(size_t(n));
-  ws.tmp.resize(size_t(W) * size_t(Y));
-  ws.scaled.resize(size_t(W) * size_t(H));
-  auto kernel_at = [&](double mean) {
-    double sum = 0;
-    for (int i = 0; i < n; ++i) {
-      const double v = (i - mean) / sigma;
-      ws.kernel[size_t(i)] = float(std::exp(-0.5 * v * v));
-      sum += ws.kernel[size_t(i)];
-    }
-    for (int i = 0; i < n; ++i) ws.kernel[size_t(i)] = float(ws.kernel[size_t(i)] / sum);
+  double ksum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double v = (i - h) / sigma;
+    ksum += (ws.kernel[size_t(i)] = float(std::exp(-0.5 * v * v)));
+  }
+  for (auto& k : ws.kernel) k = float(k / ksum);
+  auto reflect101 = [](int j, int size) {
+    if (size == 1) return 0;
+    while (j < 0 || j >= size) j = j < 0 ? -j : 2 * size - 2 - j;
+    return j;
   };
-  auto mirror = [](int j, int size) {
-    const int period = 2 * size;
-    j %= period;
-    if (j < 0) j += period;
-    return j >= size ? period - 1 - j : j;
-  };
-  // x axis: in (X × Y, 8 bit) → tmp (W × Y).
-  for (int x = 0; x < W; ++x) {
-    const double xx = x / scale;
-    const int xc = int(std::floor(xx + 0.5));
-    kernel_at(h + xx - xc);
-    const int j0 = xc - h;
-    const bool inside = j0 >= 0 && j0 + n <= X;
-    for (int y = 0; y < Y; ++y) {
-      const uint8_t* r = in.ptr<uint8_t>(y);
+  // Blur at the input size: rows into tmp, columns into blurred (reusing `scaled` as its buffer
+  // would alias the output, so tmp holds both passes: [0, X·Y) rows, [X·Y, 2·X·Y) columns).
+  ws.tmp.resize(2 * size_t(X) * size_t(Y));
+  float* rows = ws.tmp.data();
+  float* blurred = rows + size_t(X) * size_t(Y);
+  for (int y = 0; y < Y; ++y) {
+    const uint8_t* r = in.ptr<uint8_t>(y);
+    float* o = rows + size_t(y) * size_t(X);
+    for (int x = 0; x < X; ++x) {
       float sum = 0;
-      if (inside)
-        for (int i = 0; i < n; ++i) sum += r[j0 + i] * ws.kernel[size_t(i)];
+      if (x >= h && x + h < X)
+        for (int i = 0; i < n; ++i) sum += ws.kernel[size_t(i)] * r[x + i - h];
       else
-        for (int i = 0; i < n; ++i) sum += r[mirror(j0 + i, X)] * ws.kernel[size_t(i)];
-      ws.tmp[size_t(y) * size_t(W) + size_t(x)] = sum;
+        for (int i = 0; i < n; ++i) sum += ws.kernel[size_t(i)] * r[reflect101(x + i - h, X)];
+      o[x] = sum;
     }
   }
-  // y axis: tmp → scaled (W × H).
-  for (int y = 0; y < H; ++y) {
-    const double yy = y / scale;
-    const int yc = int(std::floor(yy + 0.5));
-    kernel_at(h + yy - yc);
-    float* out = ws.scaled.data() + size_t(y) * size_t(W);
-    std::fill(out, out + W, 0.f);
+  for (int y = 0; y < Y; ++y) {
+    float* o = blurred + size_t(y) * size_t(X);
+    std::fill(o, o + X, 0.f);
     for (int i = 0; i < n; ++i) {
       const float k = ws.kernel[size_t(i)];
-      const float* src = ws.tmp.data() + size_t(mirror(yc - h + i, Y)) * size_t(W);
-      for (int x = 0; x < W; ++x) out[x] += k * src[x];
+      const float* src = rows + size_t(reflect101(y + i - h, Y)) * size_t(X);
+      for (int x = 0; x < X; ++x) o[x] += k * src[x];
+    }
+    for (int x = 0; x < X; ++x) o[x] = std::min(255.f, std::round(o[x]));
+  }
+  // Bilinear resampling, pixel centres aligned: output (x, y) reads input ((x + ½)/s − ½, …).
+  ws.scaled.resize(size_t(W) * size_t(H));
+  auto source = [&](int i, int size_in, double s, int& i0, float& f) {
+    const double v = (i + 0.5) / s - 0.5;
+    i0 = int(std::floor(v));
+    f = float(v - i0);
+    if (i0 < 0) { i0 = 0; f = 0; }
+    if (i0 >= size_in - 1) { i0 = size_in - 1; f = 0; }
+  };
+  for (int y = 0; y < H; ++y) {
+    int y0;
+    float fy;
+    source(y, Y, scale, y0, fy);
+    const float* r0 = blurred + size_t(y0) * size_t(X);
+    const float* r1 = blurred + size_t(std::min(y0 + 1, Y - 1)) * size_t(X);
+    float* o = ws.scaled.data() + size_t(y) * size_t(W);
+    for (int x = 0; x < W; ++x) {
+      int x0;
+      float fx;
+      source(x, X, scale, x0, fx);
+      const int x1 = std::min(x0 + 1, X - 1);
+      const float v = (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]);
+      o[x] = std::round(v);
     }
   }
 }

@@ -2,7 +2,8 @@
 // Line Segment Detector", IPOL 2012), the tool of GHLD's Algorithm 1 step 3 [29] — our own
 // implementation, so that step 3 allocates nothing per frame and runs only over the crop it is
 // given. The steps and their names follow the paper and its reference code:
-//   1. gaussian_sampler: Gaussian anti-aliasing (σ = sigma_scale / scale) and resampling by `scale`;
+//   1. gaussian_sampler: Gaussian anti-aliasing (σ = sigma_scale / scale) and resampling by `scale`
+//      (as OpenCV's LSD does it: blur, then bilinear, 8-bit results — see the .cpp);
 //   2. ll_angle: the 2×2 gradient, its norm and level-line angle; pixels whose norm is at most
 //      ρ = quant / sin(τ) are NOTDEF (their angle is unreliable); pixels are pseudo-ordered by
 //      norm into n_bins bins (strongest first, raster order within a bin);
@@ -15,10 +16,10 @@
 //      shrunk (reduce_region_radius) until it is dense enough or too small.
 // Regions smaller than −log10(NT)/log10(p) points (p = τ/π, NT = (W·H)^(5/2)·11) cannot be
 // meaningful and are skipped. Like LSD_REFINE_STD, no NFA validation (its log_eps is only used by
-// the advanced refinement). Differences from OpenCV's implementation: the resampling is the
-// reference code's gaussian_sampler in floating point (OpenCV blurs, resizes and rounds to 8 bits)
-// and the pseudo-order is stable; segments agree with OpenCV's to a fraction of a pixel
-// (tests/test_line_extract.cpp).
+// the advanced refinement). The one difference from OpenCV's implementation: within a bin the
+// pseudo-order is raster order (OpenCV's std::sort leaves ties in an unspecified order). On the dev
+// set's paper preset that tie order alone moves the pass rate by about ±0.6 points (78.4–79.5 %
+// over three shuffles of the ties); OpenCV's order gives 79.8 %, ours 79.0 %.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -39,7 +40,7 @@ struct LsdParams {
 };
 
 struct LsdWorkspace {  // reused across calls
-  std::vector<float> tmp, scaled, kernel;  // gaussian_sampler: row pass, result, kernel taps
+  std::vector<float> tmp, scaled, kernel;  // gaussian_sampler: the two blur passes, result, taps
   std::vector<float> angle, modgrad;       // ll_angle, per scaled pixel (angle NOTDEF = −1024)
   std::vector<uint8_t> used;
   std::vector<uint32_t> bin_count;         // pseudo-ordering (counting sort)

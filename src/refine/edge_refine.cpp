@@ -30,9 +30,28 @@ inline float sample(const cv::Mat& g, double x, double y) {  // bilinear, clampe
   const uint8_t* r1 = g.ptr<uint8_t>(y1);
   return float((r0[x0] * (1 - fx) + r0[x1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x1] * fx) * fy);
 }
+// The element of rank n/2 (what std::nth_element would place there), by Hoare/Wirth selection:
+// on the few dozen samples of a profile end it is about twice as fast as the introselect.
 double median_inplace(std::vector<float>& v) {
-  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-  return v[v.size() / 2];
+  float* a = v.data();
+  const long k = long(v.size() / 2);
+  long lo = 0, hi = long(v.size()) - 1;
+  while (lo < hi) {
+    const float pivot = a[k];
+    long i = lo, j = hi;
+    do {
+      while (a[i] < pivot) ++i;
+      while (pivot < a[j]) --j;
+      if (i <= j) {
+        std::swap(a[i], a[j]);
+        ++i;
+        --j;
+      }
+    } while (i <= j);
+    if (j < k) lo = i;
+    if (k < i) hi = j;
+  }
+  return a[k];
 }
 }  // namespace
 
@@ -65,9 +84,27 @@ void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::P
   for (size_t i = 0; i < boundary.size(); i += stride) {
     const cv::Point2d q = boundary[i];
     // prof[k] at t = R − k·(2R/n_steps): k = 0 is deepest in the sky.
-    for (int k = 0; k <= n_steps; ++k) {
-      const double t = R - k * (2 * R / n_steps);
-      prof[size_t(k)] = sample(g, q.x + t * n.x, q.y + t * n.y);
+    const double x_first = q.x + R * n.x, y_first = q.y + R * n.y;
+    const double x_last = q.x - R * n.x, y_last = q.y - R * n.y;
+    if (std::min(x_first, x_last) >= 0 && std::max(x_first, x_last) < g.cols - 1 && std::min(y_first, y_last) >= 0 &&
+        std::max(y_first, y_last) < g.rows - 1) {
+      // The whole profile inside the image (the usual case): bilinear without clamping.
+      const uint8_t* base = g.data;
+      const size_t step = g.step;
+      for (int k = 0; k <= n_steps; ++k) {
+        const double t = R - k * (2 * R / n_steps);
+        const double x = q.x + t * n.x, y = q.y + t * n.y;
+        const int x0 = int(x), y0 = int(y);
+        const double fx = x - x0, fy = y - y0;
+        const uint8_t* r0 = base + size_t(y0) * step + x0;
+        const uint8_t* r1 = r0 + step;
+        prof[size_t(k)] = float((r0[0] * (1 - fx) + r0[1] * fx) * (1 - fy) + (r1[0] * (1 - fx) + r1[1] * fx) * fy);
+      }
+    } else {
+      for (int k = 0; k <= n_steps; ++k) {
+        const double t = R - k * (2 * R / n_steps);
+        prof[size_t(k)] = sample(g, q.x + t * n.x, q.y + t * n.y);
+      }
     }
     const int m = std::max(1, int(0.4 * n_steps));
     tmp.assign(prof.begin(), prof.begin() + m);
