@@ -70,28 +70,31 @@ int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Pr
   // as it reads), so that the batch holds at most ~32 MB of pixels: 1920×1200 BGR is 6.9 MB.
   size_t batch = size_t(8 * threads);
   constexpr size_t kBatchBytes = size_t(32) << 20;
-  std::vector<Frame> frames;
+  // The Frames are recycled batch after batch: a video decodes into the buffers of the previous
+  // batch (FrameSource::next), so a steady stream allocates no frame memory. (A video is decoded
+  // here, one frame after another; with 2 cores a 1920×1200 MJPG stream is bound by its decoding,
+  // as fast as the sequential path that overlaps it with detection.)
+  std::vector<Frame> frames(batch);
   std::vector<std::unique_ptr<FrameResult>> results;
   std::vector<std::string> errors;
   int n = 0, failed = 0;
   bool more = true;
   while (more) {
-    frames.clear();
-    Frame f;
-    while (frames.size() < batch && (more = source.next(f))) {
+    size_t count = 0;
+    while (count < batch && (more = source.next(frames[count]))) {
+      const Frame& f = frames[count++];
       if (!f.bgr.empty()) {
         const size_t bytes = f.bgr.total() * f.bgr.elemSize();
         batch = std::clamp(kBatchBytes / std::max<size_t>(bytes, 1), size_t(threads), size_t(8 * threads));
       }
-      frames.push_back(std::move(f));
     }
-    if (frames.empty()) break;
+    if (count == 0) break;
     results.clear();
-    results.resize(frames.size());
-    errors.assign(frames.size(), "");
+    results.resize(count);
+    errors.assign(count, "");
     std::atomic<size_t> next{0};
     auto worker = [&](int w) {
-      for (size_t i; (i = next.fetch_add(1)) < frames.size();) {
+      for (size_t i; (i = next.fetch_add(1)) < count;) {
         Frame& fr = frames[i];
         fr.decode();
         errors[i] = fr.error;
@@ -102,14 +105,14 @@ int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Pr
         } catch (const Error& e) {
           errors[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what();
         }
-        fr.bgr.release();  // the row needs only the result: keep the decoded pixels no longer
+        if (!fr.file.empty()) fr.bgr.release();  // a decoded image file is not recycled: free it now
       }
     };
     std::vector<std::thread> pool;
     for (int w = 1; w < threads; ++w) pool.emplace_back(worker, w);
     worker(0);
     for (auto& t : pool) t.join();
-    for (size_t i = 0; i < frames.size(); ++i) {
+    for (size_t i = 0; i < count; ++i) {
       if (!errors[i].empty()) {
         ++failed;
         std::fprintf(stderr, "horizon detect: %s\n", errors[i].c_str());

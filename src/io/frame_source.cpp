@@ -92,6 +92,11 @@ bool FrameSource::next(Frame& f) {
         m.files = {src};
       }
     }
+    // A video frame is read into the buffer of the Frame passed in when nobody else holds it, so
+    // a caller that recycles its Frames decodes without allocating (and without faulting in a
+    // fresh 7 MB buffer for every 1920×1200 frame).
+    cv::Mat reuse;
+    if (f.bgr.u && f.bgr.u->refcount == 1) reuse = std::move(f.bgr);
     f = Frame{};
     f.source = src;
     if (!m.open_error.empty()) {
@@ -106,7 +111,7 @@ bool FrameSource::next(Frame& f) {
       return true;
     }
     if (m.is_video) {
-      cv::Mat img;
+      cv::Mat img = std::move(reuse);
       bool ok = false;
       try { ok = m.video.read(img); } catch (const cv::Exception& e) { ok = false; }
       if (ok && !img.empty()) {
