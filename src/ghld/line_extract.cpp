@@ -42,19 +42,20 @@ void fill_holes(const cv::Mat& mask, cv::Mat& filled, std::vector<int>& stack) {
   fill_u8(filled, 255);
   stack.clear();
   uint8_t* F = filled.data;  // continuous (created here)
+  // The stack holds (y << 16 | x): no division to recover the coordinates.
   auto seed = [&](int x, int y) {
     const int i = y * W + x;
     if (F[i] && !mask.ptr<uint8_t>(y)[x]) {
       F[i] = 0;
-      stack.push_back(i);
+      stack.push_back(y << 16 | x);
     }
   };
   for (int x = 0; x < W; ++x) { seed(x, 0); seed(x, H - 1); }
   for (int y = 1; y + 1 < H; ++y) { seed(0, y); seed(W - 1, y); }
   while (!stack.empty()) {
-    const int i = stack.back();
+    const int v = stack.back();
     stack.pop_back();
-    const int x = i % W, y = i / W;
+    const int x = v & 0xffff, y = v >> 16;
     if (x > 0) seed(x - 1, y);
     if (x + 1 < W) seed(x + 1, y);
     if (y > 0) seed(x, y - 1);
@@ -65,7 +66,7 @@ void fill_holes(const cv::Mat& mask, cv::Mat& filled, std::vector<int>& stack) {
 }  // namespace
 
 void outer_contour(const cv::Mat& sky_mask, cv::Mat& filled, cv::Mat& boundary, std::vector<int>& stack) {
-  CV_Assert(sky_mask.type() == CV_8UC1);
+  CV_Assert(sky_mask.type() == CV_8UC1 && sky_mask.cols < 65536 && sky_mask.rows < 32768);
   const int W = sky_mask.cols, H = sky_mask.rows;
   fill_holes(sky_mask, filled, stack);
   boundary.create(H, W, CV_8U);
@@ -106,12 +107,12 @@ void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWork
     int n = 0, x0 = W, y0 = H, x1 = -1, y1 = -1;
     ws.stack.clear();
     Bd[start] = to;
-    ws.stack.push_back(start);
+    ws.stack.push_back(start);  // pixel indices; x and y are carried along with them below
     while (!ws.stack.empty()) {
       const int i = ws.stack.back();
       ws.stack.pop_back();
       ++n;
-      const int x = i % W, y = i / W;
+      const int y = i / W, x = i - y * W;
       x0 = std::min(x0, x); x1 = std::max(x1, x); y0 = std::min(y0, y); y1 = std::max(y1, y);
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {

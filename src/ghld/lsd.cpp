@@ -23,6 +23,10 @@ namespace {
 constexpr float kNotDef = -1024.f;  // the reference code's NOTDEF angle
 constexpr double kPi = 3.14159265358979323846;
 
+// std::round for the non-negative grey levels here (half away from zero), inlined: libm's roundf
+// is a call per pixel.
+inline float round_nonnegative(float v) { return float(int(v + 0.5f)); }
+
 // Step 1: Gaussian anti-aliasing (σ = sigma_scale / scale, kernel 1 + 2·⌈σ·√(2·3·ln 10)⌉ taps, the
 // reference code's 10⁻³ tail) of the 8-bit image, then bilinear resampling by `scale` with pixel
 // centres aligned, each result rounded to 8 bits — what OpenCV's LSD does (GaussianBlur, then
@@ -73,7 +77,7 @@ void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWo
       const float* src = rows + size_t(reflect101(y + i - h, Y)) * size_t(X);
       for (int x = 0; x < X; ++x) o[x] += k * src[x];
     }
-    for (int x = 0; x < X; ++x) o[x] = std::min(255.f, std::round(o[x]));
+    for (int x = 0; x < X; ++x) o[x] = std::min(255.f, round_nonnegative(o[x]));
   }
   // Bilinear resampling, pixel centres aligned: output (x, y) reads input ((x + ½)/s − ½, …).
   ws.scaled.resize(size_t(W) * size_t(H));
@@ -97,7 +101,7 @@ void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWo
       source(x, X, scale, x0, fx);
       const int x1 = std::min(x0 + 1, X - 1);
       const float v = (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]);
-      o[x] = std::round(v);
+      o[x] = round_nonnegative(v);
     }
   }
 }
