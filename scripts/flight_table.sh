@@ -2,7 +2,8 @@
 # The README's temporal-filter figures. Rendered 300-frame flights (30 fps, 480×300) with
 # turbulence, camera vibration and a 2 s pull-up without horizon; raw, Kalman, Gaussian, and
 # Kalman + gyro. The filter's noise figures are chosen on one flight (seed 6) and reported on
-# others (seeds 5, 7, 8): `horizon compare` prints the measurement σ and the process noise.
+# others (seeds 5, 7, 8): `horizon compare` prints the measurement σ, the process noise and the
+# prior σ of the initial acceleration.
 # Usage: scripts/flight_table.sh [BUILD_DIR]
 set -euo pipefail
 H=${1:-build}/horizon
@@ -19,7 +20,9 @@ render out/flight-select 6
 "$H" compare out/flight-select/raw.csv out/flight-select/truth.csv --plot out/flight-select/compare.png | tee out/flight-select/compare.txt
 read -r SR SP < <(sed -n 's/^raw error sigma: roll \([0-9.]*\)°, pitch \([0-9.]*\)°.*/\1 \2/p' out/flight-select/compare.txt)
 read -r QR QP < <(sed -n 's/.*--jerk-psd-roll \([0-9.e+]*\) --jerk-psd-pitch \([0-9.e+]*\).*/\1 \2/p' out/flight-select/compare.txt)
-KAL=(--meas-sigma-roll "$SR" --meas-sigma-pitch "$SP" --jerk-psd-roll "$QR" --jerk-psd-pitch "$QP")
+read -r AR AP < <(sed -n 's/.*--init-accel-sigma-roll \([0-9.e+]*\) --init-accel-sigma-pitch \([0-9.e+]*\).*/\1 \2/p' out/flight-select/compare.txt)
+KAL=(--meas-sigma-roll "$SR" --meas-sigma-pitch "$SP" --jerk-psd-roll "$QR" --jerk-psd-pitch "$QP"
+     --init-accel-sigma-roll "$AR" --init-accel-sigma-pitch "$AP")
 echo "chosen on seed 6: ${KAL[*]}"
 # 2. Report on other flights: raw, Kalman and Gaussian, then Kalman + gyro.
 for seed in 5 7 8; do

@@ -57,6 +57,33 @@ TEST(Kalman, ConstantRateHasNoLagAndLessNoise) {
   EXPECT_NEAR(k.rate_deg_s(), 20.0, 1.0);
 }
 
+TEST(Kalman, PriorStartAndLeastSquaresStart) {
+  // With a prior on rate and acceleration the state starts at the first measurement (angle = z,
+  // σ = the measurement's; rate and acceleration 0 with the prior's σ). Without one, at the
+  // least-squares quadratic through the first three: exact on a noiseless parabola.
+  track::AngleKalman with_prior(0.5, 1e4, 1, false, 100.0, 30.0);
+  with_prior.update(0.0, 12.0);
+  ASSERT_TRUE(with_prior.initialised());
+  EXPECT_DOUBLE_EQ(with_prior.angle_deg(), 12.0);
+  EXPECT_DOUBLE_EQ(with_prior.rate_deg_s(), 0.0);
+  EXPECT_NEAR(with_prior.angle_sigma_deg(), 0.5, 1e-12);
+  // Ten noiseless frames of a 40 °/s ramp: the prior does not hold the rate back for long.
+  for (int i = 1; i <= 10; ++i) {
+    with_prior.predict_to(i / 30.0);
+    with_prior.update(i / 30.0, 12.0 + 40.0 * i / 30.0);
+  }
+  EXPECT_NEAR(with_prior.rate_deg_s(), 40.0, 4.0);
+  track::AngleKalman least_squares(0.5, 1e4, 3, false);
+  const auto parabola = [](double t) { return 3.0 + 20.0 * t + 0.5 * 90.0 * t * t; };
+  for (int i = 0; i < 3; ++i) least_squares.update(i / 30.0, parabola(i / 30.0));
+  ASSERT_TRUE(least_squares.initialised());
+  EXPECT_NEAR(least_squares.angle_deg(), parabola(2 / 30.0), 1e-9);
+  EXPECT_NEAR(least_squares.rate_deg_s(), 20.0 + 90.0 * 2 / 30.0, 1e-6);
+  KalmanParams bad;
+  bad.init_rate_sigma_deg_s = 0;  // no prior and a single measurement: nothing fixes the rate
+  EXPECT_THROW(bad.validate(), Error);
+}
+
 TEST(Kalman, StepIsFollowedWithinAFewFrames) {
   track::AngleKalman k(0.3, 2e4, 3, false);
   int settled = -1;

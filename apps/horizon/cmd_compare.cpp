@@ -24,6 +24,8 @@ struct CompareArgs {
   double fps = 0;
   double meas_sigma_roll = 0.3, meas_sigma_pitch = 0.5;
   double jerk_roll = KalmanParams{}.roll_jerk_psd, jerk_pitch = KalmanParams{}.pitch_jerk_psd;
+  double init_accel_roll = KalmanParams{}.roll_init_accel_sigma_deg_s2;
+  double init_accel_pitch = KalmanParams{}.pitch_init_accel_sigma_deg_s2;
 };
 
 double num(const std::vector<std::string>& r, int c) {
@@ -106,6 +108,8 @@ int run_compare(const CompareArgs& a) {
   kp.kalman.pitch_meas_sigma_deg = gp.kalman.pitch_meas_sigma_deg = a.meas_sigma_pitch;
   kp.kalman.roll_jerk_psd = a.jerk_roll;
   kp.kalman.pitch_jerk_psd = a.jerk_pitch;
+  kp.kalman.roll_init_accel_sigma_deg_s2 = a.init_accel_roll;
+  kp.kalman.pitch_init_accel_sigma_deg_s2 = a.init_accel_pitch;
   Tracker kal(kp), gau(gp);
   Series s;
   for (const auto& row : p.rows) {
@@ -181,17 +185,16 @@ int run_compare(const CompareArgs& a) {
   }
   std::printf("raw error sigma: roll %.4f°, pitch %.4f° (the Kalman measurement noise: --meas-sigma-roll/--meas-sigma-pitch)\n",
               raw_sigma[0], raw_sigma[1]);
-  // The process noise, from the same offline statistics: replay the raw detections through the
-  // Kalman filter with the measured σ for q on a log grid (10² … 10⁶ deg²/s⁵, four per decade)
-  // and keep, per angle, the q with the smallest error variance. Choose it on one flight and use
-  // it on others (scripts/flight_table.sh does), not on the flight it was chosen on.
-  double best_q[2] = {0, 0}, best_var[2] = {1e300, 1e300};
-  for (int step = 0; step <= 16; ++step) {
-    const double q = std::pow(10.0, 2.0 + step / 4.0);
-    TrackerParams tp = kp;
-    tp.kalman.roll_meas_sigma_deg = std::max(raw_sigma[0], 1e-3);
-    tp.kalman.pitch_meas_sigma_deg = std::max(raw_sigma[1], 1e-3);
-    tp.kalman.roll_jerk_psd = tp.kalman.pitch_jerk_psd = q;
+  // The process noise and the initial-acceleration prior, from the same offline statistics:
+  // replay the raw detections through the Kalman filter with the measured σ, first for q on a
+  // log grid (10² … 10⁶ deg²/s⁵, four per decade), then at that q for the prior σ of the initial
+  // acceleration (3 … 3000 °/s²), and keep, per angle, the value with the smallest error
+  // variance. Choose them on one flight and use them on others (scripts/flight_table.sh does),
+  // not on the flight they were chosen on.
+  TrackerParams replay_params = kp;
+  replay_params.kalman.roll_meas_sigma_deg = std::max(raw_sigma[0], 1e-3);
+  replay_params.kalman.pitch_meas_sigma_deg = std::max(raw_sigma[1], 1e-3);
+  auto replay_variance = [&](const TrackerParams& tp, double var[2]) {
     Tracker tr(tp);
     std::vector<double> e[2];
     for (size_t i = 0; i < s.t.size(); ++i) {
@@ -203,15 +206,39 @@ int run_compare(const CompareArgs& a) {
       e[1].push_back(o.attitude.pitch_deg - s.ref_pitch[i]);
     }
     for (int angle = 0; angle < 2; ++angle) {
-      double m, v;
+      double m;
       int n;
-      stats(e[angle], m, v, n);
-      if (n > 0 && v < best_var[angle]) { best_var[angle] = v; best_q[angle] = q; }
+      stats(e[angle], m, var[angle], n);
+      if (n == 0) var[angle] = 1e300;
     }
+  };
+  double best_q[2] = {0, 0}, best_var[2] = {1e300, 1e300};
+  for (int step = 0; step <= 16; ++step) {
+    const double q = std::pow(10.0, 2.0 + step / 4.0);
+    TrackerParams tp = replay_params;
+    tp.kalman.roll_jerk_psd = tp.kalman.pitch_jerk_psd = q;
+    double v[2];
+    replay_variance(tp, v);
+    for (int angle = 0; angle < 2; ++angle)
+      if (v[angle] < best_var[angle]) { best_var[angle] = v[angle]; best_q[angle] = q; }
   }
   std::printf("process noise with the least Kalman error variance on this run (at the raw sigma): "
               "--jerk-psd-roll %.3g --jerk-psd-pitch %.3g (variance %.4f, %.4f deg²)\n",
               best_q[0], best_q[1], best_var[0], best_var[1]);
+  double best_accel[2] = {0, 0}, best_accel_var[2] = {1e300, 1e300};
+  for (const double sigma : {3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 3000.0}) {
+    TrackerParams tp = replay_params;
+    tp.kalman.roll_jerk_psd = best_q[0];
+    tp.kalman.pitch_jerk_psd = best_q[1];
+    tp.kalman.roll_init_accel_sigma_deg_s2 = tp.kalman.pitch_init_accel_sigma_deg_s2 = sigma;
+    double v[2];
+    replay_variance(tp, v);
+    for (int angle = 0; angle < 2; ++angle)
+      if (v[angle] < best_accel_var[angle]) { best_accel_var[angle] = v[angle]; best_accel[angle] = sigma; }
+  }
+  std::printf("initial acceleration prior with the least variance at that process noise: "
+              "--init-accel-sigma-roll %.3g --init-accel-sigma-pitch %.3g (variance %.4f, %.4f deg²)\n",
+              best_accel[0], best_accel[1], best_accel_var[0], best_accel_var[1]);
   plot(s, a.plot);
   std::printf("plot: %s\n", a.plot.c_str());
   return 0;
@@ -229,6 +256,10 @@ Runner add_compare(CLI::App& app) {
   c->add_option("--meas-sigma-pitch", a->meas_sigma_pitch, "Kalman measurement noise of pitch, deg")->capture_default_str();
   c->add_option("--jerk-psd-roll", a->jerk_roll, "Kalman process noise of roll, deg²/s⁵")->capture_default_str();
   c->add_option("--jerk-psd-pitch", a->jerk_pitch, "Kalman process noise of pitch, deg²/s⁵")->capture_default_str();
+  c->add_option("--init-accel-sigma-roll", a->init_accel_roll, "Kalman prior σ of the initial roll acceleration, deg/s²")
+      ->capture_default_str();
+  c->add_option("--init-accel-sigma-pitch", a->init_accel_pitch, "Kalman prior σ of the initial pitch acceleration, deg/s²")
+      ->capture_default_str();
   return [a] { return run_compare(*a); };
 }
 

@@ -29,6 +29,8 @@ struct DetectArgs {
   std::string imu_file, telemetry_file;
   double meas_sigma_roll = 0.3, meas_sigma_pitch = 0.5;
   double jerk_psd_roll = KalmanParams{}.roll_jerk_psd, jerk_psd_pitch = KalmanParams{}.pitch_jerk_psd;
+  double init_accel_roll = KalmanParams{}.roll_init_accel_sigma_deg_s2;
+  double init_accel_pitch = KalmanParams{}.pitch_init_accel_sigma_deg_s2;
   CommonArgs common;
 };
 
@@ -143,6 +145,8 @@ int run_detect(const DetectArgs& a) {
   tp.kalman.pitch_meas_sigma_deg = a.meas_sigma_pitch;
   tp.kalman.roll_jerk_psd = a.jerk_psd_roll;
   tp.kalman.pitch_jerk_psd = a.jerk_psd_pitch;
+  tp.kalman.roll_init_accel_sigma_deg_s2 = a.init_accel_roll;
+  tp.kalman.pitch_init_accel_sigma_deg_s2 = a.init_accel_pitch;
   tp.validate();
 
   std::vector<std::string> cols = contract_columns();
@@ -223,6 +227,10 @@ Runner add_detect(CLI::App& app) {
   c->add_option("--meas-sigma-pitch", args->meas_sigma_pitch, "Kalman measurement noise of pitch, deg (from horizon compare)")->capture_default_str();
   c->add_option("--jerk-psd-roll", args->jerk_psd_roll, "Kalman process noise of roll, deg²/s⁵ (from horizon compare)")->capture_default_str();
   c->add_option("--jerk-psd-pitch", args->jerk_psd_pitch, "Kalman process noise of pitch, deg²/s⁵ (from horizon compare)")->capture_default_str();
+  c->add_option("--init-accel-sigma-roll", args->init_accel_roll,
+                "Kalman prior σ of the initial roll acceleration, deg/s² (from horizon compare)")->capture_default_str();
+  c->add_option("--init-accel-sigma-pitch", args->init_accel_pitch,
+                "Kalman prior σ of the initial pitch acceleration, deg/s² (from horizon compare)")->capture_default_str();
   add_common_options(c, args->common);
   return [args] { return run_detect(*args); };
 }

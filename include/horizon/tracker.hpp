@@ -31,7 +31,17 @@ struct KalmanParams {
   // Process noise: white jerk with spectral density q (deg²/s⁵), for the model
   // angle'' ' = jerk (second-order motion: angle, rate, acceleration).
   double roll_jerk_psd = 2.0e4, pitch_jerk_psd = 2.0e4;
-  int init_measurements = 5;        // the state starts from a quadratic fitted to the first ones
+  // Initial state (IV-C: "computed by differentiating the recent measurements"): a quadratic in
+  // time fitted to the first init_measurements, regularised by a zero-mean prior on the rate and
+  // the acceleration (σ below; 0 = no prior, a plain least-squares fit). With one measurement and
+  // a prior this is the textbook diffuse start: angle = z, rate and acceleration from the prior,
+  // and the filter itself weighs the next frames. The rate prior is wide (100 °/s); the
+  // acceleration priors are what `horizon compare` chose on flight seed 6
+  // (scripts/flight_table.sh): tight in roll (anything up to 30 °/s² does the same there), loose
+  // in pitch (the horizon comes back during a pull-out).
+  int init_measurements = 1;
+  double init_rate_sigma_deg_s = 100.0;
+  double roll_init_accel_sigma_deg_s2 = 3.0, pitch_init_accel_sigma_deg_s2 = 300.0;
   void validate() const;
 };
 

@@ -8,8 +8,13 @@
 
 namespace horizon::track {
 
-AngleKalman::AngleKalman(double meas_sigma_deg, double jerk_psd, int init_measurements, bool wraps)
-    : r_(meas_sigma_deg * meas_sigma_deg), q_(jerk_psd), n_init_(std::max(1, init_measurements)), wraps_(wraps) {}
+AngleKalman::AngleKalman(double meas_sigma_deg, double jerk_psd, int init_measurements, bool wraps,
+                         double init_rate_sigma_deg_s, double init_accel_sigma_deg_s2)
+    : r_(meas_sigma_deg * meas_sigma_deg), q_(jerk_psd), n_init_(std::max(1, init_measurements)), wraps_(wraps) {
+  prior_precision_[0] = 0;
+  prior_precision_[1] = init_rate_sigma_deg_s > 0 ? 1 / (init_rate_sigma_deg_s * init_rate_sigma_deg_s) : 0;
+  prior_precision_[2] = init_accel_sigma_deg_s2 > 0 ? 1 / (init_accel_sigma_deg_s2 * init_accel_sigma_deg_s2) : 0;
+}
 
 void AngleKalman::reset() {
   init_ = false;
@@ -56,34 +61,37 @@ void AngleKalman::update(double t_s, double z) {
     first_.emplace_back(t_s, z);
     if (int(first_.size()) < n_init_) return;
     // Initial state from the first measurements (IV-C: "computed by differentiating the recent
-    // measurements"), as a least-squares polynomial in (t − t_last) of degree up to 2: angle,
-    // rate and acceleration at the last one, with their covariance r·(AᵀA)⁻¹. The difference
-    // quotient of noisy neighbours would start the rate tens of °/s off; a straight line (degree
-    // 1) lags behind a manoeuvre that is still accelerating, as when the horizon comes back
-    // during a pull-out, and its error then outlasts the initialisation.
+    // measurements"): a polynomial in (t − t_last) of degree up to 2 — angle, rate and
+    // acceleration at the last one — fitted by least squares, regularised by the zero-mean
+    // prior on rate and acceleration when one is given, with covariance the inverse of the
+    // normal matrix. The difference quotient of noisy neighbours alone would start the rate tens
+    // of °/s off; a straight line lags behind a manoeuvre that is still accelerating, as when the
+    // horizon comes back during a pull-out.
     const size_t n = first_.size();
     const double t_ref = first_[n - 1].first;
-    const int degree = n >= 3 ? 2 : int(n) - 1;
-    cv::Matx33d AtA = cv::Matx33d::zeros();
-    cv::Vec3d Atz(0, 0, 0);
+    const bool prior = prior_precision_[1] > 0 && prior_precision_[2] > 0;
+    const int degree = prior ? 2 : (n >= 3 ? 2 : int(n) - 1);
+    cv::Matx33d N = cv::Matx33d::zeros();  // normal matrix AᵀA/σ² + prior precision
+    cv::Vec3d b(0, 0, 0);
     for (const auto& [t, zz] : first_) {
       const double dt = t - t_ref;
       const double basis[3] = {1.0, dt, 0.5 * dt * dt};
       for (int i = 0; i <= degree; ++i) {
-        Atz[i] += basis[i] * zz;
-        for (int j = 0; j <= degree; ++j) AtA(i, j) += basis[i] * basis[j];
+        b[i] += basis[i] * zz / r_;
+        for (int j = 0; j <= degree; ++j) N(i, j) += basis[i] * basis[j] / r_;
       }
     }
-    for (int i = degree + 1; i < 3; ++i) AtA(i, i) = 1.0;  // unused terms: identity, state 0
+    for (int i = 0; i < 3; ++i) N(i, i) += prior_precision_[i];
+    for (int i = degree + 1; i < 3; ++i) N(i, i) = 1.0;  // unused terms: identity, state 0
     bool ok = true;
-    const cv::Matx33d C = AtA.inv(cv::DECOMP_SVD, &ok);
+    const cv::Matx33d C = N.inv(cv::DECOMP_SVD, &ok);
     x_ = {0, 0, 0};
-    const cv::Vec3d sol = C * Atz;
+    const cv::Vec3d sol = C * b;
     for (int i = 0; i <= degree; ++i) x_[size_t(i)] = sol[i];
     if (wraps_) x_[0] = wrap_deg_180(x_[0]);
     P_ = {{{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}};
     for (int i = 0; i <= degree; ++i)
-      for (int j = 0; j <= degree; ++j) P_[size_t(i)][size_t(j)] = r_ * C(i, j);
+      for (int j = 0; j <= degree; ++j) P_[size_t(i)][size_t(j)] = C(i, j);
     if (degree < 1) P_[1][1] = 1e4;  // rate unknown: (100 °/s)²
     if (degree < 2) P_[2][2] = 1e6;  // acceleration unknown: (1000 °/s²)²
     t_ = t_s;

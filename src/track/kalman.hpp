@@ -7,6 +7,8 @@
 //   F(dt)  = [[1, dt, dt²/2], [0, 1, dt], [0, 0, 1]]
 //   Q(dt)  = q·[[dt⁵/20, dt⁴/8, dt³/6], [dt⁴/8, dt³/3, dt²/2], [dt³/6, dt²/2, dt]]
 //   measure z = a + v, v ~ N(0, σ²)  (H = [1, 0, 0])
+//   init   x₀ = argmin Σ (z_k − a − ȧ·τ_k − ä·τ_k²/2)²/σ² + ȧ²/σ_ȧ² + ä²/σ_ä²  over the first
+//          measurements (τ_k = t_k − t_last), P₀ = the inverse of that quadratic form's Hessian
 // Roll wraps at ±180°: innovations and the stored angle are wrapped to (−180, 180].
 #pragma once
 
@@ -17,7 +19,9 @@ namespace horizon::track {
 
 class AngleKalman {
  public:
-  AngleKalman(double meas_sigma_deg, double jerk_psd, int init_measurements, bool wraps);
+  // Prior σ of the initial rate (deg/s) and acceleration (deg/s²); 0 = none (least squares).
+  AngleKalman(double meas_sigma_deg, double jerk_psd, int init_measurements, bool wraps,
+              double init_rate_sigma_deg_s = 0, double init_accel_sigma_deg_s2 = 0);
   bool initialised() const { return init_; }
   void reset();
   // Move the state to time t_s (no-op before initialisation).
@@ -34,6 +38,7 @@ class AngleKalman {
  private:
   double r_, q_;
   int n_init_;
+  double prior_precision_[3];  // 1/σ² of the initial angle (0: none), rate and acceleration
   bool wraps_;
   bool init_ = false;
   double t_ = 0;

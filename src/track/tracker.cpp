@@ -27,6 +27,11 @@ void KalmanParams::validate() const {
   if (!(roll_meas_sigma_deg > 0 && pitch_meas_sigma_deg > 0)) throw Error("kalman: measurement sigmas must be > 0");
   if (!(roll_jerk_psd > 0 && pitch_jerk_psd > 0)) throw Error("kalman: process noise must be > 0");
   if (init_measurements < 1 || init_measurements > 30) throw Error("kalman: init_measurements must be in [1, 30]");
+  if (!(init_rate_sigma_deg_s >= 0 && roll_init_accel_sigma_deg_s2 >= 0 && pitch_init_accel_sigma_deg_s2 >= 0))
+    throw Error("kalman: initial rate and acceleration sigmas must be >= 0 (0 = no prior)");
+  if (init_measurements < 3 && (init_rate_sigma_deg_s == 0 || roll_init_accel_sigma_deg_s2 == 0 ||
+                                pitch_init_accel_sigma_deg_s2 == 0))
+    throw Error("kalman: without a rate and acceleration prior the initial quadratic needs init_measurements >= 3");
 }
 void GaussianParams::validate() const {
   if (window < 1) throw Error("gaussian: window must be >= 1");
@@ -60,8 +65,10 @@ struct Tracker::Impl {
 
   explicit Impl(TrackerParams params)
       : p(std::move(params)),
-        kroll(p.kalman.roll_meas_sigma_deg, p.kalman.roll_jerk_psd, p.kalman.init_measurements, true),
-        kpitch(p.kalman.pitch_meas_sigma_deg, p.kalman.pitch_jerk_psd, p.kalman.init_measurements, false),
+        kroll(p.kalman.roll_meas_sigma_deg, p.kalman.roll_jerk_psd, p.kalman.init_measurements, true,
+              p.kalman.init_rate_sigma_deg_s, p.kalman.roll_init_accel_sigma_deg_s2),
+        kpitch(p.kalman.pitch_meas_sigma_deg, p.kalman.pitch_jerk_psd, p.kalman.init_measurements, false,
+               p.kalman.init_rate_sigma_deg_s, p.kalman.pitch_init_accel_sigma_deg_s2),
         groll(p.gaussian.window, p.gaussian.sigma, true),
         gpitch(p.gaussian.window, p.gaussian.sigma, false),
         ekf({p.gyro.rate_noise_deg_s * kD2R, p.gyro.bias_walk_deg_s_sqrt_s * kD2R, p.gyro.initial_bias_sigma_deg_s * kD2R,
