@@ -212,30 +212,31 @@ int run_compare(const CompareArgs& a) {
       if (n == 0) var[angle] = 1e300;
     }
   };
-  double best_q[2] = {0, 0}, best_var[2] = {1e300, 1e300};
-  for (int step = 0; step <= 16; ++step) {
-    const double q = std::pow(10.0, 2.0 + step / 4.0);
-    TrackerParams tp = replay_params;
-    tp.kalman.roll_jerk_psd = tp.kalman.pitch_jerk_psd = q;
-    double v[2];
-    replay_variance(tp, v);
-    for (int angle = 0; angle < 2; ++angle)
-      if (v[angle] < best_var[angle]) { best_var[angle] = v[angle]; best_q[angle] = q; }
-  }
+  // Per angle, the value among `values` (set on both angles by `set`) with the least variance.
+  auto sweep = [&](const std::vector<double>& values, const auto& set, double best[2], double best_var[2]) {
+    best_var[0] = best_var[1] = 1e300;
+    for (const double value : values) {
+      TrackerParams tp = replay_params;
+      set(tp.kalman, value);
+      double v[2];
+      replay_variance(tp, v);
+      for (int angle = 0; angle < 2; ++angle)
+        if (v[angle] < best_var[angle]) { best_var[angle] = v[angle]; best[angle] = value; }
+    }
+  };
+  std::vector<double> q_grid;
+  for (int step = 0; step <= 16; ++step) q_grid.push_back(std::pow(10.0, 2.0 + step / 4.0));
+  double best_q[2] = {0, 0}, best_var[2];
+  sweep(q_grid, [](KalmanParams& k, double q) { k.roll_jerk_psd = k.pitch_jerk_psd = q; }, best_q, best_var);
   std::printf("process noise with the least Kalman error variance on this run (at the raw sigma): "
               "--jerk-psd-roll %.3g --jerk-psd-pitch %.3g (variance %.4f, %.4f deg²)\n",
               best_q[0], best_q[1], best_var[0], best_var[1]);
-  double best_accel[2] = {0, 0}, best_accel_var[2] = {1e300, 1e300};
-  for (const double sigma : {3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 3000.0}) {
-    TrackerParams tp = replay_params;
-    tp.kalman.roll_jerk_psd = best_q[0];
-    tp.kalman.pitch_jerk_psd = best_q[1];
-    tp.kalman.roll_init_accel_sigma_deg_s2 = tp.kalman.pitch_init_accel_sigma_deg_s2 = sigma;
-    double v[2];
-    replay_variance(tp, v);
-    for (int angle = 0; angle < 2; ++angle)
-      if (v[angle] < best_accel_var[angle]) { best_accel_var[angle] = v[angle]; best_accel[angle] = sigma; }
-  }
+  replay_params.kalman.roll_jerk_psd = best_q[0];
+  replay_params.kalman.pitch_jerk_psd = best_q[1];
+  double best_accel[2] = {0, 0}, best_accel_var[2];
+  sweep({3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 3000.0},
+        [](KalmanParams& k, double sigma) { k.roll_init_accel_sigma_deg_s2 = k.pitch_init_accel_sigma_deg_s2 = sigma; },
+        best_accel, best_accel_var);
   std::printf("initial acceleration prior with the least variance at that process noise: "
               "--init-accel-sigma-roll %.3g --init-accel-sigma-pitch %.3g (variance %.4f, %.4f deg²)\n",
               best_accel[0], best_accel[1], best_accel_var[0], best_accel_var[1]);
