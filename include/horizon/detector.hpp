@@ -34,8 +34,8 @@ class Detector {
   virtual Detection detect(const cv::Mat& bgr8, const Line* prior) = 0;
   // The same into a caller's Detection, reusing its vectors and its sky_mask buffer (OpenCV's
   // output convention: a sky_mask header the caller kept is overwritten by the next frame).
-  // GHLD's default path then allocates nothing per frame at a steady frame size except inside
-  // OpenCV's LSD (bench/: allocs_per_frame); the base version just assigns detect()'s result.
+  // GHLD then allocates nothing per frame at a steady frame size (bench/: allocs_per_frame); the
+  // base version just assigns detect()'s result.
   virtual void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) { out = detect(bgr8, prior); }
   virtual std::string name() const = 0;
 };

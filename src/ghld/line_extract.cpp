@@ -107,7 +107,7 @@ void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWork
     int n = 0, x0 = W, y0 = H, x1 = -1, y1 = -1;
     ws.stack.clear();
     Bd[start] = to;
-    ws.stack.push_back(start);  // pixel indices; x and y are carried along with them below
+    ws.stack.push_back(start);  // pixel indices: boundary pixels are few, one division each
     while (!ws.stack.empty()) {
       const int i = ws.stack.back();
       ws.stack.pop_back();

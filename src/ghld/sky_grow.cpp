@@ -109,11 +109,4 @@ void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult
   write_mask();
 }
 
-cv::Mat grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, const SkyGrowParams& p) {
-  SkyGrowWorkspace ws;
-  cv::Mat mask;
-  grow_sky(seg, gray8, cas, p, ws, mask);
-  return mask;
-}
-
 }  // namespace horizon::ghld

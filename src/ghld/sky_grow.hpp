@@ -40,7 +40,5 @@ struct SkyGrowWorkspace {
 // into `mask` (its buffer is reused at a steady size).
 void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade,
               const SkyGrowParams& params, SkyGrowWorkspace& ws, cv::Mat& mask);
-cv::Mat grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade,
-                 const SkyGrowParams& params);
 
 }  // namespace horizon::ghld

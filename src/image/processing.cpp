@@ -15,6 +15,8 @@ std::string too_small_reason(cv::Size s) {
          std::to_string(kMinDetectSide) + "x" + std::to_string(kMinDetectSide) + " expected)";
 }
 
+namespace {
+// The output size of to_processing_size (the input's own when it is small enough).
 cv::Size processing_size(cv::Size input, int max_side) {
   const int longer = std::max(input.width, input.height);
   if (max_side <= 0 || longer <= max_side) return input;
@@ -22,6 +24,7 @@ cv::Size processing_size(cv::Size input, int max_side) {
   return {std::max(kMinDetectSide, int(std::lround(input.width * f))),
           std::max(kMinDetectSide, int(std::lround(input.height * f)))};
 }
+}  // namespace
 
 void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, DownscaleScratch& sc) {
   CV_Assert(in.type() == CV_8UC1 && size.width >= 1 && size.height >= 1 && size.width <= in.cols &&

@@ -29,9 +29,6 @@ struct DownscaleScratch {  // reused across frames
 const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out, DownscaleScratch& scratch);
 const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out);
 
-// The output size to_processing_size uses (the input's own when it is small enough).
-cv::Size processing_size(cv::Size input, int max_side);
-
 // Area-average downscale of a CV_8UC1 image to `size` (each side at most the input's).
 void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, DownscaleScratch& scratch);
 

@@ -20,38 +20,20 @@ void EdgeRefineParams::validate() const {
 }
 
 namespace {
+// Between columns x0, x1 of rows r0, r1 at fractions (fx, fy).
+inline float bilinear(const uint8_t* r0, const uint8_t* r1, int x0, int x1, double fx, double fy) {
+  return float((r0[x0] * (1 - fx) + r0[x1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x1] * fx) * fy);
+}
 inline float sample(const cv::Mat& g, double x, double y) {  // bilinear, clamped
   x = std::clamp(x, 0.0, double(g.cols - 1));
   y = std::clamp(y, 0.0, double(g.rows - 1));
   const int x0 = std::min(int(x), g.cols - 2 < 0 ? 0 : g.cols - 2), y0 = std::min(int(y), g.rows - 2 < 0 ? 0 : g.rows - 2);
   const int x1 = std::min(x0 + 1, g.cols - 1), y1 = std::min(y0 + 1, g.rows - 1);
-  const double fx = x - x0, fy = y - y0;
-  const uint8_t* r0 = g.ptr<uint8_t>(y0);
-  const uint8_t* r1 = g.ptr<uint8_t>(y1);
-  return float((r0[x0] * (1 - fx) + r0[x1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x1] * fx) * fy);
+  return bilinear(g.ptr<uint8_t>(y0), g.ptr<uint8_t>(y1), x0, x1, x - x0, y - y0);
 }
-// The element of rank n/2 (what std::nth_element would place there), by Hoare/Wirth selection:
-// on the few dozen samples of a profile end it is about twice as fast as the introselect.
 double median_inplace(std::vector<float>& v) {
-  float* a = v.data();
-  const long k = long(v.size() / 2);
-  long lo = 0, hi = long(v.size()) - 1;
-  while (lo < hi) {
-    const float pivot = a[k];
-    long i = lo, j = hi;
-    do {
-      while (a[i] < pivot) ++i;
-      while (pivot < a[j]) --j;
-      if (i <= j) {
-        std::swap(a[i], a[j]);
-        ++i;
-        --j;
-      }
-    } while (i <= j);
-    if (j < k) lo = i;
-    if (k < i) hi = j;
-  }
-  return a[k];
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
 }
 }  // namespace
 
@@ -89,16 +71,12 @@ void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::P
     if (std::min(x_first, x_last) >= 0 && std::max(x_first, x_last) < g.cols - 1 && std::min(y_first, y_last) >= 0 &&
         std::max(y_first, y_last) < g.rows - 1) {
       // The whole profile inside the image (the usual case): bilinear without clamping.
-      const uint8_t* base = g.data;
-      const size_t step = g.step;
       for (int k = 0; k <= n_steps; ++k) {
         const double t = R - k * (2 * R / n_steps);
         const double x = q.x + t * n.x, y = q.y + t * n.y;
         const int x0 = int(x), y0 = int(y);
-        const double fx = x - x0, fy = y - y0;
-        const uint8_t* r0 = base + size_t(y0) * step + x0;
-        const uint8_t* r1 = r0 + step;
-        prof[size_t(k)] = float((r0[0] * (1 - fx) + r0[1] * fx) * (1 - fy) + (r1[0] * (1 - fx) + r1[1] * fx) * fy);
+        const uint8_t* r0 = g.ptr<uint8_t>(y0);
+        prof[size_t(k)] = bilinear(r0, r0 + g.step, x0, x0 + 1, x - x0, y - y0);
       }
     } else {
       for (int k = 0; k <= n_steps; ++k) {
