@@ -25,6 +25,66 @@ cv::Mat sky_over_ground(int W, int H, int ramp, uint64_t seed = 3) {
     }
   return g;
 }
+
+// The algorithm as the paper and [28] state it, without any of the speed work: every edge with
+// its weight in a list, a stable sort by weight, every edge visited in the main loop and again
+// in the post-processing, a plain union-find. The fast implementation (counting sort in two
+// halves, the main loop stopping once no threshold can be met, the post-processing over the
+// rejected edges only) must give exactly these labels.
+cv::Mat reference_segmentation(const cv::Mat& g, const SegmentParams& p) {
+  const int W = g.cols, H = g.rows;
+  const int h = (p.d_n - 1) / 2, t = p.d_n - 1 - h;
+  auto I = [&](int x, int y) { return int(g.at<uint8_t>(std::clamp(y, 0, H - 1), std::clamp(x, 0, W - 1))); };
+  struct Edge { int w; uint32_t a, b; };
+  std::vector<Edge> edges;
+  const int dxs[4] = {1, 0, 1, 1}, dys[4] = {0, 1, 1, -1};
+  for (int y = 0; y < H; ++y)
+    for (int dir = 0; dir < (p.eight_connected ? 4 : 2); ++dir)
+      for (int x = 0; x < W; ++x) {
+        const int dx = dxs[dir], dy = dys[dir], qx = x + dx, qy = y + dy;
+        if (qx >= W || qy < 0 || qy >= H) continue;
+        const int w = std::abs(I(x - h * dx, y - h * dy) - I(qx + t * dx, qy + t * dy));
+        edges.push_back({w, uint32_t(y * W + x), uint32_t(qy * W + qx)});
+      }
+  std::stable_sort(edges.begin(), edges.end(), [](const Edge& l, const Edge& r) { return l.w < r.w; });
+  const size_t N = size_t(W) * size_t(H);
+  std::vector<uint32_t> parent(N), size(N, 1);
+  std::vector<float> int_w(N, 0.f), sum_w(N, 0.f), sum_i(N);
+  for (size_t i = 0; i < N; ++i) { parent[i] = uint32_t(i); sum_i[i] = float(g.data[i]); }
+  auto find = [&](uint32_t x) { while (parent[x] != x) x = parent[x]; return x; };
+  const float k = float(p.k), b = float(p.b);
+  auto tau = [&](uint32_t r) { return int_w[r] + k / float(size[r]) + b; };
+  auto mean_i = [&](uint32_t r) { return sum_i[r] / float(size[r]); };
+  auto mean_w = [&](uint32_t r) { return size[r] > 1 ? sum_w[r] / float(size[r] - 1) : 0.f; };
+  auto join = [&](uint32_t ra, uint32_t rb, float w) {
+    if (size[ra] < size[rb]) std::swap(ra, rb);
+    parent[rb] = ra;
+    size[ra] += size[rb];
+    int_w[ra] = std::max({int_w[ra], int_w[rb], w});
+    sum_w[ra] += sum_w[rb] + w;
+    sum_i[ra] += sum_i[rb];
+  };
+  for (const Edge& e : edges) {
+    const uint32_t ra = find(e.a), rb = find(e.b);
+    const float w = float(e.w);
+    if (ra != rb && w < std::min(tau(ra), tau(rb)) && std::fabs(mean_i(ra) - mean_i(rb)) < float(p.thr_i) &&
+        std::fabs(mean_w(ra) - mean_w(rb)) < float(p.thr_w))
+      join(ra, rb, w);
+  }
+  for (const Edge& e : edges) {
+    const uint32_t ra = find(e.a), rb = find(e.b);
+    if (ra != rb && (size[ra] < uint32_t(p.thr_s) || size[rb] < uint32_t(p.thr_s))) join(ra, rb, float(e.w));
+  }
+  cv::Mat labels(H, W, CV_32S);
+  std::vector<int> label_of(N, -1);
+  int next = 0;
+  for (size_t i = 0; i < N; ++i) {
+    int& l = label_of[find(uint32_t(i))];
+    if (l < 0) l = next++;
+    labels.at<int32_t>(int(i / size_t(W)), int(i % size_t(W))) = l;
+  }
+  return labels;
+}
 }  // namespace
 
 TEST(Segment, UniformImageIsOneComponent) {
@@ -112,6 +172,38 @@ TEST(Segment, WorkspaceReuseGivesIdenticalResults) {
   const auto a3 = segment_graph(a, SegmentParams{}, ws);
   EXPECT_EQ(a3.labels.data, buffer);
   EXPECT_EQ(cv::countNonZero(segment_graph(a, SegmentParams{}).labels != a3.labels), 0);
+}
+
+TEST(Segment, SameLabelsAsTheStraightforwardAlgorithm) {
+  // Rendered-like and noise images, odd sizes (the two scatter halves differ by a row), tiny
+  // ones, and parameter sets where the main loop stops early or never does.
+  std::vector<cv::Mat> images = {sky_over_ground(160, 100, 10, 1), sky_over_ground(97, 61, 0, 2),
+                                 sky_over_ground(33, 7, 3, 3), sky_over_ground(5, 1, 0, 4)};
+  for (uint64_t seed : {5u, 6u}) {
+    cv::Mat noise(51, 77, CV_8U);
+    cv::RNG(seed).fill(noise, cv::RNG::UNIFORM, 0, 256);
+    cv::GaussianBlur(noise, noise, {5, 5}, seed == 5 ? 0.8 : 2.0);
+    images.push_back(noise);
+  }
+  std::vector<SegmentParams> params(5);
+  params[1].d_n = 1;
+  params[2].k = 0;
+  params[2].b = 0;  // every threshold is Int(C): weight-0 edges cannot merge, the loop stops at once
+  params[3].k = 400;
+  params[3].b = 40;  // thresholds far above every weight: the main loop never stops early
+  params[3].thr_w = 300;
+  params[4].eight_connected = false;
+  params[4].thr_s = 1;
+  SegmentWorkspace ws;
+  for (size_t i = 0; i < images.size(); ++i)
+    for (size_t j = 0; j < params.size(); ++j) {
+      const cv::Mat expected = reference_segmentation(images[i], params[j]);
+      const Segmentation got = segment_graph(images[i], params[j], ws);
+      double max_label = 0;
+      cv::minMaxLoc(expected, nullptr, &max_label);
+      EXPECT_EQ(got.count, int(max_label) + 1) << "image " << i << ", parameters " << j;
+      EXPECT_EQ(cv::countNonZero(got.labels != expected), 0) << "image " << i << ", parameters " << j;
+    }
 }
 
 TEST(Segment, RejectsInvalidParameters) {

@@ -57,17 +57,29 @@ void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWo
   ws.tmp.resize(2 * size_t(X) * size_t(Y));
   float* rows = ws.tmp.data();
   float* blurred = rows + size_t(X) * size_t(Y);
+  // Row pass. Each output is the taps' sum in tap order (as a per-pixel loop would add them),
+  // but accumulated tap by tap over the whole row: the additions of neighbouring pixels are
+  // independent, so the inner loop vectorises instead of waiting on one running sum.
+  ws.row_in.resize(size_t(X));
+  float* r = ws.row_in.data();
+  const int x_lo = std::min(h, X), x_hi = std::max(x_lo, X - h);  // [x_lo, x_hi): no reflection
   for (int y = 0; y < Y; ++y) {
-    const uint8_t* r = in.ptr<uint8_t>(y);
+    const uint8_t* in_row = in.ptr<uint8_t>(y);
+    for (int x = 0; x < X; ++x) r[x] = float(in_row[x]);
     float* o = rows + size_t(y) * size_t(X);
-    for (int x = 0; x < X; ++x) {
-      float sum = 0;
-      if (x >= h && x + h < X)
-        for (int i = 0; i < n; ++i) sum += ws.kernel[size_t(i)] * r[x + i - h];
-      else
-        for (int i = 0; i < n; ++i) sum += ws.kernel[size_t(i)] * r[reflect101(x + i - h, X)];
-      o[x] = sum;
+    for (int x = x_lo; x < x_hi; ++x) o[x] = 0.f;
+    for (int i = 0; i < n; ++i) {
+      const float k = ws.kernel[size_t(i)];
+      const float* src = r + (i - h);
+      for (int x = x_lo; x < x_hi; ++x) o[x] += k * src[x];
     }
+    auto border = [&](int x) {
+      float sum = 0;
+      for (int i = 0; i < n; ++i) sum += ws.kernel[size_t(i)] * r[reflect101(x + i - h, X)];
+      o[x] = sum;
+    };
+    for (int x = 0; x < x_lo; ++x) border(x);
+    for (int x = x_hi; x < X; ++x) border(x);
   }
   for (int y = 0; y < Y; ++y) {
     float* o = blurred + size_t(y) * size_t(X);
@@ -88,6 +100,9 @@ void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWo
     if (i0 < 0) { i0 = 0; f = 0; }
     if (i0 >= size_in - 1) { i0 = size_in - 1; f = 0; }
   };
+  ws.col_x0.resize(size_t(W));
+  ws.col_fx.resize(size_t(W));
+  for (int x = 0; x < W; ++x) source(x, X, scale, ws.col_x0[size_t(x)], ws.col_fx[size_t(x)]);
   for (int y = 0; y < H; ++y) {
     int y0;
     float fy;
@@ -96,9 +111,8 @@ void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWo
     const float* r1 = blurred + size_t(std::min(y0 + 1, Y - 1)) * size_t(X);
     float* o = ws.scaled.data() + size_t(y) * size_t(W);
     for (int x = 0; x < W; ++x) {
-      int x0;
-      float fx;
-      source(x, X, scale, x0, fx);
+      const int x0 = ws.col_x0[size_t(x)];
+      const float fx = ws.col_fx[size_t(x)];
       const int x1 = std::min(x0 + 1, X - 1);
       const float v = (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]);
       o[x] = round_nonnegative(v);

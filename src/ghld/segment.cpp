@@ -36,14 +36,15 @@ constexpr int kDy[4] = {0, 1, 1, -1};
 
 // The d_n-spaced weight of every edge of one direction that stays in the image, written at its
 // pixel p in `wd` (row-major) and counted in `hist` (weights are in [0, 255]).
-void edge_weights_of_direction(const cv::Mat& g, int d_n, int dir, uint8_t* wd, uint32_t* hist) {
+void edge_weights_of_direction(const cv::Mat& g, int d_n, int dir, int y_begin, int y_end, uint8_t* wd,
+                               uint32_t* hist) {
   const int W = g.cols, H = g.rows;
   const int h = (d_n - 1) / 2;  // samples at p − h·e and q + (d_n − 1 − h)·e
   const int t = d_n - 1 - h;
   const int dx = kDx[dir], dy = kDy[dir];
   // Four interleaved histograms: consecutive equal weights (flat sky) do not wait on each other.
   uint32_t hist4[4][256] = {};
-  for (int y = 0; y < H; ++y) {
+  for (int y = y_begin; y < y_end; ++y) {
     const int qy = y + dy;
     if (qy < 0 || qy >= H) continue;
     const uint8_t* r0 = g.ptr<uint8_t>(std::clamp(y - h * dy, 0, H - 1));
@@ -75,6 +76,128 @@ void edge_weights_of_direction(const cv::Mat& g, int d_n, int dir, uint8_t* wd, 
   for (int w = 0; w < 256; ++w) hist[w] += hist4[0][w] + hist4[1][w] + hist4[2][w] + hist4[3][w];
 }
 
+// Stage 1's union-find over the sorted edges, the post-processing and the labelling. Returns
+// the number of labels. (16-bit parent pointers below 2^16 pixels, so that the forest fits the
+// first-level cache, measured no faster.)
+int32_t merge_components(const cv::Mat& gray8, const SegmentParams& p, SegmentWorkspace& ws,
+                         const uint32_t* count, const uint32_t* edges, size_t n_edges, const int64_t* q_offset) {
+  const int W = gray8.cols, H = gray8.rows;
+  const uint32_t N = uint32_t(W) * uint32_t(H);
+  ws.parent.resize(N);
+  uint32_t* parent = ws.parent.data();
+  // --- Union-find. Each root carries the statistics of criterion (1) and, precomputed when it
+  // changes (at most N − 1 times, against 4N edge visits), the three quantities the criterion
+  // compares: MInt's half τ-term Int(C) + k/|C| + b (2), MnI(C) and MnW(C).
+  ws.node.resize(N);
+  ws.sums.resize(N);
+  SegmentWorkspace::Node* node = ws.node.data();
+  SegmentWorkspace::Sums* sums = ws.sums.data();
+  const float k = float(p.k), b = float(p.b), thr_i = float(p.thr_i), thr_w = float(p.thr_w);
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* r = gray8.ptr<uint8_t>(y);
+    const uint32_t base = uint32_t(y) * uint32_t(W);
+    for (int x = 0; x < W; ++x) {
+      parent[base + x] = base + x;
+      sums[base + x] = {0.f, 0.f, float(r[x])};
+      node[base + x] = {0.f + k / 1.f + b, float(r[x]), 0.f, 1u};
+    }
+  }
+  // ra, rb roots; w = merging edge weight. Returns the merged component's root.
+  auto join = [&](uint32_t ra, uint32_t rb, float w) {
+    if (node[ra].size < node[rb].size) std::swap(ra, rb);
+    parent[rb] = ra;
+    SegmentWorkspace::Node& A = node[ra];
+    SegmentWorkspace::Sums& SA = sums[ra];
+    const SegmentWorkspace::Sums& SB = sums[rb];
+    A.size += node[rb].size;
+    SA.int_w = std::max({SA.int_w, SB.int_w, w});
+    SA.sum_w += SB.sum_w + w;
+    SA.sum_i += SB.sum_i;
+    A.tau = SA.int_w + k / float(A.size) + b;
+    A.mean_i = SA.sum_i / float(A.size);
+    A.mean_w = A.size > 1 ? SA.sum_w / float(A.size - 1) : 0.f;
+    return ra;
+  };
+  auto endpoints = [&](uint32_t e, uint32_t& a, uint32_t& q) {
+    a = e >> 2;
+    q = uint32_t(int64_t(a) + q_offset[e & 3u]);
+  };
+
+  // Edges that join two components but fail the criterion are kept, in order, for the
+  // post-processing: every other edge lies inside one component for good.
+  ws.rejected.resize(n_edges);
+  uint32_t* rejected = ws.rejected.data();
+  uint32_t* rejected_end = ws.rejected_end.data();  // per weight
+  uint32_t n_rejected = 0;
+  // No component's threshold Int(C) + k/|C| + b has ever exceeded max_tau, and only a merge can
+  // raise it. From the first weight at or above it no edge can pass line 1 of (1), so no merge
+  // happens any more: the main loop stops there and the post-processing takes the remaining
+  // edges straight from the sorted list (15–20 % of them on the dev frames, visited once
+  // instead of twice). The result is the same as visiting them.
+  float max_tau = k + b;
+  int first_unmergeable = 256;
+  for (int wi = 0; wi < 256; ++wi) {
+    const float w = float(wi);  // Dif(Cm, Cn): edges come in ascending order
+    if (w >= max_tau) {
+      first_unmergeable = wi;
+      break;
+    }
+    for (uint32_t e = wi == 0 ? 0 : count[wi - 1], end = count[wi]; e < end; ++e) {
+      uint32_t a, q;
+      endpoints(edges[e], a, q);
+      const uint32_t ra = find_root(parent, a), rb = find_root(parent, q);
+      if (ra == rb) continue;
+      const SegmentWorkspace::Node& A = node[ra];
+      const SegmentWorkspace::Node& B = node[rb];
+      if (w < std::min(A.tau, B.tau) &&                    // eq. (1), line 1 with (2)
+          std::fabs(A.mean_i - B.mean_i) < thr_i &&        // eq. (1), line 2
+          std::fabs(A.mean_w - B.mean_w) < thr_w) {        // eq. (1), line 3
+        max_tau = std::max(max_tau, node[join(ra, rb, w)].tau);
+      } else {
+        rejected[n_rejected++] = edges[e];
+      }
+    }
+    rejected_end[wi] = n_rejected;
+  }
+
+  // --- Post-processing: merge components smaller than ThrS across their lightest edge.
+  if (p.thr_s > 1) {
+    const uint32_t thr_s = uint32_t(p.thr_s);
+    for (int wi = 0; wi < 256; ++wi) {
+      const float w = float(wi);
+      // Below first_unmergeable: the edges the main loop rejected; from it on: all edges.
+      const bool visited = wi < first_unmergeable;
+      const uint32_t* list = visited ? rejected : edges;
+      const uint32_t begin = visited ? (wi == 0 ? 0 : rejected_end[wi - 1]) : (wi == 0 ? 0 : count[wi - 1]);
+      const uint32_t end = visited ? rejected_end[wi] : count[wi];
+      for (uint32_t e = begin; e < end; ++e) {
+        uint32_t a, q;
+        endpoints(list[e], a, q);
+        const uint32_t ra = find_root(parent, a), rb = find_root(parent, q);
+        if (ra != rb && (node[ra].size < thr_s || node[rb].size < thr_s)) join(ra, rb, w);
+      }
+    }
+  }
+
+  // --- Compact labels, numbered in raster order of first appearance.
+  ws.labels.create(H, W, CV_32S);
+  ws.root_to_label.resize(N);
+  int32_t* root_to_label = ws.root_to_label.data();
+  std::fill(root_to_label, root_to_label + N, -1);
+  int32_t next = 0;
+  for (int y = 0; y < H; ++y) {
+    int32_t* L = ws.labels.ptr<int32_t>(y);
+    const uint32_t base = uint32_t(y) * uint32_t(W);
+    for (int x = 0; x < W; ++x) {
+      const uint32_t r = find_root(parent, base + x);
+      int32_t& lab = root_to_label[r];
+      if (lab < 0) lab = next++;
+      L[x] = lab;
+    }
+  }
+  return next;
+}
+
 }  // namespace
 
 Segmentation segment_graph(const cv::Mat& gray8, const SegmentParams& p, SegmentWorkspace& ws) {
@@ -93,127 +216,70 @@ Segmentation segment_graph(const cv::Mat& gray8, const SegmentParams& p, Segment
   // generated direction by direction, row-major within a direction, and the sort is stable, so
   // the visiting order (and the result) does not depend on anything but the image. An edge is
   // one 32-bit word: pixel index << 2 | direction; the weight is implied by its bucket.
-  ws.count.assign(257, 0);
+  // The scatter below runs the top and the bottom half of the image side by side: two
+  // independent chains of bucket-cursor increments instead of one (flat sky repeats a weight,
+  // and each increment would otherwise wait for the previous one). So each half has its own
+  // histogram; within a bucket the top half's edges still precede the bottom half's.
+  const int y_mid = H / 2;
+  ws.count.assign(2 * 257, 0);
   ws.rejected_end.resize(256);
-  uint32_t* count = ws.count.data();
+  uint32_t* count = ws.count.data();           // all edges: count[w] = end of bucket w − 1 ...
+  uint32_t* count_bottom = count + 257;        // the bottom half's share of each bucket
   ws.weight.resize(size_t(N) * ndir);
-  size_t n_edges = 0;
-  for (int dir = 0; dir < ndir; ++dir)
-    edge_weights_of_direction(gray8, p.d_n, dir, ws.weight.data() + size_t(dir) * N, count + 1);
-  for (int i = 1; i < 257; ++i) count[i] += count[i - 1];
-  n_edges = count[256];
+  for (int dir = 0; dir < ndir; ++dir) {
+    uint8_t* wd = ws.weight.data() + size_t(dir) * N;
+    edge_weights_of_direction(gray8, p.d_n, dir, 0, y_mid, wd, count + 1);
+    edge_weights_of_direction(gray8, p.d_n, dir, y_mid, H, wd, count_bottom + 1);
+  }
+  // Bucket starts: cursor_top[w] = start of bucket w, cursor_bottom[w] = where its bottom-half
+  // edges begin. count[] becomes the bucket ends once the scatter has run.
+  uint32_t cursor_bottom[256];
+  {
+    uint32_t start = 0;
+    for (int w = 0; w < 256; ++w) {
+      const uint32_t n_top = count[w + 1], n_bottom = count_bottom[w + 1];
+      count[w] = start;  // the top half's cursor
+      cursor_bottom[w] = start + n_top;
+      start += n_top + n_bottom;
+    }
+    count[256] = start;
+  }
+  const size_t n_edges = count[256];
   ws.edges.resize(n_edges);
   uint32_t* edges = ws.edges.data();
   // Scatter row by row, the directions of a row in turn (the order of the original loop).
-  for (int y = 0; y < H; ++y) {
-    const uint32_t base = uint32_t(y) * uint32_t(W);
+  auto row_edges = [&](int y, int dir) {  // edges of direction dir leaving row y
+    const int qy = y + kDy[dir];
+    return qy < 0 || qy >= H ? 0 : W - kDx[dir];
+  };
+  const int n_bottom_rows = H - y_mid;  // ≥ y_mid
+  for (int i = 0; i < n_bottom_rows; ++i) {
+    const int yt = i, yb = y_mid + i;
+    const bool has_top = i < y_mid;
+    const uint32_t base_t = uint32_t(yt) * uint32_t(W), base_b = uint32_t(yb) * uint32_t(W);
     for (int dir = 0; dir < ndir; ++dir) {
-      const int qy = y + kDy[dir];
-      if (qy < 0 || qy >= H) continue;
-      const uint8_t* wd = ws.weight.data() + size_t(dir) * N + base;
-      const int xmax = W - kDx[dir];
-      for (int x = 0; x < xmax; ++x) edges[count[wd[x]]++] = ((base + uint32_t(x)) << 2) | uint32_t(dir);
+      const uint8_t* wt = ws.weight.data() + size_t(dir) * N + base_t;
+      const uint8_t* wb = ws.weight.data() + size_t(dir) * N + base_b;
+      const int nt = has_top ? row_edges(yt, dir) : 0, nb = row_edges(yb, dir);
+      const int both = std::min(nt, nb);
+      int x = 0;
+      for (; x < both; ++x) {
+        edges[count[wt[x]]++] = ((base_t + uint32_t(x)) << 2) | uint32_t(dir);
+        edges[cursor_bottom[wb[x]]++] = ((base_b + uint32_t(x)) << 2) | uint32_t(dir);
+      }
+      for (int xt = x; xt < nt; ++xt) edges[count[wt[xt]]++] = ((base_t + uint32_t(xt)) << 2) | uint32_t(dir);
+      for (int xb = x; xb < nb; ++xb) edges[cursor_bottom[wb[xb]]++] = ((base_b + uint32_t(xb)) << 2) | uint32_t(dir);
     }
   }
+  // The top half's cursors now stop where the bottom half's edges begin; the bottom half's
+  // cursors at the bucket ends.
+  for (int w = 0; w < 256; ++w) count[w] = cursor_bottom[w];
   // After the scatter count[w] is the end of bucket w: bucket w spans [count[w-1], count[w]).
 
-  // --- Union-find. Each root carries the statistics of criterion (1) and, precomputed when it
-  // changes (at most N − 1 times, against 4N edge visits), the three quantities the criterion
-  // compares: MInt's half τ-term Int(C) + k/|C| + b (2), MnI(C) and MnW(C).
-  ws.parent.resize(N);
-  ws.node.resize(N);
-  ws.sums.resize(N);
-  uint32_t* parent = ws.parent.data();
-  SegmentWorkspace::Node* node = ws.node.data();
-  SegmentWorkspace::Sums* sums = ws.sums.data();
-  const float k = float(p.k), b = float(p.b), thr_i = float(p.thr_i), thr_w = float(p.thr_w);
-  for (int y = 0; y < H; ++y) {
-    const uint8_t* r = gray8.ptr<uint8_t>(y);
-    const uint32_t base = uint32_t(y) * uint32_t(W);
-    for (int x = 0; x < W; ++x) {
-      parent[base + x] = base + x;
-      sums[base + x] = {0.f, 0.f, float(r[x])};
-      node[base + x] = {0.f + k / 1.f + b, float(r[x]), 0.f, 1u};
-    }
-  }
-  auto join = [&](uint32_t ra, uint32_t rb, float w) {  // ra, rb roots; w = merging edge weight
-    if (node[ra].size < node[rb].size) std::swap(ra, rb);
-    parent[rb] = ra;
-    SegmentWorkspace::Node& A = node[ra];
-    SegmentWorkspace::Sums& SA = sums[ra];
-    const SegmentWorkspace::Sums& SB = sums[rb];
-    A.size += node[rb].size;
-    SA.int_w = std::max({SA.int_w, SB.int_w, w});
-    SA.sum_w += SB.sum_w + w;
-    SA.sum_i += SB.sum_i;
-    A.tau = SA.int_w + k / float(A.size) + b;
-    A.mean_i = SA.sum_i / float(A.size);
-    A.mean_w = A.size > 1 ? SA.sum_w / float(A.size - 1) : 0.f;
-  };
-  auto endpoints = [&](uint32_t e, uint32_t& a, uint32_t& q) {
-    a = e >> 2;
-    q = uint32_t(int64_t(a) + q_offset[e & 3u]);
-  };
-
-  // Edges that join two components but fail the criterion are kept, in order, for the
-  // post-processing: every other edge lies inside one component for good.
-  ws.rejected.resize(n_edges);
-  uint32_t* rejected = ws.rejected.data();
-  uint32_t* rejected_end = ws.rejected_end.data();  // per weight
-  uint32_t n_rejected = 0;
-  for (int wi = 0; wi < 256; ++wi) {
-    const float w = float(wi);  // Dif(Cm, Cn): edges come in ascending order
-    for (uint32_t e = wi == 0 ? 0 : count[wi - 1], end = count[wi]; e < end; ++e) {
-      uint32_t a, q;
-      endpoints(edges[e], a, q);
-      const uint32_t ra = find_root(parent, a), rb = find_root(parent, q);
-      if (ra == rb) continue;
-      const SegmentWorkspace::Node& A = node[ra];
-      const SegmentWorkspace::Node& B = node[rb];
-      if (w < std::min(A.tau, B.tau) &&                    // eq. (1), line 1 with (2)
-          std::fabs(A.mean_i - B.mean_i) < thr_i &&        // eq. (1), line 2
-          std::fabs(A.mean_w - B.mean_w) < thr_w) {        // eq. (1), line 3
-        join(ra, rb, w);
-      } else {
-        rejected[n_rejected++] = edges[e];
-      }
-    }
-    rejected_end[wi] = n_rejected;
-  }
-
-  // --- Post-processing: merge components smaller than ThrS across their lightest edge.
-  if (p.thr_s > 1) {
-    const uint32_t thr_s = uint32_t(p.thr_s);
-    for (int wi = 0; wi < 256; ++wi) {
-      const float w = float(wi);
-      for (uint32_t e = wi == 0 ? 0 : rejected_end[wi - 1], end = rejected_end[wi]; e < end; ++e) {
-        uint32_t a, q;
-        endpoints(rejected[e], a, q);
-        const uint32_t ra = find_root(parent, a), rb = find_root(parent, q);
-        if (ra != rb && (node[ra].size < thr_s || node[rb].size < thr_s)) join(ra, rb, w);
-      }
-    }
-  }
-
-  // --- Compact labels, numbered in raster order of first appearance.
-  ws.labels.create(H, W, CV_32S);
-  ws.root_to_label.resize(N);
-  int32_t* root_to_label = ws.root_to_label.data();
-  std::fill(root_to_label, root_to_label + N, -1);
-  int next = 0;
-  for (int y = 0; y < H; ++y) {
-    int32_t* L = ws.labels.ptr<int32_t>(y);
-    const uint32_t base = uint32_t(y) * uint32_t(W);
-    for (int x = 0; x < W; ++x) {
-      const uint32_t r = find_root(parent, base + x);
-      int32_t& lab = root_to_label[r];
-      if (lab < 0) lab = next++;
-      L[x] = lab;
-    }
-  }
+  const int32_t n_labels = merge_components(gray8, p, ws, count, edges, n_edges, q_offset);
   Segmentation out;
   out.labels = ws.labels;  // shares the workspace's buffer: valid until the next call with ws
-  out.count = next;
+  out.count = n_labels;
   return out;
 }
 
