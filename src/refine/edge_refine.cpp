@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#ifdef __SSE2__
+#include <emmintrin.h>  // part of every x86-64
+#endif
 
 namespace horizon::refine {
 
@@ -32,6 +35,45 @@ inline float sample(const cv::Mat& g, double x, double y) {  // bilinear, clampe
   const int x1 = std::min(x0 + 1, g.cols - 1), y1 = std::min(y0 + 1, g.rows - 1);
   return bilinear(g.ptr<uint8_t>(y0), g.ptr<uint8_t>(y1), x0, x1, x - x0, y - y0);
 }
+// prof[k] = bilinear sample at q + (R − k·2R/n_steps)·n, k = 0 … n_steps, every sample and its
+// 2×2 neighbourhood inside g. The arithmetic is bilinear()'s in double, per SSE2 lane where
+// there is SSE2 (every x86-64), the same scalar loop elsewhere: identical values either way.
+void sample_profile_inside(const cv::Mat& g, cv::Point2d q, cv::Point2d n, double R, int n_steps, float* prof) {
+  const double step = 2 * R / n_steps;
+  int k = 0;
+#ifdef __SSE2__
+  const __m128d vR = _mm_set1_pd(R), vstep = _mm_set1_pd(step), one = _mm_set1_pd(1.0);
+  const __m128d qx = _mm_set1_pd(q.x), qy = _mm_set1_pd(q.y), nx = _mm_set1_pd(n.x), ny = _mm_set1_pd(n.y);
+  const size_t row_step = g.step;
+  const uint8_t* data = g.data;
+  for (; k + 1 <= n_steps; k += 2) {
+    const __m128d kk = _mm_set_pd(double(k + 1), double(k));
+    const __m128d t = _mm_sub_pd(vR, _mm_mul_pd(kk, vstep));
+    const __m128d x = _mm_add_pd(qx, _mm_mul_pd(t, nx)), y = _mm_add_pd(qy, _mm_mul_pd(t, ny));
+    const __m128i xi = _mm_cvttpd_epi32(x), yi = _mm_cvttpd_epi32(y);  // int(): x, y ≥ 0 here
+    const __m128d fx = _mm_sub_pd(x, _mm_cvtepi32_pd(xi)), fy = _mm_sub_pd(y, _mm_cvtepi32_pd(yi));
+    const int x0a = _mm_cvtsi128_si32(xi), x0b = _mm_cvtsi128_si32(_mm_shuffle_epi32(xi, 1));
+    const int y0a = _mm_cvtsi128_si32(yi), y0b = _mm_cvtsi128_si32(_mm_shuffle_epi32(yi, 1));
+    const uint8_t* ra = data + size_t(y0a) * row_step + x0a;
+    const uint8_t* rb = data + size_t(y0b) * row_step + x0b;
+    const __m128d p00 = _mm_set_pd(rb[0], ra[0]), p01 = _mm_set_pd(rb[1], ra[1]);
+    const __m128d p10 = _mm_set_pd(rb[row_step], ra[row_step]), p11 = _mm_set_pd(rb[row_step + 1], ra[row_step + 1]);
+    const __m128d gx = _mm_sub_pd(one, fx), gy = _mm_sub_pd(one, fy);
+    const __m128d top = _mm_add_pd(_mm_mul_pd(p00, gx), _mm_mul_pd(p01, fx));
+    const __m128d bottom = _mm_add_pd(_mm_mul_pd(p10, gx), _mm_mul_pd(p11, fx));
+    const __m128 v = _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(top, gy), _mm_mul_pd(bottom, fy)));
+    _mm_storel_pi(reinterpret_cast<__m64*>(prof + k), v);
+  }
+#endif
+  for (; k <= n_steps; ++k) {
+    const double t = R - k * step;
+    const double x = q.x + t * n.x, y = q.y + t * n.y;
+    const int x0 = int(x), y0 = int(y);
+    const uint8_t* r0 = g.ptr<uint8_t>(y0);
+    prof[k] = bilinear(r0, r0 + g.step, x0, x0 + 1, x - x0, y - y0);
+  }
+}
+
 // The upper median v[n/2] of the sorted values, as std::nth_element would leave it there. For
 // the short profile tails (38 values at 480 px) by counting ranks: the value with fewer than
 // n/2 values below it and more than n/2 at or below it. The candidates are tried from the
@@ -92,14 +134,9 @@ void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::P
     const double x_last = q.x - R * n.x, y_last = q.y - R * n.y;
     if (std::min(x_first, x_last) >= 0 && std::max(x_first, x_last) < g.cols - 1 && std::min(y_first, y_last) >= 0 &&
         std::max(y_first, y_last) < g.rows - 1) {
-      // The whole profile inside the image (the usual case): bilinear without clamping.
-      for (int k = 0; k <= n_steps; ++k) {
-        const double t = R - k * (2 * R / n_steps);
-        const double x = q.x + t * n.x, y = q.y + t * n.y;
-        const int x0 = int(x), y0 = int(y);
-        const uint8_t* r0 = g.ptr<uint8_t>(y0);
-        prof[size_t(k)] = bilinear(r0, r0 + g.step, x0, x0 + 1, x - x0, y - y0);
-      }
+      // The whole profile inside the image (the usual case): bilinear without clamping, two
+      // samples at a time (SSE2; lane by lane the same operations as bilinear()).
+      sample_profile_inside(g, q, n, R, n_steps, prof.data());
     } else {
       for (int k = 0; k <= n_steps; ++k) {
         const double t = R - k * (2 * R / n_steps);
