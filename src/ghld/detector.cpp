@@ -5,24 +5,36 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace horizon::ghld {
 
 double smoothness_factor(const cv::Mat& gray8, const cv::Mat& sky_mask) {
   // Mean absolute difference between horizontal and vertical neighbours, inside and outside.
-  double in = 0, out = 0;
-  long long n_in = 0, n_out = 0;
+  // Integer sums (exact, as the double sums they replace were) without a branch on the mask:
+  // the loop vectorises.
+  int64_t all = 0, in = 0, n_in = 0, n_all = 0;
   for (int y = 0; y + 1 < gray8.rows; ++y) {
     const uint8_t* g = gray8.ptr<uint8_t>(y);
     const uint8_t* gd = gray8.ptr<uint8_t>(y + 1);
     const uint8_t* m = sky_mask.ptr<uint8_t>(y);
-    for (int x = 0; x + 1 < gray8.cols; ++x) {
-      const int d = std::abs(int(g[x + 1]) - int(g[x])) + std::abs(int(gd[x]) - int(g[x]));
-      if (m[x]) { in += d; ++n_in; } else { out += d; ++n_out; }
+    int64_t row_all = 0, row_in = 0, row_n_in = 0;
+    const int n = gray8.cols - 1;
+    for (int x = 0; x < n; ++x) {
+      const int32_t d = std::abs(int32_t(g[x + 1]) - int32_t(g[x])) + std::abs(int32_t(gd[x]) - int32_t(g[x]));
+      const int64_t inside = -int64_t(m[x] != 0);  // all ones inside the mask
+      row_all += d;
+      row_in += d & inside;
+      row_n_in -= inside;
     }
+    all += row_all;
+    in += row_in;
+    n_in += row_n_in;
+    n_all += std::max(n, 0);
   }
+  const int64_t out = all - in, n_out = n_all - n_in;
   if (n_in == 0 || n_out == 0) return 0.0;
-  const double t_sky = in / double(n_in), t_ground = out / double(n_out);
+  const double t_sky = double(in) / double(n_in), t_ground = double(out) / double(n_out);
   if (t_ground <= 1e-9) return 0.0;  // nothing to tell them apart
   return std::clamp(3.0 * (1.0 - t_sky / t_ground), 0.0, 1.0);
 }
