@@ -154,9 +154,13 @@ TEST(Cli, ParallelDetectWritesTheSameRowsInFrameOrder) {
   std::ofstream(d.path / "sim" / "images" / "frame_000004b.png") << "broken";
   const std::string in = (d.path / "sim" / "images").string();
   const Result one = run("detect " + in + " --threads 1 -q", d.path);
-  const Result two = run("detect " + in + " --threads 2 -q", d.path);
+  const Result two = run("detect " + in + " --threads 2 -q --timing", d.path);
   EXPECT_EQ(one.status, 1);
   EXPECT_EQ(two.status, 1);
+  // --timing reports the frame loop (the broken frame counts: it has its row).
+  EXPECT_NE(two.err.find("horizon detect: 10 frames in "), std::string::npos) << two.err;
+  EXPECT_NE(two.err.find("2 workers)"), std::string::npos) << two.err;
+  EXPECT_EQ(one.err.find("frames in "), std::string::npos) << "no timing unless asked";
   auto strip_ms = [](const std::string& text) {  // the ms column differs run to run
     auto rows = parse_csv(text);
     for (auto& r : rows) if (r.size() > 10) r[10] = "";

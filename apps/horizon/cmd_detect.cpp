@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <chrono>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -26,6 +27,7 @@ struct DetectArgs {
   double fps = 0;
   std::string filter = "none";
   int threads = 0;  // 0 = every core
+  bool timing = false;
   std::string imu_file, telemetry_file;
   double meas_sigma_roll = 0.3, meas_sigma_pitch = 0.5;
   double jerk_psd_roll = KalmanParams{}.roll_jerk_psd, jerk_psd_pitch = KalmanParams{}.pitch_jerk_psd;
@@ -63,28 +65,34 @@ std::vector<std::string> row_values(const Frame& f, const FrameResult* r, const 
 
 // Without a temporal filter frames are independent: batches of frames are decoded and detected
 // on every core (one Pipeline per worker), and written in frame order.
-int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, int threads) {
+int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, int threads,
+                 int& n) {
   source.set_lazy_images(true);
   cv::setNumThreads(1);  // the parallelism is across frames; OpenCV's own pool would oversubscribe
   std::vector<std::unique_ptr<Pipeline>> pipes;
   for (int i = 0; i < threads; ++i) pipes.push_back(std::make_unique<Pipeline>(make_pipeline_options(a.common)));
   // Frames in flight: 8 per worker, fewer when decoded frames are large (a video source decodes
   // as it reads), so that the batch holds at most ~32 MB of pixels: 1920×1200 BGR is 6.9 MB.
+  // Image files are decoded by the workers and freed as soon as they are detected, so their
+  // batches hold no pixels and can be long: 64 per worker, which makes the wait at the end of a
+  // batch and the in-order writing (one worker idle meanwhile) rare.
   size_t batch = size_t(8 * threads);
+  bool all_lazy = true;  // false from the first frame that arrives decoded (a video)
   constexpr size_t kBatchBytes = size_t(32) << 20;
   // The Frames are recycled batch after batch: a video decodes into the buffers of the previous
   // batch (FrameSource::next), so a steady stream allocates no frame memory. (A video is decoded
   // here, one frame after another; with 2 cores a 1920×1200 MJPG stream is bound by its decoding,
   // as fast as the sequential path that overlaps it with detection.)
-  std::vector<Frame> frames(batch);
+  std::vector<Frame> frames(size_t(64 * threads));
   std::vector<std::unique_ptr<FrameResult>> results;
   std::vector<std::string> errors;
-  int n = 0, failed = 0;
+  int failed = 0;
   bool more = true;
   while (more) {
     size_t count = 0;
-    while (count < batch && (more = source.next(frames[count]))) {
+    while (count < (all_lazy ? frames.size() : batch) && (more = source.next(frames[count]))) {
       const Frame& f = frames[count++];
+      if (!f.lazy) all_lazy = false;
       if (!f.bgr.empty()) {
         const size_t bytes = f.bgr.total() * f.bgr.elemSize();
         batch = std::clamp(kBatchBytes / std::max<size_t>(bytes, 1), size_t(threads), size_t(8 * threads));
@@ -158,7 +166,20 @@ int run_detect(const DetectArgs& a) {
   Frame f;
   int n = 0, failed = 0;
   const int threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
-  if (!filtering && threads > 1) return run_parallel(a, source, writer, progress, threads);
+  // --timing: the frame loop's own duration, from the first frame read to the last row written
+  // (the process's start-up, mostly loading OpenCV's codec libraries, is not in it).
+  const auto t_start = std::chrono::steady_clock::now();
+  auto report_timing = [&](int frames, int workers) {
+    if (!a.timing) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    std::fprintf(stderr, "horizon detect: %d frames in %.3f s (%.1f frames/s, %d worker%s)\n", frames, s,
+                 s > 0 ? frames / s : 0.0, workers, workers == 1 ? "" : "s");
+  };
+  if (!filtering && threads > 1) {
+    const int rc = run_parallel(a, source, writer, progress, threads, n);
+    report_timing(n, threads);
+    return rc;
+  }
   std::unique_ptr<Tracker> tracker;
   std::string tracked_source;
   PrefetchedFrames frames(source);  // decoding overlaps detection
@@ -206,6 +227,7 @@ int run_detect(const DetectArgs& a) {
   }
   progress.finish();
   writer.flush();
+  report_timing(n, 1);
   if (failed) std::fprintf(stderr, "horizon detect: %d of %d frames failed\n", failed, n);
   return failed ? 1 : 0;
 }
@@ -219,6 +241,7 @@ Runner add_detect(CLI::App& app) {
   c->add_option("--overlay", args->overlay_dir, "Write an overlay image per frame into this folder");
   c->add_option("--fps", args->fps, "Frame rate for timestamps of folders (and to override a video's)");
   c->add_option("--threads", args->threads, "Worker threads without a filter (0 = every core)")->capture_default_str();
+  c->add_flag("--timing", args->timing, "Print the frame loop's duration and frames per second on stderr");
   c->add_option("--filter", args->filter, "Temporal filter over the sequence: none, gaussian or kalman")
       ->check(CLI::IsMember({"none", "gaussian", "kalman"}))->capture_default_str();
   c->add_option("--imu", args->imu_file, "Gyro log t_s,gx_rad_s,gy_rad_s,gz_rad_s (body rates) to fuse (needs --filter kalman)");
