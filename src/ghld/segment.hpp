@@ -21,9 +21,11 @@
 //   4. post-processing: a component smaller than ThrS pixels is merged into the neighbour across
 //      its lowest-weight edge (edges visited in ascending order, as in [28]'s reference code).
 //
-// Speed (issue 6 shape already): integer weights sorted by counting sort (linear time), each
-// undirected edge once, a flat union-find with path halving and union by size, all buffers in a
-// reusable workspace so a steady frame size allocates nothing.
+// Speed (issue 6): integer weights sorted by counting sort (linear time; the two image halves
+// scattered side by side), each undirected edge once, a flat union-find with path halving and
+// union by size, the main loop stopped at the first weight no threshold can reach, all buffers
+// in a reusable workspace so a steady frame size allocates nothing. The labels are exactly those
+// of the straightforward algorithm (test SameLabelsAsTheStraightforwardAlgorithm).
 #pragma once
 
 #include <opencv2/core.hpp>
