@@ -233,6 +233,38 @@ TEST(Processing, OtsuThresholdIsOpenCvs) {
   }
 }
 
+TEST(Processing, IntegerRatioDownscaleIsTheRoundedBoxMean) {
+  // Integer ratios: every output is (box sum + area/2) / area exactly — the multiply-and-shift
+  // that replaces the division must not be off by one anywhere, so every box sum a 2×2, 3×3
+  // (480×300 → 160×100), 12×12 (1920×1200 → 160×100) and 5×7 box can take is produced, from the
+  // smallest to 255·area, plus the exact multiples of the area where a quotient that is slightly
+  // low would be truncated.
+  horizon::DownscaleScratch scratch;
+  for (const cv::Size k : {cv::Size(2, 2), cv::Size(3, 3), cv::Size(12, 12), cv::Size(5, 7)}) {
+    const int area = k.area(), n_sums = 255 * area + 1;
+    const int out_w = 64, out_h = (n_sums + out_w - 1) / out_w;
+    cv::Mat in(out_h * k.height, out_w * k.width, CV_8U, cv::Scalar(0));
+    for (int i = 0; i < out_w * out_h; ++i) {  // box i holds sum min(i, 255·area)
+      int left = std::min(i, n_sums - 1);
+      const int bx = i % out_w, by = i / out_w;
+      for (int dy = 0; dy < k.height; ++dy)
+        for (int dx = 0; dx < k.width; ++dx) {
+          const int v = std::min(left, 255);
+          in.at<uint8_t>(by * k.height + dy, bx * k.width + dx) = uint8_t(v);
+          left -= v;
+        }
+    }
+    cv::Mat out;
+    horizon::downscale_area_u8(in, {out_w, out_h}, out, scratch);
+    int wrong = 0;
+    for (int i = 0; i < out_w * out_h; ++i) {
+      const int sum = std::min(i, n_sums - 1);
+      wrong += out.at<uint8_t>(i / out_w, i % out_w) != (sum + area / 2) / area;
+    }
+    EXPECT_EQ(wrong, 0) << k;
+  }
+}
+
 TEST(Processing, AreaDownscaleAgreesWithOpenCvInterArea) {
   // Our allocation-free area averaging against cv::resize(INTER_AREA): integer ratios (box sums)
   // and fractional ones (area weights), on noise and on a smooth ramp. ±1 grey level (rounding).

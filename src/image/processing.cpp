@@ -35,6 +35,12 @@ void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, Downscale
     // Integer ratios: exact box sums (rows first, then groups of kx columns), rounded half up.
     const int kx = Wi / Wo, ky = Hi / Ho;
     const uint32_t area = uint32_t(kx * ky);
+    // (sum + area/2) / area by a multiply and a shift: with m = ⌊2^40/area⌋ + 1 the product
+    // overestimates the quotient by less than sum/2^40 < 256·area/2^40, which is below the
+    // distance 1/area to the next integer whenever area < 2^16: the floor is exact. (A
+    // division per output pixel was most of this stage's time.)
+    CV_Assert(area < (1u << 16));
+    const uint64_t m = (uint64_t(1) << 40) / area + 1;
     sc.column_sum.resize(size_t(Wi));
     uint32_t* col = sc.column_sum.data();
     for (int yo = 0; yo < Ho; ++yo) {
@@ -48,7 +54,7 @@ void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, Downscale
       for (int xo = 0; xo < Wo; ++xo) {
         uint32_t sum = 0;
         for (int i = 0; i < kx; ++i) sum += col[xo * kx + i];
-        o[xo] = uint8_t((sum + area / 2) / area);
+        o[xo] = uint8_t((uint64_t(sum + area / 2) * m) >> 40);
       }
     }
     return;
