@@ -42,12 +42,22 @@ void fill_holes(const cv::Mat& mask, cv::Mat& filled, std::vector<int>& stack) {
   fill_u8(filled, 255);
   stack.clear();
   uint8_t* F = filled.data;  // continuous (created here)
-  // The stack holds (y << 16 | x): no division to recover the coordinates.
+  // Scanline flood fill of the background from the border: a popped seed grows into the whole
+  // horizontal run of reachable background around it, and each run of reachable background
+  // directly above or below that span gets one seed. The same set as a pixel-by-pixel
+  // 4-connected fill, with a stack entry per run instead of per pixel. Entries are (y << 16 | x).
+  auto reachable = [&](int x, int y) { return F[y * W + x] && !mask.ptr<uint8_t>(y)[x]; };
   auto seed = [&](int x, int y) {
-    const int i = y * W + x;
-    if (F[i] && !mask.ptr<uint8_t>(y)[x]) {
-      F[i] = 0;
-      stack.push_back(y << 16 | x);
+    if (reachable(x, y)) stack.push_back(y << 16 | x);
+  };
+  auto seed_runs = [&](int x0, int x1, int y) {  // one seed per reachable run in [x0, x1] of row y
+    const uint8_t* M = mask.ptr<uint8_t>(y);
+    const uint8_t* Fr = F + size_t(y) * size_t(W);
+    for (int x = x0; x <= x1; ++x) {
+      if (Fr[x] && !M[x]) {
+        stack.push_back(y << 16 | x);
+        while (x + 1 <= x1 && Fr[x + 1] && !M[x + 1]) ++x;
+      }
     }
   };
   for (int x = 0; x < W; ++x) { seed(x, 0); seed(x, H - 1); }
@@ -56,10 +66,15 @@ void fill_holes(const cv::Mat& mask, cv::Mat& filled, std::vector<int>& stack) {
     const int v = stack.back();
     stack.pop_back();
     const int x = v & 0xffff, y = v >> 16;
-    if (x > 0) seed(x - 1, y);
-    if (x + 1 < W) seed(x + 1, y);
-    if (y > 0) seed(x, y - 1);
-    if (y + 1 < H) seed(x, y + 1);
+    if (!reachable(x, y)) continue;  // filled since it was pushed
+    const uint8_t* M = mask.ptr<uint8_t>(y);
+    uint8_t* Fr = F + size_t(y) * size_t(W);
+    int x0 = x, x1 = x;
+    while (x0 > 0 && Fr[x0 - 1] && !M[x0 - 1]) --x0;
+    while (x1 + 1 < W && Fr[x1 + 1] && !M[x1 + 1]) ++x1;
+    for (int i = x0; i <= x1; ++i) Fr[i] = 0;
+    if (y > 0) seed_runs(x0, x1, y - 1);
+    if (y + 1 < H) seed_runs(x0, x1, y + 1);
   }
 }
 
