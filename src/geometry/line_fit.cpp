@@ -25,20 +25,14 @@ std::optional<Line> fit_line_tls(const std::vector<cv::Point2d>& pts) {
 Line orient_toward_mask(const Line& line, const cv::Mat& mask) {
   long long pos_n = 0, pos_sky = 0, neg_n = 0, neg_sky = 0;
   const int step = std::max(1, std::min(mask.cols, mask.rows) / 64);
-  long long n = 0, sky_n = 0;
   for (int y = 0; y < mask.rows; y += step) {
     const uint8_t* M = mask.ptr<uint8_t>(y);
-    for (int x = 0; x < mask.cols; x += step) {  // counted without branches (the loop vectorises)
-      const long long sky = M[x] != 0;
-      const long long pos = line.signed_distance({double(x), double(y)}) > 0;
-      pos_n += pos;
-      pos_sky += pos & sky;
-      ++n;
-      sky_n += sky;
+    for (int x = 0; x < mask.cols; x += step) {
+      const bool sky = M[x] != 0;
+      if (line.signed_distance({double(x), double(y)}) > 0) { ++pos_n; pos_sky += sky; }
+      else { ++neg_n; neg_sky += sky; }
     }
   }
-  neg_n = n - pos_n;
-  neg_sky = sky_n - pos_sky;
   const double fpos = pos_n ? double(pos_sky) / pos_n : 0, fneg = neg_n ? double(neg_sky) / neg_n : 0;
   return fpos >= fneg ? line : line.flipped();
 }
