@@ -9,10 +9,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <chrono>
 #include <thread>
 
 namespace fs = std::filesystem;

@@ -13,7 +13,7 @@ double smoothness_factor(const cv::Mat& gray8, const cv::Mat& sky_mask) {
   // Mean absolute difference between horizontal and vertical neighbours, inside and outside.
   // Integer sums (exact, as the double sums they replace were) without a branch on the mask:
   // the loop vectorises.
-  int64_t all = 0, in = 0, n_in = 0, n_all = 0;
+  int64_t all = 0, in = 0, n_in = 0;
   for (int y = 0; y + 1 < gray8.rows; ++y) {
     const uint8_t* g = gray8.ptr<uint8_t>(y);
     const uint8_t* gd = gray8.ptr<uint8_t>(y + 1);
@@ -30,8 +30,8 @@ double smoothness_factor(const cv::Mat& gray8, const cv::Mat& sky_mask) {
     all += row_all;
     in += row_in;
     n_in += row_n_in;
-    n_all += std::max(n, 0);
   }
+  const int64_t n_all = int64_t(std::max(gray8.rows - 1, 0)) * std::max(gray8.cols - 1, 0);
   const int64_t out = all - in, n_out = n_all - n_in;
   if (n_in == 0 || n_out == 0) return 0.0;
   const double t_sky = double(in) / double(n_in), t_ground = double(out) / double(n_out);

@@ -67,15 +67,15 @@ struct LineResult {
   double support = 0;                      // fraction of the boundary within 2 px of the line
 };
 
-// `prior` (optional, processing pixels): the line predicted from the previous frames. Its angle
-// supervises the cluster centre: each centre's score (step 5) is multiplied by
-// 1 + prior_gain·exp(−½(ΔA/A_thr)²), ΔA = the centre's angle difference to the prior.
 // Step 1's two sets without findContours: `filled` = the sky mask with its holes filled (255),
 // `boundary` = 255 at the pixels of its outer contour that are not on the image border. For an
 // 8-connected sky and 4-connected ground, identical to the points of findContours(RETR_EXTERNAL,
 // CHAIN_APPROX_NONE) and drawContours(FILLED) (tests/test_line_extract.cpp checks it).
 void outer_contour(const cv::Mat& sky_mask, cv::Mat& filled, cv::Mat& boundary, std::vector<int>& stack);
 
+// `prior` (optional, processing pixels): the line predicted from the previous frames. Its angle
+// supervises the cluster centre: each centre's score (step 5) is multiplied by
+// 1 + prior_gain·exp(−½(ΔA/A_thr)²), ΔA = the centre's angle difference to the prior.
 // Fills `out`; its vectors keep their capacity across calls.
 void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws, const Line* prior,
                           LineResult& out);

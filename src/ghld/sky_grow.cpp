@@ -3,11 +3,8 @@
 #include "horizon/types.hpp"
 #include "image/processing.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
-
 
 namespace horizon::ghld {
 

@@ -83,8 +83,7 @@ void AngleKalman::update(double t_s, double z) {
     }
     for (int i = 0; i < 3; ++i) N(i, i) += prior_precision_[i];
     for (int i = degree + 1; i < 3; ++i) N(i, i) = 1.0;  // unused terms: identity, state 0
-    bool ok = true;
-    const cv::Matx33d C = N.inv(cv::DECOMP_SVD, &ok);
+    const cv::Matx33d C = N.inv(cv::DECOMP_SVD);
     x_ = {0, 0, 0};
     const cv::Vec3d sol = C * b;
     for (int i = 0; i <= degree; ++i) x_[size_t(i)] = sol[i];
