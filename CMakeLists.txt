@@ -12,7 +12,6 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(HORIZON_BUILD_TESTS "Build the unit tests" ON)
 option(HORIZON_BUILD_BENCH "Build the Google Benchmark suite" ON)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -21,15 +20,19 @@ find_library(ERFA_LIBRARY erfa REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-deprecated-enum-enum-conversion)
 
-# The library: public API in include/, stages and internals in src/.
+# The core library: public API in include/, stages and internals in src/. It links only
+# OpenCV's core, imgproc and calib3d; decoding, writing, simulation and evaluation are tooling
+# targets beside it.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs videoio)
 add_library(horizon
+  src/common/error.cpp
   src/geometry/line.cpp
   src/geometry/line_fit.cpp
-  src/refine/edge_refine.cpp
   src/geometry/camera.cpp
   src/geometry/attitude.cpp
   src/image/image.cpp
   src/image/processing.cpp
+  src/refine/edge_refine.cpp
   src/ghld/segment.cpp
   src/ghld/cascade.cpp
   src/ghld/sky_grow.cpp
@@ -46,22 +49,39 @@ add_library(horizon
   src/track/tracker.cpp
   src/pipeline/detector_factory.cpp
   src/pipeline/pipeline.cpp
-  src/eval/metrics.cpp
-  src/eval/dataset.cpp
-  src/sim/forward_camera.cpp
-  src/sim/rayleigh_sky.cpp
   src/polar/sun.cpp
   src/polar/stokes.cpp
   src/polar/heading.cpp
-  src/io/csv.cpp
-  src/io/frame_source.cpp
-  src/io/writer.cpp
-  src/io/overlay.cpp
 )
 target_include_directories(horizon
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(horizon PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads ${ERFA_LIBRARY})
+target_link_libraries(horizon PUBLIC opencv_core opencv_imgproc opencv_calib3d PRIVATE yaml-cpp ${ERFA_LIBRARY})
+
+# Tooling: frame sources and writers (imgcodecs, videoio), the renderer, dataset evaluation.
+add_library(horizon_io
+  src/io/csv.cpp
+  src/io/frame_source.cpp
+  src/io/writer.cpp
+  src/io/overlay.cpp
+  src/io/sensor_log.cpp
+)
+target_include_directories(horizon_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(horizon_io PUBLIC horizon opencv_imgcodecs opencv_videoio PRIVATE Threads::Threads)
+
+add_library(horizon_sim
+  src/sim/forward_camera.cpp
+  src/sim/rayleigh_sky.cpp
+)
+target_include_directories(horizon_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(horizon_sim PUBLIC horizon PRIVATE horizon_io opencv_imgcodecs)
+
+add_library(horizon_eval
+  src/eval/metrics.cpp
+  src/eval/dataset.cpp
+)
+target_include_directories(horizon_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(horizon_eval PUBLIC horizon PRIVATE horizon_io opencv_imgcodecs)
 
 # The command-line tool: one file per subcommand.
 add_executable(horizon_cli
@@ -76,8 +96,8 @@ add_executable(horizon_cli
   apps/horizon/cmd_heading.cpp
 )
 set_target_properties(horizon_cli PROPERTIES OUTPUT_NAME horizon)
-target_include_directories(horizon_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(horizon_cli PRIVATE horizon CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(horizon_cli PRIVATE horizon horizon_io horizon_sim horizon_eval CLI11::CLI11 nlohmann_json::nlohmann_json
+                      Threads::Threads)
 
 if(HORIZON_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,5 @@
 add_executable(bench_ghld bench_ghld.cpp alloc_counter.cpp)
 target_include_directories(bench_ghld PRIVATE ${PROJECT_SOURCE_DIR}/src)
 find_package(OpenCV 4 REQUIRED COMPONENTS ximgproc)
-target_link_libraries(bench_ghld PRIVATE horizon benchmark::benchmark opencv_ximgproc)
+target_link_libraries(bench_ghld PRIVATE horizon horizon_io horizon_sim horizon_eval benchmark::benchmark opencv_ximgproc)
 target_compile_definitions(bench_ghld PRIVATE HORIZON_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

@@ -5,14 +5,20 @@
 // it. Detection benchmarks also report the heap allocations a frame costs in steady state
 // (alloc_counter.hpp).
 #include "alloc_counter.hpp"
-#include "ghld/detector.hpp"
-#include "image/processing.hpp"
-#include "refine/edge_refine.hpp"
-#include "hsv/dehaze.hpp"
-#include "hsv/detector.hpp"
+#include "ghld/cascade.hpp"
+#include "ghld/line_extract.hpp"
+#include "ghld/segment.hpp"
+#include "ghld/sky_grow.hpp"
+#include "horizon/ghld.hpp"
+#include "horizon/hsv.hpp"
+#include "horizon/polar.hpp"
 #include "horizon/sim.hpp"
 #include "horizon/tracker.hpp"
-#include "horizon/polar.hpp"
+#include "hsv/dehaze.hpp"
+#include "hsv/edges.hpp"
+#include "hsv/segment.hpp"
+#include "image/processing.hpp"
+#include "refine/edge_refine.hpp"
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
@@ -245,7 +251,7 @@ void BM_HsvStage(benchmark::State& st, std::string stage, Input input) {
               std::to_string(work.cols) + "x" + std::to_string(work.rows) + ")");
 }
 // One tracker update per frame (30 fps), with 0 or 7 gyro samples per frame (200 Hz).
-void BM_Tracker(benchmark::State& st, std::string filter, bool gyro) {
+void BM_Tracker(benchmark::State& st, Filter filter, bool gyro) {
   TrackerParams p;
   p.filter = filter;
   Tracker tr(p);
@@ -275,9 +281,9 @@ void BM_HeadingMosaic640x512(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_HeadingMosaic640x512)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Tracker, gaussian, std::string("gaussian"), false);
-BENCHMARK_CAPTURE(BM_Tracker, kalman, std::string("kalman"), false);
-BENCHMARK_CAPTURE(BM_Tracker, kalman_gyro, std::string("kalman"), true)->Iterations(100000);  // within the 1 h log
+BENCHMARK_CAPTURE(BM_Tracker, gaussian, Filter::kGaussian, false);
+BENCHMARK_CAPTURE(BM_Tracker, kalman, Filter::kKalman, false);
+BENCHMARK_CAPTURE(BM_Tracker, kalman_gyro, Filter::kKalman, true)->Iterations(100000);  // within the 1 h log
 BENCHMARK_CAPTURE(BM_Dehaze, rendered, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Dehaze, dev, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DetectHsv, rendered, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);

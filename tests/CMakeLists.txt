@@ -21,7 +21,7 @@ set(HORIZON_TESTS
 foreach(t ${HORIZON_TESTS})
   add_executable(${t} ${t}.cpp)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${t} PRIVATE horizon GTest::gtest_main)
+  target_link_libraries(${t} PRIVATE horizon horizon_io horizon_sim horizon_eval GTest::gtest_main)
   target_compile_definitions(${t} PRIVATE
     HORIZON_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     HORIZON_CLI="$<TARGET_FILE:horizon_cli>")

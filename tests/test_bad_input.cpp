@@ -1,5 +1,6 @@
 // Bad input gets a clear error naming it, or has_horizon = 0; never a crash or a made-up line.
 #include "horizon/detector.hpp"
+#include "horizon/frame_source.hpp"
 #include "horizon/image.hpp"
 #include "horizon/pipeline.hpp"
 #include "test_util.hpp"
@@ -105,7 +106,10 @@ TEST(BadInput, VeryLargeFrame) {
 TEST(BadInput, InvalidOptionsAreRejectedWithTheReason) {
   PipelineOptions o;
   o.hfov_deg = std::nan("");
-  EXPECT_NE(message_of([&] { Pipeline p(o); }).find("--hfov"), std::string::npos);
+  // The library names the quantity, not a CLI flag.
+  const std::string hfov = message_of([&] { Pipeline p(o); });
+  EXPECT_NE(hfov.find("field of view"), std::string::npos) << hfov;
+  EXPECT_EQ(hfov.find("--"), std::string::npos) << hfov;
   o.hfov_deg = -30;
   EXPECT_THROW(Pipeline p(o), Error);
   o = PipelineOptions{};
@@ -114,10 +118,10 @@ TEST(BadInput, InvalidOptionsAreRejectedWithTheReason) {
   o.camera = c;
   EXPECT_NE(message_of([&] { Pipeline p(o); }).find("focal"), std::string::npos);
   DetectorOptions d;
-  d.method = "magic";
-  EXPECT_NE(message_of([&] { make_detector(d); }).find("magic"), std::string::npos);
+  d.method = static_cast<Method>(42);  // an enum value from a cast or a corrupt config
+  EXPECT_NE(message_of([&] { make_detector(d); }).find("method"), std::string::npos);
   d = DetectorOptions{};
-  d.preset = "fast";
+  d.preset = static_cast<Preset>(42);
   EXPECT_THROW(make_detector(d), Error);
 }
 

@@ -2,7 +2,7 @@
 #include "geometry/line_fit.hpp"
 #include "horizon/attitude.hpp"
 #include "horizon/eval.hpp"
-#include "hsv/detector.hpp"
+#include "horizon/hsv.hpp"
 #include "hsv/edges.hpp"
 #include "hsv/segment.hpp"
 #include "test_util.hpp"
@@ -138,12 +138,12 @@ TEST(HsvDetector, DehazeFrontEndServesAnyMethod) {
   SceneParams s = test::clean_scene(5);
   s.visibility_m = 1000;
   const RenderedFrame fr = render_forward(test::test_camera(), {6, 0}, 0, {0, 0}, s);
-  for (const char* m : {"ghld", "hsv"}) {
+  for (const Method m : {Method::kGhld, Method::kHsv}) {
     DetectorOptions o;
     o.method = m;
     o.dehaze = true;
     auto d = make_detector(o);
-    EXPECT_EQ(d->name(), std::string(m) + "+dehaze");
+    EXPECT_EQ(d->name(), std::string(method_name(m)) + "+dehaze");
     EXPECT_NO_THROW(d->detect(fr.bgr));
   }
 }

@@ -1,5 +1,5 @@
 // GHLD stage 3 (III-D, Algorithm 1) and the refinements beyond it, on rendered horizons.
-#include "ghld/detector.hpp"
+#include "horizon/ghld.hpp"
 #include "ghld/line_extract.hpp"
 #include "geometry/line_fit.hpp"
 #include "horizon/attitude.hpp"
@@ -171,9 +171,11 @@ TEST(Lsd, StraightStepGivesOneSegmentOnTheLine) {
   ghld::lsd_detect(cv::Mat(s, CV_8U, cv::Scalar(90)), ghld::LsdParams{}, ws, segs);
   EXPECT_TRUE(segs.empty());
   EXPECT_THROW(ghld::lsd_detect(cv::Mat(s, CV_8UC3), ghld::LsdParams{}, ws, segs), Error);
-  ghld::LsdParams bad;
-  bad.scale = 0;
-  EXPECT_THROW(ghld::lsd_detect(cv::Mat(s, CV_8U), bad, ws, segs), Error);
+  // Parameters are validated once, where a detector is built, not on every call.
+  ghld::GhldParams bad = ghld::GhldParams::tuned();
+  bad.line.lsd.scale = 0;
+  EXPECT_THROW(bad.line.lsd.validate(), Error);
+  EXPECT_THROW(ghld::GhldDetector{bad}, Error);
 }
 
 TEST(Lsd, FindsWhatOpenCvsLsdFindsOnARenderedFrame) {

@@ -1,5 +1,6 @@
 // Polarized-light heading (seed 001, Sections 3–4): Stokes, the sun, the heading, bad input.
 #include "horizon/polar.hpp"
+#include "horizon/sim.hpp"
 #include "test_util.hpp"
 
 #include <random>
@@ -66,14 +67,14 @@ TEST(Stokes, BadInputs) {
   const StokesImage s = stokes_from_four(white, white, white, white);
   EXPECT_EQ(cv::countNonZero(s.valid), 0);
   const HeadingResult h = estimate_heading(s, sky_camera_from_hfov({40, 40}, 90), {100, 40}, {0, 0});
-  EXPECT_FALSE(h.ok);
+  EXPECT_FALSE(h.has_heading);
   EXPECT_NE(h.reason.find("saturated"), std::string::npos) << h.reason;
 }
 
 TEST(Heading, NightGivesNoHeading) {
   const PolarizerImages im = render_polarized_sky(kSky, {100, 30}, 0, {0, 0});
   const HeadingResult h = estimate_heading(stokes_from_four(im.i0, im.i45, im.i90, im.i135), kSky, {100, -5}, {0, 0});
-  EXPECT_FALSE(h.ok);
+  EXPECT_FALSE(h.has_heading);
   EXPECT_NE(h.reason.find("below the horizon"), std::string::npos);
 }
 
@@ -92,7 +93,7 @@ TEST(Heading, TiltCompensationOnRenderedSkies) {
     p.seed = uint64_t(i) + 1;  // DoP noise 2 %
     const PolarizerImages im = render_polarized_sky(kSky, sun, heading, att, p);
     const HeadingResult h = estimate_heading(stokes_from_four(im.i0, im.i45, im.i90, im.i135), kSky, sun, att);
-    ASSERT_TRUE(h.ok) << h.reason;
+    ASSERT_TRUE(h.has_heading) << h.reason;
     EXPECT_GE(h.heading_deg, 0);
     EXPECT_LT(h.heading_deg, 360);
     const double e = std::remainder(h.heading_deg - heading, 360.0), eu = std::remainder(h.heading_uncompensated_deg - heading, 360.0);
@@ -111,7 +112,7 @@ TEST(Heading, LevelSkyAllHeadingsNoAmbiguity) {
     const SunPosition sun{200, 40};
     const PolarizerImages im = render_polarized_sky(kSky, sun, heading, {0, 0});
     const HeadingResult h = estimate_heading(stokes_from_mosaic(im.mosaic), kSky, sun, {0, 0});
-    ASSERT_TRUE(h.ok);
+    ASSERT_TRUE(h.has_heading);
     EXPECT_LT(std::fabs(std::remainder(h.heading_deg - heading, 360.0)), 0.5) << heading;
     EXPECT_LT(std::fabs(std::remainder(h.heading_uncompensated_deg - heading, 360.0)), 0.5) << heading;
   }

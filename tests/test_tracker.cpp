@@ -1,6 +1,7 @@
 // Attitude over time: Gaussian coefficients, the Kalman filter, the gate, gyro fusion, wrap-around.
 #include "horizon/attitude.hpp"
 #include "horizon/sim.hpp"
+#include "horizon/sensor_log.hpp"
 #include "horizon/tracker.hpp"
 #include "track/gaussian.hpp"
 #include "track/gyro_ekf.hpp"
@@ -112,13 +113,13 @@ TEST(Kalman, RollWrapsAtPlusMinus180) {
 
 TEST(Tracker, GateRejectsAnOutlierAndRecoversAfterARealManoeuvre) {
   TrackerParams p;
-  p.filter = "kalman";
+  p.filter = Filter::kKalman;
   Tracker tr(p);
   for (int i = 0; i < 30; ++i) tr.update(i / 30.0, Attitude{2.0, 1.0});
   // One wild detection (a wrong line): rejected, reported, the output stays put.
   const TrackerOutput o = tr.update(30 / 30.0, Attitude{70.0, -20.0});
   EXPECT_TRUE(o.gated);
-  EXPECT_FALSE(o.used);
+  EXPECT_FALSE(o.measurement_used);
   EXPECT_NEAR(o.attitude.roll_deg, 2.0, 0.5);
   // A real, sudden change that persists: after `reinit_after` rejections the track restarts on it.
   bool reinit = false;
@@ -134,7 +135,7 @@ TEST(Tracker, GateRejectsAnOutlierAndRecoversAfterARealManoeuvre) {
 
 TEST(Tracker, AltitudeGate) {
   TrackerParams p;
-  p.filter = "none";
+  p.filter = Filter::kNone;
   Tracker tr(p);
   EXPECT_FALSE(tr.update(0.0, Attitude{1, 1}, 3.0).has_attitude);  // below 8 m: not trusted
   EXPECT_TRUE(tr.update(0.1, Attitude{1, 1}, 20.0).has_attitude);
@@ -153,7 +154,7 @@ TEST(Tracker, GyroCarriesTheAttitudeThroughATwoSecondGap) {
   std::vector<ImuSample> samples;
   for (auto& s : imu) samples.push_back({s.t_s, s.rate_rad_s[0], s.rate_rad_s[1], s.rate_rad_s[2]});
   TrackerParams p;
-  p.filter = "kalman";
+  p.filter = Filter::kKalman;
   Tracker tr(p);
   tr.add_imu(samples);
   std::mt19937 rng(2);
@@ -172,13 +173,13 @@ TEST(Tracker, GyroCarriesTheAttitudeThroughATwoSecondGap) {
   EXPECT_EQ(without, 0);
   // Bias 0.4/−0.3/0.2 deg/s, mostly estimated before the gap: 3 s × the residual stays under 1°.
   EXPECT_LT(gap_err, 1.0);
-  const cv::Vec3d b = tr.gyro_bias_deg_s();
+  const std::array<double, 3> b = tr.gyro_bias_deg_s();
   EXPECT_NEAR(b[0], 0.4, 0.3);
 }
 
 TEST(Tracker, WithoutAGyroNoHorizonMeansNoAttitude) {
   TrackerParams p;
-  p.filter = "kalman";
+  p.filter = Filter::kKalman;
   Tracker tr(p);
   for (int i = 0; i < 10; ++i) tr.update(i / 30.0, Attitude{5, 2});
   int with = 0;

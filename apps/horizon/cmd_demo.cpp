@@ -4,7 +4,9 @@
 #include "common.hpp"
 
 #include "horizon/eval.hpp"
-#include "horizon/io.hpp"
+#include "horizon/frame_source.hpp"
+#include "horizon/writer.hpp"
+#include "horizon/overlay.hpp"
 #include "horizon/sim.hpp"
 
 #include <opencv2/videoio.hpp>

@@ -2,7 +2,10 @@
 #include "commands.hpp"
 #include "common.hpp"
 
-#include "horizon/io.hpp"
+#include "horizon/frame_source.hpp"
+#include "horizon/writer.hpp"
+#include "horizon/overlay.hpp"
+#include "horizon/sensor_log.hpp"
 #include "horizon/tracker.hpp"
 
 #include <opencv2/core/utility.hpp>
@@ -12,6 +15,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <thread>
 
@@ -25,14 +29,11 @@ struct DetectArgs {
   std::string out = "-";
   std::string overlay_dir;
   double fps = 0;
-  std::string filter = "none";
+  Filter filter = Filter::kNone;
   int threads = 0;  // 0 = every core
   bool timing = false;
   std::string imu_file, telemetry_file;
-  double meas_sigma_roll = 0.3, meas_sigma_pitch = 0.5;
-  double jerk_psd_roll = KalmanParams{}.roll_jerk_psd, jerk_psd_pitch = KalmanParams{}.pitch_jerk_psd;
-  double init_accel_roll = KalmanParams{}.roll_init_accel_sigma_deg_s2;
-  double init_accel_pitch = KalmanParams{}.pitch_init_accel_sigma_deg_s2;
+  KalmanParams kalman;
   CommonArgs common;
 };
 
@@ -137,99 +138,118 @@ int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Pr
   return failed ? 1 : 0;
 }
 
-int run_detect(const DetectArgs& a) {
-  Pipeline pipe(make_pipeline_options(a.common));
-  if (!a.overlay_dir.empty()) fs::create_directories(a.overlay_dir);
-  const bool filtering = a.filter != "none" || !a.imu_file.empty();
-  if (!a.imu_file.empty() && a.filter != "kalman")
-    throw Error("--imu: gyro fusion runs in the Kalman filter; add --filter kalman");
+// The track of one input sequence: a Tracker fed in frame order, with the gyro and altitude.
+struct Sequence {
+  TrackerParams params;
   ImuLog imu, telemetry;
-  if (!a.imu_file.empty()) imu = read_imu_csv(a.imu_file);
-  if (!a.telemetry_file.empty()) telemetry = read_telemetry_csv(a.telemetry_file);
-  const ImuLog& alt = !telemetry.altitude.empty() ? telemetry : imu;
-  TrackerParams tp;
-  tp.filter = a.filter;
-  tp.kalman.roll_meas_sigma_deg = a.meas_sigma_roll;
-  tp.kalman.pitch_meas_sigma_deg = a.meas_sigma_pitch;
-  tp.kalman.roll_jerk_psd = a.jerk_psd_roll;
-  tp.kalman.pitch_jerk_psd = a.jerk_psd_pitch;
-  tp.kalman.roll_init_accel_sigma_deg_s2 = a.init_accel_roll;
-  tp.kalman.pitch_init_accel_sigma_deg_s2 = a.init_accel_pitch;
-  tp.validate();
+  std::unique_ptr<Tracker> tracker;
+  std::string source;
 
+  const ImuLog& altitude() const { return !telemetry.altitude.empty() ? telemetry : imu; }
+  void start_if_new(const std::string& frame_source) {  // one track per input sequence
+    if (tracker && frame_source == source) return;
+    tracker = std::make_unique<Tracker>(params);
+    if (!imu.samples.empty()) tracker->add_imu(imu.samples);
+    source = frame_source;
+  }
+};
+
+Sequence make_sequence(const DetectArgs& a) {
+  if (!a.imu_file.empty() && a.filter != Filter::kKalman)
+    throw Error("--imu: gyro fusion runs in the Kalman filter; add --filter kalman");
+  Sequence q;
+  q.params.filter = a.filter;
+  q.params.kalman = a.kalman;
+  q.params.validate();
+  if (!a.imu_file.empty()) q.imu = read_imu_csv(a.imu_file);
+  if (!a.telemetry_file.empty()) q.telemetry = read_telemetry_csv(a.telemetry_file);
+  return q;
+}
+
+// One frame of a sequence: detected with the tracker's prediction as the prior, then filtered.
+// roll_deg, pitch_deg (contract columns 7, 8) become the filtered values, and the raw ones follow.
+std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame& f,
+                                     std::unique_ptr<FrameResult>& r, std::string& error) {
+  error = f.error;
+  if (seq && error.empty() && f.t_s < 0)
+    error = f.source + ": no timestamps for the filter (give --fps for folders and image lists)";
+  if (error.empty()) {
+    try {
+      const std::optional<Attitude> pred = seq ? seq->tracker->predict(f.t_s) : std::nullopt;
+      r = std::make_unique<FrameResult>(pipe.process(f.bgr, pred ? &*pred : nullptr));
+    } catch (const Error& e) {
+      error = f.source + " frame " + std::to_string(f.index) + ": " + e.what();
+    }
+  }
+  auto v = contract_values(f, r.get());
+  if (seq) {
+    const bool att = r && r->has_attitude;
+    TrackerOutput to;
+    if (r)
+      to = seq->tracker->update(f.t_s, att ? std::optional<Attitude>(r->attitude) : std::nullopt,
+                                seq->altitude().altitude_at(f.t_s));
+    v[7] = to.has_attitude ? format_number(to.attitude.roll_deg, 3) : "";
+    v[8] = to.has_attitude ? format_number(to.attitude.pitch_deg, 3) : "";
+    v.push_back(att ? format_number(r->attitude.roll_deg, 3) : "");
+    v.push_back(att ? format_number(r->attitude.pitch_deg, 3) : "");
+    v.push_back(r ? (to.gated ? "1" : "0") : "");
+  }
+  const auto tail = tail_values(f, r.get(), error);
+  v.insert(v.end(), tail.begin(), tail.end());
+  return v;
+}
+
+// Frames in order on this thread (a filter needs them so), decoding overlapped by a reader thread.
+int run_sequential(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress,
+                   Sequence* seq, int& n) {
+  Pipeline pipe(make_pipeline_options(a.common));
+  PrefetchedFrames frames(source);
+  Frame f;
+  int failed = 0;
+  while (frames.next(f)) {
+    if (seq) seq->start_if_new(f.source);
+    std::unique_ptr<FrameResult> r;
+    std::string error;
+    writer.write(track_frame(pipe, seq, f, r, error));
+    if (!error.empty()) {
+      ++failed;
+      std::fprintf(stderr, "horizon detect: %s\n", error.c_str());
+    }
+    if (r && !a.overlay_dir.empty()) write_overlay(a, f, *r);
+    progress.update(++n, 0);
+  }
+  progress.finish();
+  writer.flush();
+  if (failed) std::fprintf(stderr, "horizon detect: %d of %d frames failed\n", failed, n);
+  return failed ? 1 : 0;
+}
+
+int run_detect(const DetectArgs& a) {
+  make_pipeline_options(a.common);  // options and camera file checked before any output
+  if (!a.overlay_dir.empty()) fs::create_directories(a.overlay_dir);
+  const bool filtering = a.filter != Filter::kNone || !a.imu_file.empty();
+  Sequence seq = make_sequence(a);
   std::vector<std::string> cols = contract_columns();
   if (filtering) cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated"});
   cols.insert(cols.end(), {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "error"});
   RowWriter writer(a.out, cols);
   FrameSource source(a.inputs, a.fps);
   Progress progress(a.common.quiet, "detect");
-  Frame f;
-  int n = 0, failed = 0;
   const int threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  const bool parallel = !filtering && threads > 1;
   // --timing: the frame loop's own duration, from the first frame read to the last row written
   // (the process's start-up, mostly loading OpenCV's codec libraries, is not in it).
   const auto t_start = std::chrono::steady_clock::now();
-  auto report_timing = [&](int frames, int workers) {
-    if (!a.timing) return;
+  int n = 0;
+  const int rc = parallel ? run_parallel(a, source, writer, progress, threads, n)
+                          : run_sequential(a, source, writer, progress, filtering ? &seq : nullptr, n);
+  if (a.timing) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    std::fprintf(stderr, "horizon detect: %d frames in %.3f s (%.1f frames/s, %d worker%s)\n", frames, s,
-                 s > 0 ? frames / s : 0.0, workers, workers == 1 ? "" : "s");
-  };
-  if (!filtering && threads > 1) {
-    const int rc = run_parallel(a, source, writer, progress, threads, n);
-    report_timing(n, threads);
-    return rc;
+    const int workers = parallel ? threads : 1;
+    std::fprintf(stderr, "horizon detect: %d frames in %.3f s (%.1f frames/s, %d worker%s)\n", n, s,
+                 s > 0 ? n / s : 0.0, workers, workers == 1 ? "" : "s");
   }
-  std::unique_ptr<Tracker> tracker;
-  std::string tracked_source;
-  PrefetchedFrames frames(source);  // decoding overlaps detection
-  while (frames.next(f)) {
-    if (filtering && (!tracker || f.source != tracked_source)) {  // one track per input sequence
-      tracker = std::make_unique<Tracker>(tp);
-      if (!imu.samples.empty()) tracker->add_imu(imu.samples);
-      tracked_source = f.source;
-    }
-    std::unique_ptr<FrameResult> r;
-    std::string error = f.error;
-    if (filtering && error.empty() && f.t_s < 0)
-      error = f.source + ": no timestamps for the filter (give --fps for folders and image lists)";
-    if (error.empty()) {
-      try {
-        const std::optional<Attitude> pred = tracker ? tracker->predict(f.t_s) : std::nullopt;
-        r = std::make_unique<FrameResult>(pipe.process(f.bgr, pred ? &*pred : nullptr));
-      } catch (const Error& e) {
-        error = f.source + " frame " + std::to_string(f.index) + ": " + e.what();
-      }
-    }
-    if (!error.empty()) {
-      ++failed;
-      std::fprintf(stderr, "horizon detect: %s\n", error.c_str());
-    }
-    auto v = contract_values(f, r.get());
-    const bool att = r && r->has_attitude;
-    if (filtering) {
-      TrackerOutput to;
-      if (r) {
-        to = tracker->update(f.t_s, att ? std::optional<Attitude>(r->attitude) : std::nullopt, alt.altitude_at(f.t_s));
-      }
-      // roll_deg, pitch_deg (contract columns 7, 8) become the filtered values.
-      v[7] = to.has_attitude ? format_number(to.attitude.roll_deg, 3) : "";
-      v[8] = to.has_attitude ? format_number(to.attitude.pitch_deg, 3) : "";
-      v.push_back(att ? format_number(r->attitude.roll_deg, 3) : "");
-      v.push_back(att ? format_number(r->attitude.pitch_deg, 3) : "");
-      v.push_back(r ? (to.gated ? "1" : "0") : "");
-    }
-    const auto tail = tail_values(f, r.get(), error);
-    v.insert(v.end(), tail.begin(), tail.end());
-    writer.write(v);
-    if (r && !a.overlay_dir.empty()) write_overlay(a, f, *r);
-    progress.update(++n, 0);
-  }
-  progress.finish();
-  writer.flush();
-  report_timing(n, 1);
-  if (failed) std::fprintf(stderr, "horizon detect: %d of %d frames failed\n", failed, n);
-  return failed ? 1 : 0;
+  return rc;
 }
 }  // namespace
 
@@ -243,17 +263,12 @@ Runner add_detect(CLI::App& app) {
   c->add_option("--threads", args->threads, "Worker threads without a filter (0 = every core)")->capture_default_str();
   c->add_flag("--timing", args->timing, "Print the frame loop's duration and frames per second on stderr");
   c->add_option("--filter", args->filter, "Temporal filter over the sequence: none, gaussian or kalman")
-      ->check(CLI::IsMember({"none", "gaussian", "kalman"}))->capture_default_str();
+      ->transform(CLI::CheckedTransformer(std::map<std::string, Filter>{
+          {"none", Filter::kNone}, {"gaussian", Filter::kGaussian}, {"kalman", Filter::kKalman}}))
+      ->default_str("none");
   c->add_option("--imu", args->imu_file, "Gyro log t_s,gx_rad_s,gy_rad_s,gz_rad_s (body rates) to fuse (needs --filter kalman)");
   c->add_option("--telemetry", args->telemetry_file, "CSV with t_s and altitude_m: detections below 8 m are not trusted");
-  c->add_option("--meas-sigma-roll", args->meas_sigma_roll, "Kalman measurement noise of roll, deg (from horizon compare)")->capture_default_str();
-  c->add_option("--meas-sigma-pitch", args->meas_sigma_pitch, "Kalman measurement noise of pitch, deg (from horizon compare)")->capture_default_str();
-  c->add_option("--jerk-psd-roll", args->jerk_psd_roll, "Kalman process noise of roll, deg²/s⁵ (from horizon compare)")->capture_default_str();
-  c->add_option("--jerk-psd-pitch", args->jerk_psd_pitch, "Kalman process noise of pitch, deg²/s⁵ (from horizon compare)")->capture_default_str();
-  c->add_option("--init-accel-sigma-roll", args->init_accel_roll,
-                "Kalman prior σ of the initial roll acceleration, deg/s² (from horizon compare)")->capture_default_str();
-  c->add_option("--init-accel-sigma-pitch", args->init_accel_pitch,
-                "Kalman prior σ of the initial pitch acceleration, deg/s² (from horizon compare)")->capture_default_str();
+  add_kalman_options(c, args->kalman, "from horizon compare");
   add_common_options(c, args->common);
   return [args] { return run_detect(*args); };
 }

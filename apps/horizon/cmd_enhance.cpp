@@ -2,8 +2,8 @@
 // figures before and after.
 #include "commands.hpp"
 
-#include "horizon/io.hpp"
-#include "hsv/dehaze.hpp"
+#include "horizon/frame_source.hpp"
+#include "horizon/hsv.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -19,14 +19,12 @@ namespace {
 struct EnhanceArgs {
   std::vector<std::string> inputs;
   std::string out_dir;
-  bool quiet = false;
 };
 
 int run_enhance(const EnhanceArgs& a) {
   fs::create_directories(a.out_dir);
   FrameSource src(a.inputs);
   Frame f;
-  hsv::DehazeWorkspace ws;
   int failed = 0, n = 0;
   std::printf("file,entropy_before,entropy_after,rms_contrast_before,rms_contrast_after,"
               "avg_gradient_before,avg_gradient_after,atmospheric_light_bgr,mean_transmission,ms,out\n");
@@ -39,7 +37,7 @@ int run_enhance(const EnhanceArgs& a) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     hsv::DehazeDiagnostics d;
-    const cv::Mat out = hsv::dehaze(f.bgr, hsv::DehazeParams{}, ws, &d);
+    const cv::Mat out = hsv::dehaze(f.bgr, hsv::DehazeParams{}, &d);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const auto q0 = hsv::image_quality(f.bgr), q1 = hsv::image_quality(out);
     const std::string stem = f.file.empty() ? fs::path(f.source).stem().string() + "_" + std::to_string(f.index)
@@ -65,7 +63,6 @@ Runner add_enhance(CLI::App& app) {
   CLI::App* c = app.add_subcommand("enhance", "Dehaze images (Retinex + dark channel) and print quality figures");
   c->add_option("inputs", a->inputs, "Image files, folders or videos")->required();
   c->add_option("--out,-o", a->out_dir, "Folder for the enhanced images")->required();
-  c->add_flag("--quiet,-q", a->quiet, "No progress on stderr");
   return [a] { return run_enhance(*a); };
 }
 

@@ -5,7 +5,8 @@
 
 #include "horizon/eval.hpp"
 #include "horizon/image.hpp"
-#include "horizon/io.hpp"
+#include "horizon/frame_source.hpp"
+#include "horizon/overlay.hpp"
 #include "horizon/sim.hpp"
 
 #include <nlohmann/json.hpp>
@@ -45,27 +46,9 @@ nlohmann::json stats_json(const AttitudeErrorStats& s) {
           {"pitch_rmse_deg", num(s.pitch_rmse)}, {"pitch_bias_deg", num(s.pitch_bias)}, {"pitch_max_deg", num(s.pitch_max)}};
 }
 
-int run_eval(const EvalArgs& a) {
-  EvalOptions o;
-  o.dataset = a.dataset;
-  o.pipeline = make_pipeline_options(a.common);
-  o.blue_sky_min_fraction = a.blue_sky;
-  Progress progress(a.common.quiet, "eval");
-  o.progress = [&](int d, int t) { progress.update(d, t); };
-  const auto frames = evaluate_dataset(o);
-  progress.finish();
-  const EvalSummary s = summarise(frames);
-
-  const std::string out_dir = a.out_dir.empty() ? "out/eval" : a.out_dir;
-  fs::create_directories(out_dir);
-
-  if (!a.row_label.empty()) {
-    std::printf("| %s | %.1f %% | %.3f° | %.1f %% | %.2f ms | %d / %d |\n", a.row_label.c_str(), 100 * s.pass_rate,
-                s.mean_angle_deg, 100 * s.hlw_auc, s.ms_median, s.confident_wrong, s.frames);
-  }
-  if (!a.row_label.empty()) return s.decode_errors ? 1 : 0;
-  std::printf("horizon eval %s  (method %s%s, preset %s, %d frames)\n", a.dataset.c_str(), a.common.method.c_str(),
-              a.common.dehaze ? " + dehaze" : "", a.common.preset.c_str(), s.frames);
+void print_report(const EvalArgs& a, const EvalSummary& s) {
+  std::printf("horizon eval %s  (method %s%s, preset %s, %d frames)\n", a.dataset.c_str(), method_name(a.common.method),
+              a.common.dehaze ? " + dehaze" : "", preset_name(a.common.preset), s.frames);
   std::printf("  %-28s %8.2f %%\n", "pass (angle<5°, |Δρ|/H<5%)", 100 * s.pass_rate);
   std::printf("  %-28s %8.3f °   (median %.3f °)\n", "mean angle error", s.mean_angle_deg, s.median_angle_deg);
   std::printf("  %-28s %8.2f px  (%.2f %% of H)\n", "mean |Δρ|", s.mean_rho_px, 100 * s.mean_rho_rel);
@@ -75,11 +58,13 @@ int run_eval(const EvalArgs& a) {
   std::printf("  %-28s %d\n", "confident wrong (conf≥0.5)", s.confident_wrong);
   std::printf("  %-28s mean %.3f  median %.3f  p90 %.3f ms\n", "detection time", s.ms_mean, s.ms_median, s.ms_p90);
   if (s.decode_errors) std::printf("  %-28s %d\n", "unreadable frames", s.decode_errors);
+}
 
+nlohmann::json summary_json(const EvalArgs& a, const EvalSummary& s) {
   nlohmann::json j;
   j["dataset"] = a.dataset;
-  j["method"] = a.common.method;
-  j["preset"] = a.common.preset;
+  j["method"] = method_name(a.common.method);
+  j["preset"] = preset_name(a.common.preset);
   j["dehaze"] = a.common.dehaze;
   j["summary"] = {{"frames", s.frames}, {"pass_rate", num(s.pass_rate)}, {"mean_angle_deg", num(s.mean_angle_deg)},
                   {"median_angle_deg", num(s.median_angle_deg)}, {"mean_rho_px", num(s.mean_rho_px)},
@@ -87,10 +72,14 @@ int run_eval(const EvalArgs& a) {
                   {"confusion", {{"tp", s.tp}, {"fn", s.fn}, {"fp", s.fp}, {"tn", s.tn}}},
                   {"confident_wrong", s.confident_wrong}, {"decode_errors", s.decode_errors},
                   {"ms_mean", num(s.ms_mean)}, {"ms_median", num(s.ms_median)}, {"ms_p90", num(s.ms_p90)}};
+  return j;
+}
 
-  // Attitude against the renderer's truth, both models, and the paper model's error by |roll|.
+// Attitude against the renderer's truth, both models, and the paper model's error by |roll|.
+void attitude_against_truth(const EvalArgs& a, const std::vector<FrameEval>& frames, nlohmann::json& j) {
   const fs::path truth_path = fs::path(a.dataset) / "truth.csv";
-  if (fs::exists(truth_path)) {
+  if (!fs::exists(truth_path)) return;
+  {
     std::map<std::string, SimTruth> truth;
     for (auto& t : read_truth_csv(truth_path.string())) truth[t.filename] = t;
     std::vector<AttitudeSample> pin, pap;
@@ -118,7 +107,9 @@ int run_eval(const EvalArgs& a) {
     }
     j["attitude"] = {{"pinhole", stats_json(sp)}, {"paper", stats_json(sq)}, {"paper_by_roll", bins}};
   }
+}
 
+nlohmann::json per_frame_json(const std::vector<FrameEval>& frames) {
   nlohmann::json per = nlohmann::json::array();
   for (const auto& f : frames) {
     per.push_back({{"filename", f.filename}, {"truth_has", f.truth_has}, {"predicted_has", f.predicted_has},
@@ -126,11 +117,11 @@ int run_eval(const EvalArgs& a) {
                    {"pass", f.err.pass}, {"iou", num(f.iou)}, {"confidence", f.confidence}, {"ms", f.ms},
                    {"reason", f.reason}, {"error", f.error}});
   }
-  j["frames"] = per;
-  const std::string json_path = (fs::path(out_dir) / "eval.json").string();
-  std::ofstream(json_path) << j.dump(1) << '\n';
+  return per;
+}
 
-  // The worst frames with overlays: failures first, then by HLW error.
+// The worst frames with overlays: failures first, then by HLW error.
+void draw_worst(const EvalArgs& a, const std::vector<FrameEval>& frames, const std::string& out_dir) {
   std::vector<const FrameEval*> order;
   for (const auto& f : frames) if (f.truth_has || f.predicted_has) order.push_back(&f);
   auto badness = [](const FrameEval* f) {
@@ -158,6 +149,32 @@ int run_eval(const EvalArgs& a) {
       cv::line(ov, cv::Point(int(p1.x), int(p1.y)), cv::Point(int(p2.x), int(p2.y)), {0, 0, 255}, 1, cv::LINE_AA);
     cv::imwrite((wdir / (fs::path(f.filename).stem().string() + ".png")).string(), ov);
   }
+}
+
+int run_eval(const EvalArgs& a) {
+  EvalOptions o;
+  o.dataset = a.dataset;
+  o.pipeline = make_pipeline_options(a.common);
+  o.blue_sky_min_fraction = a.blue_sky;
+  Progress progress(a.common.quiet, "eval");
+  o.progress = [&](int d, int t) { progress.update(d, t); };
+  const auto frames = evaluate_dataset(o);
+  progress.finish();
+  const EvalSummary s = summarise(frames);
+  const std::string out_dir = a.out_dir.empty() ? "out/eval" : a.out_dir;
+  fs::create_directories(out_dir);
+  if (!a.row_label.empty()) {
+    std::printf("| %s | %.1f %% | %.3f° | %.1f %% | %.2f ms | %d / %d |\n", a.row_label.c_str(), 100 * s.pass_rate,
+                s.mean_angle_deg, 100 * s.hlw_auc, s.ms_median, s.confident_wrong, s.frames);
+    return s.decode_errors ? 1 : 0;
+  }
+  print_report(a, s);
+  nlohmann::json j = summary_json(a, s);
+  attitude_against_truth(a, frames, j);
+  j["frames"] = per_frame_json(frames);
+  const std::string json_path = (fs::path(out_dir) / "eval.json").string();
+  std::ofstream(json_path) << j.dump(1) << '\n';
+  draw_worst(a, frames, out_dir);
   std::printf("JSON: %s\n", json_path.c_str());
   return s.decode_errors ? 1 : 0;
 }

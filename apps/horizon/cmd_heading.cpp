@@ -2,7 +2,7 @@
 #include "commands.hpp"
 
 #include "horizon/polar.hpp"
-#include "io/csv.hpp"
+#include "horizon/csv.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -89,11 +89,11 @@ int run_heading(const HeadingArgs& a) {
     double ms = 0;
     const HeadingResult h = solve(a, r, ms);
     std::printf("heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual_deg,ms,reason\n");
-    std::printf("%s,%s,%.4f,%.4f,%s,%s,%.3f,%s\n", h.ok ? f3(h.heading_deg).c_str() : "",
-                h.ok ? f3(h.heading_uncompensated_deg).c_str() : "", h.sun.azimuth_deg, h.sun.elevation_deg,
-                h.ok ? f3(h.dop).c_str() : "", h.ok ? f3(h.residual_deg).c_str() : "", ms, h.reason.c_str());
-    if (!h.ok) std::fprintf(stderr, "horizon heading: no heading: %s\n", h.reason.c_str());
-    return h.ok ? 0 : 1;
+    std::printf("%s,%s,%.4f,%.4f,%s,%s,%.3f,%s\n", h.has_heading ? f3(h.heading_deg).c_str() : "",
+                h.has_heading ? f3(h.heading_uncompensated_deg).c_str() : "", h.sun.azimuth_deg, h.sun.elevation_deg,
+                h.has_heading ? f3(h.dop).c_str() : "", h.has_heading ? f3(h.residual_deg).c_str() : "", ms, h.reason.c_str());
+    if (!h.has_heading) std::fprintf(stderr, "horizon heading: no heading: %s\n", h.reason.c_str());
+    return h.has_heading ? 0 : 1;
   }
   // Batch: paths relative to the CSV.
   const CsvTable batch = read_csv(a.batch, "batch file");
@@ -123,11 +123,11 @@ int run_heading(const HeadingArgs& a) {
     double ms = 0;
     try {
       const HeadingResult h = solve(a, r, ms);
-      *out << row << ',' << (h.ok ? f3(h.heading_deg) : "") << ',' << (h.ok ? f3(h.heading_uncompensated_deg) : "") << ','
-           << f3(h.sun.azimuth_deg) << ',' << f3(h.sun.elevation_deg) << ',' << (h.ok ? f3(h.dop) : "") << ','
-           << (h.ok ? f3(h.residual_deg) : "") << ',' << f3(ms) << ',' << h.reason << '\n';
-      if (!h.ok) { ++failed; std::fprintf(stderr, "horizon heading: row %d: %s\n", row, h.reason.c_str()); }
-      got.emplace_back(h.ok ? h.heading_deg : std::nan(""), h.ok ? h.heading_uncompensated_deg : std::nan(""));
+      *out << row << ',' << (h.has_heading ? f3(h.heading_deg) : "") << ',' << (h.has_heading ? f3(h.heading_uncompensated_deg) : "") << ','
+           << f3(h.sun.azimuth_deg) << ',' << f3(h.sun.elevation_deg) << ',' << (h.has_heading ? f3(h.dop) : "") << ','
+           << (h.has_heading ? f3(h.residual_deg) : "") << ',' << f3(ms) << ',' << h.reason << '\n';
+      if (!h.has_heading) { ++failed; std::fprintf(stderr, "horizon heading: row %d: %s\n", row, h.reason.c_str()); }
+      got.emplace_back(h.has_heading ? h.heading_deg : std::nan(""), h.has_heading ? h.heading_uncompensated_deg : std::nan(""));
     } catch (const Error& e) {
       ++failed;
       std::fprintf(stderr, "horizon heading: row %d: %s\n", row, e.what());

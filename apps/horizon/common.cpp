@@ -1,22 +1,53 @@
 #include "common.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <unistd.h>
 
 namespace horizon::cli {
 
+namespace {
+// CLI11 maps option strings to the library's enums; the names are the library's own.
+template <typename E>
+CLI::CheckedTransformer enum_names(std::initializer_list<E> values, const char* (*name)(E)) {
+  std::map<std::string, E> m;
+  for (E v : values) m.emplace(name(v), v);
+  return CLI::CheckedTransformer(m);
+}
+}  // namespace
+
 void add_common_options(CLI::App* app, CommonArgs& a) {
-  app->add_option("--method", a.method, "Detection method")->check(CLI::IsMember(detector_methods()))->capture_default_str();
+  app->add_option("--method", a.method, "Detection method: ghld or hsv")
+      ->transform(enum_names({Method::kGhld, Method::kHsv}, method_name))
+      ->default_str(method_name(a.method));
   app->add_option("--preset", a.preset, "Parameter set: default (tuned) or paper (as published)")
-      ->check(CLI::IsMember(detector_presets()))->capture_default_str();
+      ->transform(enum_names({Preset::kDefault, Preset::kPaper}, preset_name))
+      ->default_str(preset_name(a.preset));
   app->add_option("--camera", a.camera_file, "ROS camera_info or Kalibr camchain YAML");
   app->add_option("--hfov", a.hfov_deg, "Horizontal field of view in degrees when no --camera is given")->capture_default_str();
   app->add_option("--attitude-model", a.attitude_model, "pinhole (exact) or paper (eqs. 4-6)")
-      ->check(CLI::IsMember({"pinhole", "paper"}))->capture_default_str();
+      ->transform(enum_names({AttitudeModel::kPinhole, AttitudeModel::kPaper}, attitude_model_name))
+      ->default_str(attitude_model_name(a.attitude_model));
   app->add_option("--process-max-side", a.process_max_side,
                   "Downscale frames whose longer side exceeds this before detection (0 = preset, -1 = full resolution)");
   app->add_flag("--dehaze", a.dehaze, "Run the Retinex + dark-channel dehazing front end before the method");
   app->add_flag("--quiet,-q", a.quiet, "No progress on stderr");
+}
+
+void add_kalman_options(CLI::App* app, KalmanParams& k, const std::string& what) {
+  const std::string from = what.empty() ? "" : " (" + what + ")";
+  app->add_option("--meas-sigma-roll", k.roll_meas_sigma_deg, "Kalman measurement noise of roll, deg" + from)
+      ->capture_default_str();
+  app->add_option("--meas-sigma-pitch", k.pitch_meas_sigma_deg, "Kalman measurement noise of pitch, deg" + from)
+      ->capture_default_str();
+  app->add_option("--jerk-psd-roll", k.roll_jerk_psd, "Kalman process noise of roll, deg²/s⁵" + from)->capture_default_str();
+  app->add_option("--jerk-psd-pitch", k.pitch_jerk_psd, "Kalman process noise of pitch, deg²/s⁵" + from)
+      ->capture_default_str();
+  app->add_option("--init-accel-sigma-roll", k.roll_init_accel_sigma_deg_s2,
+                  "Kalman prior σ of the initial roll acceleration, deg/s²" + from)->capture_default_str();
+  app->add_option("--init-accel-sigma-pitch", k.pitch_init_accel_sigma_deg_s2,
+                  "Kalman prior σ of the initial pitch acceleration, deg/s²" + from)->capture_default_str();
 }
 
 PipelineOptions make_pipeline_options(const CommonArgs& a) {
@@ -27,7 +58,12 @@ PipelineOptions make_pipeline_options(const CommonArgs& a) {
   o.detector.dehaze = a.dehaze;
   o.hfov_deg = a.hfov_deg;
   o.attitude_model = a.attitude_model;
-  if (!a.camera_file.empty()) o.camera = CameraModel::from_yaml(a.camera_file);
+  if (!a.camera_file.empty()) {
+    o.camera = CameraModel::from_yaml(a.camera_file);
+    o.camera->validate(a.camera_file);
+  }
+  if (!std::isfinite(a.hfov_deg) || a.hfov_deg <= 0 || a.hfov_deg >= 180)
+    throw Error("--hfov " + std::to_string(a.hfov_deg) + ": expected a field of view in (0, 180) degrees");
   o.validate();
   return o;
 }

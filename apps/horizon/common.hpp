@@ -2,6 +2,7 @@
 #pragma once
 
 #include "horizon/pipeline.hpp"
+#include "horizon/tracker.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -10,17 +11,20 @@
 namespace horizon::cli {
 
 struct CommonArgs {
-  std::string method = "ghld";
-  std::string preset = "default";
+  Method method = Method::kGhld;
+  Preset preset = Preset::kDefault;
   std::string camera_file;
   double hfov_deg = 73.3;
-  std::string attitude_model = "pinhole";
+  AttitudeModel attitude_model = AttitudeModel::kPinhole;
   int process_max_side = 0;
   bool quiet = false;
   bool dehaze = false;
 };
 
 void add_common_options(CLI::App* app, CommonArgs& args);
+// The Kalman filter's noise options (--meas-sigma-*, --jerk-psd-*, --init-accel-sigma-*), shared
+// by detect and compare; `what` says where the figures come from.
+void add_kalman_options(CLI::App* app, KalmanParams& kalman, const std::string& what);
 // Builds and validates the pipeline options (reads the camera file). Throws horizon::Error.
 PipelineOptions make_pipeline_options(const CommonArgs& args);
 

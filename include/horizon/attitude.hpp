@@ -2,6 +2,7 @@
 // One implementation shared by every detection method.
 #pragma once
 
+#include "horizon/angles.hpp"
 #include "horizon/camera.hpp"
 #include "horizon/types.hpp"
 
@@ -56,8 +57,5 @@ Attitude rectify_paper(const Attitude& estimated, const MountingAngles& mounting
 cv::Matx33d rot_x(double rad);
 cv::Matx33d rot_y(double rad);
 cv::Matx33d rot_z(double rad);
-
-// Wrap an angle in degrees to (−180, 180].
-double wrap_deg_180(double deg);
 
 }  // namespace horizon

@@ -1,5 +1,8 @@
 // Horizon detectors: one frame in, one Detection out. A detector knows nothing of cameras or
 // time; attitude comes from the shared geometry (attitude.hpp) and time from the tracker.
+//
+// Thread safety: a Detector keeps per-frame buffers, so one instance serves one thread at a
+// time. Separate instances share nothing and may run on separate threads.
 #pragma once
 
 #include "horizon/types.hpp"
@@ -8,18 +11,27 @@
 
 #include <memory>
 #include <string>
-#include <vector>
 
 namespace horizon {
 
+enum class Method : uint8_t {
+  kGhld,  // graph-based horizon line detection (seed 000, Section III)
+  kHsv,   // HSV dynamic threshold → adaptive bilateral Canny → PPHT (seed 001, Section 2)
+};
+enum class Preset : uint8_t {
+  kDefault,  // the papers' stages with our refinements (README "Beyond the paper")
+  kPaper,    // the parameters as published
+};
+const char* method_name(Method method);  // "ghld", "hsv"
+const char* preset_name(Preset preset);  // "default", "paper"
+
 struct DetectorOptions {
-  std::string method = "ghld";     // "ghld" (seed 000) or "hsv" (seed 001, Section 2)
-  std::string preset = "default";  // "default": our tuned parameters; "paper": the paper's, as published
+  Method method = Method::kGhld;
+  Preset preset = Preset::kDefault;
   // Frames whose longer side exceeds this are downscaled before detection (the paper works at
   // 480×300 and 240×150). 0 = the preset's own choice; < 0 = full resolution.
   int process_max_side = 0;
   bool dehaze = false;  // run the Retinex + dark-channel front end (seed 001, 2.1) first
-  void validate() const;  // throws horizon::Error
 };
 
 class Detector {
@@ -27,26 +39,51 @@ class Detector {
   virtual ~Detector() = default;
   // `bgr8`: 8-bit, 3-channel (use to_bgr8 for anything else). Never throws for image content:
   // a frame without a usable horizon gives has_horizon = false and a reason.
-  virtual Detection detect(const cv::Mat& bgr8) { return detect(bgr8, nullptr); }
+  Detection detect(const cv::Mat& bgr8) { return detect(bgr8, nullptr); }
   // With a prior: the line the tracker predicts for this frame (input pixels, sky positive).
   // It supervises the choice of the line (GHLD: the cluster centre, III-E end) and a frame whose
   // line disagrees with it is scored down (confidence halved).
-  virtual Detection detect(const cv::Mat& bgr8, const Line* prior) = 0;
+  Detection detect(const cv::Mat& bgr8, const Line* prior) {
+    Detection out;
+    detect_into(bgr8, prior, out);
+    return out;
+  }
   // The same into a caller's Detection, reusing its vectors and its sky_mask buffer (OpenCV's
   // output convention: a sky_mask header the caller kept is overwritten by the next frame).
-  // GHLD then allocates nothing per frame at a steady frame size (bench/: allocs_per_frame); the
-  // base version just assigns detect()'s result.
-  virtual void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) { out = detect(bgr8, prior); }
+  // GHLD then allocates nothing per frame at a steady frame size.
+  virtual void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) = 0;
   virtual std::string name() const = 0;
 };
 
+// Throws horizon::Error for options out of range.
 std::unique_ptr<Detector> make_detector(const DetectorOptions& options);
 
-// Whether a detected line agrees with a prior: angles within `max_angle_deg` and the lines within
-// `max_offset_fraction` of the image height of each other at the image centre, sky on the same side.
-bool agrees_with_prior(const Line& detected, const Line& prior, cv::Size image, double max_angle_deg = 10.0,
-                       double max_offset_fraction = 0.1);
-std::vector<std::string> detector_methods();
-std::vector<std::string> detector_presets();
+namespace refine {
 
+// Beyond the papers: the sky-ground boundary placed on the input frame's own edge (both methods
+// end with it in their default presets). Each boundary point moves along the line's normal to
+// where the grey profile first leaves the sky level by `departure` of the sky-ground contrast,
+// then the line is refitted by total least squares in a shrinking band.
+struct EdgeRefineParams {
+  bool enabled = false;
+  double radius_fraction = 0.10;   // profile half-length R = this × the image's longer side
+  double departure = 0.15;         // fraction of the sky-ground contrast that ends the sky
+  // A pixel integrates the scene over its footprint, so a sampled profile leaves the sky level
+  // about half a pixel before the edge does (for a sharp step the `departure` crossing between
+  // bilinear samples lies 0.55 px on the sky side on average over the edge's sub-pixel phase).
+  // The crossing is moved this far toward the ground.
+  double footprint_offset_px = 0.5;
+  double min_contrast = 8.0;       // grey levels; flatter profiles are not used
+  double band_fraction = 0.04;     // first fitting band = this × longer side; then 3·robust σ
+  double min_band_fraction = 0.015;
+  int iterations = 3;
+  int max_points = 2000;           // boundary points used (evenly subsampled beyond this)
+  // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
+  // clamped to [0, 1]. The usual pass tolerance is 5 % of the height and the line lies within
+  // the transition, so a transition twice that wide leaves the pass a coin toss.
+  double width_tolerance = 0.10;
+  void validate() const;  // throws horizon::Error
+};
+
+}  // namespace refine
 }  // namespace horizon

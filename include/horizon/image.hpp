@@ -12,8 +12,4 @@ namespace horizon {
 // for an empty image or an unsupported type.
 cv::Mat to_bgr8(const cv::Mat& image, const std::string& what = "image");
 
-// Read an image file (any depth and channel count) and normalise it with to_bgr8.
-// Throws horizon::Error with the path and the reason (missing, unreadable, not an image).
-cv::Mat read_image_bgr8(const std::string& path);
-
 }  // namespace horizon

@@ -1,4 +1,7 @@
 // One frame from pixels to roll and pitch: a Detector, then the shared geometry.
+//
+// Thread safety: a Pipeline owns a Detector and a cache of camera models, so one instance serves
+// one thread at a time; give each worker thread its own.
 #pragma once
 
 #include "horizon/attitude.hpp"
@@ -12,12 +15,18 @@
 
 namespace horizon {
 
+enum class AttitudeModel : uint8_t {
+  kPinhole,  // the exact pinhole model with the calibration (attitude.hpp), the default
+  kPaper,    // GHLD eqs. (4)–(6) with the rectification (7)–(8)
+};
+const char* attitude_model_name(AttitudeModel model);  // "pinhole", "paper"
+
 struct PipelineOptions {
   DetectorOptions detector;
-  std::optional<CameraModel> camera;  // from --camera; otherwise from hfov_deg per frame size
+  std::optional<CameraModel> camera;  // a calibration; without one, K comes from hfov_deg per frame size
   double hfov_deg = 73.3;             // IV-A: the paper's camera, 73.3° × 57.5°
-  std::string attitude_model = "pinhole";  // "pinhole" (exact, default) or "paper" (eqs. 4–6)
-  void validate() const;
+  AttitudeModel attitude_model = AttitudeModel::kPinhole;  // which model gives FrameResult::attitude
+  void validate() const;  // throws horizon::Error
 };
 
 struct FrameResult {
@@ -35,6 +44,9 @@ class Pipeline {
   explicit Pipeline(PipelineOptions options);
   // `predicted`: the tracker's attitude for this frame, fed back to the detector as a prior line.
   FrameResult process(const cv::Mat& bgr8, const Attitude* predicted = nullptr);
+  // The same into a caller's FrameResult, whose detection buffers are reused (Detector::detect_into):
+  // a sky_mask header kept from the previous frame is overwritten.
+  void process_into(const cv::Mat& bgr8, const Attitude* predicted, FrameResult& out);
   // The camera model for a frame of this size (the calibrated one scaled, or from hfov).
   const CameraModel& camera_for(cv::Size size);
   const PipelineOptions& options() const { return options_; }

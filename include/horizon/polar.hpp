@@ -80,8 +80,9 @@ struct HeadingParams {
   void validate() const;
 };
 struct HeadingResult {
-  bool ok = false;
-  std::string reason;                 // why there is no heading
+  bool has_heading = false;
+  Reason reason_code = Reason::kNone;  // why there is no heading
+  std::string reason;
   double heading_deg = 0;             // compensated with roll and pitch
   double heading_uncompensated_deg = 0;  // the image centre taken as the zenith
   double residual_deg = 0;            // RMS AoP residual of the compensated fit
@@ -97,38 +98,4 @@ struct HeadingResult {
 HeadingResult estimate_heading(const StokesImage& stokes, const CameraModel& sky_camera, const SunPosition& sun,
                                const Attitude& attitude, const HeadingParams& params = {});
 
-// A single-scattering Rayleigh sky seen by the sky camera: DoP = δmax·sin²γ/(1 + cos²γ), E-vector
-// ⟂ the scattering plane, intensity ∝ the Rayleigh phase (1 + cos²γ) with a darkening toward the
-// horizon, sensor noise σ such that the DoP noise is `dop_noise` (2 % by default).
-struct RayleighSkyParams {
-  double dop_max = 0.7;
-  double dop_noise = 0.02;
-  double brightness = 150;  // grey level of the unpolarized part at the zenith
-  uint64_t seed = 1;
-};
-struct PolarizerImages {
-  cv::Mat i0, i45, i90, i135;  // CV_8U
-  cv::Mat mosaic;              // CV_8U, twice the size, IMX250MZR layout
-};
-PolarizerImages render_polarized_sky(const CameraModel& sky_camera, const SunPosition& sun, double heading_deg,
-                                     const Attitude& attitude, const RayleighSkyParams& params = {});
-
-}  // namespace horizon
-
-namespace horizon {
-// `horizon simulate --sky`: rows of rendered polarizer images with random time and place (sun
-// elevation within [min_sun_elevation_deg, max_sun_elevation_deg] by ERFA), heading and tilt, and
-// their truth. Writes batch.csv (the `horizon heading --batch` input), truth.csv
-// (row,heading_deg,roll_deg,pitch_deg,sun_azimuth_deg,sun_elevation_deg) and the images.
-struct SkySimOptions {
-  int rows = 20;
-  uint64_t seed = 1;
-  cv::Size size{320, 256};  // polarizer image size (the mosaic is twice this)
-  double hfov_deg = 90;
-  double max_tilt_deg = 30;
-  double min_sun_elevation_deg = 10, max_sun_elevation_deg = 70;
-  bool mosaic = false;
-  RayleighSkyParams sky;
-};
-void simulate_sky_batch(const std::string& out_dir, const SkySimOptions& options);
 }  // namespace horizon

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "horizon/camera.hpp"
+#include "horizon/polar.hpp"
 #include "horizon/types.hpp"
 
 #include <opencv2/core.hpp>
@@ -81,8 +82,8 @@ namespace horizon {
 // seed), yaw following the turn, constant altitude and speed. Frame times are i / fps.
 // Turbulence: a sum of eight sinusoids with frequencies uniform in `turbulence_band_hz` per angle
 // (random phases), scaled to an RMS of `turbulence_deg` — smooth, so the gyro log is its exact
-// derivative. The default band, 0.7–3 Hz, is a harsh case (rates up to ~40°/s at 1.5° RMS); an
-// airframe's roll and short-period modes filter gusts to roughly 0.2–1.2 Hz.
+// derivative. The default band, 0.7–3 Hz, is a harsh case; an airframe's roll and short-period
+// modes filter gusts to roughly 0.2–1.2 Hz.
 // Gaps: stretches with no horizon, where the aircraft pulls up (or dives) by `gap_pitch_deg` for
 // `gap_s` seconds (raised-cosine ramps of `gap_ramp_s` on either side).
 struct FlightGap {
@@ -111,12 +112,44 @@ struct FlightOptions {
 };
 struct FlightImu {
   double t_s;
-  cv::Vec3d rate_rad_s;      // measured (noise and bias)
-  cv::Vec3d true_rate_rad_s;
+  cv::Vec3d rate_rad_s;  // measured (noise and bias)
 };
 std::vector<SimTruth> flight_trajectory(const FlightOptions& options, std::vector<cv::Point2d>* north_east_m = nullptr,
                                         std::vector<FlightImu>* imu = nullptr);
 // Render the flight: images/, masks/sky/, label.csv, truth.csv, imu.csv
 // (t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m), camera.yaml.
 std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOptions& flight, const SimOptions& options);
+
+// A single-scattering Rayleigh sky seen by the sky camera: DoP = δmax·sin²γ/(1 + cos²γ), E-vector
+// ⟂ the scattering plane, intensity ∝ the Rayleigh phase (1 + cos²γ) with a darkening toward the
+// horizon, sensor noise σ such that the DoP noise is `dop_noise` (2 % by default).
+struct RayleighSkyParams {
+  double dop_max = 0.7;
+  double dop_noise = 0.02;
+  double brightness = 150;  // grey level of the unpolarized part at the zenith
+  uint64_t seed = 1;
+};
+struct PolarizerImages {
+  cv::Mat i0, i45, i90, i135;  // CV_8U
+  cv::Mat mosaic;              // CV_8U, twice the size, IMX250MZR layout
+};
+PolarizerImages render_polarized_sky(const CameraModel& sky_camera, const SunPosition& sun, double heading_deg,
+                                     const Attitude& attitude, const RayleighSkyParams& params = {});
+
+// `horizon simulate --sky`: rows of rendered polarizer images with random time and place (sun
+// elevation within [min_sun_elevation_deg, max_sun_elevation_deg] by ERFA), heading and tilt, and
+// their truth. Writes batch.csv (the `horizon heading --batch` input), truth.csv
+// (row,heading_deg,roll_deg,pitch_deg,sun_azimuth_deg,sun_elevation_deg) and the images.
+struct SkySimOptions {
+  int rows = 20;
+  uint64_t seed = 1;
+  cv::Size size{320, 256};  // polarizer image size (the mosaic is twice this)
+  double hfov_deg = 90;
+  double max_tilt_deg = 30;
+  double min_sun_elevation_deg = 10, max_sun_elevation_deg = 70;
+  bool mosaic = false;
+  RayleighSkyParams sky;
+};
+void simulate_sky_batch(const std::string& out_dir, const SkySimOptions& options);
+
 }  // namespace horizon

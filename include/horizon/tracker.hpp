@@ -7,8 +7,11 @@
 // p, q, r are body rates about body x, y, z in rad/s.
 #pragma once
 
-#include "horizon/types.hpp"
+#include "horizon/angles.hpp"
+#include "horizon/error.hpp"
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,10 +38,10 @@ struct KalmanParams {
   // time fitted to the first init_measurements, regularised by a zero-mean prior on the rate and
   // the acceleration (σ below; 0 = no prior, a plain least-squares fit). With one measurement and
   // a prior this is the textbook diffuse start: angle = z, rate and acceleration from the prior,
-  // and the filter itself weighs the next frames. The rate prior is wide (100 °/s); the
-  // acceleration priors are what `horizon compare` chose on flight seed 6
-  // (scripts/flight_table.sh): tight in roll (anything up to 30 °/s² does the same there), loose
-  // in pitch (the horizon comes back during a pull-out).
+  // and the filter itself weighs the next frames. The rate prior is wide; the acceleration priors
+  // are chosen with `horizon compare` on a rendered flight other than the ones they are checked on
+  // (scripts/flight_table.sh): tight in roll, loose in pitch (the horizon comes back during a
+  // pull-out).
   int init_measurements = 1;
   double init_rate_sigma_deg_s = 100.0;
   double roll_init_accel_sigma_deg_s2 = 3.0, pitch_init_accel_sigma_deg_s2 = 300.0;
@@ -60,8 +63,15 @@ struct GyroParams {
   void validate() const;
 };
 
+enum class Filter : uint8_t {
+  kNone,      // the gated measurement as it is
+  kGaussian,  // IV-C: the Gaussian-weighted window
+  kKalman,    // IV-C: the second-order Kalman filter (with gyro fusion when IMU samples come)
+};
+const char* filter_name(Filter filter);  // "none", "gaussian", "kalman"
+
 struct TrackerParams {
-  std::string filter = "kalman";  // "none", "gaussian" or "kalman"
+  Filter filter = Filter::kKalman;
   GateParams gate;
   KalmanParams kalman;
   GaussianParams gaussian;
@@ -79,7 +89,7 @@ struct TrackerOutput {
   bool has_attitude = false;   // false before the first fix (and without a gyro in a long gap)
   Attitude attitude;           // filtered (the raw measurement with filter "none")
   bool gated = false;          // the gate rejected this frame's measurement
-  bool used = false;           // the measurement updated the filter
+  bool measurement_used = false;  // the measurement updated the filter
   bool reinitialised = false;
   std::string note;            // why a measurement was not used
 };
@@ -97,23 +107,12 @@ class Tracker {
   // `altitude_m` < 0 when unknown.
   TrackerOutput update(double t_s, const std::optional<Attitude>& measurement, double altitude_m = -1);
   bool has_gyro() const;
-  // Estimated gyro bias (deg/s), when a gyro is used.
-  cv::Vec3d gyro_bias_deg_s() const;
+  // Estimated gyro bias about body x, y, z (deg/s), when a gyro is used.
+  std::array<double, 3> gyro_bias_deg_s() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-// Read an IMU CSV `t_s,gx_rad_s,gy_rad_s,gz_rad_s` (more columns may follow; an `altitude_m`
-// column, if present, is returned in `altitude`). Throws horizon::Error naming the file and row.
-struct ImuLog {
-  std::vector<ImuSample> samples;
-  std::vector<std::pair<double, double>> altitude;  // (t_s, altitude_m)
-  double altitude_at(double t_s) const;             // linear interpolation; −1 when none
-};
-ImuLog read_imu_csv(const std::string& path);
-// Telemetry CSV with `t_s,altitude_m` (more columns may follow): only `altitude` is filled.
-ImuLog read_telemetry_csv(const std::string& path);
 
 }  // namespace horizon

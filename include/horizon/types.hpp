@@ -7,20 +7,15 @@
 //   roll > 0 right wing down, pitch > 0 nose up; degrees at interfaces, radians inside.
 #pragma once
 
+#include "horizon/angles.hpp"
+#include "horizon/error.hpp"
+
 #include <opencv2/core.hpp>
 
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace horizon {
-
-// Thrown for invalid parameters and unusable inputs. The message names the input and says
-// what was wrong and what was expected (Ceres style).
-class Error : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // A line a·x + b·y + c = 0 in image pixels, normalised so that a² + b² = 1 and oriented so
 // that a·x + b·y + c > 0 on the sky side. (a, b) is then the unit normal pointing into the sky.
@@ -50,7 +45,8 @@ struct Detection {
   bool has_horizon = false;
   Line line;                 // input pixels, sky on the positive side
   double confidence = 0.0;   // in [0, 1]; see the detector's documentation for its meaning
-  std::string reason;        // why there is no horizon (empty when has_horizon)
+  Reason reason_code = Reason::kNone;  // why there is no horizon (kNone when has_horizon)
+  std::string reason;        // the same for a person, with the figures behind it
 
   // Diagnostics for overlays, evaluation and the paper's attitude model.
   cv::Mat sky_mask;                        // CV_8U, 255 = sky, at the processing resolution
@@ -59,12 +55,6 @@ struct Detection {
   std::vector<cv::Vec4f> segments_px;      // line segments that voted for the line (input px)
   double sky_score = 0.0;                  // cascade score (3) of the chosen component
   cv::Point2d sky_centroid_px{0, 0};       // centroid of the sky component, input pixels
-};
-
-// Roll and pitch of the body in degrees. roll in (−180, 180], pitch in [−90, 90].
-struct Attitude {
-  double roll_deg = 0.0;
-  double pitch_deg = 0.0;
 };
 
 }  // namespace horizon

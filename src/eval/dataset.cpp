@@ -1,6 +1,7 @@
 #include "horizon/eval.hpp"
+#include "horizon/frame_source.hpp"
 #include "horizon/image.hpp"
-#include "io/csv.hpp"
+#include "horizon/csv.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>

@@ -1,4 +1,5 @@
 #include "horizon/attitude.hpp"
+#include "horizon/angles.hpp"
 
 #include "geometry/line_fit.hpp"
 
@@ -6,21 +7,9 @@
 
 namespace horizon {
 
-namespace {
-constexpr double kDeg = 180.0 / CV_PI;
-constexpr double kRad = CV_PI / 180.0;
-}  // namespace
-
 cv::Matx33d rot_x(double r) { const double c = std::cos(r), s = std::sin(r); return {1, 0, 0, 0, c, -s, 0, s, c}; }
 cv::Matx33d rot_y(double r) { const double c = std::cos(r), s = std::sin(r); return {c, 0, s, 0, 1, 0, -s, 0, c}; }
 cv::Matx33d rot_z(double r) { const double c = std::cos(r), s = std::sin(r); return {c, -s, 0, s, c, 0, 0, 0, 1}; }
-
-double wrap_deg_180(double d) {
-  d = std::fmod(d, 360.0);
-  if (d <= -180) d += 360;
-  if (d > 180) d -= 360;
-  return d;
-}
 
 cv::Vec3d up_in_camera(const Line& l, const CameraModel& cam) {
   const cv::Vec3d u = cam.K().t() * cv::Vec3d(l.a, l.b, l.c);  // u ∝ Kᵀ·l, sky side positive
@@ -29,7 +18,7 @@ cv::Vec3d up_in_camera(const Line& l, const CameraModel& cam) {
 }
 
 cv::Vec3d up_in_camera(const Attitude& att, const CameraModel& cam) {
-  const double r = att.roll_deg * kRad, p = att.pitch_deg * kRad;
+  const double r = att.roll_deg * kRadPerDeg, p = att.pitch_deg * kRadPerDeg;
   // Up (−z of NED) in body FRD, from R_wb = Rz·Ry(p)·Rx(r): up_b = R_wbᵀ·(0, 0, −1).
   const cv::Vec3d up_b(std::sin(p), -std::sin(r) * std::cos(p), -std::cos(r) * std::cos(p));
   return cam.R_body_cam.t() * up_b;
@@ -38,8 +27,8 @@ cv::Vec3d up_in_camera(const Attitude& att, const CameraModel& cam) {
 Attitude attitude_from_line(const Line& l, const CameraModel& cam) {
   const cv::Vec3d up_b = cam.R_body_cam * up_in_camera(l, cam);
   Attitude a;
-  a.pitch_deg = std::asin(std::clamp(up_b[0], -1.0, 1.0)) * kDeg;
-  a.roll_deg = wrap_deg_180(std::atan2(-up_b[1], -up_b[2]) * kDeg);
+  a.pitch_deg = std::asin(std::clamp(up_b[0], -1.0, 1.0)) * kDegPerRad;
+  a.roll_deg = wrap_deg_180(std::atan2(-up_b[1], -up_b[2]) * kDegPerRad);
   return a;
 }
 
@@ -91,7 +80,7 @@ Attitude attitude_paper_model(const Line& l, cv::Point2d c, cv::Size s, double v
     a.roll_deg = c.x < d ? 90.0 : (c.x > d ? -90.0 : 90.0);
   } else {  // eq. (5): y = k·x + b
     const double k = -l.a / l.b, b = -l.c / l.b;
-    const double theta = std::atan(k) * kDeg;
+    const double theta = std::atan(k) * kDegPerRad;
     const double side = c.y - k * c.x - b;
     // sgn(0) is taken as +1 so that an upside-down level horizon gives 180 rather than 0.
     a.roll_deg = side < 0 ? -theta : -theta + (theta < 0 ? -180.0 : 180.0);
@@ -107,9 +96,9 @@ MountingAngles mounting_angles_xyz(const cv::Matx33d& R_body_cam) {
   // R02 = sin α, R12 = −sin γ cos α, R22 = cos γ cos α, R01 = −cos α sin δ, R00 = cos α cos δ.
   const cv::Matx33d R = R_body_cam * CameraModel::nominal_R_body_cam().t();
   MountingAngles m;
-  m.pitch_deg = std::asin(std::clamp(R(0, 2), -1.0, 1.0)) * kDeg;
-  m.roll_deg = std::atan2(-R(1, 2), R(2, 2)) * kDeg;
-  m.yaw_deg = std::atan2(-R(0, 1), R(0, 0)) * kDeg;
+  m.pitch_deg = std::asin(std::clamp(R(0, 2), -1.0, 1.0)) * kDegPerRad;
+  m.roll_deg = std::atan2(-R(1, 2), R(2, 2)) * kDegPerRad;
+  m.yaw_deg = std::atan2(-R(0, 1), R(0, 0)) * kDegPerRad;
   return m;
 }
 

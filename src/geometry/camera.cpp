@@ -1,4 +1,5 @@
 #include "horizon/camera.hpp"
+#include "horizon/angles.hpp"
 
 #include <opencv2/calib3d.hpp>
 #include <yaml-cpp/yaml.h>
@@ -25,7 +26,7 @@ CameraModel CameraModel::from_hfov(cv::Size size, double hfov_deg) {
                 " deg must be in (0, 180)");
   CameraModel c;
   c.size = size;
-  c.fx = c.fy = 0.5 * size.width / std::tan(0.5 * hfov_deg * CV_PI / 180.0);
+  c.fx = c.fy = 0.5 * size.width / std::tan(0.5 * deg_to_rad(hfov_deg));
   c.cx = 0.5 * (size.width - 1);
   c.cy = 0.5 * (size.height - 1);
   return c;
@@ -135,8 +136,8 @@ bool CameraModel::has_distortion() const {
   for (double d : dist) if (d != 0) return true;
   return false;
 }
-double CameraModel::vfov_deg() const { return 2 * std::atan(0.5 * size.height / fy) * 180 / CV_PI; }
-double CameraModel::hfov_deg() const { return 2 * std::atan(0.5 * size.width / fx) * 180 / CV_PI; }
+double CameraModel::vfov_deg() const { return rad_to_deg(2 * std::atan(0.5 * size.height / fy)); }
+double CameraModel::hfov_deg() const { return rad_to_deg(2 * std::atan(0.5 * size.width / fx)); }
 
 void CameraModel::validate(const std::string& what) const {
   auto fail = [&](const std::string& m) { throw Error(what + ": " + m); };

@@ -1,4 +1,5 @@
 #include "horizon/types.hpp"
+#include "horizon/angles.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -27,10 +28,7 @@ Line Line::from_angle_point(double angle_rad, cv::Point2d pt) {
 Line Line::oriented_toward(cv::Point2d sky) const { return signed_distance(sky) >= 0 ? *this : flipped(); }
 
 double Line::angle_deg() const {
-  double deg = std::atan2(-a, b) * 180.0 / CV_PI;  // direction (b, −a)
-  while (deg <= -90) deg += 180;
-  while (deg > 90) deg -= 180;
-  return deg;
+  return fold_deg_90(rad_to_deg(std::atan2(-a, b)));  // direction (b, −a)
 }
 
 Line Line::mapped(double sx, double tx, double sy, double ty) const {

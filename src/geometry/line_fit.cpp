@@ -65,9 +65,56 @@ Line orient_toward_mask(const Line& line, const cv::Mat& mask) {
   return f.positive >= f.negative ? line : line.flipped();
 }
 
-double angle_diff_deg(double a, double b) {
-  double d = std::fmod(std::fabs(a - b), 180.0);
-  return std::min(d, 180.0 - d);
+double boundary_support(const Line& line, const std::vector<cv::Point2d>& points, double max_distance_px) {
+  if (points.empty()) return 0.0;
+  size_t near = 0;
+  for (auto& q : points) near += std::fabs(line.signed_distance(q)) < max_distance_px;
+  return double(near) / double(points.size());
+}
+
+bool agrees_with_prior(const Line& d, const Line& p, cv::Size s, double max_angle_deg, double max_offset_fraction) {
+  if (angle_diff_deg(d.angle_deg(), p.angle_deg()) > max_angle_deg) return false;
+  const cv::Point2d c(0.5 * (s.width - 1), 0.5 * (s.height - 1));
+  // Same sky side: the normals point the same way.
+  if (d.a * p.a + d.b * p.b <= 0) return false;
+  // Offset between the lines at the image centre, along the prior's normal.
+  return std::fabs(d.signed_distance(c) - p.signed_distance(c)) <= max_offset_fraction * s.height;
+}
+
+namespace {
+// The extent of `pts` along `line`'s direction.
+double span_along(const Line& line, const std::vector<cv::Point2d>& pts) {
+  double tmin = 1e18, tmax = -1e18;
+  for (auto& q : pts) {
+    const double t = q.x * line.b - q.y * line.a;
+    tmin = std::min(tmin, t);
+    tmax = std::max(tmax, t);
+  }
+  return tmax - tmin;
+}
+}  // namespace
+
+bool fit_line_in_shrinking_band(const std::vector<cv::Point2d>& points, const BandFitParams& p, BandFitWorkspace& ws,
+                                Line& line, std::vector<cv::Point2d>& inliers) {
+  bool accepted = false;
+  double band = p.first_band_px;
+  for (int it = 0; it < p.iterations; ++it) {
+    ws.pts.clear();
+    for (auto& q : points)
+      if (std::fabs(line.signed_distance(q)) < band) ws.pts.push_back(q);
+    const auto fit = fit_line_tls(ws.pts);
+    if (!fit || ws.pts.size() < p.min_points) break;
+    // Points bunched on a short piece of boundary fix no direction.
+    if (p.min_span_px > 0 && span_along(*fit, ws.pts) < p.min_span_px) break;
+    line = *fit;
+    inliers = ws.pts;
+    accepted = true;
+    ws.res.clear();
+    for (auto& q : inliers) ws.res.push_back(std::fabs(line.signed_distance(q)));
+    std::nth_element(ws.res.begin(), ws.res.begin() + long(ws.res.size() / 2), ws.res.end());
+    band = std::max(p.min_band_px, 3.0 * 1.4826 * ws.res[ws.res.size() / 2]);
+  }
+  return accepted;
 }
 
 }  // namespace horizon

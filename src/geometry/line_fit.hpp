@@ -1,6 +1,7 @@
 // Line fitting helpers shared by every detection method.
 #pragma once
 
+#include "horizon/angles.hpp"
 #include "horizon/types.hpp"
 
 #include <opencv2/core.hpp>
@@ -24,7 +25,33 @@ SkyBySide sky_by_side(const Line& line, const cv::Mat& sky_mask);
 // Orient `line` so that its positive side is the side with the larger sky fraction.
 Line orient_toward_mask(const Line& line, const cv::Mat& sky_mask);
 
-// Orientation difference of two directions in degrees, in [0, 90].
-double angle_diff_deg(double a_deg, double b_deg);
+// The fraction of `points` within `max_distance_px` of `line` (0 for no points): how much of
+// the sky-ground boundary the line explains.
+double boundary_support(const Line& line, const std::vector<cv::Point2d>& points, double max_distance_px = 2.0);
+
+// Whether a detected line agrees with a prior: angles within `max_angle_deg` and the lines within
+// `max_offset_fraction` of the image height of each other at the image centre, sky on the same side.
+bool agrees_with_prior(const Line& detected, const Line& prior, cv::Size image, double max_angle_deg = 10.0,
+                       double max_offset_fraction = 0.1);
+
+// Total least squares in a shrinking band: from `start`, `iterations` times, the TLS line of the
+// points within the band, the band then 3 × the robust σ of the residuals (1.4826·MAD), at least
+// `min_band_px`. An iteration with fewer than `min_points` points, or (min_span_px > 0) whose
+// points span less than `min_span_px` along the refit, ends the loop and keeps the line before.
+struct BandFitParams {
+  int iterations = 3;
+  double first_band_px = 20.0;
+  double min_band_px = 12.0;
+  size_t min_points = 8;
+  double min_span_px = 0;  // 0 = no span check
+};
+struct BandFitWorkspace {  // reused across calls
+  std::vector<cv::Point2d> pts;
+  std::vector<double> res;
+};
+// Returns whether any iteration was accepted; `line` is then the last accepted refit (its
+// orientation arbitrary) and `inliers` its points. Otherwise both are left as they were.
+bool fit_line_in_shrinking_band(const std::vector<cv::Point2d>& points, const BandFitParams& params,
+                                BandFitWorkspace& ws, Line& line, std::vector<cv::Point2d>& inliers);
 
 }  // namespace horizon

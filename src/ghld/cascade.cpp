@@ -12,20 +12,16 @@ void CascadeParams::validate() const {
   if (!(thr_score >= 0 && thr_score <= 1)) throw Error("GHLD cascade: thr_score must be in [0, 1]");
 }
 
-void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& p, CascadeWorkspace& ws,
-                    CascadeResult& out) {
-  p.validate();
-  out.found = false;
-  out.sky = ComponentStats{};
-  out.reason.clear();
+namespace {
+
+// Per-component sums in one pass. Labels are constant along long runs of a row: accumulate run
+// by run (sum of x over a run [x0, x1) is (x0 + x1 − 1)·len / 2; its border pixels are all of it
+// on the first and last row, else its ends at columns 0 and W − 1). Returns the sum of grey levels.
+long long accumulate_runs(const Segmentation& seg, const cv::Mat& gray8, CascadeWorkspace& ws) {
   const int W = gray8.cols, H = gray8.rows;
-  const int n = std::max(seg.count, 0);
-  ws.acc.assign(size_t(n), CascadeWorkspace::Acc{0, 0, 0, 0, 0, INT_MAX, INT_MAX, -1, -1});
+  ws.acc.assign(size_t(std::max(seg.count, 0)), CascadeWorkspace::Acc{0, 0, 0, 0, 0, INT_MAX, INT_MAX, -1, -1});
   CascadeWorkspace::Acc* acc = ws.acc.data();
   long long total_i = 0;
-  // Labels are constant along long runs of a row: accumulate run by run (sum of x over a run
-  // [x0, x1) is (x0 + x1 − 1)·len / 2; its border pixels are all of it on the first and last row,
-  // else its ends at columns 0 and W − 1).
   for (int y = 0; y < H; ++y) {
     const int32_t* L = seg.labels.ptr<int32_t>(y);
     const uint8_t* G = gray8.ptr<uint8_t>(y);
@@ -51,14 +47,17 @@ void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const Cascade
       x0 = x1;
     }
   }
-  out.image_mean = double(total_i) / double(std::max(1, W * H));
+  return total_i;
+}
 
-  out.components.resize(size_t(n));
-  for (int i = 0; i < n; ++i) {
-    const CascadeWorkspace::Acc& a = acc[size_t(i)];
-    ComponentStats& c = out.components[size_t(i)];
+// The statistics of every component from its sums.
+void component_stats(const CascadeWorkspace& ws, CascadeResult& out) {
+  out.components.resize(ws.acc.size());
+  for (size_t i = 0; i < ws.acc.size(); ++i) {
+    const CascadeWorkspace::Acc& a = ws.acc[i];
+    ComponentStats& c = out.components[i];
     c = ComponentStats{};
-    c.label = i;
+    c.label = int(i);
     c.size = int(a.size);
     if (a.size > 0) {
       c.centroid = {double(a.sx) / a.size, double(a.sy) / a.size};
@@ -67,8 +66,12 @@ void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const Cascade
     }
     c.border_pixels = int(a.border);
   }
-  const double min_size = p.size_fraction * double(W) * double(H);
-  auto plausible = [&](const ComponentStats& c) {  // passes the first three filters
+}
+
+// Eq. (3), the maxima taken over all components or (score_over_survivors) over those that pass
+// the boundary, size and intensity filters.
+void score_components(const CascadeParams& p, double min_size, CascadeResult& out) {
+  auto plausible = [&](const ComponentStats& c) {
     return c.border_pixels > 0 && c.size >= min_size && c.mean_intensity > out.image_mean;
   };
   double max_s = 0, max_i = 0, max_b = 0;
@@ -78,33 +81,58 @@ void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const Cascade
     max_i = std::max(max_i, c.mean_intensity);
     max_b = std::max(max_b, double(c.border_pixels));
   }
-  for (auto& c : out.components) {  // eq. (3)
+  for (auto& c : out.components) {
     c.score = ((max_s > 0 ? c.size / max_s : 0) + (max_i > 0 ? c.mean_intensity / max_i : 0) +
                (max_b > 0 ? c.border_pixels / max_b : 0)) / 3.0;
   }
+}
 
-  // The cascade, in the paper's order; remember which filter emptied the candidate set.
+// The cascade, in the paper's order, remembering which filter emptied the candidate set.
+void run_filters(const CascadeParams& p, double min_size, CascadeWorkspace& ws, CascadeResult& out) {
   std::vector<const ComponentStats*>& cand = ws.cand;
   cand.clear();
   for (const auto& c : out.components) if (c.border_pixels > 0) cand.push_back(&c);
-  auto keep = [&](auto pred, const char* why) {
+  auto keep = [&](auto pred, Reason code, const char* why) {
     if (cand.empty()) return;
     std::vector<const ComponentStats*>& next = ws.next;
     next.clear();
     for (auto* c : cand) if (pred(*c)) next.push_back(c);
-    if (next.empty()) out.reason = why;
+    if (next.empty()) {
+      out.reason_code = code;
+      out.reason = why;
+    }
     cand.swap(next);
   };
-  if (cand.empty()) out.reason = "no component touches the image border";
-  keep([&](const ComponentStats& c) { return c.size >= min_size; },
+  if (cand.empty()) {
+    out.reason_code = Reason::kNoBorderComponent;
+    out.reason = "no component touches the image border";
+  }
+  keep([&](const ComponentStats& c) { return c.size >= min_size; }, Reason::kSizeFilter,
        "no border component covers a tenth of the image (size filter)");
-  keep([&](const ComponentStats& c) { return c.mean_intensity > out.image_mean; },
+  keep([&](const ComponentStats& c) { return c.mean_intensity > out.image_mean; }, Reason::kIntensityFilter,
        "no large border component is brighter than the image mean (intensity filter)");
-  keep([&](const ComponentStats& c) { return c.score >= p.thr_score; },
+  keep([&](const ComponentStats& c) { return c.score >= p.thr_score; }, Reason::kScoreFilter,
        "no bright border component reaches the score threshold (score filter)");
-  if (cand.empty()) return;
+}
+
+}  // namespace
+
+void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& p, CascadeWorkspace& ws,
+                    CascadeResult& out) {
+  out.found = false;
+  out.sky = ComponentStats{};
+  out.reason_code = Reason::kNone;
+  out.reason.clear();
+  const int W = gray8.cols, H = gray8.rows;
+  const long long total_i = accumulate_runs(seg, gray8, ws);
+  out.image_mean = double(total_i) / double(std::max(1, W * H));
+  component_stats(ws, out);
+  const double min_size = p.size_fraction * double(W) * double(H);
+  score_components(p, min_size, out);
+  run_filters(p, min_size, ws, out);
+  if (ws.cand.empty()) return;
   const ComponentStats* best = *std::max_element(
-      cand.begin(), cand.end(), [](auto* a, auto* b) { return a->score < b->score; });
+      ws.cand.begin(), ws.cand.end(), [](auto* a, auto* b) { return a->score < b->score; });
   out.found = true;
   out.sky = *best;
 }

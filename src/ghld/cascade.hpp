@@ -9,6 +9,8 @@
 // No survivor means no horizon in this frame.
 #pragma once
 
+#include "horizon/ghld.hpp"
+
 #include "ghld/segment.hpp"
 
 #include <opencv2/core.hpp>
@@ -17,17 +19,6 @@
 #include <vector>
 
 namespace horizon::ghld {
-
-struct CascadeParams {
-  double size_fraction = 0.1;  // III-C: Thr_size = one tenth of the image size
-  double thr_score = 0.6;      // III-C: Thr_score
-  // Beyond the paper (tuned preset): take the maxima of (3) over the components that passed the
-  // boundary, size and intensity filters, not over all. The paper's maxima come from all
-  // components, so a large dark ground with many border pixels pulls a small bright sky's score
-  // under Thr_score (a low horizon, nose up); among the plausible candidates it is 1.
-  bool score_over_survivors = false;
-  void validate() const;
-};
 
 struct ComponentStats {
   int label = -1;
@@ -42,7 +33,8 @@ struct ComponentStats {
 struct CascadeResult {
   bool found = false;
   ComponentStats sky;
-  std::string reason;                   // which filter removed the last candidate
+  Reason reason_code = Reason::kNone;   // which filter removed the last candidate
+  std::string reason;
   std::vector<ComponentStats> components;  // all of them, for diagnostics
   double image_mean = 0;
 };

@@ -1,5 +1,14 @@
-#include "ghld/detector.hpp"
+// The GHLD detector: a short driver over the stages (segment → cascade → sky growing → line →
+// edge refinement → confidence), each stage a plain function over its workspace.
+#include "horizon/ghld.hpp"
+
+#include "geometry/line_fit.hpp"
+#include "ghld/cascade.hpp"
+#include "ghld/line_extract.hpp"
+#include "ghld/segment.hpp"
+#include "ghld/sky_grow.hpp"
 #include "image/processing.hpp"
+#include "refine/edge_refine.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -9,10 +18,12 @@
 
 namespace horizon::ghld {
 
+namespace {
+
+// 1 when the sky side is at most two thirds as textured as the ground side, falling to 0 when
+// they are alike (mean absolute neighbour difference of the grey image inside vs. outside the
+// mask). Integer sums without a branch on the mask, so that the loop vectorises.
 double smoothness_factor(const cv::Mat& gray8, const cv::Mat& sky_mask) {
-  // Mean absolute difference between horizontal and vertical neighbours, inside and outside.
-  // Integer sums (exact, as the double sums they replace were) without a branch on the mask:
-  // the loop vectorises.
   int64_t all = 0, in = 0, n_in = 0;
   for (int y = 0; y + 1 < gray8.rows; ++y) {
     const uint8_t* g = gray8.ptr<uint8_t>(y);
@@ -39,18 +50,38 @@ double smoothness_factor(const cv::Mat& gray8, const cv::Mat& sky_mask) {
   return std::clamp(3.0 * (1.0 - t_sky / t_ground), 0.0, 1.0);
 }
 
+// Everything but the buffers back to "no horizon".
+void reset_detection(Detection& det) {
+  det.has_horizon = false;
+  det.line = Line{};
+  det.confidence = 0.0;
+  det.reason_code = Reason::kNone;
+  det.reason.clear();
+  det.mask_scale = 1.0;
+  det.boundary_px.clear();
+  det.segments_px.clear();
+  det.sky_score = 0.0;
+  det.sky_centroid_px = {0, 0};
+}
+
+void no_horizon(Detection& det, Reason code, const std::string& why) {
+  det.reason_code = code;
+  det.reason = why;
+}
+
+}  // namespace
+
 GhldParams GhldParams::paper() { return GhldParams{}; }
 
 GhldParams GhldParams::tuned() {
   GhldParams p;
-  p.line.refine_iterations = 3;          // beyond the paper: TLS on the boundary (line_extract.hpp)
+  p.line.refine_iterations = 3;           // beyond the paper: TLS on the boundary (line_extract.hpp)
   p.cascade.score_over_survivors = true;  // beyond the paper: see cascade.hpp
   p.grow.enabled = true;                  // beyond the paper: see sky_grow.hpp
   p.edges.enabled = true;                 // beyond the paper: see edge_refine.hpp
-  // Coarse to fine: segment at 160 px and place the line on the input frame's own edges. On the
-  // dev set as accurate as the full-resolution path (98.2 % / 0.393° against 98.5 % / 0.406°;
-  // 240 px: 98.8 % / 0.397°, 120 px: 97.4 % / 0.471°), on rendered sets the same or better, and
-  // 2.2× cheaper than 240 px (the paper's onboard size, IV-C).
+  // Coarse to fine: segment at 160 px and place the line on the input frame's own edges. The
+  // segmentation only has to find the sky component; the line's accuracy comes from the edge
+  // refinement at input resolution (docs/results.md compares the processing sizes).
   p.process_max_side = 160;
   return p;
 }
@@ -61,89 +92,110 @@ void GhldParams::validate() const {
   grow.validate();
   edges.validate();
   line.validate();
+  if (process_max_side < 0) throw Error("GHLD parameters: process_max_side must be >= 0 (0 = full resolution)");
 }
 
-GhldDetector::GhldDetector(GhldParams params) : params_(std::move(params)) { params_.validate(); }
+// Every stage's buffers and results, kept across frames.
+struct GhldDetector::Impl {
+  GhldParams params;
+  SegmentWorkspace seg_ws;
+  CascadeWorkspace cascade_ws;
+  SkyGrowWorkspace grow_ws;
+  LineWorkspace line_ws;
+  refine::EdgeRefineWorkspace edge_ws;
+  Segmentation seg;
+  CascadeResult cascade;
+  LineResult line;
+  refine::EdgeRefineResult edge;
+  cv::Mat gray, small;
+  DownscaleScratch resize_scratch;
+  std::vector<cv::Point2d> boundary_in;
 
-Detection GhldDetector::detect(const cv::Mat& bgr8, const Line* prior) {
-  Detection det;
-  detect_into(bgr8, prior, det);
-  return det;
+  void detect(const cv::Mat& bgr8, const Line* prior, Detection& det);
+  bool find_sky(const cv::Mat& work, const ProcessingScale& scale, Detection& det);
+  double place_line(const cv::Mat& bgr8, const ProcessingScale& scale, Detection& det);
+};
+
+GhldDetector::GhldDetector(GhldParams params) : impl_(std::make_unique<Impl>()) {
+  params.validate();
+  impl_->params = std::move(params);
 }
+GhldDetector::~GhldDetector() = default;
+GhldDetector::GhldDetector(GhldDetector&&) noexcept = default;
+GhldDetector& GhldDetector::operator=(GhldDetector&&) noexcept = default;
+const GhldParams& GhldDetector::params() const { return impl_->params; }
 
 void GhldDetector::detect_into(const cv::Mat& bgr8, const Line* prior, Detection& det) {
-  // Reset everything but the buffers.
-  det.has_horizon = false;
-  det.line = Line{};
-  det.confidence = 0.0;
-  det.reason.clear();
-  det.mask_scale = 1.0;
-  det.boundary_px.clear();
-  det.segments_px.clear();
-  det.sky_score = 0.0;
-  det.sky_centroid_px = {0, 0};
+  impl_->detect(bgr8, prior, det);
+}
+
+// Stages 1–2 (III-B, III-C) and the sky growing: the sky mask at the processing resolution.
+bool GhldDetector::Impl::find_sky(const cv::Mat& work, const ProcessingScale& scale, Detection& det) {
+  seg = segment_graph(work, params.segment, seg_ws);
+  cascade_filter(seg, work, params.cascade, cascade_ws, cascade);
+  if (!cascade.found) {
+    no_horizon(det, cascade.reason_code, cascade.reason);
+    det.sky_mask.release();
+    return false;
+  }
+  grow_sky(seg, work, cascade, params.grow, grow_ws, det.sky_mask);
+  det.mask_scale = scale.sx;
+  det.sky_score = cascade.sky.score;
+  det.sky_centroid_px = scale.to_input(cascade.sky.centroid);
+  return true;
+}
+
+// The line in input pixels, on the input frame's own edges when the refinement is on; returns
+// the sharpness factor of the confidence.
+double GhldDetector::Impl::place_line(const cv::Mat& bgr8, const ProcessingScale& scale, Detection& det) {
+  det.line = scale.line_to_input(line.line);
+  double sharpness = 1.0;
+  if (params.edges.enabled) {
+    boundary_in.clear();
+    for (auto& p : line.boundary) boundary_in.push_back(scale.to_input(p));
+    refine::refine_on_edges(gray, det.line, boundary_in, params.edges, edge_ws, edge);
+    if (edge.found) {
+      det.line = edge.line;
+      det.boundary_px = edge.points;
+    }
+    sharpness = refine::sharpness_factor(edge, params.edges, bgr8.size());
+  }
+  if (det.boundary_px.empty())
+    for (auto& p : line.inliers) det.boundary_px.push_back(scale.to_input(p));
+  for (int i : line.ransac_inliers) det.segments_px.push_back(scale.segment_to_input(line.segments[size_t(i)]));
+  return sharpness;
+}
+
+void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detection& det) {
+  reset_detection(det);
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("GHLD: expected an 8-bit 3-channel image");
-  det.reason = too_small_reason(bgr8.size());
-  if (!det.reason.empty()) {
+  const std::string too_small = too_small_reason(bgr8.size());
+  if (!too_small.empty()) {
+    no_horizon(det, Reason::kImageTooSmall, too_small);
     det.sky_mask.release();
     return;
   }
-  cv::cvtColor(bgr8, gray_, cv::COLOR_BGR2GRAY);
-  const cv::Mat* work = &to_processing_size(gray_, params_.process_max_side, small_, resize_scratch_);
-  const double sx = double(bgr8.cols) / work->cols, sy = double(bgr8.rows) / work->rows;
-  auto to_input = [&](cv::Point2d p) { return cv::Point2d(sx * p.x + 0.5 * (sx - 1), sy * p.y + 0.5 * (sy - 1)); };
+  cv::cvtColor(bgr8, gray, cv::COLOR_BGR2GRAY);
+  const cv::Mat& work = to_processing_size(gray, params.process_max_side, small, resize_scratch);
+  const ProcessingScale scale(bgr8.size(), work.size());
+  if (!find_sky(work, scale, det)) return;
 
-  // Stage 1 (III-B).
-  seg_ = segment_graph(*work, params_.segment, seg_ws_);
-  // Stage 2 (III-C).
-  cascade_filter(seg_, *work, params_.cascade, cascade_ws_, cascade_);
-  if (!cascade_.found) {
-    det.reason = cascade_.reason;
-    det.sky_mask.release();
-    return;
-  }
-  grow_sky(seg_, *work, cascade_, params_.grow, grow_ws_, det.sky_mask);
-  det.mask_scale = sx;
-  det.sky_score = cascade_.sky.score;
-  det.sky_centroid_px = to_input(cascade_.sky.centroid);
-
-  // Stage 3 (III-D).
-  // The prior in processing pixels (x_p = (x_in − t)/s).
+  // Stage 3 (III-D), with the prior in processing pixels.
   std::optional<Line> prior_p;
-  if (prior && prior->valid()) prior_p = prior->mapped(1 / sx, -0.5 * (sx - 1) / sx, 1 / sy, -0.5 * (sy - 1) / sy);
-  LineResult& lr = line_;
-  extract_horizon_line(det.sky_mask, params_.line, line_ws_, prior_p ? &*prior_p : nullptr, lr);
-  if (!lr.found) {
-    det.reason = lr.reason;
+  if (prior && prior->valid()) prior_p = scale.line_to_processing(*prior);
+  extract_horizon_line(det.sky_mask, params.line, line_ws, prior_p ? &*prior_p : nullptr, line);
+  if (!line.found) {
+    no_horizon(det, line.reason_code, line.reason);
     return;
   }
   det.has_horizon = true;
-  det.line = lr.line.mapped(sx, 0.5 * (sx - 1), sy, 0.5 * (sy - 1));
-  double sharpness = 1.0;
-  if (params_.edges.enabled) {
-    // On the input frame's own edges, at its resolution (edge_refine.hpp).
-    boundary_in_.clear();
-    for (auto& p : lr.boundary) boundary_in_.push_back(to_input(p));
-    refine::refine_on_edges(gray_, det.line, boundary_in_, params_.edges, edge_ws_, edge_);
-    if (edge_.refined) {
-      det.line = edge_.line;
-      det.boundary_px = edge_.points;
-    }
-    sharpness = refine::sharpness_factor(edge_, params_.edges, bgr8.size());
-  }
-  if (det.boundary_px.empty()) {
-    for (auto& p : lr.inliers) det.boundary_px.push_back(to_input(p));
-  }
-  for (int i : lr.ransac_inliers) {
-    const auto& s = lr.segments[size_t(i)];
-    const auto a = to_input({s[0], s[1]}), b = to_input({s[2], s[3]});
-    det.segments_px.emplace_back(float(a.x), float(a.y), float(b.x), float(b.y));
-  }
+  const double sharpness = place_line(bgr8, scale, det);
   // Confidence: how sky-like the component is (its score (3), ≥ Thr_score), times how much of
   // its boundary the line explains (a ragged tree line or a wrong component explains little),
   // times how much smoother it is than the rest (sky is smooth; a bright field is not), times
   // how sharp the edge is (a hazy transition leaves the true horizon's position uncertain).
-  det.confidence = std::clamp(det.sky_score * lr.support * smoothness_factor(*work, det.sky_mask) * sharpness, 0.0, 1.0);
+  det.confidence =
+      std::clamp(det.sky_score * line.support * smoothness_factor(work, det.sky_mask) * sharpness, 0.0, 1.0);
   if (prior && prior->valid() && !agrees_with_prior(det.line, *prior, bgr8.size())) det.confidence *= 0.5;
 }
 

@@ -1,4 +1,5 @@
 #include "ghld/line_extract.hpp"
+#include "horizon/angles.hpp"
 
 #include "geometry/line_fit.hpp"
 #include "image/processing.hpp"
@@ -26,10 +27,7 @@ namespace {
 
 // Orientation of a segment folded into (−90°, 90°].
 double segment_angle_deg(const cv::Vec4f& s) {
-  double a = std::atan2(double(s[3] - s[1]), double(s[2] - s[0])) * 180.0 / CV_PI;
-  while (a <= -90) a += 180;
-  while (a > 90) a -= 180;
-  return a;
+  return fold_deg_90(rad_to_deg(std::atan2(double(s[3] - s[1]), double(s[2] - s[0]))));
 }
 double seg_len(const cv::Vec4f& s) { return std::hypot(double(s[2] - s[0]), double(s[3] - s[1])); }
 
@@ -81,7 +79,8 @@ void fill_holes(const cv::Mat& mask, cv::Mat& filled, std::vector<int>& stack) {
 }  // namespace
 
 void outer_contour(const cv::Mat& sky_mask, cv::Mat& filled, cv::Mat& boundary, std::vector<int>& stack) {
-  CV_Assert(sky_mask.type() == CV_8UC1 && sky_mask.cols < 65536 && sky_mask.rows < 32768);
+  if (sky_mask.type() != CV_8UC1 || sky_mask.cols >= 65536 || sky_mask.rows >= 32768)
+    throw Error("GHLD line extraction: expected an 8-bit single-channel sky mask under 65536 × 32768 px");
   const int W = sky_mask.cols, H = sky_mask.rows;
   fill_holes(sky_mask, filled, stack);
   boundary.create(H, W, CV_8U);
@@ -96,66 +95,56 @@ void outer_contour(const cv::Mat& sky_mask, cv::Mat& filled, cv::Mat& boundary, 
   }
 }
 
-void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWorkspace& ws, const Line* prior,
-                          LineResult& out) {
-  p.validate();
-  out.found = false;
-  out.reason.clear();
-  out.line = Line{};
-  out.boundary.clear();
-  out.inliers.clear();
-  out.segments.clear();
-  out.cluster.clear();
-  out.ransac_inliers.clear();
-  out.support = 0;
-  const int W = sky_mask.cols, H = sky_mask.rows;
+namespace {
 
-  // Step 1: outer contours only (holes, i.e. contours with a parent, are dropped). The filled
-  // outer contour is the sky mask without holes, which LSD sees; the outer contour's points are
-  // its pixels with a 4-neighbour outside. Points on the image border are removed.
-  outer_contour(sky_mask, ws.filled, ws.boundary, ws.stack);
-
-  // Step 2: label the boundary 8-connected and keep the largest part (the first in raster order
-  // among equals). Visited pixels are marked 1, the kept part 2.
+// Step 2's 8-connected flood over the boundary image: pixels valued `from` become `to`; returns
+// the part's size and its bounding box. Boundary pixels are never on the image border.
+int flood_boundary(LineWorkspace& ws, int start, uint8_t from, uint8_t to, cv::Rect& bb) {
+  const int W = ws.boundary.cols, H = ws.boundary.rows;
   uint8_t* Bd = ws.boundary.data;
-  auto flood = [&](int start, uint8_t from, uint8_t to, cv::Rect& bb) {
-    int n = 0, x0 = W, y0 = H, x1 = -1, y1 = -1;
-    ws.stack.clear();
-    Bd[start] = to;
-    ws.stack.push_back(start);  // pixel indices: boundary pixels are few, one division each
-    while (!ws.stack.empty()) {
-      const int i = ws.stack.back();
-      ws.stack.pop_back();
-      ++n;
-      const int y = i / W, x = i - y * W;
-      x0 = std::min(x0, x); x1 = std::max(x1, x); y0 = std::min(y0, y); y1 = std::max(y1, y);
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = x + dx, yy = y + dy;  // boundary pixels are never on the image border
-          const int j = yy * W + xx;
-          if (Bd[j] == from) {
-            Bd[j] = to;
-            ws.stack.push_back(j);
-          }
+  int n = 0, x0 = W, y0 = H, x1 = -1, y1 = -1;
+  ws.stack.clear();
+  Bd[start] = to;
+  ws.stack.push_back(start);  // pixel indices: boundary pixels are few, one division each
+  while (!ws.stack.empty()) {
+    const int i = ws.stack.back();
+    ws.stack.pop_back();
+    ++n;
+    const int y = i / W, x = i - y * W;
+    x0 = std::min(x0, x); x1 = std::max(x1, x); y0 = std::min(y0, y); y1 = std::max(y1, y);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int j = (y + dy) * W + (x + dx);
+        if (Bd[j] == from) {
+          Bd[j] = to;
+          ws.stack.push_back(j);
         }
-    }
-    bb = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
-    return n;
-  };
+      }
+  }
+  bb = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+  return n;
+}
+
+// Step 2: label the boundary 8-connected and keep the largest part (the first in raster order
+// among equals) in out.boundary and, as 255, in ws.boundary. Visited pixels are marked 1, the
+// kept part 2. Returns false (with the reason) when no part is long enough.
+bool keep_largest_boundary(const LineParams& p, LineWorkspace& ws, LineResult& out, cv::Rect& bb) {
+  const int n_px = ws.boundary.cols * ws.boundary.rows;
+  const uint8_t* Bd = ws.boundary.data;
   int best_seed = -1, best_area = 0;
-  for (int i = 0; i < W * H; ++i)
+  for (int i = 0; i < n_px; ++i)
     if (Bd[i] == 255) {
       cv::Rect unused;
-      const int area = flood(i, 255, 1, unused);
+      const int area = flood_boundary(ws, i, 255, 1, unused);
       if (area > best_area) { best_area = area; best_seed = i; }
     }
   if (best_seed < 0 || best_area < p.min_boundary_points) {
+    out.reason_code = best_seed < 0 ? Reason::kNoBoundary : Reason::kBoundaryTooShort;
     out.reason = best_seed < 0 ? "the sky component has no boundary inside the image"
                                : "the sky-ground boundary is too short";
-    return;
+    return false;
   }
-  cv::Rect bb;
-  flood(best_seed, 1, 2, bb);
+  flood_boundary(ws, best_seed, 1, 2, bb);
   out.boundary.reserve(size_t(best_area));
   for (int y = bb.y; y < bb.y + bb.height; ++y) {
     const uint8_t* B = ws.boundary.ptr<uint8_t>(y);
@@ -164,171 +153,188 @@ void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWork
   }
   fill_u8(ws.boundary, 0);
   for (auto& q : out.boundary) ws.boundary.at<uint8_t>(int(q.y), int(q.x)) = 255;
+  return true;
+}
 
-  // Step 3: LSD on the binary mask, in the band around the boundary only (a crop around it).
+// Whether (x, y) lies in the band: the boundary dilated by the elliptic (2r+1)² neighbourhood.
+// Only segment ends and midpoints are tested, so they are tested against the boundary directly
+// instead of dilating it. LSD's rectangle ends may overshoot the crop by a pixel where a
+// segment runs out of it, hence the clamp to the crop.
+bool in_band(const LineWorkspace& ws, const cv::Rect& roi, int r, double x, double y) {
+  const int W = ws.boundary.cols, H = ws.boundary.rows;
+  const int xi = std::clamp(int(std::lround(x)), roi.x, roi.x + roi.width - 1);
+  const int yi = std::clamp(int(std::lround(y)), roi.y, roi.y + roi.height - 1);
+  for (int ky = 0; ky <= 2 * r; ++ky) {
+    const int yy = yi + ky - r;
+    if (yy < 0 || yy >= H) continue;
+    const uint8_t* K = ws.band_kernel.ptr<uint8_t>(ky);
+    const uint8_t* B = ws.boundary.ptr<uint8_t>(yy);
+    for (int kx = 0; kx <= 2 * r; ++kx) {
+      const int xx = xi + kx - r;
+      if (K[kx] && xx >= 0 && xx < W && B[xx]) return true;
+    }
+  }
+  return false;
+}
+
+// Step 3: LSD on the filled mask, over a crop around the kept boundary; segments kept where
+// both ends and the midpoint lie in the band.
+void segments_in_band(const LineParams& p, LineWorkspace& ws, const cv::Rect& bb, LineResult& out) {
   const int margin = int(std::ceil(p.band_px)) + 3;
   const cv::Rect roi = cv::Rect(bb.x - margin, bb.y - margin, bb.width + 2 * margin, bb.height + 2 * margin) &
-                       cv::Rect(0, 0, W, H);
-  // The band is the boundary dilated by an elliptic (2r+1)² neighbourhood; only segment ends and
-  // midpoints are tested, so test them against the boundary directly instead of dilating.
+                       cv::Rect(0, 0, ws.boundary.cols, ws.boundary.rows);
   const int r = int(std::ceil(p.band_px));
   if (ws.band_kernel.rows != 2 * r + 1)
     ws.band_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
   lsd_detect(ws.filled(roi), p.lsd, ws.lsd, ws.raw);
-  auto in_band = [&](double x, double y) {
-    // LSD's rectangle ends may overshoot the crop by a pixel where a segment runs out of it.
-    const int xi = std::clamp(int(std::lround(x)), roi.x, roi.x + roi.width - 1);
-    const int yi = std::clamp(int(std::lround(y)), roi.y, roi.y + roi.height - 1);
-    for (int ky = 0; ky <= 2 * r; ++ky) {
-      const int yy = yi + ky - r;
-      if (yy < 0 || yy >= H) continue;
-      const uint8_t* K = ws.band_kernel.ptr<uint8_t>(ky);
-      const uint8_t* B = ws.boundary.ptr<uint8_t>(yy);
-      for (int kx = 0; kx <= 2 * r; ++kx) {
-        const int xx = xi + kx - r;
-        if (K[kx] && xx >= 0 && xx < W && B[xx]) return true;
-      }
-    }
-    return false;
-  };
   for (auto s : ws.raw) {
     s[0] += float(roi.x); s[1] += float(roi.y); s[2] += float(roi.x); s[3] += float(roi.y);
     if (seg_len(s) < p.min_segment_length_px) continue;
-    if (in_band(s[0], s[1]) && in_band(s[2], s[3]) && in_band(0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3])))
+    if (in_band(ws, roi, r, s[0], s[1]) && in_band(ws, roi, r, s[2], s[3]) &&
+        in_band(ws, roi, r, 0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3])))
       out.segments.push_back(s);
   }
+}
 
-  std::optional<Line> line;
-  if (!out.segments.empty()) {
-    // Step 4.
-    const size_t m = out.segments.size();
-    ws.angle_deg.resize(m);
-    ws.length.resize(m);
-    ws.mid.resize(m);
-    std::vector<double>& A = ws.angle_deg;
-    std::vector<double>& L = ws.length;
-    std::vector<cv::Point2d>& mid = ws.mid;
-    for (size_t i = 0; i < m; ++i) {
-      const auto& s = out.segments[i];
-      A[i] = segment_angle_deg(s);
-      L[i] = seg_len(s);
-      mid[i] = {0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3])};
+// Steps 4–5: angle, length and midpoint per segment; every segment's angle as a cluster centre,
+// segment q adding (1 − |A_p − A_q| / (2·A_thr))·L_q to centre p when |A_p − A_q| < A_thr; the
+// prediction, when there is one, supervises the choice. The best centre's members go to
+// out.cluster.
+void best_angle_cluster(const LineParams& p, const Line* prior, LineWorkspace& ws, LineResult& out) {
+  const size_t m = out.segments.size();
+  ws.angle_deg.resize(m);
+  ws.length.resize(m);
+  ws.mid.resize(m);
+  const std::vector<double>& A = ws.angle_deg;
+  for (size_t i = 0; i < m; ++i) {
+    const auto& s = out.segments[i];
+    ws.angle_deg[i] = segment_angle_deg(s);
+    ws.length[i] = seg_len(s);
+    ws.mid[i] = {0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3])};
+  }
+  size_t best_p = 0;
+  double best_score = -1;
+  for (size_t pi = 0; pi < m; ++pi) {
+    double score = 0;
+    for (size_t q = 0; q < m; ++q) {
+      const double d = angle_diff_deg(A[pi], A[q]);
+      if (d < p.a_thr_deg) score += (1.0 - d / (2.0 * p.a_thr_deg)) * ws.length[q];
     }
-    // Step 5: every segment's angle as a cluster centre.
-    size_t best_p = 0;
-    double best_score = -1;
-    for (size_t pi = 0; pi < m; ++pi) {
-      double score = 0;
-      for (size_t q = 0; q < m; ++q) {
-        const double d = angle_diff_deg(A[pi], A[q]);
-        if (d < p.a_thr_deg) score += (1.0 - d / (2.0 * p.a_thr_deg)) * L[q];
-      }
-      if (prior) {  // the prediction supervises the choice of the cluster centre
-        const double da = angle_diff_deg(A[pi], prior->angle_deg()) / p.a_thr_deg;
-        score *= 1.0 + p.prior_gain * std::exp(-0.5 * da * da);
-      }
-      if (score > best_score) { best_score = score; best_p = pi; }
+    if (prior) {
+      const double da = angle_diff_deg(A[pi], prior->angle_deg()) / p.a_thr_deg;
+      score *= 1.0 + p.prior_gain * std::exp(-0.5 * da * da);
     }
-    for (size_t q = 0; q < m; ++q)
-      if (angle_diff_deg(A[best_p], A[q]) < p.a_thr_deg) out.cluster.push_back(int(q));
+    if (score > best_score) { best_score = score; best_p = pi; }
+  }
+  for (size_t q = 0; q < m; ++q)
+    if (angle_diff_deg(A[best_p], A[q]) < p.a_thr_deg) out.cluster.push_back(int(q));
+}
 
-    // Step 6: RANSAC over the candidate set. Minimal samples are each segment's own line and
-    // the lines through pairs of midpoints; with few candidates all are tried (deterministic).
-    auto inliers_of = [&](const Line& h, std::vector<int>& idx) {
-      idx.clear();
-      double sc = 0;
-      for (int q : out.cluster) {
-        const auto& s = out.segments[size_t(q)];
-        if (std::fabs(h.signed_distance({s[0], s[1]})) < p.ransac_threshold_px &&
-            std::fabs(h.signed_distance({s[2], s[3]})) < p.ransac_threshold_px) {
-          idx.push_back(q);
-          sc += L[size_t(q)];
-        }
-      }
-      return sc;
-    };
-    std::vector<int>& idx = ws.idx;
-    double best_sc = -1;
-    int tried = 0;
-    auto try_h = [&](const Line& h) {
-      ++tried;
-      const double sc = inliers_of(h, idx);
-      if (sc > best_sc) { best_sc = sc; out.ransac_inliers = idx; }
-    };
+// Step 6: RANSAC over the cluster. Minimal samples are each segment's own line and the lines
+// through pairs of midpoints; with few candidates all are tried (deterministic). A hypothesis
+// scores the length of the segments whose both ends lie within the threshold.
+void ransac_inliers(const LineParams& p, LineWorkspace& ws, LineResult& out) {
+  auto inliers_of = [&](const Line& h, std::vector<int>& idx) {
+    idx.clear();
+    double sc = 0;
     for (int q : out.cluster) {
       const auto& s = out.segments[size_t(q)];
-      try_h(Line::through({s[0], s[1]}, {s[2], s[3]}));
-    }
-    for (size_t i = 0; i < out.cluster.size() && tried < p.ransac_max_hypotheses; ++i)
-      for (size_t j = i + 1; j < out.cluster.size() && tried < p.ransac_max_hypotheses; ++j) {
-        const auto a = mid[size_t(out.cluster[i])], b = mid[size_t(out.cluster[j])];
-        if (cv::norm(a - b) > 1.0) try_h(Line::through(a, b));
+      if (std::fabs(h.signed_distance({s[0], s[1]})) < p.ransac_threshold_px &&
+          std::fabs(h.signed_distance({s[2], s[3]})) < p.ransac_threshold_px) {
+        idx.push_back(q);
+        sc += ws.length[size_t(q)];
       }
-    if (out.ransac_inliers.empty()) out.ransac_inliers = out.cluster;
-
-    // Step 7: length-weighted angle (on doubled angles, so ±90° average correctly) and point.
-    double s2 = 0, c2 = 0, sw = 0;
-    cv::Point2d pt(0, 0);
-    for (int q : out.ransac_inliers) {
-      const double a = A[size_t(q)] * CV_PI / 180.0, w = L[size_t(q)];
-      s2 += w * std::sin(2 * a);
-      c2 += w * std::cos(2 * a);
-      pt += w * mid[size_t(q)];
-      sw += w;
     }
-    line = Line::from_angle_point(0.5 * std::atan2(s2, c2), pt * (1.0 / sw));
+    return sc;
+  };
+  double best_sc = -1;
+  int tried = 0;
+  auto try_h = [&](const Line& h) {
+    ++tried;
+    const double sc = inliers_of(h, ws.idx);
+    if (sc > best_sc) { best_sc = sc; out.ransac_inliers = ws.idx; }
+  };
+  for (int q : out.cluster) {
+    const auto& s = out.segments[size_t(q)];
+    try_h(Line::through({s[0], s[1]}, {s[2], s[3]}));
+  }
+  for (size_t i = 0; i < out.cluster.size() && tried < p.ransac_max_hypotheses; ++i)
+    for (size_t j = i + 1; j < out.cluster.size() && tried < p.ransac_max_hypotheses; ++j) {
+      const auto a = ws.mid[size_t(out.cluster[i])], b = ws.mid[size_t(out.cluster[j])];
+      if (cv::norm(a - b) > 1.0) try_h(Line::through(a, b));
+    }
+  if (out.ransac_inliers.empty()) out.ransac_inliers = out.cluster;
+}
+
+// Step 7: the length-weighted angle (on doubled angles, so that ±90° average correctly) and
+// the length-weighted midpoint of the RANSAC inliers.
+Line weighted_line(const LineWorkspace& ws, const LineResult& out) {
+  double s2 = 0, c2 = 0, sw = 0;
+  cv::Point2d pt(0, 0);
+  for (int q : out.ransac_inliers) {
+    const double a = deg_to_rad(ws.angle_deg[size_t(q)]), w = ws.length[size_t(q)];
+    s2 += w * std::sin(2 * a);
+    c2 += w * std::cos(2 * a);
+    pt += w * ws.mid[size_t(q)];
+    sw += w;
+  }
+  return Line::from_angle_point(0.5 * std::atan2(s2, c2), pt * (1.0 / sw));
+}
+
+// Beyond the paper: TLS on the boundary points in a shrinking band around the step-7 line;
+// without a refit the boundary points within 2 px are its inliers.
+void refine_in_band(const LineParams& p, LineWorkspace& ws, Line& line, LineResult& out) {
+  const int longer = std::max(ws.boundary.cols, ws.boundary.rows);
+  const BandFitParams band{p.refine_iterations, p.refine_band_px, p.refine_min_band_px,
+                           size_t(p.min_boundary_points), p.refine_min_span_fraction * longer};
+  fit_line_in_shrinking_band(out.boundary, band, ws.band_fit, line, out.inliers);
+  if (out.inliers.empty()) {
+    for (auto& q : out.boundary)
+      if (std::fabs(line.signed_distance(q)) < 2.0) out.inliers.push_back(q);
+  }
+}
+
+void reset(LineResult& out) {
+  out.found = false;
+  out.reason_code = Reason::kNone;
+  out.reason.clear();
+  out.line = Line{};
+  out.boundary.clear();
+  out.inliers.clear();
+  out.segments.clear();
+  out.cluster.clear();
+  out.ransac_inliers.clear();
+  out.support = 0;
+}
+
+}  // namespace
+
+void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWorkspace& ws, const Line* prior,
+                          LineResult& out) {
+  reset(out);
+  outer_contour(sky_mask, ws.filled, ws.boundary, ws.stack);  // step 1
+  cv::Rect bb;
+  if (!keep_largest_boundary(p, ws, out, bb)) return;  // step 2
+  segments_in_band(p, ws, bb, out);                      // step 3
+  std::optional<Line> line;
+  if (!out.segments.empty()) {
+    best_angle_cluster(p, prior, ws, out);  // steps 4–5
+    ransac_inliers(p, ws, out);             // step 6
+    line = weighted_line(ws, out);          // step 7
   } else if (p.refine_iterations > 0) {
     // Beyond the paper: no straight segment at all (a ragged boundary) — start the refinement
     // from the TLS line of the whole boundary instead of giving up.
     line = fit_line_tls(out.boundary);
   }
   if (!line) {
+    out.reason_code = Reason::kNoLineSegment;
     out.reason = "no line segment along the sky-ground boundary";
     return;
   }
-
-  // Beyond the paper: TLS refinement on the boundary points in a shrinking band.
-  out.inliers.clear();
-  double band = p.refine_band_px;
-  for (int it = 0; it < p.refine_iterations; ++it) {
-    std::vector<cv::Point2d>& pts = ws.pts;
-    std::vector<double>& res = ws.res;
-    pts.clear();
-    res.clear();
-    for (auto& q : out.boundary) {
-      const double d = line->signed_distance(q);
-      if (std::fabs(d) < band) { pts.push_back(q); res.push_back(std::fabs(d)); }
-    }
-    auto fit = fit_line_tls(pts);
-    if (!fit || pts.size() < size_t(p.min_boundary_points)) break;
-    // Guard: points bunched on a short piece of boundary fix no direction. Accept the refit only
-    // if the points span a fair length along the line and the direction stays in the cluster.
-    double tmin = 1e18, tmax = -1e18;
-    for (auto& q : pts) {
-      const double t = q.x * fit->b - q.y * fit->a;  // coordinate along the line
-      tmin = std::min(tmin, t);
-      tmax = std::max(tmax, t);
-    }
-    if (tmax - tmin < p.refine_min_span_fraction * std::max(W, H))
-      break;
-    line = fit;
-    out.inliers.swap(pts);
-    // Next band: 3 × robust σ of the residuals (1.4826·MAD), bounded below.
-    for (size_t i = 0; i < res.size(); ++i) res[i] = std::fabs(line->signed_distance(out.inliers[i]));
-    std::nth_element(res.begin(), res.begin() + long(res.size() / 2), res.end());
-    band = std::max(p.refine_min_band_px, 3.0 * 1.4826 * res[res.size() / 2]);
-  }
-  if (out.inliers.empty()) {
-    for (auto& q : out.boundary)
-      if (std::fabs(line->signed_distance(q)) < 2.0) out.inliers.push_back(q);
-  }
-
+  refine_in_band(p, ws, *line, out);
   // Sky side: the side where the mask has the larger sky fraction.
   out.line = orient_toward_mask(*line, ws.filled);
-
-  size_t near = 0;
-  for (auto& q : out.boundary) near += std::fabs(out.line.signed_distance(q)) < 2.0;
-  out.support = double(near) / double(out.boundary.size());
+  out.support = boundary_support(out.line, out.boundary);
   out.found = true;
 }
 

@@ -15,6 +15,9 @@
 // more information than the few LSD segments.
 #pragma once
 
+#include "horizon/ghld.hpp"
+
+#include "geometry/line_fit.hpp"
 #include "ghld/lsd.hpp"
 #include "horizon/types.hpp"
 
@@ -26,23 +29,6 @@
 
 namespace horizon::ghld {
 
-struct LineParams {
-  LsdParams lsd;                   // Alg. 1 step 3: LSD [29] with its published defaults (lsd.hpp)
-  double band_px = 2.5;            // Alg. 1 step 3: band around the boundary that LSD segments must lie in
-  double a_thr_deg = 10.0;         // Alg. 1 step 5: A_thr
-  double ransac_threshold_px = 2.0;  // Alg. 1 step 6 (paper silent): endpoint distance to be an inlier
-  int ransac_max_hypotheses = 2000;  // Alg. 1 step 6: minimal samples tried (all when fewer)
-  double min_segment_length_px = 4.0;  // shorter LSD segments are ignored (paper silent)
-  int min_boundary_points = 8;     // fewer boundary points than this: no horizon
-  // Beyond the paper: total-least-squares refinement on the boundary points.
-  int refine_iterations = 0;       // 0 = the paper's step-7 line as is
-  double refine_band_px = 20.0;     // first band; later bands shrink to 3·(robust residual σ)
-  double refine_min_band_px = 12.0;
-  double refine_min_span_fraction = 0.08;  // the refit's points must span this fraction of the longer image side
-  double prior_gain = 1.0;          // III-E end: how strongly a prior line favours its cluster
-  void validate() const;
-};
-
 // Buffers reused across frames: at a steady frame size the stage allocates nothing.
 struct LineWorkspace {
   LsdWorkspace lsd;
@@ -51,13 +37,14 @@ struct LineWorkspace {
   std::vector<int> stack;     // flood fills
   std::vector<cv::Vec4f> raw;  // LSD output
   std::vector<double> angle_deg, length;
-  std::vector<cv::Point2d> mid, pts;
-  std::vector<double> res;
+  std::vector<cv::Point2d> mid;
   std::vector<int> idx;
+  BandFitWorkspace band_fit;  // the refinement beyond the paper
 };
 
 struct LineResult {
   bool found = false;
+  Reason reason_code = Reason::kNone;
   std::string reason;
   Line line;                               // processing pixels, sky on the positive side
   std::vector<cv::Point2d> boundary;       // the kept sky-ground boundary (processing px)

@@ -298,7 +298,6 @@ bool refine(double reg_angle, double prec, double density_th, int W, int H, LsdW
 }  // namespace
 
 void lsd_detect(const cv::Mat& gray8, const LsdParams& p, LsdWorkspace& ws, std::vector<cv::Vec4f>& lines) {
-  p.validate();
   if (gray8.empty() || gray8.type() != CV_8UC1) throw Error("lsd_detect: expected a non-empty 8-bit grey image");
   lines.clear();
   const double prec = kPi * p.ang_th_deg / 180;   // τ in radians

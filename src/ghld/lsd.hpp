@@ -17,10 +17,12 @@
 // Regions smaller than −log10(NT)/log10(p) points (p = τ/π, NT = (W·H)^(5/2)·11) cannot be
 // meaningful and are skipped. Like LSD_REFINE_STD, no NFA validation (its log_eps is only used by
 // the advanced refinement). The one difference from OpenCV's implementation: within a bin the
-// pseudo-order is raster order (OpenCV's std::sort leaves ties in an unspecified order). On the dev
-// set's paper preset that tie order alone moves the pass rate by about ±0.6 points (78.4–79.5 %
-// over three shuffles of the ties); OpenCV's order gives 79.8 %, ours 79.0 %.
+// pseudo-order is raster order (OpenCV's std::sort leaves ties in an unspecified order), so that
+// the output is deterministic; the paper preset's results depend on that tie order a little
+// (docs/results.md).
 #pragma once
+
+#include "horizon/ghld.hpp"
 
 #include <opencv2/core.hpp>
 
@@ -28,16 +30,6 @@
 #include <vector>
 
 namespace horizon::ghld {
-
-struct LsdParams {
-  double scale = 0.8;        // LSD §4 / OpenCV default: image resampled by this factor first
-  double sigma_scale = 0.6;  // Gaussian σ = sigma_scale / scale (σ = 0.75 at 0.8)
-  double quant = 2.0;        // bound on the gradient's quantisation error, in grey levels
-  double ang_th_deg = 22.5;  // τ: angle tolerance of the region growing
-  double density_th = 0.7;   // minimal density of region points in their rectangle
-  int n_bins = 1024;         // pseudo-ordering bins of the gradient norm
-  void validate() const;
-};
 
 struct LsdWorkspace {  // reused across calls
   std::vector<float> tmp, scaled, kernel;  // gaussian_sampler: the two blur passes, result, taps

@@ -77,8 +77,7 @@ void edge_weights_of_direction(const cv::Mat& g, int d_n, int dir, int y_begin, 
 }
 
 // Stage 1's union-find over the sorted edges, the post-processing and the labelling. Returns
-// the number of labels. (16-bit parent pointers below 2^16 pixels, so that the forest fits the
-// first-level cache, measured no faster.)
+// the number of labels.
 int32_t merge_components(const cv::Mat& gray8, const SegmentParams& p, SegmentWorkspace& ws,
                          const uint32_t* count, const uint32_t* edges, size_t n_edges, const int64_t* q_offset) {
   const int W = gray8.cols, H = gray8.rows;
@@ -132,8 +131,8 @@ int32_t merge_components(const cv::Mat& gray8, const SegmentParams& p, SegmentWo
   // No component's threshold Int(C) + k/|C| + b has ever exceeded max_tau, and only a merge can
   // raise it. From the first weight at or above it no edge can pass line 1 of (1), so no merge
   // happens any more: the main loop stops there and the post-processing takes the remaining
-  // edges straight from the sorted list (15–20 % of them on the dev frames, visited once
-  // instead of twice). The result is the same as visiting them.
+  // edges straight from the sorted list (visited once instead of twice). The result is the same
+  // as visiting them.
   float max_tau = k + b;
   int first_unmergeable = 256;
   for (int wi = 0; wi < 256; ++wi) {
@@ -204,7 +203,6 @@ Segmentation segment_graph(const cv::Mat& gray8, const SegmentParams& p, Segment
   if (gray8.empty() || gray8.type() != CV_8UC1) {
     throw Error("segment_graph: expected a non-empty 8-bit single-channel image");
   }
-  p.validate();
   const int W = gray8.cols, H = gray8.rows;
   const uint32_t N = uint32_t(W) * uint32_t(H);
   if (N >= (1u << 30)) throw Error("segment_graph: image too large (at most 2^30 pixels)");

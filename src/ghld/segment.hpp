@@ -21,12 +21,14 @@
 //   4. post-processing: a component smaller than ThrS pixels is merged into the neighbour across
 //      its lowest-weight edge (edges visited in ascending order, as in [28]'s reference code).
 //
-// Speed (issue 6): integer weights sorted by counting sort (linear time; the two image halves
+// Implementation: integer weights sorted by counting sort (linear time; the two image halves
 // scattered side by side), each undirected edge once, a flat union-find with path halving and
 // union by size, the main loop stopped at the first weight no threshold can reach, all buffers
 // in a reusable workspace so a steady frame size allocates nothing. The labels are exactly those
 // of the straightforward algorithm (test SameLabelsAsTheStraightforwardAlgorithm).
 #pragma once
+
+#include "horizon/ghld.hpp"
 
 #include <opencv2/core.hpp>
 
@@ -34,18 +36,6 @@
 #include <vector>
 
 namespace horizon::ghld {
-
-struct SegmentParams {
-  int d_n = 3;           // III-B modification 2: distance between the weighed samples (1 = [28])
-  double k = 5.0;        // eq. (2): τ(C) = k/|C| + b
-  double b = 3.5;        // eq. (2): constant part of τ
-  double thr_w = 6.0;    // eq. (1): |MnW(Cn) − MnW(Cm)| < ThrW (grey levels)
-  double thr_i = 50.0;   // eq. (1): |MnI(Cn) − MnI(Cm)| < ThrI (grey levels)
-  int thr_s = 100;       // III-B modification 4: components below ThrS pixels are merged
-  bool eight_connected = true;  // [28] uses the 8-neighbourhood
-
-  void validate() const;  // throws horizon::Error
-};
 
 // Buffers reused across frames: at a steady frame size a call allocates nothing.
 struct SegmentWorkspace {

@@ -13,27 +13,19 @@ void SkyGrowParams::validate() const {
   if (!std::isfinite(otsu_margin)) throw Error("GHLD sky growing: otsu_margin must be finite");
 }
 
-void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, const SkyGrowParams& p,
-              SkyGrowWorkspace& ws, cv::Mat& mask) {
-  p.validate();
-  const int n = seg.count, W = gray8.cols, H = gray8.rows;
-  mask.create(H, W, CV_8U);
-  ws.sky.assign(size_t(std::max(n, 0)), 0);
-  uint8_t* sky = ws.sky.data();
-  if (cas.found) sky[size_t(cas.sky.label)] = 1;
-  auto write_mask = [&] {
-    for (int y = 0; y < H; ++y) {
-      const int32_t* L = seg.labels.ptr<int32_t>(y);
-      uint8_t* M = mask.ptr<uint8_t>(y);
-      for (int x = 0; x < W; ++x) M[x] = sky[size_t(L[x])] ? 255 : 0;
-    }
-  };
-  if (!p.enabled || !cas.found) {
-    write_mask();
-    return;
-  }
+namespace {
 
-  // Texture per component and the label pairs across every pixel edge, in one pass.
+void write_mask(const Segmentation& seg, const uint8_t* sky, cv::Mat& mask) {
+  for (int y = 0; y < mask.rows; ++y) {
+    const int32_t* L = seg.labels.ptr<int32_t>(y);
+    uint8_t* M = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < mask.cols; ++x) M[x] = sky[size_t(L[x])] ? 255 : 0;
+  }
+}
+
+// Texture per component and the label pairs across every pixel edge, in one pass.
+void texture_and_pairs(const Segmentation& seg, const cv::Mat& gray8, SkyGrowWorkspace& ws) {
+  const int n = seg.count, W = gray8.cols, H = gray8.rows;
   ws.tex_sum.assign(size_t(n), 0);
   ws.tex_n.assign(size_t(n), 0);
   ws.pairs.clear();
@@ -63,7 +55,11 @@ void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult
       }
     }
   }
-  // Compressed adjacency, both directions (repeated neighbours are harmless to the search).
+}
+
+// Compressed adjacency of the `n` components, both directions (repeated neighbours are harmless
+// to the search).
+void build_adjacency(int n, SkyGrowWorkspace& ws) {
   ws.adj_start.assign(size_t(n) + 1, 0);
   uint32_t* start = ws.adj_start.data();
   const size_t n_pairs = ws.pairs.size() / 2;
@@ -73,20 +69,22 @@ void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult
   }
   for (int c = 0; c < n; ++c) start[c + 1] += start[c];
   ws.adj.resize(2 * n_pairs);
-  {
-    // Fill with a moving cursor per component (the start array shifted by one, restored after).
-    for (int c = n; c > 0; --c) start[c] = start[c - 1];
-    start[0] = 0;
-    for (size_t i = 0; i < n_pairs; ++i) {
-      const uint32_t a = ws.pairs[2 * i], b = ws.pairs[2 * i + 1];
-      ws.adj[start[a + 1]++] = b;
-      ws.adj[start[b + 1]++] = a;
-    }
+  // Fill with a moving cursor per component (the start array shifted by one, restored after).
+  for (int c = n; c > 0; --c) start[c] = start[c - 1];
+  start[0] = 0;
+  for (size_t i = 0; i < n_pairs; ++i) {
+    const uint32_t a = ws.pairs[2 * i], b = ws.pairs[2 * i + 1];
+    ws.adj[start[a + 1]++] = b;
+    ws.adj[start[b + 1]++] = a;
   }
-  const double otsu = otsu_threshold(gray8) + p.otsu_margin;
+}
 
-  // Breadth or depth first does not matter: a component joins when it is adjacent to the grown
-  // sky and sky-like itself, so the result is the connected set of sky-like components.
+// From the chosen component, every adjacent component at least as bright as `otsu` and at most
+// max_texture textured joins. Breadth or depth first does not matter: the result is the
+// connected set of sky-like components.
+void absorb_neighbours(const CascadeResult& cas, const SkyGrowParams& p, double otsu, SkyGrowWorkspace& ws) {
+  const uint32_t* start = ws.adj_start.data();
+  uint8_t* sky = ws.sky.data();
   ws.stack.clear();
   ws.stack.push_back(cas.sky.label);
   while (!ws.stack.empty()) {
@@ -96,14 +94,28 @@ void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult
       const uint32_t nb = ws.adj[k];
       if (sky[nb]) continue;
       const auto& st = cas.components[nb];
-      const double tex = tex_n[nb] ? double(tex_sum[nb]) / double(tex_n[nb]) : 0.0;
+      const double tex = ws.tex_n[nb] ? double(ws.tex_sum[nb]) / double(ws.tex_n[nb]) : 0.0;
       if (st.mean_intensity >= otsu && tex <= p.max_texture) {
         sky[nb] = 1;
         ws.stack.push_back(int(nb));
       }
     }
   }
-  write_mask();
+}
+
+}  // namespace
+
+void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, const SkyGrowParams& p,
+              SkyGrowWorkspace& ws, cv::Mat& mask) {
+  mask.create(gray8.rows, gray8.cols, CV_8U);
+  ws.sky.assign(size_t(std::max(seg.count, 0)), 0);
+  if (cas.found) ws.sky[size_t(cas.sky.label)] = 1;
+  if (p.enabled && cas.found) {
+    texture_and_pairs(seg, gray8, ws);
+    build_adjacency(seg.count, ws);
+    absorb_neighbours(cas, p, otsu_threshold(gray8) + p.otsu_margin, ws);
+  }
+  write_mask(seg, ws.sky.data(), mask);
 }
 
 }  // namespace horizon::ghld

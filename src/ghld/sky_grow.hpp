@@ -9,6 +9,8 @@
 // textured. The paper preset does not grow (max_rounds = 0).
 #pragma once
 
+#include "horizon/ghld.hpp"
+
 #include "ghld/cascade.hpp"
 #include "ghld/segment.hpp"
 
@@ -18,13 +20,6 @@
 #include <vector>
 
 namespace horizon::ghld {
-
-struct SkyGrowParams {
-  bool enabled = false;
-  double max_texture = 6.0;     // grey levels per pixel step; the sky's is typically < 3
-  double otsu_margin = 0.0;     // grey levels added to the Otsu threshold
-  void validate() const;
-};
 
 // Per-component texture sums and the component adjacency (compressed rows), reused across frames.
 struct SkyGrowWorkspace {

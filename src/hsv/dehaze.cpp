@@ -21,31 +21,19 @@ void DehazeParams::validate() const {
   if (work_divisor < 1 || work_divisor > 16) fail("work_divisor must be in [1, 16]");
 }
 
-cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& p, DehazeWorkspace& ws, DehazeDiagnostics* diag) {
-  p.validate();
-  if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("dehaze: expected an 8-bit 3-channel image");
-  const int W = bgr8.cols, H = bgr8.rows, longer = std::max(W, H);
-  const int div = std::max(1, std::min(p.work_divisor, std::min(W, H) / 8));
-  const cv::Size small(std::max(1, W / div), std::max(1, H / div));
+namespace {
 
-  // Illumination L = G_σ * I, at the working resolution (values in [0, 1]).
-  cv::resize(bgr8, ws.small, small, 0, 0, cv::INTER_AREA);
-  ws.small.convertTo(ws.L, CV_32FC3, 1.0 / 255.0);
-  const double sigma = std::max(0.5, p.sigma_fraction * longer / div);
-  cv::GaussianBlur(ws.L, ws.L, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
-  cv::max(ws.L, 1.0 / 255.0, ws.L);
+// dark(img)(x) = min over the patch of min over the channels.
+void dark_channel(const cv::Mat& img, const cv::Mat& kernel, cv::Mat& out) {
+  cv::Mat ch[3];
+  cv::split(img, ch);
+  cv::min(ch[0], ch[1], out);
+  cv::min(out, ch[2], out);
+  cv::erode(out, out, kernel);
+}
 
-  // Dark channel of L over the patch, and the atmospheric light A from its brightest pixels.
-  const int patch = std::max(1, int(std::lround(p.patch_fraction * longer / div)) | 1);
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {patch, patch});
-  auto dark_channel = [&](const cv::Mat& img, cv::Mat& out) {
-    cv::Mat ch[3];
-    cv::split(img, ch);
-    cv::min(ch[0], ch[1], out);
-    cv::min(out, ch[2], out);
-    cv::erode(out, out, kernel);
-  };
-  dark_channel(ws.L, ws.dark);
+// A: the per-channel mean of L over the brightest `top_fraction` of dark(L), at least 1e-3.
+cv::Vec3d atmospheric_light(const DehazeParams& p, DehazeWorkspace& ws) {
   const int n = ws.dark.rows * ws.dark.cols;
   const int top = std::max(1, int(std::ceil(p.top_fraction * n)));
   std::vector<float> v(ws.dark.begin<float>(), ws.dark.end<float>());
@@ -62,42 +50,51 @@ cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& p, DehazeWorkspace& ws, 
       }
   A *= 1.0 / std::max(1, cnt);
   for (int c = 0; c < 3; ++c) A[c] = std::max(A[c], 1e-3);
+  return A;
+}
 
-  // Transmission t = 1 − ω·dark(L/A) and the dehazed illumination L'.
+// t = 1 − ω·dark(L/A) (with the haze-free reference d0 taken out), at least t0.
+void transmission(const DehazeParams& p, const cv::Vec3d& A, const cv::Mat& kernel, DehazeWorkspace& ws) {
   cv::Mat LA;
   cv::multiply(ws.L, cv::Scalar(1 / A[0], 1 / A[1], 1 / A[2]), LA);
-  dark_channel(LA, ws.t);
-  double d0 = 0;
+  dark_channel(LA, kernel, ws.t);
   if (p.clear_percentile > 0) {
     std::vector<float> dv(ws.t.begin<float>(), ws.t.end<float>());
     const size_t k = std::min(dv.size() - 1, size_t(p.clear_percentile * double(dv.size())));
     std::nth_element(dv.begin(), dv.begin() + long(k), dv.end());
-    d0 = std::clamp(double(dv[k]), 0.0, 0.9);
+    const double d0 = std::clamp(double(dv[k]), 0.0, 0.9);
     ws.t = cv::max(ws.t - d0, 0.0) / (1.0 - d0);
   }
   ws.t = 1.0 - p.omega * ws.t;
   cv::max(ws.t, p.t0, ws.t);
+}
+
+// The weight of the equalised reflectance: reflectance_gain, or (< 0) from the haze (the median
+// transmission over the pixels darker than the atmosphere) and the darkness of the frame.
+double reflectance_weight(const DehazeParams& p, const cv::Vec3d& A, const DehazeWorkspace& ws) {
   double weight = p.reflectance_gain;
-  if (weight < 0) {
-    const float dark_thr = float(0.85 * std::min({A[0], A[1], A[2]}));
-    std::vector<float> tg;
-    for (int y = 0; y < small.height; ++y)
-      for (int x = 0; x < small.width; ++x)
-        if (ws.dark.at<float>(y, x) < dark_thr) tg.push_back(ws.t.at<float>(y, x));
-    if (tg.size() < size_t(0.05 * small.area())) {
-      weight = 1.0;
-    } else {
-      std::nth_element(tg.begin(), tg.begin() + long(tg.size() / 2), tg.end());
-      weight = std::clamp((0.8 - tg[tg.size() / 2]) / 0.4, 0.0, 1.0);
-    }
-    const cv::Scalar m = cv::mean(ws.L);
-    const double mean_y = 0.114 * m[0] + 0.587 * m[1] + 0.299 * m[2];
-    weight = std::max(weight, std::clamp((0.35 - mean_y) / 0.15, 0.0, 1.0));
+  if (weight >= 0) return weight;
+  const float dark_thr = float(0.85 * std::min({A[0], A[1], A[2]}));
+  std::vector<float> tg;
+  for (int y = 0; y < ws.t.rows; ++y)
+    for (int x = 0; x < ws.t.cols; ++x)
+      if (ws.dark.at<float>(y, x) < dark_thr) tg.push_back(ws.t.at<float>(y, x));
+  if (tg.size() < size_t(0.05 * double(ws.t.total()))) {
+    weight = 1.0;
+  } else {
+    std::nth_element(tg.begin(), tg.begin() + long(tg.size() / 2), tg.end());
+    weight = std::clamp((0.8 - tg[tg.size() / 2]) / 0.4, 0.0, 1.0);
   }
-  // gain = L'/L per channel, where L' = (L − A)/t + A.
-  ws.gain_small.create(small, CV_32FC3);
-  for (int y = 0; y < small.height; ++y)
-    for (int x = 0; x < small.width; ++x) {
+  const cv::Scalar m = cv::mean(ws.L);
+  const double mean_y = 0.114 * m[0] + 0.587 * m[1] + 0.299 * m[2];
+  return std::max(weight, std::clamp((0.35 - mean_y) / 0.15, 0.0, 1.0));
+}
+
+// gain = L'/L per channel at the working resolution, where L' = (L − A)/t + A.
+void illumination_gain(const cv::Vec3d& A, DehazeWorkspace& ws) {
+  ws.gain_small.create(ws.L.size(), CV_32FC3);
+  for (int y = 0; y < ws.L.rows; ++y)
+    for (int x = 0; x < ws.L.cols; ++x) {
       const cv::Vec3f l = ws.L.at<cv::Vec3f>(y, x);
       const float t = ws.t.at<float>(y, x);
       cv::Vec3f g;
@@ -107,20 +104,19 @@ cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& p, DehazeWorkspace& ws, 
       }
       ws.gain_small.at<cv::Vec3f>(y, x) = g;
     }
-  cv::resize(ws.gain_small, ws.gain, bgr8.size(), 0, 0, cv::INTER_LINEAR);
-  cv::Mat L_full;
-  cv::resize(ws.L, L_full, bgr8.size(), 0, 0, cv::INTER_LINEAR);
+}
 
-  // Reflectance R = I/L; its luminance ratio is histogram-equalised (2.1).
-  cv::Mat out(bgr8.size(), CV_8UC3);
+// Reflectance R = I/L at full resolution; its luminance ratio (mapped from [0, 2] to 8 bits) is
+// histogram-equalised (2.1) into ws.y8, the ratio itself kept in ws.y_ratio.
+void equalised_reflectance(const cv::Mat& bgr8, const cv::Mat& L_full, DehazeWorkspace& ws) {
   ws.y_ratio.create(bgr8.size(), CV_32F);
   ws.y8.create(bgr8.size(), CV_8U);
-  for (int y = 0; y < H; ++y) {
+  for (int y = 0; y < bgr8.rows; ++y) {
     const cv::Vec3b* I = bgr8.ptr<cv::Vec3b>(y);
     const cv::Vec3f* L = L_full.ptr<cv::Vec3f>(y);
     float* r = ws.y_ratio.ptr<float>(y);
     uint8_t* r8 = ws.y8.ptr<uint8_t>(y);
-    for (int x = 0; x < W; ++x) {
+    for (int x = 0; x < bgr8.cols; ++x) {
       const float yi = (0.114f * I[x][0] + 0.587f * I[x][1] + 0.299f * I[x][2]) / 255.0f;
       const float yl = 0.114f * L[x][0] + 0.587f * L[x][1] + 0.299f * L[x][2];
       r[x] = yi / yl;
@@ -128,19 +124,54 @@ cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& p, DehazeWorkspace& ws, 
     }
   }
   cv::equalizeHist(ws.y8, ws.y8);
+}
+
+// output = I · gain · (the reflectance blended toward its equalised version by `weight`).
+cv::Mat recombine(const cv::Mat& bgr8, double weight, const DehazeWorkspace& ws) {
+  cv::Mat out(bgr8.size(), CV_8UC3);
   const float gain_r = float(weight);
-  for (int y = 0; y < H; ++y) {
+  for (int y = 0; y < bgr8.rows; ++y) {
     const cv::Vec3b* I = bgr8.ptr<cv::Vec3b>(y);
     const cv::Vec3f* G = ws.gain.ptr<cv::Vec3f>(y);
     const float* r = ws.y_ratio.ptr<float>(y);
     const uint8_t* r8 = ws.y8.ptr<uint8_t>(y);
     cv::Vec3b* O = out.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < W; ++x) {
+    for (int x = 0; x < bgr8.cols; ++x) {
       const float eq = r8[x] / 127.5f;
       const float f = r[x] > 1e-4f ? (1.0f - gain_r) + gain_r * eq / r[x] : 1.0f;
       for (int c = 0; c < 3; ++c) O[x][c] = cv::saturate_cast<uint8_t>(I[x][c] * G[x][c] * f);
     }
   }
+  return out;
+}
+
+}  // namespace
+
+cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& p, DehazeWorkspace& ws, DehazeDiagnostics* diag) {
+  if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("dehaze: expected an 8-bit 3-channel image");
+  const int W = bgr8.cols, H = bgr8.rows, longer = std::max(W, H);
+  const int div = std::max(1, std::min(p.work_divisor, std::min(W, H) / 8));
+  const cv::Size small(std::max(1, W / div), std::max(1, H / div));
+
+  // Illumination L = G_σ * I, at the working resolution (values in [0, 1]).
+  cv::resize(bgr8, ws.small, small, 0, 0, cv::INTER_AREA);
+  ws.small.convertTo(ws.L, CV_32FC3, 1.0 / 255.0);
+  const double sigma = std::max(0.5, p.sigma_fraction * longer / div);
+  cv::GaussianBlur(ws.L, ws.L, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
+  cv::max(ws.L, 1.0 / 255.0, ws.L);
+
+  const int patch = std::max(1, int(std::lround(p.patch_fraction * longer / div)) | 1);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {patch, patch});
+  dark_channel(ws.L, kernel, ws.dark);
+  const cv::Vec3d A = atmospheric_light(p, ws);
+  transmission(p, A, kernel, ws);
+  const double weight = reflectance_weight(p, A, ws);
+  illumination_gain(A, ws);
+  cv::resize(ws.gain_small, ws.gain, bgr8.size(), 0, 0, cv::INTER_LINEAR);
+  cv::Mat L_full;
+  cv::resize(ws.L, L_full, bgr8.size(), 0, 0, cv::INTER_LINEAR);
+  equalised_reflectance(bgr8, L_full, ws);
+  cv::Mat out = recombine(bgr8, weight, ws);
   if (diag) {
     diag->atmospheric_light = A;
     diag->mean_transmission = cv::mean(ws.t)[0];
@@ -149,9 +180,10 @@ cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& p, DehazeWorkspace& ws, 
   return out;
 }
 
-cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& params) {
+cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& params, DehazeDiagnostics* diagnostics) {
+  params.validate();
   DehazeWorkspace ws;
-  return dehaze(bgr8, params, ws);
+  return dehaze(bgr8, params, ws, diagnostics);
 }
 
 ImageQuality image_quality(const cv::Mat& bgr8) {

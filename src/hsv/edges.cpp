@@ -1,4 +1,5 @@
 #include "hsv/edges.hpp"
+#include "horizon/angles.hpp"
 
 #include "geometry/line_fit.hpp"
 
@@ -28,7 +29,7 @@ double noise_sigma_immerkaer(const cv::Mat& g) {
   cv::Mat r;
   cv::filter2D(g, r, CV_32F, N, {-1, -1}, 0, cv::BORDER_REFLECT);
   const double sum = cv::sum(cv::abs(r(cv::Rect(1, 1, g.cols - 2, g.rows - 2))))[0];
-  return std::sqrt(CV_PI / 2) * sum / (6.0 * (g.cols - 2) * (g.rows - 2));
+  return std::sqrt(kPi / 2) * sum / (6.0 * (g.cols - 2) * (g.rows - 2));
 }
 
 void bilateral_filter_rows_u8(const cv::Mat& g, int d, double sigma_color, double sigma_space, cv::Mat& out) {
@@ -66,7 +67,6 @@ void bilateral_filter_rows_u8(const cv::Mat& g, int d, double sigma_color, doubl
 }
 
 CannyResult adaptive_bilateral_canny(const cv::Mat& g, const CannyParams& p) {
-  p.validate();
   CannyResult out;
   cv::Scalar mean, sd;
   cv::meanStdDev(g, mean, sd);
@@ -99,10 +99,9 @@ CannyResult adaptive_bilateral_canny(const cv::Mat& g, const CannyParams& p) {
 }
 
 HoughPick pick_horizon_segments(const cv::Mat& edges, const cv::Mat& mask, const HoughParams& p) {
-  p.validate();
   HoughPick out;
   const double longer = std::max(edges.cols, edges.rows);
-  cv::HoughLinesP(edges, out.segments, 1, CV_PI / 180, std::max(10, int(p.votes_fraction * longer)),
+  cv::HoughLinesP(edges, out.segments, 1, kRadPerDeg, std::max(10, int(p.votes_fraction * longer)),
                   p.min_length_fraction * longer, p.max_gap_fraction * longer);
   if (out.segments.empty()) return out;
   auto at = [&](double x, double y) {

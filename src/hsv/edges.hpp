@@ -17,6 +17,8 @@
 // whole image.
 #pragma once
 
+#include "horizon/hsv.hpp"
+
 #include "horizon/types.hpp"
 
 #include <opencv2/core.hpp>
@@ -24,20 +26,6 @@
 #include <vector>
 
 namespace horizon::hsv {
-
-struct CannyParams {
-  double color_min = 10, color_per_noise = 3.0, color_per_contrast = 0.25;  // 2.3, our rule above
-  double space_fraction = 0.01;   // 2.3: σ_space × longer side
-  double high_percentile = 0.7;   // 2.3: T_h from the gradient statistics
-  double low_ratio = 0.4;         // 2.3: T_l = low_ratio · T_h
-  void validate() const;
-};
-
-struct HoughParams {
-  double votes_fraction = 0.05, min_length_fraction = 0.08, max_gap_fraction = 0.02;  // 2.3
-  double collinear_deg = 3.0, collinear_px = 3.0, agreement_offset_px = 3.0;          // picking rule
-  void validate() const;
-};
 
 double noise_sigma_immerkaer(const cv::Mat& gray8);
 

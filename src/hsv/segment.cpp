@@ -17,7 +17,6 @@ void HsvSegmentParams::validate() const {
 }
 
 cv::Mat segment_hsv(const cv::Mat& bgr8, const HsvSegmentParams& p, HsvWorkspace& ws) {
-  p.validate();
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("segment_hsv: expected an 8-bit 3-channel image");
   cv::cvtColor(bgr8, ws.hsv, cv::COLOR_BGR2HSV);  // H in [0, 180), S and V in [0, 255]
   cv::split(ws.hsv, ws.ch);
@@ -25,7 +24,7 @@ cv::Mat segment_hsv(const cv::Mat& bgr8, const HsvSegmentParams& p, HsvWorkspace
 
   // T(x) = med − m_max·(1 − min(1, σ/σ_ref)), in V units of [0, 1].
   const int w = std::min(p.window, (std::min(bgr8.cols, bgr8.rows) - 1) | 1);
-  median_blur_u8(V, std::max(3, w), ws.med, ws.median_padded);  // = cv::medianBlur, 2× faster
+  median_blur_u8(V, std::max(3, w), ws.med, ws.median_padded);  // = cv::medianBlur
   cv::Mat Vf;
   V.convertTo(Vf, CV_32F, 1.0 / 255.0);
   cv::boxFilter(Vf, ws.mean, CV_32F, {w, w});

@@ -2,10 +2,8 @@
 
 #include "horizon/types.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <filesystem>
 
 namespace horizon {
 
@@ -36,21 +34,6 @@ cv::Mat to_bgr8(const cv::Mat& img, const std::string& what) {
       throw Error(what + ": " + std::to_string(depth8.channels()) + " channels (expected 1, 3 or 4)");
   }
   return bgr;
-}
-
-cv::Mat read_image_bgr8(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(path + ": no such file");
-  if (fs::is_directory(path, ec)) throw Error(path + ": is a folder, not an image");
-  cv::Mat img;
-  try {
-    img = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_IGNORE_ORIENTATION);
-  } catch (const cv::Exception& e) {
-    throw Error(path + ": cannot decode (" + e.msg + ")");
-  }
-  if (img.empty()) throw Error(path + ": cannot decode (not an image, truncated or unsupported format)");
-  return to_bgr8(img, path);
 }
 
 }  // namespace horizon

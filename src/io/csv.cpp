@@ -1,4 +1,4 @@
-#include "io/csv.hpp"
+#include "horizon/csv.hpp"
 
 #include "horizon/types.hpp"
 

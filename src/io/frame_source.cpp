@@ -1,6 +1,8 @@
 #include "horizon/image.hpp"
-#include "horizon/io.hpp"
+#include "horizon/frame_source.hpp"
+#include "horizon/error.hpp"
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
@@ -183,6 +185,21 @@ bool PrefetchedFrames::next(Frame& f) {
   impl_->queue.pop_front();
   impl_->cv.notify_all();
   return true;
+}
+
+cv::Mat read_image_bgr8(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(path + ": no such file");
+  if (fs::is_directory(path, ec)) throw Error(path + ": is a folder, not an image");
+  cv::Mat img;
+  try {
+    img = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_IGNORE_ORIENTATION);
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": cannot decode (" + e.msg + ")");
+  }
+  if (img.empty()) throw Error(path + ": cannot decode (not an image, truncated or unsupported format)");
+  return to_bgr8(img, path);
 }
 
 }  // namespace horizon

@@ -1,4 +1,4 @@
-#include "horizon/io.hpp"
+#include "horizon/overlay.hpp"
 
 #include <opencv2/imgproc.hpp>
 

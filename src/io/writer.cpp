@@ -1,4 +1,5 @@
-#include "horizon/io.hpp"
+#include "horizon/frame_source.hpp"
+#include "horizon/writer.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,47 +1,50 @@
-// The methods behind make_detector(): one place that knows them all.
-#include "ghld/detector.hpp"
-#include "hsv/detector.hpp"
-#include "geometry/line_fit.hpp"
+// The methods behind make_detector(): the one place that knows them all.
+#include "horizon/detector.hpp"
+#include "horizon/ghld.hpp"
+#include "horizon/hsv.hpp"
 
-#include <cmath>
-
-#include <algorithm>
+#include <string>
 
 namespace horizon {
 
-void DetectorOptions::validate() const {
-  const auto ms = detector_methods();
-  if (std::find(ms.begin(), ms.end(), method) == ms.end())
-    throw Error("detector: unknown method '" + method + "' (expected ghld or hsv)");
-  const auto ps = detector_presets();
-  if (std::find(ps.begin(), ps.end(), preset) == ps.end())
-    throw Error("detector: unknown preset '" + preset + "' (expected default or paper)");
+const char* method_name(Method m) {
+  switch (m) {
+    case Method::kGhld: return "ghld";
+    case Method::kHsv: return "hsv";
+  }
+  return "unknown";
 }
 
-bool agrees_with_prior(const Line& d, const Line& p, cv::Size s, double max_angle_deg, double max_offset_fraction) {
-  if (angle_diff_deg(d.angle_deg(), p.angle_deg()) > max_angle_deg) return false;
-  const cv::Point2d c(0.5 * (s.width - 1), 0.5 * (s.height - 1));
-  // Same sky side: the normals point the same way.
-  if (d.a * p.a + d.b * p.b <= 0) return false;
-  // Offset between the lines at the image centre, along the prior's normal.
-  return std::fabs(d.signed_distance(c) - p.signed_distance(c)) <= max_offset_fraction * s.height;
+const char* preset_name(Preset p) {
+  switch (p) {
+    case Preset::kDefault: return "default";
+    case Preset::kPaper: return "paper";
+  }
+  return "unknown";
 }
 
-std::vector<std::string> detector_methods() { return {"ghld", "hsv"}; }
-std::vector<std::string> detector_presets() { return {"default", "paper"}; }
+namespace {
+// The preset's processing size unless the options override it (< 0: full resolution).
+int processing_side(const DetectorOptions& o, int preset_side) {
+  if (o.process_max_side > 0) return o.process_max_side;
+  return o.process_max_side < 0 ? 0 : preset_side;
+}
+}  // namespace
 
 std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
-  o.validate();
-  const bool paper = o.preset == "paper";
-  auto side = [&](int preset_side) { return o.process_max_side > 0 ? o.process_max_side : (o.process_max_side < 0 ? 0 : preset_side); };
+  if (o.method != Method::kGhld && o.method != Method::kHsv)
+    throw Error("detector: unknown method code " + std::to_string(int(o.method)) + " (expected ghld or hsv)");
+  if (o.preset != Preset::kDefault && o.preset != Preset::kPaper)
+    throw Error("detector: unknown preset code " + std::to_string(int(o.preset)) + " (expected default or paper)");
+  const bool paper = o.preset == Preset::kPaper;
   std::unique_ptr<Detector> d;
-  if (o.method == "hsv") {
+  if (o.method == Method::kHsv) {
     auto p = paper ? hsv::HsvParams::paper() : hsv::HsvParams::tuned();
-    p.process_max_side = side(p.process_max_side);
+    p.process_max_side = processing_side(o, p.process_max_side);
     d = std::make_unique<hsv::HsvDetector>(p);
   } else {
     auto p = paper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned();
-    p.process_max_side = side(p.process_max_side);
+    p.process_max_side = processing_side(o, p.process_max_side);
     d = std::make_unique<ghld::GhldDetector>(p);
   }
   if (o.dehaze) d = std::make_unique<hsv::DehazedDetector>(std::move(d), hsv::DehazeParams{});

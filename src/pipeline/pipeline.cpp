@@ -1,16 +1,16 @@
 #include "horizon/pipeline.hpp"
 
 #include <chrono>
+#include <cmath>
 
 namespace horizon {
 
+const char* attitude_model_name(AttitudeModel m) { return m == AttitudeModel::kPaper ? "paper" : "pinhole"; }
+
 void PipelineOptions::validate() const {
-  detector.validate();
-  if (camera) camera->validate("--camera");
+  if (camera) camera->validate("camera model");
   if (!std::isfinite(hfov_deg) || hfov_deg <= 0 || hfov_deg >= 180)
-    throw Error("--hfov " + std::to_string(hfov_deg) + ": expected a field of view in (0, 180) degrees");
-  if (attitude_model != "pinhole" && attitude_model != "paper")
-    throw Error("attitude model '" + attitude_model + "': expected pinhole or paper");
+    throw Error("horizontal field of view " + std::to_string(hfov_deg) + ": expected (0, 180) degrees");
 }
 
 Pipeline::Pipeline(PipelineOptions o) : options_(std::move(o)) {
@@ -29,12 +29,20 @@ const CameraModel& Pipeline::camera_for(cv::Size s) {
 }
 
 FrameResult Pipeline::process(const cv::Mat& bgr8, const Attitude* predicted) {
-  const auto t0 = std::chrono::steady_clock::now();
   FrameResult r;
+  process_into(bgr8, predicted, r);
+  return r;
+}
+
+void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, FrameResult& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  r.has_attitude = false;
+  r.attitude = r.attitude_pinhole = r.attitude_paper = Attitude{};
+  r.p1 = r.p2 = cv::Point2d(0, 0);
   const CameraModel& cam = camera_for(bgr8.size());  // may throw on a mismatched camera file
   Line prior;
   if (predicted) prior = line_from_attitude(*predicted, cam);
-  r.detection = detector_->detect(bgr8, predicted && prior.valid() ? &prior : nullptr);
+  detector_->detect_into(bgr8, predicted && prior.valid() ? &prior : nullptr, r.detection);
   const Detection& d = r.detection;
   if (d.has_horizon && clip_to_image(d.line, bgr8.size(), r.p1, r.p2)) {
     // Lens distortion is removed from the boundary points before the line is fitted.
@@ -42,14 +50,14 @@ FrameResult Pipeline::process(const cv::Mat& bgr8, const Attitude* predicted) {
     r.attitude_pinhole = attitude_from_line(ideal, cam);
     r.attitude_paper = rectify_paper(attitude_paper_model(d.line, d.sky_centroid_px, bgr8.size(), cam.vfov_deg()),
                                      mounting_angles_xyz(cam.R_body_cam));
-    r.attitude = options_.attitude_model == "paper" ? r.attitude_paper : r.attitude_pinhole;
+    r.attitude = options_.attitude_model == AttitudeModel::kPaper ? r.attitude_paper : r.attitude_pinhole;
     r.has_attitude = true;
   } else if (d.has_horizon) {
     r.detection.has_horizon = false;  // a line that misses the image is no horizon
+    r.detection.reason_code = Reason::kLineOutsideImage;
     r.detection.reason = "the fitted line does not cross the image";
   }
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  return r;
 }
 
 }  // namespace horizon

@@ -1,5 +1,6 @@
 // Heading from the sky's AoP field with tilt compensation (seed 001, Section 4, eq. 22).
 #include "horizon/attitude.hpp"
+#include "horizon/angles.hpp"
 #include "horizon/polar.hpp"
 
 #include <cmath>
@@ -7,10 +8,9 @@
 namespace horizon {
 
 namespace {
-constexpr double kD2R = CV_PI / 180.0, kR2D = 180.0 / CV_PI;
 cv::Vec3d sun_ned(const SunPosition& s, double heading_deg) {
   // Sun direction in NED, azimuth relative to the body heading (the sun turned by −ψ).
-  const double az = (s.azimuth_deg - heading_deg) * kD2R, el = s.elevation_deg * kD2R;
+  const double az = (s.azimuth_deg - heading_deg) * kRadPerDeg, el = s.elevation_deg * kRadPerDeg;
   return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)};
 }
 }  // namespace
@@ -40,6 +40,7 @@ HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in,
   HeadingResult out;
   out.sun = sun;
   if (!(sun.elevation_deg > 0)) {
+    out.reason_code = Reason::kSunBelowHorizon;
     out.reason = "the sun is below the horizon (night): no skylight polarization pattern";
     return out;
   }
@@ -50,6 +51,7 @@ HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in,
   for (int y = 0; y < st.valid.rows; ++y)
     for (int x = 0; x < st.valid.cols; ++x) n_valid += st.valid.at<uint8_t>(y, x) && st.dop.at<float>(y, x) >= p.min_dop;
   if (n_valid < 50) {
+    out.reason_code = Reason::kTooFewPixels;
     out.reason = n_valid == 0 ? "no usable pixel (the sky is saturated, under-exposed or unpolarized)"
                               : "too few usable pixels (" + std::to_string(n_valid) + ")";
     return out;
@@ -60,7 +62,7 @@ HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in,
   // in that frame; measured (cos 2A, sin 2A) and the DoP weight.
   struct Px { cv::Vec3d v, a, b; double c2, s2, w, dop; };
   auto make = [&](const Attitude& level) {
-    const cv::Matx33d M = rot_y(level.pitch_deg * kD2R) * rot_x(level.roll_deg * kD2R) * cam.R_body_cam;  // camera → level (ψ = 0)
+    const cv::Matx33d M = rot_y(level.pitch_deg * kRadPerDeg) * rot_x(level.roll_deg * kRadPerDeg) * cam.R_body_cam;  // camera → level (ψ = 0)
     const cv::Vec3d m1(M(0, 0), M(1, 0), M(2, 0)), m2(M(0, 1), M(1, 1), M(2, 1));
     std::vector<Px> px;
     for (int y = 0; y < st.valid.rows; y += step)
@@ -113,7 +115,6 @@ HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in,
     for (size_t i = 0; i < px.size(); i += k) few.push_back(px[i]);
     std::vector<std::pair<double, double>> scan;
     for (double h = 0; h < 360; h += p.coarse_step_deg) scan.emplace_back(cost(few, sun_ned(sun, h)), h);
-    std::vector<double> minima;
     const size_t n = scan.size();
     std::vector<std::pair<double, double>> local;
     for (size_t i = 0; i < n; ++i)
@@ -145,7 +146,7 @@ HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in,
       }
     }
     // RMS of sin(A_meas − A_model) is √cost; as an angle:
-    residual = std::asin(std::min(1.0, std::sqrt(std::max(0.0, cost(px, sun_ned(sun, best)))))) * kR2D;
+    residual = std::asin(std::min(1.0, std::sqrt(std::max(0.0, cost(px, sun_ned(sun, best)))))) * kDegPerRad;
     return std::fmod(std::fmod(best, 360.0) + 360.0, 360.0);
   };
   const auto px_comp = make(att);
@@ -158,7 +159,7 @@ HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in,
   for (auto& q : px_comp) dsum += q.dop;
   out.dop = dsum / double(px_comp.size());
   out.pixels = int(px_comp.size());
-  out.ok = true;
+  out.has_heading = true;
   return out;
 }
 

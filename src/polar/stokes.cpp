@@ -1,5 +1,6 @@
 // Stokes analysis of a sky camera behind polarizers (seed 001, Section 3).
 #include "horizon/polar.hpp"
+#include "horizon/angles.hpp"
 
 #include <cmath>
 
@@ -10,16 +11,16 @@ void StokesParams::validate() const {
 }
 
 namespace {
-// atan2 with a minimax polynomial for atan on [0, 1] (max error 1e-5 rad = 0.0006°), a quarter of
-// std::atan2's cost; this runs on every pixel of every sky frame.
+// atan2 with a minimax polynomial for atan on [0, 1] (its error bound is 1e-5 rad, far below the
+// AoP noise), cheaper than std::atan2; this runs on every pixel of every sky frame.
 inline float fast_atan2(float y, float x) {
   const float ax = std::fabs(x), ay = std::fabs(y);
   const float mx = std::max(ax, ay), mn = std::min(ax, ay);
   if (mx == 0.f) return 0.f;
   const float t = mn / mx, t2 = t * t;
   float r = t * (0.9998660f + t2 * (-0.3302995f + t2 * (0.1801410f + t2 * (-0.0851330f + t2 * 0.0208351f))));
-  if (ay > ax) r = float(CV_PI / 2) - r;
-  if (x < 0) r = float(CV_PI) - r;
+  if (ay > ax) r = float(kPi / 2) - r;
+  if (x < 0) r = float(kPi) - r;
   return y < 0 ? -r : r;
 }
 

@@ -1,5 +1,6 @@
 // The sun's position: ERFA (the default) and seed 001's formulas (Section 3).
 #include "horizon/polar.hpp"
+#include "horizon/angles.hpp"
 
 #include <erfa.h>
 #include <erfam.h>
@@ -10,7 +11,6 @@
 namespace horizon {
 
 namespace {
-constexpr double kD2R = CV_PI / 180.0, kR2D = 180.0 / CV_PI;
 bool leap(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
 int day_of_year(int y, int m, int d) {
   static const int cum[12] = {0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334};
@@ -85,12 +85,12 @@ SunPosition sun_position_erfa(const UtcTime& t, const Observer& o) {
   const double dut1 = 0.0;  // UT1 − UTC: below 0.9 s by definition; not known here
   double aob, zob, hob, dob, rob, eo;
   const int rc = eraAtco13(ra, dec, 0, 0, px_arcsec, 0, u1, u2, dut1,
-                           o.lon_deg * kD2R, o.lat_deg * kD2R, o.height_m, 0, 0, o.pressure_hpa, o.temperature_c, 0.0,
+                           o.lon_deg * kRadPerDeg, o.lat_deg * kRadPerDeg, o.height_m, 0, 0, o.pressure_hpa, o.temperature_c, 0.0,
                            0.55, &aob, &zob, &hob, &dob, &rob, &eo);
   if (rc < 0) throw Error("sun: ERFA could not compute the position (unacceptable date)");
   SunPosition s;
-  s.azimuth_deg = eraAnp(aob) * kR2D;
-  s.elevation_deg = 90.0 - zob * kR2D;
+  s.azimuth_deg = eraAnp(aob) * kDegPerRad;
+  s.elevation_deg = 90.0 - zob * kDegPerRad;
   return s;
 }
 
@@ -100,20 +100,20 @@ SunPosition sun_position_paper(const UtcTime& t, const Observer& o) {
   // Day angle θ with the day of year D (plus the time of day, in days) and the 1985 equinox term.
   const double D = day_of_year(t.year, t.month, t.day) + hours / 24.0;
   const double D0 = 79.6764 + 0.2422 * (t.year - 1985) - std::trunc((t.year - 1985) / 4.0);
-  const double th = 2 * CV_PI * (D - D0) / 365.2422;
+  const double th = 2 * kPi * (D - D0) / 365.2422;
   const double decl = 0.3723 + 23.2567 * std::sin(th) + 0.1149 * std::sin(2 * th) - 0.1712 * std::sin(3 * th) -
                       0.758 * std::cos(th) + 0.3656 * std::cos(2 * th) + 0.0201 * std::cos(3 * th);  // degrees
   const double Et = 0.0028 - 1.9857 * std::sin(th) + 9.9059 * std::sin(2 * th) - 7.0924 * std::cos(th) -
                     0.6882 * std::cos(2 * th);  // minutes
   const double Sd = hours + o.lon_deg / 15.0;    // local mean solar time, hours
   const double St = Sd + Et / 60.0;              // true solar time
-  const double w = 15.0 * (St - 12.0) * kD2R;    // hour angle, positive in the afternoon
-  const double phi = o.lat_deg * kD2R, d = decl * kD2R;
+  const double w = 15.0 * (St - 12.0) * kRadPerDeg;    // hour angle, positive in the afternoon
+  const double phi = o.lat_deg * kRadPerDeg, d = decl * kRadPerDeg;
   const double sin_h = std::sin(phi) * std::sin(d) + std::cos(phi) * std::cos(d) * std::cos(w);
   SunPosition s;
-  s.elevation_deg = std::asin(std::clamp(sin_h, -1.0, 1.0)) * kR2D;
+  s.elevation_deg = std::asin(std::clamp(sin_h, -1.0, 1.0)) * kDegPerRad;
   const double az = std::atan2(-std::cos(d) * std::sin(w), std::sin(d) * std::cos(phi) - std::cos(d) * std::cos(w) * std::sin(phi));
-  s.azimuth_deg = std::fmod(az * kR2D + 360.0, 360.0);
+  s.azimuth_deg = std::fmod(az * kDegPerRad + 360.0, 360.0);
   return s;
 }
 

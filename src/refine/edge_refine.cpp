@@ -75,11 +75,10 @@ void sample_profile_inside(const cv::Mat& g, cv::Point2d q, cv::Point2d n, doubl
 }
 
 // The upper median v[n/2] of the sorted values, as std::nth_element would leave it there. For
-// the short profile tails (38 values at 480 px) by counting ranks: the value with fewer than
-// n/2 values below it and more than n/2 at or below it. The candidates are tried from the
-// middle of the profile outward (along a ramp the median is the middle sample, on a flat
-// tail one near it), and the comparisons have no branches and vectorise. Measured on noisy
-// and ramped sky-like tails: 3–7× faster than nth_element, whose partitioning mispredicts.
+// the short profile tails by counting ranks: the value with fewer than n/2 values below it and
+// more than n/2 at or below it. The candidates are tried from the middle of the profile outward
+// (along a ramp the median is the middle sample, on a flat tail one near it), and the
+// comparisons have no branches and vectorise, where nth_element's partitioning mispredicts.
 double median_of(std::vector<float>& v) {
   const size_t n = v.size(), k = n / 2;
   if (n > 256) {
@@ -102,14 +101,13 @@ double median_of(std::vector<float>& v) {
 }  // namespace
 
 double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv::Size image) {
-  if (!r.refined) return 1.0;
+  if (!r.found) return 1.0;
   return std::clamp(1.0 - r.transition_px / (p.width_tolerance * image.height), 0.0, 1.0);
 }
 
 void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
                      const EdgeRefineParams& p, EdgeRefineWorkspace& ws, EdgeRefineResult& out) {
-  p.validate();
-  out.refined = false;
+  out.found = false;
   out.line = line;
   out.points.clear();
   out.transition_px = 0;
@@ -171,25 +169,11 @@ void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::P
   std::nth_element(widths.begin(), widths.begin() + long(widths.size() / 2), widths.end());
   out.transition_px = widths[widths.size() / 2];
 
-  Line cur = line;
-  double band = p.band_fraction * longer;
-  std::vector<cv::Point2d>& pts = ws.pts;
-  std::vector<double>& res = ws.res;
-  for (int it = 0; it < p.iterations; ++it) {
-    pts.clear();
-    for (auto& q : moved)
-      if (std::fabs(cur.signed_distance(q)) < band) pts.push_back(q);
-    auto fit = fit_line_tls(pts);
-    if (!fit || pts.size() < 8) break;
-    cur = fit->oriented_toward(cv::Point2d(pts[0]) + 10.0 * n);
-    out.points = pts;
-    out.refined = true;
-    res.clear();
-    for (auto& q : pts) res.push_back(std::fabs(cur.signed_distance(q)));
-    std::nth_element(res.begin(), res.begin() + long(res.size() / 2), res.end());
-    band = std::max(p.min_band_fraction * longer, 3.0 * 1.4826 * res[res.size() / 2]);
-  }
-  out.line = cur;
+  const BandFitParams band{p.iterations, p.band_fraction * longer, p.min_band_fraction * longer, 8, 0};
+  Line fitted = line;
+  out.found = fit_line_in_shrinking_band(moved, band, ws.band_fit, fitted, out.points);
+  // The refit's sky side is the normal's: toward the sky from any of its points.
+  if (out.found) out.line = fitted.oriented_toward(out.points[0] + 10.0 * n);
 }
 
 EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,

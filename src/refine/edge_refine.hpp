@@ -13,6 +13,9 @@
 // usual labels, while far outliers do not.
 #pragma once
 
+#include "horizon/detector.hpp"
+
+#include "geometry/line_fit.hpp"
 #include "horizon/types.hpp"
 
 #include <opencv2/core.hpp>
@@ -21,30 +24,8 @@
 
 namespace horizon::refine {
 
-struct EdgeRefineParams {
-  bool enabled = false;
-  double radius_fraction = 0.10;   // R = this × the image's longer side (48 px at 480)
-  double departure = 0.15;         // fraction of the sky-ground contrast that ends the sky
-  // A pixel integrates the scene over its footprint, so a sampled profile leaves the sky level
-  // about half a pixel before the edge does (for a sharp step the `departure` crossing between
-  // bilinear samples lies 0.55 px on the sky side on average over the edge's sub-pixel phase).
-  // The crossing is moved this far toward the ground. Without it the rendered clear-air horizon
-  // reads 0.10° low in pitch (0.55 px at f = 322 px).
-  double footprint_offset_px = 0.5;
-  double min_contrast = 8.0;       // grey levels; flatter profiles are not used
-  double band_fraction = 0.04;     // first fitting band = this × longer side; then 3·robust σ
-  double min_band_fraction = 0.015;
-  int iterations = 3;
-  int max_points = 2000;           // boundary points used (evenly subsampled beyond this)
-  // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
-  // clamped to [0, 1]. The usual pass tolerance is 5 % of the height and the line lies within
-  // the transition, so a transition twice that wide leaves the pass a coin toss.
-  double width_tolerance = 0.10;
-  void validate() const;
-};
-
 struct EdgeRefineResult {
-  bool refined = false;
+  bool found = false;
   Line line;                        // input pixels, sky on the positive side
   std::vector<cv::Point2d> points;  // the moved boundary points the line was fitted to
   // Median width of the sky-to-ground transition along the normal: from the departure crossing
@@ -58,8 +39,9 @@ double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv
 
 struct EdgeRefineWorkspace {  // reused across frames
   std::vector<float> profile, tmp;
-  std::vector<cv::Point2d> moved, pts;
-  std::vector<double> widths, res;
+  std::vector<cv::Point2d> moved;
+  std::vector<double> widths;
+  BandFitWorkspace band_fit;
 };
 
 // `gray8`: the input frame's grey image; `line`, `boundary`: in the same pixels. Fills `out`

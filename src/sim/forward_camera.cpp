@@ -1,6 +1,7 @@
 #include "horizon/attitude.hpp"
+#include "horizon/angles.hpp"
 #include "horizon/sim.hpp"
-#include "io/csv.hpp"
+#include "horizon/csv.hpp"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -89,8 +90,7 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
   sc.validate();
   cam.validate("simulated camera");
   const int W = cam.size.width, H = cam.size.height, S = sc.supersample;
-  const double d2r = CV_PI / 180.0;
-  const cv::Matx33d R_wb = rot_z(yaw_deg * d2r) * rot_y(att.pitch_deg * d2r) * rot_x(att.roll_deg * d2r);
+  const cv::Matx33d R_wb = rot_z(yaw_deg * kRadPerDeg) * rot_y(att.pitch_deg * kRadPerDeg) * rot_x(att.roll_deg * kRadPerDeg);
   const cv::Matx33d R_wc = R_wb * cam.R_body_cam;
   const cv::Matx33d Kinv = cam.K().inv();
   const double beta = sc.visibility_m > 0 ? 3.912 / sc.visibility_m : 0.0;
@@ -133,7 +133,7 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
           c = mix(horizon_c, g, f);
         } else {  // sky: gradient with elevation, clouds on a layer 1500 m up
           const double elev = std::asin(std::min(1.0, -d[2]));
-          c = mix(horizon_c, zenith, std::pow(std::max(0.0, elev) / (CV_PI / 2), 0.55));
+          c = mix(horizon_c, zenith, std::pow(std::max(0.0, elev) / (kPi / 2), 0.55));
           if (sc.cloud_cover > 0 && -d[2] > 0.015) {
             const double t = 1500.0 / -d[2];
             const double cn = fbm((ne.x + t * d[0]) / 900.0, (ne.y + t * d[1]) / 900.0, sc.seed + 51, 5);
@@ -287,7 +287,7 @@ struct Trajectory {
   double tf[2][8], tp[2][8], ta[2];
   explicit Trajectory(const FlightOptions& opt) : o(opt) {
     std::mt19937_64 rng(o.seed);
-    std::uniform_real_distribution<double> ph(0, 2 * CV_PI), fr(o.turbulence_band_hz[0], o.turbulence_band_hz[1]);
+    std::uniform_real_distribution<double> ph(0, 2 * kPi), fr(o.turbulence_band_hz[0], o.turbulence_band_hz[1]);
     pr1 = ph(rng); pr2 = ph(rng); pp1 = ph(rng); pp2 = ph(rng);
     for (int a = 0; a < 2; ++a) {
       for (int i = 0; i < 8; ++i) { tf[a][i] = fr(rng); tp[a][i] = ph(rng); }
@@ -296,7 +296,7 @@ struct Trajectory {
   }
   double turbulence(int a, double t) const {
     double s = 0;
-    for (int i = 0; i < 8; ++i) s += std::sin(2 * CV_PI * tf[a][i] * t + tp[a][i]);
+    for (int i = 0; i < 8; ++i) s += std::sin(2 * kPi * tf[a][i] * t + tp[a][i]);
     return ta[a] * s;
   }
   double gap_pitch(double t) const {
@@ -305,8 +305,8 @@ struct Trajectory {
       const double r = o.gap_ramp_s, t0 = g.start_s - r, t1 = g.start_s + g.duration_s + r;
       if (t <= t0 || t >= t1) continue;
       double w = 1;
-      if (t < g.start_s) w = 0.5 - 0.5 * std::cos(CV_PI * (t - t0) / r);
-      else if (t > g.start_s + g.duration_s) w = 0.5 + 0.5 * std::cos(CV_PI * (t - g.start_s - g.duration_s) / r);
+      if (t < g.start_s) w = 0.5 - 0.5 * std::cos(kPi * (t - t0) / r);
+      else if (t > g.start_s + g.duration_s) w = 0.5 + 0.5 * std::cos(kPi * (t - g.start_s - g.duration_s) / r);
       p += w * g.pitch_deg;
     }
     return p;
@@ -314,14 +314,14 @@ struct Trajectory {
   // Roll and pitch (deg) at t.
   Attitude at(double t) const {
     Attitude a;
-    a.roll_deg = o.roll_amplitude_deg * (0.75 * std::sin(2 * CV_PI * t / 6.0 + pr1) + 0.25 * std::sin(2 * CV_PI * t / 2.3 + pr2)) +
+    a.roll_deg = o.roll_amplitude_deg * (0.75 * std::sin(2 * kPi * t / 6.0 + pr1) + 0.25 * std::sin(2 * kPi * t / 2.3 + pr2)) +
                  turbulence(0, t);
-    a.pitch_deg = o.pitch_amplitude_deg * (0.7 * std::sin(2 * CV_PI * t / 5.0 + pp1) + 0.3 * std::sin(2 * CV_PI * t / 1.9 + pp2)) +
+    a.pitch_deg = o.pitch_amplitude_deg * (0.7 * std::sin(2 * kPi * t / 5.0 + pp1) + 0.3 * std::sin(2 * kPi * t / 1.9 + pp2)) +
                   turbulence(1, t) + gap_pitch(t);
     return a;
   }
   double yaw_rate_rad_s(double t) const {  // coordinated turn: ψ̇ = g·tan φ / v
-    return 9.81 * std::tan(at(t).roll_deg * CV_PI / 180) / o.speed_m_s;
+    return 9.81 * std::tan(deg_to_rad(at(t).roll_deg)) / o.speed_m_s;
   }
 };
 }  // namespace
@@ -330,12 +330,11 @@ std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::
   o.validate();
   const Trajectory tr(o);
   std::mt19937_64 rng(o.seed * 7 + 3);
-  std::normal_distribution<double> noise(0.0, o.gyro_noise_deg_s * CV_PI / 180);
-  const double d2r = CV_PI / 180;
+  std::normal_distribution<double> noise(0.0, deg_to_rad(o.gyro_noise_deg_s));
   const double t_end = (o.frames - 1) / o.fps;
   const double dt = 1.0 / o.imu_rate_hz;
   // Integrate yaw and position on the IMU grid; sample frames on the way.
-  double yaw = std::uniform_real_distribution<double>(-CV_PI, CV_PI)(rng), n = 0, e = 0, t = 0;
+  double yaw = std::uniform_real_distribution<double>(-kPi, kPi)(rng), n = 0, e = 0, t = 0;
   std::vector<SimTruth> rows;
   int next_frame = 0;
   const double h = 1e-4;  // central differences for the Euler-angle rates
@@ -346,7 +345,7 @@ std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::
       s.frame = next_frame;
       s.t_s = tf;
       s.attitude = tr.at(tf);
-      s.yaw_deg = wrap_deg_180(yaw / d2r);
+      s.yaw_deg = wrap_deg_180(yaw / kRadPerDeg);
       s.altitude_m = o.altitude_m;
       rows.push_back(s);
       if (ne_out) ne_out->emplace_back(n, e);
@@ -354,14 +353,14 @@ std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::
     }
     if (imu && t <= t_end + 1e-9) {
       const Attitude a = tr.at(t), a1 = tr.at(t + h), a0 = tr.at(t - h);
-      const double phi = a.roll_deg * d2r, theta = a.pitch_deg * d2r;
-      const double phid = (a1.roll_deg - a0.roll_deg) * d2r / (2 * h), thetad = (a1.pitch_deg - a0.pitch_deg) * d2r / (2 * h);
+      const double phi = a.roll_deg * kRadPerDeg, theta = a.pitch_deg * kRadPerDeg;
+      const double phid = (a1.roll_deg - a0.roll_deg) * kRadPerDeg / (2 * h), thetad = (a1.pitch_deg - a0.pitch_deg) * kRadPerDeg / (2 * h);
       const double psid = tr.yaw_rate_rad_s(t);
       // Body rates from Euler-angle rates (inverse of the kinematics in track/gyro_ekf.hpp).
       const cv::Vec3d w(phid - psid * std::sin(theta), thetad * std::cos(phi) + psid * std::sin(phi) * std::cos(theta),
                         -thetad * std::sin(phi) + psid * std::cos(phi) * std::cos(theta));
-      const cv::Vec3d m = w + o.gyro_bias_deg_s * d2r + cv::Vec3d(noise(rng), noise(rng), noise(rng));
-      imu->push_back({t, m, w});
+      const cv::Vec3d m = w + o.gyro_bias_deg_s * kRadPerDeg + cv::Vec3d(noise(rng), noise(rng), noise(rng));
+      imu->push_back({t, m});
     }
     // Advance one IMU step (midpoint yaw rate).
     const double psid = tr.yaw_rate_rad_s(t + 0.5 * dt);
@@ -397,7 +396,7 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
     CameraModel shaken = cam;
     if (fo.camera_jitter_deg > 0) {
       cv::RNG jr(so.scene.seed * 31 + uint64_t(i) * 7 + 1);
-      const double s = fo.camera_jitter_deg * CV_PI / 180;
+      const double s = deg_to_rad(fo.camera_jitter_deg);
       shaken.R_body_cam = rot_x(jr.gaussian(s)) * rot_y(jr.gaussian(s)) * rot_z(jr.gaussian(s)) * cam.R_body_cam;
     }
     RenderedFrame fr = render_forward(shaken, t.attitude, t.yaw_deg, ne[i], world);

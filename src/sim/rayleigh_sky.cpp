@@ -1,6 +1,8 @@
 // A single-scattering Rayleigh sky for the polarization tests (seed 001, Sections 3–4).
 #include "horizon/attitude.hpp"
+#include "horizon/angles.hpp"
 #include "horizon/polar.hpp"
+#include "horizon/sim.hpp"
 
 #include <cmath>
 
@@ -9,16 +11,15 @@ namespace horizon {
 PolarizerImages render_polarized_sky(const CameraModel& cam, const SunPosition& sun, double heading_deg,
                                      const Attitude& att, const RayleighSkyParams& p) {
   cam.validate("sky camera");
-  const double d2r = CV_PI / 180;
-  const cv::Matx33d R_wc = rot_z(heading_deg * d2r) * rot_y(att.pitch_deg * d2r) * rot_x(att.roll_deg * d2r) * cam.R_body_cam;
+  const cv::Matx33d R_wc = rot_z(heading_deg * kRadPerDeg) * rot_y(att.pitch_deg * kRadPerDeg) * rot_x(att.roll_deg * kRadPerDeg) * cam.R_body_cam;
   const cv::Matx33d Kinv = cam.K().inv();
-  const double az = sun.azimuth_deg * d2r, el = sun.elevation_deg * d2r;
+  const double az = sun.azimuth_deg * kRadPerDeg, el = sun.elevation_deg * kRadPerDeg;
   const cv::Vec3d s(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el));  // NED
   const int W = cam.size.width, H = cam.size.height;
   PolarizerImages out;
   cv::Mat f[4];
   for (auto& m : f) m.create(H, W, CV_32F);
-  const double angles[4] = {0, 45 * d2r, 90 * d2r, 135 * d2r};
+  const double angles[4] = {0, 45 * kRadPerDeg, 90 * kRadPerDeg, 135 * kRadPerDeg};
   double mean_I = 0;
   cv::Mat I(H, W, CV_32F), dop(H, W, CV_32F), aop(H, W, CV_32F);
   for (int y = 0; y < H; ++y)

@@ -1,6 +1,6 @@
 #include "track/gaussian.hpp"
 
-#include "horizon/attitude.hpp"
+#include "horizon/angles.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,5 @@
 #include "track/gyro_ekf.hpp"
+#include "horizon/angles.hpp"
 
 #include <cmath>
 
@@ -44,7 +45,7 @@ void GyroEkf::predict(double t_s, const cv::Vec3d& wm) {
   for (int i = 2; i < 5; ++i) Q(i, i) += sb2 * dt;
   x_(0) = phi + phi_dot * dt;
   x_(1) = x_(1) + theta_dot * dt;
-  x_(0) = std::remainder(x_(0), 2 * CV_PI);
+  x_(0) = std::remainder(x_(0), 2 * kPi);
   P_ = F * P_ * F.t() + Q;
   t_ = t_s;
 }
@@ -52,14 +53,14 @@ void GyroEkf::predict(double t_s, const cv::Vec3d& wm) {
 void GyroEkf::update(double roll, double pitch) {
   if (!init_) return;
   // H = [I₂ 0]; y = z − H x (roll wrapped); S = H P Hᵀ + R; K = P Hᵀ S⁻¹.
-  const cv::Vec2d y(std::remainder(roll - x_(0), 2 * CV_PI), pitch - x_(1));
+  const cv::Vec2d y(std::remainder(roll - x_(0), 2 * kPi), pitch - x_(1));
   cv::Matx22d S(P_(0, 0) + n_.roll_meas_sigma_rad * n_.roll_meas_sigma_rad, P_(0, 1), P_(1, 0),
                 P_(1, 1) + n_.pitch_meas_sigma_rad * n_.pitch_meas_sigma_rad);
   cv::Matx<double, 5, 2> PHt;
   for (int i = 0; i < 5; ++i) { PHt(i, 0) = P_(i, 0); PHt(i, 1) = P_(i, 1); }
   const cv::Matx<double, 5, 2> K = PHt * S.inv();
   x_ += K * y;
-  x_(0) = std::remainder(x_(0), 2 * CV_PI);
+  x_(0) = std::remainder(x_(0), 2 * kPi);
   cv::Matx<double, 5, 5> KH = cv::Matx<double, 5, 5>::zeros();
   for (int i = 0; i < 5; ++i) { KH(i, 0) = K(i, 0); KH(i, 1) = K(i, 1); }
   P_ = (cv::Matx<double, 5, 5>::eye() - KH) * P_;

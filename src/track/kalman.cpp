@@ -1,6 +1,6 @@
 #include "track/kalman.hpp"
 
-#include "horizon/attitude.hpp"
+#include "horizon/angles.hpp"
 
 #include <opencv2/core.hpp>
 

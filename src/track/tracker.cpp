@@ -1,20 +1,15 @@
 #include "horizon/tracker.hpp"
 
-#include "horizon/attitude.hpp"
 #include "track/gaussian.hpp"
 #include "track/gyro_ekf.hpp"
 #include "track/kalman.hpp"
-#include "io/csv.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 namespace horizon {
 
 namespace {
-constexpr double kD2R = CV_PI / 180.0, kR2D = 180.0 / CV_PI;
 constexpr double kMaxCoastS = 0.1;  // without a gyro, the prediction stands in for at most this long
 }  // namespace
 
@@ -42,9 +37,16 @@ void GyroParams::validate() const {
   if (!(rate_noise_deg_s > 0 && bias_walk_deg_s_sqrt_s > 0 && initial_bias_sigma_deg_s > 0))
     throw Error("gyro: noise figures must be > 0");
 }
+const char* filter_name(Filter f) {
+  switch (f) {
+    case Filter::kNone: return "none";
+    case Filter::kGaussian: return "gaussian";
+    case Filter::kKalman: return "kalman";
+  }
+  return "unknown";
+}
+
 void TrackerParams::validate() const {
-  if (filter != "none" && filter != "gaussian" && filter != "kalman")
-    throw Error("tracker: unknown filter '" + filter + "' (expected none, gaussian or kalman)");
   gate.validate();
   kalman.validate();
   gaussian.validate();
@@ -71,10 +73,8 @@ struct Tracker::Impl {
                p.kalman.init_rate_sigma_deg_s, p.kalman.pitch_init_accel_sigma_deg_s2),
         groll(p.gaussian.window, p.gaussian.sigma, true),
         gpitch(p.gaussian.window, p.gaussian.sigma, false),
-        ekf({p.gyro.rate_noise_deg_s * kD2R, p.gyro.bias_walk_deg_s_sqrt_s * kD2R, p.gyro.initial_bias_sigma_deg_s * kD2R,
-             p.kalman.roll_meas_sigma_deg * kD2R, p.kalman.pitch_meas_sigma_deg * kD2R}) {}
-
-  bool track_up() const { return have_imu ? ekf.initialised() : kroll.initialised(); }
+        ekf({p.gyro.rate_noise_deg_s * kRadPerDeg, p.gyro.bias_walk_deg_s_sqrt_s * kRadPerDeg, p.gyro.initial_bias_sigma_deg_s * kRadPerDeg,
+             p.kalman.roll_meas_sigma_deg * kRadPerDeg, p.kalman.pitch_meas_sigma_deg * kRadPerDeg}) {}
 
   // Gyro propagation up to t_s: each sample's rate is held until the next sample.
   void propagate_gyro(double t_s) {
@@ -99,7 +99,7 @@ struct Tracker::Impl {
   std::optional<Attitude> prediction(double t_s) const {
     if (have_imu) {
       if (!ekf.initialised()) return std::nullopt;
-      return Attitude{wrap_deg_180(ekf.roll_rad() * kR2D), ekf.pitch_rad() * kR2D};  // at the last propagation
+      return Attitude{wrap_deg_180(ekf.roll_rad() * kDegPerRad), ekf.pitch_rad() * kDegPerRad};  // at the last propagation
     }
     if (!kroll.initialised() || last_used_t < 0 || t_s - last_used_t > kMaxCoastS) return std::nullopt;
     return Attitude{kroll.predicted_deg(t_s), kpitch.predicted_deg(t_s)};
@@ -116,8 +116,8 @@ struct Tracker::Impl {
 
   void use(double t_s, const Attitude& z) {
     if (have_imu) {
-      if (!ekf.initialised()) ekf.initialise(t_s, z.roll_deg * kD2R, z.pitch_deg * kD2R);
-      else ekf.update(z.roll_deg * kD2R, z.pitch_deg * kD2R);
+      if (!ekf.initialised()) ekf.initialise(t_s, z.roll_deg * kRadPerDeg, z.pitch_deg * kRadPerDeg);
+      else ekf.update(z.roll_deg * kRadPerDeg, z.pitch_deg * kRadPerDeg);
     }
     kroll.update(t_s, z.roll_deg);
     kpitch.update(t_s, z.pitch_deg);
@@ -142,7 +142,10 @@ void Tracker::add_imu(const std::vector<ImuSample>& s) {
 }
 
 bool Tracker::has_gyro() const { return impl_->have_imu; }
-cv::Vec3d Tracker::gyro_bias_deg_s() const { return impl_->ekf.bias_rad_s() * kR2D; }
+std::array<double, 3> Tracker::gyro_bias_deg_s() const {
+  const cv::Vec3d b = impl_->ekf.bias_rad_s() * kDegPerRad;
+  return {b[0], b[1], b[2]};
+}
 
 std::optional<Attitude> Tracker::predict(double t_s) const { return impl_->prediction(t_s); }
 
@@ -188,77 +191,33 @@ TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measure
   }
   if (z) {
     m.use(t_s, *z);
-    out.used = true;
+    out.measurement_used = true;
   }
 
   // 4. The output of the chosen filter.
-  if (m.p.filter == "none") {
+  if (m.p.filter == Filter::kNone) {
     if (measurement && !out.gated && out.note.empty()) {
       out.has_attitude = true;
       out.attitude = *measurement;
     }
-  } else if (m.p.filter == "gaussian") {
-    if (out.used && !m.groll.empty()) {
+  } else if (m.p.filter == Filter::kGaussian) {
+    if (out.measurement_used && !m.groll.empty()) {
       out.has_attitude = true;
       out.attitude = {m.groll.value_deg(), m.gpitch.value_deg()};
     }
   } else if (m.have_imu && m.ekf.initialised()) {
     out.has_attitude = true;
-    out.attitude = {wrap_deg_180(m.ekf.roll_rad() * kR2D), m.ekf.pitch_rad() * kR2D};
+    out.attitude = {wrap_deg_180(m.ekf.roll_rad() * kDegPerRad), m.ekf.pitch_rad() * kDegPerRad};
   } else if (m.kroll.initialised()) {
-    if (out.used || (out.gated && t_s - m.last_used_t <= kMaxCoastS)) {  // no horizon, no attitude (but a gated frame keeps the prediction)
+    if (out.measurement_used || (out.gated && t_s - m.last_used_t <= kMaxCoastS)) {  // no horizon, no attitude (but a gated frame keeps the prediction)
       out.has_attitude = true;
       out.attitude = {m.kroll.predicted_deg(t_s), m.kpitch.predicted_deg(t_s)};
     }
-  } else if (out.used) {
+  } else if (out.measurement_used) {
     out.has_attitude = true;  // still initialising: the measurement itself
     out.attitude = *z;
   }
   return out;
-}
-
-namespace {
-ImuLog read_log(const std::string& path, bool rates) {
-  const CsvTable t = read_csv(path, rates ? "IMU file" : "telemetry file");
-  const int ct = t.column("t_s"), cx = t.column("gx_rad_s"), cy = t.column("gy_rad_s"), cz = t.column("gz_rad_s"),
-            ca = t.column("altitude_m");
-  if (rates && (ct < 0 || cx < 0 || cy < 0 || cz < 0))
-    throw Error(path + ": expected the header t_s,gx_rad_s,gy_rad_s,gz_rad_s");
-  if (!rates && (ct < 0 || ca < 0)) throw Error(path + ": expected the columns t_s and altitude_m");
-  ImuLog log;
-  for (size_t i = 0; i < t.rows.size(); ++i) {
-    const std::string row = std::to_string(t.line[i]);
-    try {
-      ImuSample s{std::stod(t.cell(i, ct)), 0, 0, 0};
-      if (rates) s = {s.t_s, std::stod(t.cell(i, cx)), std::stod(t.cell(i, cy)), std::stod(t.cell(i, cz))};
-      if (!std::isfinite(s.t_s) || !std::isfinite(s.gx_rad_s) || !std::isfinite(s.gy_rad_s) || !std::isfinite(s.gz_rad_s))
-        throw std::invalid_argument("not finite");
-      if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s) throw Error(path + ": row " + row + " goes back in time");
-      if (rates) log.samples.push_back(s);
-      if (!t.cell(i, ca).empty()) log.altitude.emplace_back(s.t_s, std::stod(t.cell(i, ca)));
-    } catch (const Error&) {
-      throw;
-    } catch (const std::exception&) {
-      throw Error(path + ": row " + row + " is malformed: '" + t.raw(i) + "'");
-    }
-  }
-  if (rates && log.samples.empty()) throw Error(path + ": no IMU samples");
-  return log;
-}
-}  // namespace
-
-ImuLog read_imu_csv(const std::string& path) { return read_log(path, true); }
-ImuLog read_telemetry_csv(const std::string& path) { return read_log(path, false); }
-
-double ImuLog::altitude_at(double t) const {
-  if (altitude.empty()) return -1;
-  if (t <= altitude.front().first) return altitude.front().second;
-  if (t >= altitude.back().first) return altitude.back().second;
-  auto it = std::lower_bound(altitude.begin(), altitude.end(), std::make_pair(t, -1e300));
-  const auto& b = *it;
-  const auto& a = *(it - 1);
-  const double f = (t - a.first) / std::max(1e-12, b.first - a.first);
-  return a.second + f * (b.second - a.second);
 }
 
 }  // namespace horizon

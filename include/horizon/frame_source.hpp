@@ -1,16 +1,20 @@
-// Frame sources (image files, folders, videos) and per-frame writers (CSV, JSONL).
+// Frame sources at the library's edge: image files, folders (their images in name order) and
+// videos (what OpenCV's FFmpeg backend opens), each frame decoded to 8-bit BGR.
+//
+// Thread safety: a FrameSource is read by one thread; PrefetchedFrames reads it on its own.
 #pragma once
-
-#include "horizon/pipeline.hpp"
 
 #include <opencv2/core.hpp>
 
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace horizon {
+
+// Read an image file (any depth and channel count) and normalise it with to_bgr8 (image.hpp).
+// Throws horizon::Error with the path and the reason (missing, unreadable, not an image).
+cv::Mat read_image_bgr8(const std::string& path);
 
 struct Frame {
   std::string source;  // the input path as given
@@ -57,31 +61,5 @@ class PrefetchedFrames {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-// The per-frame table: the contract's columns first, more may follow.
-// source,frame,has_horizon,x1,y1,x2,y2,roll_deg,pitch_deg,confidence,ms
-const std::vector<std::string>& contract_columns();
-
-class RowWriter {
- public:
-  // path: *.csv, *.jsonl or "-" (CSV on stdout). Throws horizon::Error when it cannot write.
-  RowWriter(const std::string& path, std::vector<std::string> columns);
-  ~RowWriter();
-  void write(const std::vector<std::string>& values);  // one value per column; "" = empty/null
-  void flush();
-
- private:
-  std::vector<std::string> columns_;
-  std::ofstream file_;
-  std::ostream* out_ = nullptr;
-  bool jsonl_ = false;
-};
-
-// The contract's values for one frame (empty fields where they do not apply).
-std::vector<std::string> contract_values(const Frame& frame, const FrameResult* result);
-std::string format_number(double v, int decimals);
-
-// An overlay for a person: the line, the boundary points used, roll/pitch, confidence.
-cv::Mat draw_overlay(const cv::Mat& bgr, const FrameResult& result, const std::string& caption = "");
 
 }  // namespace horizon

@@ -1,0 +1,112 @@
+// Graph-based horizon line detection, GHLD (Xu, Yan, Ma, Guo: "Graph-Based Horizon Line
+// Detection for UAV Navigation", seed 000, Section III):
+//   segment (III-B) → cascade filter (III-C) → line extraction (III-D, Algorithm 1),
+// and, beyond the paper, sky growing and edge refinement at input resolution.
+// Each stage's parameters are a struct whose defaults are the paper's values; GhldParams::paper()
+// is the published set and GhldParams::tuned() our default. Parameters are validated once, when a
+// detector is built; the stage functions behind it take them as valid.
+#pragma once
+
+#include "horizon/detector.hpp"
+
+#include <memory>
+#include <string>
+
+namespace horizon::ghld {
+
+// Stage 1, the modified Felzenszwalb–Huttenlocher segmentation (III-B).
+struct SegmentParams {
+  int d_n = 3;           // III-B modification 2: distance between the weighed samples (1 = [28])
+  double k = 5.0;        // eq. (2): τ(C) = k/|C| + b
+  double b = 3.5;        // eq. (2): constant part of τ
+  double thr_w = 6.0;    // eq. (1): |MnW(Cn) − MnW(Cm)| < ThrW (grey levels)
+  double thr_i = 50.0;   // eq. (1): |MnI(Cn) − MnI(Cm)| < ThrI (grey levels)
+  int thr_s = 100;       // III-B modification 4: components below ThrS pixels are merged
+  bool eight_connected = true;  // [28] uses the 8-neighbourhood
+  void validate() const;  // throws horizon::Error
+};
+
+// Stage 2, the connected-domain cascade (III-C).
+struct CascadeParams {
+  double size_fraction = 0.1;  // III-C: Thr_size = one tenth of the image size
+  double thr_score = 0.6;      // III-C: Thr_score
+  // Beyond the paper (tuned preset): take the maxima of (3) over the components that passed the
+  // boundary, size and intensity filters, not over all. The paper's maxima come from all
+  // components, so a large dark ground with many border pixels pulls a small bright sky's score
+  // under Thr_score (a low horizon, nose up); among the plausible candidates it is 1.
+  bool score_over_survivors = false;
+  void validate() const;
+};
+
+// Beyond the paper: the sky component absorbs its bright, smooth neighbours (sky_grow.hpp).
+struct SkyGrowParams {
+  bool enabled = false;
+  double max_texture = 6.0;     // grey levels per pixel step; the sky's is typically < 3
+  double otsu_margin = 0.0;     // grey levels added to the Otsu threshold
+  void validate() const;
+};
+
+// Algorithm 1 step 3: LSD [29] with OpenCV's defaults (Grompone von Gioi et al., IPOL 2012).
+struct LsdParams {
+  double scale = 0.8;        // LSD §4: image resampled by this factor first
+  double sigma_scale = 0.6;  // Gaussian σ = sigma_scale / scale
+  double quant = 2.0;        // bound on the gradient's quantisation error, in grey levels
+  double ang_th_deg = 22.5;  // τ: angle tolerance of the region growing
+  double density_th = 0.7;   // minimal density of region points in their rectangle
+  int n_bins = 1024;         // pseudo-ordering bins of the gradient norm
+  void validate() const;
+};
+
+// Stage 3, horizon line extraction (III-D, Algorithm 1).
+struct LineParams {
+  LsdParams lsd;                   // Alg. 1 step 3
+  double band_px = 2.5;            // Alg. 1 step 3: band around the boundary that LSD segments must lie in
+  double a_thr_deg = 10.0;         // Alg. 1 step 5: A_thr
+  double ransac_threshold_px = 2.0;  // Alg. 1 step 6 (paper silent): endpoint distance to be an inlier
+  int ransac_max_hypotheses = 2000;  // Alg. 1 step 6: minimal samples tried (all when fewer)
+  double min_segment_length_px = 4.0;  // shorter LSD segments are ignored (paper silent)
+  int min_boundary_points = 8;     // fewer boundary points than this: no horizon
+  // Beyond the paper: total-least-squares refinement on the boundary points.
+  int refine_iterations = 0;       // 0 = the paper's step-7 line as is
+  double refine_band_px = 20.0;     // first band; later bands shrink to 3·(robust residual σ)
+  double refine_min_band_px = 12.0;
+  double refine_min_span_fraction = 0.08;  // the refit's points must span this fraction of the longer image side
+  double prior_gain = 1.0;          // III-E end: how strongly a prior line favours its cluster
+  void validate() const;
+};
+
+struct GhldParams {
+  SegmentParams segment;
+  CascadeParams cascade;
+  SkyGrowParams grow;              // beyond the paper
+  LineParams line;
+  refine::EdgeRefineParams edges;  // beyond the paper
+  int process_max_side = 480;      // IV-A: frames were downsampled to 480×300 for real time
+
+  // The parameters exactly as published (III-B, III-C, Algorithm 1).
+  static GhldParams paper();
+  // Our default: the paper's stages with the refinements beyond the paper switched on, and the
+  // segmentation at 160 px (coarse to fine: the line is placed on the input frame's own edges).
+  static GhldParams tuned();
+  void validate() const;  // throws horizon::Error
+};
+
+// Confidence = score (3) of the sky component × the fraction of its boundary within 2 px of the
+// line × a smoothness factor (sky smoother than ground) × a sharpness factor (edge width).
+class GhldDetector final : public Detector {
+ public:
+  explicit GhldDetector(GhldParams params);  // validates; throws horizon::Error
+  ~GhldDetector() override;
+  GhldDetector(GhldDetector&&) noexcept;
+  GhldDetector& operator=(GhldDetector&&) noexcept;
+  using Detector::detect;
+  void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) override;
+  std::string name() const override { return "ghld"; }
+  const GhldParams& params() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace horizon::ghld

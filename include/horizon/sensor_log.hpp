@@ -1,0 +1,25 @@
+// Sensor logs at the library's edge: gyro rates for the tracker's fusion and altitude for its
+// gate, from CSV files.
+#pragma once
+
+#include "horizon/tracker.hpp"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace horizon {
+
+struct ImuLog {
+  std::vector<ImuSample> samples;
+  std::vector<std::pair<double, double>> altitude;  // (t_s, altitude_m)
+  double altitude_at(double t_s) const;             // linear interpolation; −1 when none
+};
+
+// An IMU CSV `t_s,gx_rad_s,gy_rad_s,gz_rad_s` (more columns may follow; an `altitude_m` column,
+// if present, fills `altitude`). Throws horizon::Error naming the file and row.
+ImuLog read_imu_csv(const std::string& path);
+// A telemetry CSV with `t_s,altitude_m` (more columns may follow): only `altitude` is filled.
+ImuLog read_telemetry_csv(const std::string& path);
+
+}  // namespace horizon

@@ -1,0 +1,38 @@
+// Per-frame writers: the CSV / JSONL table whose first columns are the contract
+//   source,frame,has_horizon,x1,y1,x2,y2,roll_deg,pitch_deg,confidence,ms
+// (README "The per-frame contract"); more columns may follow.
+#pragma once
+
+#include "horizon/frame_source.hpp"
+#include "horizon/pipeline.hpp"
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace horizon {
+
+// The per-frame table: the contract's columns first, more may follow.
+// source,frame,has_horizon,x1,y1,x2,y2,roll_deg,pitch_deg,confidence,ms
+const std::vector<std::string>& contract_columns();
+
+class RowWriter {
+ public:
+  // path: *.csv, *.jsonl or "-" (CSV on stdout). Throws horizon::Error when it cannot write.
+  RowWriter(const std::string& path, std::vector<std::string> columns);
+  ~RowWriter();
+  void write(const std::vector<std::string>& values);  // one value per column; "" = empty/null
+  void flush();
+
+ private:
+  std::vector<std::string> columns_;
+  std::ofstream file_;
+  std::ostream* out_ = nullptr;
+  bool jsonl_ = false;
+};
+
+// The contract's values for one frame (empty fields where they do not apply).
+std::vector<std::string> contract_values(const Frame& frame, const FrameResult* result);
+std::string format_number(double v, int decimals);
+
+}  // namespace horizon
