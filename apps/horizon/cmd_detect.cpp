@@ -66,71 +66,98 @@ std::vector<std::string> row_values(const Frame& f, const FrameResult* r, const 
 
 // Without a temporal filter frames are independent: batches of frames are decoded and detected
 // on every core (one Pipeline per worker), and written in frame order.
+//
+// Frames in flight: 8 per worker, fewer when decoded frames are large (a video source decodes as
+// it reads), so that the batch holds at most ~32 MB of pixels. Image files are decoded by the
+// workers and freed as soon as they are detected, so their batches hold no pixels and can be long
+// (64 per worker), which makes the wait at the end of a batch and the in-order writing (one worker
+// idle meanwhile) rare. The Frames are recycled batch after batch: a video decodes into the
+// buffers of the previous batch (FrameSource::next), so a steady stream allocates no frame memory.
+class ParallelBatches {
+ public:
+  ParallelBatches(const DetectArgs& a, int threads)
+      : a_(a), threads_(threads), batch_(size_t(8 * threads)), frames_(size_t(64 * threads)) {
+    for (int i = 0; i < threads; ++i) pipes_.push_back(std::make_unique<Pipeline>(make_pipeline_options(a.common)));
+  }
+
+  // Reads the next batch; returns its size (0 at the end).
+  size_t fill(FrameSource& source) {
+    constexpr size_t kBatchBytes = size_t(32) << 20;
+    size_t count = 0;
+    while (count < (all_lazy_ ? frames_.size() : batch_) && source.next(frames_[count])) {
+      const Frame& f = frames_[count++];
+      if (!f.lazy) all_lazy_ = false;
+      if (!f.bgr.empty()) {
+        const size_t bytes = f.bgr.total() * f.bgr.elemSize();
+        batch_ = std::clamp(kBatchBytes / std::max<size_t>(bytes, 1), size_t(threads_), size_t(8 * threads_));
+      }
+    }
+    return count;
+  }
+
+  // Decodes and detects the batch on every worker.
+  void detect(size_t count) {
+    results_.clear();
+    results_.resize(count);
+    errors_.assign(count, "");
+    std::atomic<size_t> next{0};
+    auto worker = [&](int w) {
+      for (size_t i; (i = next.fetch_add(1)) < count;) detect_one(i, *pipes_[size_t(w)]);
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < threads_; ++w) pool.emplace_back(worker, w);
+    worker(0);
+    for (auto& t : pool) t.join();
+  }
+
+  // Writes the batch in frame order; returns how many of its frames failed.
+  int write(size_t count, RowWriter& writer, Progress& progress, int& n) const {
+    int failed = 0;
+    for (size_t i = 0; i < count; ++i) {
+      if (!errors_[i].empty()) {
+        ++failed;
+        std::fprintf(stderr, "horizon detect: %s\n", errors_[i].c_str());
+      }
+      writer.write(row_values(frames_[i], results_[i].get(), errors_[i]));
+      progress.update(++n, 0);
+    }
+    return failed;
+  }
+
+ private:
+  void detect_one(size_t i, Pipeline& pipe) {
+    Frame& fr = frames_[i];
+    fr.decode();
+    errors_[i] = fr.error;
+    if (!fr.error.empty()) return;
+    try {
+      results_[i] = std::make_unique<FrameResult>(pipe.process(fr.bgr));
+      if (!a_.overlay_dir.empty()) write_overlay(a_, fr, *results_[i]);
+    } catch (const Error& e) {
+      errors_[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what();
+    }
+    if (!fr.file.empty()) fr.bgr.release();  // a decoded image file is not recycled: free it now
+  }
+
+  const DetectArgs& a_;
+  int threads_;
+  size_t batch_;
+  bool all_lazy_ = true;  // false from the first frame that arrives decoded (a video)
+  std::vector<Frame> frames_;
+  std::vector<std::unique_ptr<Pipeline>> pipes_;
+  std::vector<std::unique_ptr<FrameResult>> results_;
+  std::vector<std::string> errors_;
+};
+
 int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, int threads,
                  int& n) {
   source.set_lazy_images(true);
   cv::setNumThreads(1);  // the parallelism is across frames; OpenCV's own pool would oversubscribe
-  std::vector<std::unique_ptr<Pipeline>> pipes;
-  for (int i = 0; i < threads; ++i) pipes.push_back(std::make_unique<Pipeline>(make_pipeline_options(a.common)));
-  // Frames in flight: 8 per worker, fewer when decoded frames are large (a video source decodes
-  // as it reads), so that the batch holds at most ~32 MB of pixels: 1920×1200 BGR is 6.9 MB.
-  // Image files are decoded by the workers and freed as soon as they are detected, so their
-  // batches hold no pixels and can be long: 64 per worker, which makes the wait at the end of a
-  // batch and the in-order writing (one worker idle meanwhile) rare.
-  size_t batch = size_t(8 * threads);
-  bool all_lazy = true;  // false from the first frame that arrives decoded (a video)
-  constexpr size_t kBatchBytes = size_t(32) << 20;
-  // The Frames are recycled batch after batch: a video decodes into the buffers of the previous
-  // batch (FrameSource::next), so a steady stream allocates no frame memory. (A video is decoded
-  // here, one frame after another; with 2 cores a 1920×1200 MJPG stream is bound by its decoding,
-  // as fast as the sequential path that overlaps it with detection.)
-  std::vector<Frame> frames(size_t(64 * threads));
-  std::vector<std::unique_ptr<FrameResult>> results;
-  std::vector<std::string> errors;
+  ParallelBatches batches(a, threads);
   int failed = 0;
-  bool more = true;
-  while (more) {
-    size_t count = 0;
-    while (count < (all_lazy ? frames.size() : batch) && (more = source.next(frames[count]))) {
-      const Frame& f = frames[count++];
-      if (!f.lazy) all_lazy = false;
-      if (!f.bgr.empty()) {
-        const size_t bytes = f.bgr.total() * f.bgr.elemSize();
-        batch = std::clamp(kBatchBytes / std::max<size_t>(bytes, 1), size_t(threads), size_t(8 * threads));
-      }
-    }
-    if (count == 0) break;
-    results.clear();
-    results.resize(count);
-    errors.assign(count, "");
-    std::atomic<size_t> next{0};
-    auto worker = [&](int w) {
-      for (size_t i; (i = next.fetch_add(1)) < count;) {
-        Frame& fr = frames[i];
-        fr.decode();
-        errors[i] = fr.error;
-        if (!fr.error.empty()) continue;
-        try {
-          results[i] = std::make_unique<FrameResult>(pipes[size_t(w)]->process(fr.bgr));
-          if (!a.overlay_dir.empty()) write_overlay(a, fr, *results[i]);
-        } catch (const Error& e) {
-          errors[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what();
-        }
-        if (!fr.file.empty()) fr.bgr.release();  // a decoded image file is not recycled: free it now
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int w = 1; w < threads; ++w) pool.emplace_back(worker, w);
-    worker(0);
-    for (auto& t : pool) t.join();
-    for (size_t i = 0; i < count; ++i) {
-      if (!errors[i].empty()) {
-        ++failed;
-        std::fprintf(stderr, "horizon detect: %s\n", errors[i].c_str());
-      }
-      writer.write(row_values(frames[i], results[i].get(), errors[i]));
-      progress.update(++n, 0);
-    }
+  for (size_t count; (count = batches.fill(source)) > 0;) {
+    batches.detect(count);
+    failed += batches.write(count, writer, progress, n);
   }
   progress.finish();
   writer.flush();

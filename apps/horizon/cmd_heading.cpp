@@ -83,26 +83,78 @@ std::string f3(double v) {
   return b;
 }
 
-int run_heading(const HeadingArgs& a) {
-  if (a.batch.empty()) {
-    Row r{a.i0, a.i45, a.i90, a.i135, a.mosaic, a.time, a.lat, a.lon, a.roll, a.pitch};
-    double ms = 0;
-    const HeadingResult h = solve(a, r, ms);
-    std::printf("heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual_deg,ms,reason\n");
-    std::printf("%s,%s,%.4f,%.4f,%s,%s,%.3f,%s\n", h.has_heading ? f3(h.heading_deg).c_str() : "",
-                h.has_heading ? f3(h.heading_uncompensated_deg).c_str() : "", h.sun.azimuth_deg, h.sun.elevation_deg,
-                h.has_heading ? f3(h.dop).c_str() : "", h.has_heading ? f3(h.residual_deg).c_str() : "", ms, h.reason.c_str());
-    if (!h.has_heading) std::fprintf(stderr, "horizon heading: no heading: %s\n", h.reason.c_str());
-    return h.has_heading ? 0 : 1;
+int run_single(const HeadingArgs& a) {
+  Row r{a.i0, a.i45, a.i90, a.i135, a.mosaic, a.time, a.lat, a.lon, a.roll, a.pitch};
+  double ms = 0;
+  const HeadingResult h = solve(a, r, ms);
+  std::printf("heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual_deg,ms,reason\n");
+  std::printf("%s,%s,%.4f,%.4f,%s,%s,%.3f,%s\n", h.has_heading ? f3(h.heading_deg).c_str() : "",
+              h.has_heading ? f3(h.heading_uncompensated_deg).c_str() : "", h.sun.azimuth_deg, h.sun.elevation_deg,
+              h.has_heading ? f3(h.dop).c_str() : "", h.has_heading ? f3(h.residual_deg).c_str() : "", ms, h.reason.c_str());
+  if (!h.has_heading) std::fprintf(stderr, "horizon heading: no heading: %s\n", h.reason.c_str());
+  return h.has_heading ? 0 : 1;
+}
+
+// The batch file's columns; image paths are relative to the file.
+struct BatchColumns {
+  int i0, i45, i90, i135, mosaic, time, lat, lon, roll, pitch;
+};
+
+BatchColumns batch_columns(const CsvTable& t) {
+  const BatchColumns c{t.column("i0"), t.column("i45"), t.column("i90"), t.column("i135"), t.column("mosaic"),
+                       t.column("time_utc"), t.column("lat_deg"), t.column("lon_deg"), t.column("roll_deg"),
+                       t.column("pitch_deg")};
+  if ((c.mosaic < 0 && (c.i0 < 0 || c.i45 < 0 || c.i90 < 0 || c.i135 < 0)) || c.time < 0 || c.lat < 0 || c.lon < 0)
+    throw Error(t.path + ": expected columns i0,i45,i90,i135 (or mosaic),time_utc,lat_deg,lon_deg,roll_deg,pitch_deg");
+  return c;
+}
+
+// One batch row; a number that does not parse is an error naming the row and the column.
+Row batch_row(const CsvTable& t, size_t i, const BatchColumns& c, const fs::path& base) {
+  auto path = [&](int col) {
+    const std::string& v = t.cell(i, col);
+    return v.empty() ? v : (base / v).string();
+  };
+  auto number = [&](int col, double fallback) {
+    const std::string& v = t.cell(i, col);
+    if (v.empty()) return fallback;
+    try {
+      size_t used = 0;
+      const double x = std::stod(v, &used);
+      if (used == v.size()) return x;
+    } catch (const std::exception&) {
+    }
+    throw Error(t.path + ": line " + std::to_string(t.line[i]) + ", column " + t.header[size_t(col)] + ": '" + v +
+                "' is not a number");
+  };
+  return Row{path(c.i0), path(c.i45), path(c.i90), path(c.i135), path(c.mosaic), t.cell(i, c.time),
+             number(c.lat, std::nan("")), number(c.lon, std::nan("")), number(c.roll, 0.0), number(c.pitch, 0.0)};
+}
+
+// RMSE against simulate --sky's truth.csv, compensated and not.
+void print_rmse(const std::string& truth_path, const std::vector<std::pair<double, double>>& got) {
+  const CsvTable truth = read_csv(truth_path, "truth file");
+  const int ch = truth.column("heading_deg");
+  if (ch < 0) throw Error(truth_path + ": no heading_deg column (expected simulate --sky's truth.csv)");
+  double se = 0, su = 0;
+  int n = 0;
+  for (size_t i = 0; i < got.size() && i < truth.rows.size(); ++i) {
+    if (!std::isfinite(got[i].first)) continue;
+    const double h = std::stod(truth.cell(i, ch));
+    const double e = std::remainder(got[i].first - h, 360.0), eu = std::remainder(got[i].second - h, 360.0);
+    se += e * e;
+    su += eu * eu;
+    ++n;
   }
-  // Batch: paths relative to the CSV.
+  std::fprintf(stderr, "heading RMSE over %d rows: compensated %.4f°, uncompensated %.4f° (%.1f %% lower)\n", n,
+               std::sqrt(se / std::max(1, n)), std::sqrt(su / std::max(1, n)),
+               100.0 * (1 - std::sqrt(se / std::max(1, n)) / std::max(1e-12, std::sqrt(su / std::max(1, n)))));
+}
+
+int run_batch(const HeadingArgs& a) {
   const CsvTable batch = read_csv(a.batch, "batch file");
   const fs::path base = fs::path(a.batch).parent_path();
-  const int c0 = batch.column("i0"), c45 = batch.column("i45"), c90 = batch.column("i90"), c135 = batch.column("i135"),
-            cm = batch.column("mosaic"), ct = batch.column("time_utc"), clat = batch.column("lat_deg"),
-            clon = batch.column("lon_deg"), cr = batch.column("roll_deg"), cp = batch.column("pitch_deg");
-  if ((cm < 0 && (c0 < 0 || c45 < 0 || c90 < 0 || c135 < 0)) || ct < 0 || clat < 0 || clon < 0)
-    throw Error(a.batch + ": expected columns i0,i45,i90,i135 (or mosaic),time_utc,lat_deg,lon_deg,roll_deg,pitch_deg");
+  const BatchColumns cols = batch_columns(batch);
   std::ofstream file;
   std::ostream* out = &std::cout;
   if (a.out != "-") {
@@ -111,20 +163,16 @@ int run_heading(const HeadingArgs& a) {
     out = &file;
   }
   *out << "row,heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual,ms,reason\n";
-  int row = -1, failed = 0;
+  int failed = 0;
   std::vector<std::pair<double, double>> got;  // (compensated, uncompensated) per row, NaN if none
   for (size_t i = 0; i < batch.rows.size(); ++i) {
-    ++row;
-    auto get = [&](int c) { return batch.cell(i, c); };
-    auto path = [&](int c) { const std::string& v = get(c); return v.empty() ? v : (base / v).string(); };
-    auto number = [&](int c, double d) { const std::string& v = get(c); if (v.empty()) return d; try { return std::stod(v); } catch (...) { return std::nan(""); } };
-    Row r{path(c0), path(c45), path(c90), path(c135), path(cm), get(ct), number(clat, std::nan("")), number(clon, std::nan("")),
-          number(cr, 0.0), number(cp, 0.0)};
+    const int row = int(i);
     double ms = 0;
     try {
-      const HeadingResult h = solve(a, r, ms);
-      *out << row << ',' << (h.has_heading ? f3(h.heading_deg) : "") << ',' << (h.has_heading ? f3(h.heading_uncompensated_deg) : "") << ','
-           << f3(h.sun.azimuth_deg) << ',' << f3(h.sun.elevation_deg) << ',' << (h.has_heading ? f3(h.dop) : "") << ','
+      const HeadingResult h = solve(a, batch_row(batch, i, cols, base), ms);
+      *out << row << ',' << (h.has_heading ? f3(h.heading_deg) : "") << ','
+           << (h.has_heading ? f3(h.heading_uncompensated_deg) : "") << ',' << f3(h.sun.azimuth_deg) << ','
+           << f3(h.sun.elevation_deg) << ',' << (h.has_heading ? f3(h.dop) : "") << ','
            << (h.has_heading ? f3(h.residual_deg) : "") << ',' << f3(ms) << ',' << h.reason << '\n';
       if (!h.has_heading) { ++failed; std::fprintf(stderr, "horizon heading: row %d: %s\n", row, h.reason.c_str()); }
       got.emplace_back(h.has_heading ? h.heading_deg : std::nan(""), h.has_heading ? h.heading_uncompensated_deg : std::nan(""));
@@ -137,27 +185,12 @@ int run_heading(const HeadingArgs& a) {
       got.emplace_back(std::nan(""), std::nan(""));
     }
   }
-  if (!a.truth.empty()) {  // RMSE against simulate --sky's truth.csv
-    const CsvTable truth = read_csv(a.truth, "truth file");
-    const int ch = truth.column("heading_deg");
-    if (ch < 0) throw Error(a.truth + ": no heading_deg column (expected simulate --sky's truth.csv)");
-    double se = 0, su = 0;
-    int n = 0;
-    for (size_t i = 0; i < got.size() && i < truth.rows.size(); ++i) {
-      if (!std::isfinite(got[i].first)) continue;
-      const double h = std::stod(truth.cell(i, ch));
-      const double e = std::remainder(got[i].first - h, 360.0), eu = std::remainder(got[i].second - h, 360.0);
-      se += e * e;
-      su += eu * eu;
-      ++n;
-    }
-    std::fprintf(stderr, "heading RMSE over %d rows: compensated %.4f°, uncompensated %.4f° (%.1f %% lower)\n", n,
-                 std::sqrt(se / std::max(1, n)), std::sqrt(su / std::max(1, n)),
-                 100.0 * (1 - std::sqrt(se / std::max(1, n)) / std::max(1e-12, std::sqrt(su / std::max(1, n)))));
-  }
-  if (failed) std::fprintf(stderr, "horizon heading: %d of %d rows without a heading\n", failed, row + 1);
+  if (!a.truth.empty()) print_rmse(a.truth, got);
+  if (failed) std::fprintf(stderr, "horizon heading: %d of %zu rows without a heading\n", failed, batch.rows.size());
   return failed ? 1 : 0;
 }
+
+int run_heading(const HeadingArgs& a) { return a.batch.empty() ? run_single(a) : run_batch(a); }
 }  // namespace
 
 Runner add_heading(CLI::App& app) {

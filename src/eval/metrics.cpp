@@ -44,7 +44,8 @@ double hlw_auc(const std::vector<double>& errors, double max_error) {
 }
 
 double mask_iou(const cv::Mat& p, const cv::Mat& t) {
-  CV_Assert(p.size() == t.size() && p.type() == CV_8U && t.type() == CV_8U);
+  if (p.size() != t.size() || p.type() != CV_8U || t.type() != CV_8U)
+    throw Error("mask IoU: expected two 8-bit masks of one size");
   const double inter = cv::countNonZero(p & t), uni = cv::countNonZero(p | t);
   return uni > 0 ? inter / uni : 1.0;
 }

@@ -51,6 +51,61 @@ std::vector<double> read_numbers(const YAML::Node& n, const std::string& path, c
 
 }  // namespace
 
+namespace {
+
+// ROS camera_info: image_width, image_height, camera_matrix, distortion_model (plumb_bob, or
+// rational_polynomial with k4..k6 = 0) and distortion_coefficients.
+void read_ros_camera_info(const YAML::Node& root, const std::string& path, CameraModel& c) {
+  if (!root["image_width"] || !root["image_height"])
+    throw Error(path + ": ROS camera_info needs image_width and image_height");
+  c.size = {root["image_width"].as<int>(), root["image_height"].as<int>()};
+  const auto K = read_numbers(root["camera_matrix"], path, "camera_matrix");
+  if (K.size() != 9) throw Error(path + ": camera_matrix must have 9 numbers, found " + std::to_string(K.size()));
+  c.fx = K[0]; c.cx = K[2]; c.fy = K[4]; c.cy = K[5];
+  if (!root["distortion_coefficients"]) return;
+  const std::string model = root["distortion_model"] ? root["distortion_model"].as<std::string>() : "plumb_bob";
+  if (model != "plumb_bob" && model != "rational_polynomial")
+    throw Error(path + ": distortion_model '" + model + "' is not supported (expected plumb_bob)");
+  const auto d = read_numbers(root["distortion_coefficients"], path, "distortion_coefficients");
+  if (model == "rational_polynomial")
+    for (size_t i = 5; i < d.size(); ++i)
+      if (d[i] != 0) throw Error(path + ": rational_polynomial with k4..k6 ≠ 0 is not supported (expected plumb_bob)");
+  for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) c.dist[i] = d[i];
+}
+
+// Kalibr camchain (cam0, or the camera at the top level): camera_model pinhole, intrinsics,
+// resolution, distortion_model radtan with distortion_coeffs, and T_cam_imu.
+void read_kalibr_camchain(const YAML::Node& root, const std::string& path, CameraModel& c) {
+  const YAML::Node cam = root["cam0"] ? root["cam0"] : root;
+  if (!cam["intrinsics"])
+    throw Error(path + ": neither ROS camera_info (camera_matrix) nor Kalibr camchain (cam0.intrinsics)");
+  const std::string model = cam["camera_model"] ? cam["camera_model"].as<std::string>() : "pinhole";
+  if (model != "pinhole") throw Error(path + ": Kalibr camera_model '" + model + "' is not supported (expected pinhole)");
+  const auto in = read_numbers(cam["intrinsics"], path, "intrinsics");
+  if (in.size() != 4) throw Error(path + ": Kalibr intrinsics must be [fu, fv, pu, pv]");
+  c.fx = in[0]; c.fy = in[1]; c.cx = in[2]; c.cy = in[3];
+  if (!cam["resolution"]) throw Error(path + ": Kalibr camchain needs resolution: [width, height]");
+  const auto res = read_numbers(cam["resolution"], path, "resolution");
+  if (res.size() != 2) throw Error(path + ": resolution must be [width, height]");
+  c.size = {int(res[0]), int(res[1])};
+  if (cam["distortion_coeffs"]) {
+    const std::string dm = cam["distortion_model"] ? cam["distortion_model"].as<std::string>() : "radtan";
+    if (dm != "radtan") throw Error(path + ": Kalibr distortion_model '" + dm + "' is not supported (expected radtan)");
+    const auto d = read_numbers(cam["distortion_coeffs"], path, "distortion_coeffs");
+    for (size_t i = 0; i < std::min<size_t>(4, d.size()); ++i) c.dist[i] = d[i];
+  }
+  if (cam["T_cam_imu"]) {
+    const auto T = read_numbers(cam["T_cam_imu"], path, "T_cam_imu");
+    if (T.size() != 16) throw Error(path + ": T_cam_imu must be a 4x4 matrix");
+    // p_cam = R_cam_imu·p_imu + t. The IMU frame is taken as body FRD.
+    const cv::Matx33d R_cam_imu(T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]);
+    c.R_body_cam = R_cam_imu.t();
+    c.has_calibrated_rotation = true;
+  }
+}
+
+}  // namespace
+
 CameraModel CameraModel::from_yaml(const std::string& path) {
   YAML::Node root;
   try {
@@ -62,52 +117,8 @@ CameraModel CameraModel::from_yaml(const std::string& path) {
   }
   CameraModel c;
   try {
-    if (root["camera_matrix"]) {  // ROS camera_info
-      if (!root["image_width"] || !root["image_height"])
-        throw Error(path + ": ROS camera_info needs image_width and image_height");
-      c.size = {root["image_width"].as<int>(), root["image_height"].as<int>()};
-      const auto K = read_numbers(root["camera_matrix"], path, "camera_matrix");
-      if (K.size() != 9) throw Error(path + ": camera_matrix must have 9 numbers, found " + std::to_string(K.size()));
-      c.fx = K[0]; c.cx = K[2]; c.fy = K[4]; c.cy = K[5];
-      if (root["distortion_coefficients"]) {
-        const std::string model = root["distortion_model"] ? root["distortion_model"].as<std::string>() : "plumb_bob";
-        if (model != "plumb_bob" && model != "rational_polynomial")
-          throw Error(path + ": distortion_model '" + model + "' is not supported (expected plumb_bob)");
-        const auto d = read_numbers(root["distortion_coefficients"], path, "distortion_coefficients");
-        if (model == "rational_polynomial" && d.size() > 5) {
-          for (size_t i = 5; i < d.size(); ++i)
-            if (d[i] != 0) throw Error(path + ": rational_polynomial with k4..k6 ≠ 0 is not supported (expected plumb_bob)");
-        }
-        for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) c.dist[i] = d[i];
-      }
-    } else {
-      YAML::Node cam = root["cam0"] ? root["cam0"] : root;
-      if (!cam["intrinsics"])
-        throw Error(path + ": neither ROS camera_info (camera_matrix) nor Kalibr camchain (cam0.intrinsics)");
-      const std::string model = cam["camera_model"] ? cam["camera_model"].as<std::string>() : "pinhole";
-      if (model != "pinhole") throw Error(path + ": Kalibr camera_model '" + model + "' is not supported (expected pinhole)");
-      const auto in = read_numbers(cam["intrinsics"], path, "intrinsics");
-      if (in.size() != 4) throw Error(path + ": Kalibr intrinsics must be [fu, fv, pu, pv]");
-      c.fx = in[0]; c.fy = in[1]; c.cx = in[2]; c.cy = in[3];
-      if (!cam["resolution"]) throw Error(path + ": Kalibr camchain needs resolution: [width, height]");
-      const auto res = read_numbers(cam["resolution"], path, "resolution");
-      if (res.size() != 2) throw Error(path + ": resolution must be [width, height]");
-      c.size = {int(res[0]), int(res[1])};
-      if (cam["distortion_coeffs"]) {
-        const std::string dm = cam["distortion_model"] ? cam["distortion_model"].as<std::string>() : "radtan";
-        if (dm != "radtan") throw Error(path + ": Kalibr distortion_model '" + dm + "' is not supported (expected radtan)");
-        const auto d = read_numbers(cam["distortion_coeffs"], path, "distortion_coeffs");
-        for (size_t i = 0; i < std::min<size_t>(4, d.size()); ++i) c.dist[i] = d[i];
-      }
-      if (cam["T_cam_imu"]) {
-        const auto T = read_numbers(cam["T_cam_imu"], path, "T_cam_imu");
-        if (T.size() != 16) throw Error(path + ": T_cam_imu must be a 4x4 matrix");
-        // p_cam = R_cam_imu·p_imu + t. The IMU frame is taken as body FRD.
-        cv::Matx33d R_cam_imu(T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]);
-        c.R_body_cam = R_cam_imu.t();
-        c.has_calibrated_rotation = true;
-      }
-    }
+    if (root["camera_matrix"]) read_ros_camera_info(root, path, c);
+    else read_kalibr_camchain(root, path, c);
   } catch (const YAML::Exception& e) {
     throw Error(path + ": malformed camera file (" + std::string(e.what()) + ")");
   }

@@ -33,11 +33,8 @@ inline float round_nonnegative(float v) { return float(int(v + 0.5f)); }
 // resize INTER_LINEAR_EXACT), so segments agree with the detector GHLD was built on. (The reference
 // code's gaussian_sampler samples the kernel at the fractional position instead; its effective
 // blur is smaller and, on binary sky masks, breaks a staircase edge into shorter segments.)
-void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWorkspace& ws, int& W, int& H) {
-  const int X = in.cols, Y = in.rows;
-  W = std::max(1, int(std::lround(X * scale)));
-  H = std::max(1, int(std::lround(Y * scale)));
-  const double sigma = scale < 1 ? sigma_scale / scale : sigma_scale;
+// The Gaussian taps of σ into ws.kernel, normalised; returns the half-width h (n = 2h + 1 taps).
+int gaussian_kernel(double sigma, LsdWorkspace& ws) {
   const int h = int(std::ceil(sigma * std::sqrt(2 * 3.0 * std::log(10.0))));
   const int n = 1 + 2 * h;
   ws.kernel.resize(size_t(n));
@@ -47,19 +44,21 @@ void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWo
     ksum += (ws.kernel[size_t(i)] = float(std::exp(-0.5 * v * v)));
   }
   for (auto& k : ws.kernel) k = float(k / ksum);
-  auto reflect101 = [](int j, int size) {
-    if (size == 1) return 0;
-    while (j < 0 || j >= size) j = j < 0 ? -j : 2 * size - 2 - j;
-    return j;
-  };
-  // Blur at the input size: rows into tmp, columns into blurred (reusing `scaled` as its buffer
-  // would alias the output, so tmp holds both passes: [0, X·Y) rows, [X·Y, 2·X·Y) columns).
-  ws.tmp.resize(2 * size_t(X) * size_t(Y));
-  float* rows = ws.tmp.data();
-  float* blurred = rows + size_t(X) * size_t(Y);
-  // Row pass. Each output is the taps' sum in tap order (as a per-pixel loop would add them),
-  // but accumulated tap by tap over the whole row: the additions of neighbouring pixels are
-  // independent, so the inner loop vectorises instead of waiting on one running sum.
+  return h;
+}
+
+int reflect101(int j, int size) {
+  if (size == 1) return 0;
+  while (j < 0 || j >= size) j = j < 0 ? -j : 2 * size - 2 - j;
+  return j;
+}
+
+// Row pass of the blur into `rows` (X·Y). Each output is the taps' sum in tap order (as a
+// per-pixel loop would add them), but accumulated tap by tap over the whole row: the additions
+// of neighbouring pixels are independent, so the inner loop vectorises instead of waiting on one
+// running sum.
+void blur_rows(const cv::Mat& in, int h, LsdWorkspace& ws, float* rows) {
+  const int X = in.cols, Y = in.rows, n = 2 * h + 1;
   ws.row_in.resize(size_t(X));
   float* r = ws.row_in.data();
   const int x_lo = std::min(h, X), x_hi = std::max(x_lo, X - h);  // [x_lo, x_hi): no reflection
@@ -81,6 +80,11 @@ void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWo
     for (int x = 0; x < x_lo; ++x) border(x);
     for (int x = x_hi; x < X; ++x) border(x);
   }
+}
+
+// Column pass of the blur from `rows` into `blurred`, rounded to 8-bit values.
+void blur_columns(int X, int Y, int h, const LsdWorkspace& ws, const float* rows, float* blurred) {
+  const int n = 2 * h + 1;
   for (int y = 0; y < Y; ++y) {
     float* o = blurred + size_t(y) * size_t(X);
     std::fill(o, o + X, 0.f);
@@ -91,22 +95,27 @@ void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWo
     }
     for (int x = 0; x < X; ++x) o[x] = std::min(255.f, round_nonnegative(o[x]));
   }
-  // Bilinear resampling, pixel centres aligned: output (x, y) reads input ((x + ½)/s − ½, …).
+}
+
+// Where output index i reads the input, pixel centres aligned: (i + ½)/s − ½, clamped.
+void resample_source(int i, int size_in, double s, int& i0, float& f) {
+  const double v = (i + 0.5) / s - 0.5;
+  i0 = int(std::floor(v));
+  f = float(v - i0);
+  if (i0 < 0) { i0 = 0; f = 0; }
+  if (i0 >= size_in - 1) { i0 = size_in - 1; f = 0; }
+}
+
+// Bilinear resampling of the X × Y `blurred` image into ws.scaled (W × H), 8-bit results.
+void resample_bilinear(int X, int Y, int W, int H, double scale, const float* blurred, LsdWorkspace& ws) {
   ws.scaled.resize(size_t(W) * size_t(H));
-  auto source = [&](int i, int size_in, double s, int& i0, float& f) {
-    const double v = (i + 0.5) / s - 0.5;
-    i0 = int(std::floor(v));
-    f = float(v - i0);
-    if (i0 < 0) { i0 = 0; f = 0; }
-    if (i0 >= size_in - 1) { i0 = size_in - 1; f = 0; }
-  };
   ws.col_x0.resize(size_t(W));
   ws.col_fx.resize(size_t(W));
-  for (int x = 0; x < W; ++x) source(x, X, scale, ws.col_x0[size_t(x)], ws.col_fx[size_t(x)]);
+  for (int x = 0; x < W; ++x) resample_source(x, X, scale, ws.col_x0[size_t(x)], ws.col_fx[size_t(x)]);
   for (int y = 0; y < H; ++y) {
     int y0;
     float fy;
-    source(y, Y, scale, y0, fy);
+    resample_source(y, Y, scale, y0, fy);
     const float* r0 = blurred + size_t(y0) * size_t(X);
     const float* r1 = blurred + size_t(std::min(y0 + 1, Y - 1)) * size_t(X);
     float* o = ws.scaled.data() + size_t(y) * size_t(W);
@@ -118,6 +127,22 @@ void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWo
       o[x] = round_nonnegative(v);
     }
   }
+}
+
+void gaussian_sampler(const cv::Mat& in, double scale, double sigma_scale, LsdWorkspace& ws, int& W, int& H) {
+  const int X = in.cols, Y = in.rows;
+  W = std::max(1, int(std::lround(X * scale)));
+  H = std::max(1, int(std::lround(Y * scale)));
+  const double sigma = scale < 1 ? sigma_scale / scale : sigma_scale;
+  const int h = gaussian_kernel(sigma, ws);
+  // Blur at the input size: rows into tmp, columns into blurred (reusing `scaled` as its buffer
+  // would alias the output, so tmp holds both passes: [0, X·Y) rows, [X·Y, 2·X·Y) columns).
+  ws.tmp.resize(2 * size_t(X) * size_t(Y));
+  float* rows = ws.tmp.data();
+  float* blurred = rows + size_t(X) * size_t(Y);
+  blur_rows(in, h, ws, rows);
+  blur_columns(X, Y, h, ws, rows, blurred);
+  resample_bilinear(X, Y, W, H, scale, blurred, ws);
 }
 
 // Step 2: gradient norm and level-line angle from the 2×2 neighbourhood; the pseudo-ordering.

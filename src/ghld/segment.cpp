@@ -76,33 +76,18 @@ void edge_weights_of_direction(const cv::Mat& g, int d_n, int dir, int y_begin, 
   for (int w = 0; w < 256; ++w) hist[w] += hist4[0][w] + hist4[1][w] + hist4[2][w] + hist4[3][w];
 }
 
-// Stage 1's union-find over the sorted edges, the post-processing and the labelling. Returns
-// the number of labels.
-int32_t merge_components(const cv::Mat& gray8, const SegmentParams& p, SegmentWorkspace& ws,
-                         const uint32_t* count, const uint32_t* edges, size_t n_edges, const int64_t* q_offset) {
-  const int W = gray8.cols, H = gray8.rows;
-  const uint32_t N = uint32_t(W) * uint32_t(H);
-  ws.parent.resize(N);
-  uint32_t* parent = ws.parent.data();
-  // --- Union-find. Each root carries the statistics of criterion (1) and, precomputed when it
-  // changes (at most N − 1 times, against 4N edge visits), the three quantities the criterion
-  // compares: MInt's half τ-term Int(C) + k/|C| + b (2), MnI(C) and MnW(C).
-  ws.node.resize(N);
-  ws.sums.resize(N);
-  SegmentWorkspace::Node* node = ws.node.data();
-  SegmentWorkspace::Sums* sums = ws.sums.data();
-  const float k = float(p.k), b = float(p.b), thr_i = float(p.thr_i), thr_w = float(p.thr_w);
-  for (int y = 0; y < H; ++y) {
-    const uint8_t* r = gray8.ptr<uint8_t>(y);
-    const uint32_t base = uint32_t(y) * uint32_t(W);
-    for (int x = 0; x < W; ++x) {
-      parent[base + x] = base + x;
-      sums[base + x] = {0.f, 0.f, float(r[x])};
-      node[base + x] = {0.f + k / 1.f + b, float(r[x]), 0.f, 1u};
-    }
-  }
+// The union-find forest over the pixels. Each root carries the statistics of criterion (1) and,
+// precomputed when it changes (at most N − 1 times, against 4N edge visits), the three
+// quantities the criterion compares: MInt's half τ-term Int(C) + k/|C| + b (2), MnI(C) and MnW(C).
+struct Forest {
+  uint32_t* parent;
+  SegmentWorkspace::Node* node;
+  SegmentWorkspace::Sums* sums;
+  const int64_t* q_offset;  // index offset from p to q per direction
+  float k, b;
+
   // ra, rb roots; w = merging edge weight. Returns the merged component's root.
-  auto join = [&](uint32_t ra, uint32_t rb, float w) {
+  uint32_t join(uint32_t ra, uint32_t rb, float w) const {
     if (node[ra].size < node[rb].size) std::swap(ra, rb);
     parent[rb] = ra;
     SegmentWorkspace::Node& A = node[ra];
@@ -116,69 +101,98 @@ int32_t merge_components(const cv::Mat& gray8, const SegmentParams& p, SegmentWo
     A.mean_i = SA.sum_i / float(A.size);
     A.mean_w = A.size > 1 ? SA.sum_w / float(A.size - 1) : 0.f;
     return ra;
-  };
-  auto endpoints = [&](uint32_t e, uint32_t& a, uint32_t& q) {
-    a = e >> 2;
-    q = uint32_t(int64_t(a) + q_offset[e & 3u]);
-  };
+  }
+  // The roots of an edge's two pixels.
+  void roots(uint32_t e, uint32_t& ra, uint32_t& rb) const {
+    const uint32_t a = e >> 2;
+    const uint32_t q = uint32_t(int64_t(a) + q_offset[e & 3u]);
+    ra = find_root(parent, a);
+    rb = find_root(parent, q);
+  }
+};
 
-  // Edges that join two components but fail the criterion are kept, in order, for the
-  // post-processing: every other edge lies inside one component for good.
+// Every pixel its own component.
+Forest init_forest(const cv::Mat& gray8, const SegmentParams& p, SegmentWorkspace& ws, const int64_t* q_offset) {
+  const int W = gray8.cols, H = gray8.rows;
+  const uint32_t N = uint32_t(W) * uint32_t(H);
+  ws.parent.resize(N);
+  ws.node.resize(N);
+  ws.sums.resize(N);
+  const Forest f{ws.parent.data(), ws.node.data(), ws.sums.data(), q_offset, float(p.k), float(p.b)};
+  for (int y = 0; y < H; ++y) {
+    const uint8_t* r = gray8.ptr<uint8_t>(y);
+    const uint32_t base = uint32_t(y) * uint32_t(W);
+    for (int x = 0; x < W; ++x) {
+      f.parent[base + x] = base + x;
+      f.sums[base + x] = {0.f, 0.f, float(r[x])};
+      f.node[base + x] = {0.f + f.k / 1.f + f.b, float(r[x]), 0.f, 1u};
+    }
+  }
+  return f;
+}
+
+// The main loop over the sorted edges with criterion (1). Edges that join two components but
+// fail it are kept, in order, for the post-processing (every other edge lies inside one
+// component for good). No component's threshold Int(C) + k/|C| + b has ever exceeded max_tau,
+// and only a merge can raise it: from the first weight at or above it no edge can pass line 1
+// of (1), so no merge happens any more, and the loop stops there. Returns that weight (256 when
+// it was never reached).
+int merge_by_criterion(const SegmentParams& p, const Forest& f, SegmentWorkspace& ws, const uint32_t* count,
+                       const uint32_t* edges, size_t n_edges) {
   ws.rejected.resize(n_edges);
   uint32_t* rejected = ws.rejected.data();
   uint32_t* rejected_end = ws.rejected_end.data();  // per weight
   uint32_t n_rejected = 0;
-  // No component's threshold Int(C) + k/|C| + b has ever exceeded max_tau, and only a merge can
-  // raise it. From the first weight at or above it no edge can pass line 1 of (1), so no merge
-  // happens any more: the main loop stops there and the post-processing takes the remaining
-  // edges straight from the sorted list (visited once instead of twice). The result is the same
-  // as visiting them.
-  float max_tau = k + b;
-  int first_unmergeable = 256;
+  const float thr_i = float(p.thr_i), thr_w = float(p.thr_w);
+  float max_tau = f.k + f.b;
   for (int wi = 0; wi < 256; ++wi) {
     const float w = float(wi);  // Dif(Cm, Cn): edges come in ascending order
-    if (w >= max_tau) {
-      first_unmergeable = wi;
-      break;
-    }
+    if (w >= max_tau) return wi;
     for (uint32_t e = wi == 0 ? 0 : count[wi - 1], end = count[wi]; e < end; ++e) {
-      uint32_t a, q;
-      endpoints(edges[e], a, q);
-      const uint32_t ra = find_root(parent, a), rb = find_root(parent, q);
+      uint32_t ra, rb;
+      f.roots(edges[e], ra, rb);
       if (ra == rb) continue;
-      const SegmentWorkspace::Node& A = node[ra];
-      const SegmentWorkspace::Node& B = node[rb];
+      const SegmentWorkspace::Node& A = f.node[ra];
+      const SegmentWorkspace::Node& B = f.node[rb];
       if (w < std::min(A.tau, B.tau) &&                    // eq. (1), line 1 with (2)
           std::fabs(A.mean_i - B.mean_i) < thr_i &&        // eq. (1), line 2
           std::fabs(A.mean_w - B.mean_w) < thr_w) {        // eq. (1), line 3
-        max_tau = std::max(max_tau, node[join(ra, rb, w)].tau);
+        max_tau = std::max(max_tau, f.node[f.join(ra, rb, w)].tau);
       } else {
         rejected[n_rejected++] = edges[e];
       }
     }
     rejected_end[wi] = n_rejected;
   }
+  return 256;
+}
 
-  // --- Post-processing: merge components smaller than ThrS across their lightest edge.
-  if (p.thr_s > 1) {
-    const uint32_t thr_s = uint32_t(p.thr_s);
-    for (int wi = 0; wi < 256; ++wi) {
-      const float w = float(wi);
-      // Below first_unmergeable: the edges the main loop rejected; from it on: all edges.
-      const bool visited = wi < first_unmergeable;
-      const uint32_t* list = visited ? rejected : edges;
-      const uint32_t begin = visited ? (wi == 0 ? 0 : rejected_end[wi - 1]) : (wi == 0 ? 0 : count[wi - 1]);
-      const uint32_t end = visited ? rejected_end[wi] : count[wi];
-      for (uint32_t e = begin; e < end; ++e) {
-        uint32_t a, q;
-        endpoints(list[e], a, q);
-        const uint32_t ra = find_root(parent, a), rb = find_root(parent, q);
-        if (ra != rb && (node[ra].size < thr_s || node[rb].size < thr_s)) join(ra, rb, w);
-      }
+// Post-processing (III-B modification 4): components smaller than ThrS merge across their
+// lightest edge. Below first_unmergeable the edges are those the main loop rejected; from it
+// on, all edges straight from the sorted list (the same result as visiting them twice).
+void merge_small_components(const SegmentParams& p, const Forest& f, const SegmentWorkspace& ws,
+                            const uint32_t* count, const uint32_t* edges, int first_unmergeable) {
+  if (p.thr_s <= 1) return;
+  const uint32_t thr_s = uint32_t(p.thr_s);
+  const uint32_t* rejected = ws.rejected.data();
+  const uint32_t* rejected_end = ws.rejected_end.data();
+  for (int wi = 0; wi < 256; ++wi) {
+    const float w = float(wi);
+    const bool visited = wi < first_unmergeable;
+    const uint32_t* list = visited ? rejected : edges;
+    const uint32_t begin = visited ? (wi == 0 ? 0 : rejected_end[wi - 1]) : (wi == 0 ? 0 : count[wi - 1]);
+    const uint32_t end = visited ? rejected_end[wi] : count[wi];
+    for (uint32_t e = begin; e < end; ++e) {
+      uint32_t ra, rb;
+      f.roots(list[e], ra, rb);
+      if (ra != rb && (f.node[ra].size < thr_s || f.node[rb].size < thr_s)) f.join(ra, rb, w);
     }
   }
+}
 
-  // --- Compact labels, numbered in raster order of first appearance.
+// Compact labels, numbered in raster order of first appearance. Returns their number.
+int32_t compact_labels(int W, int H, const Forest& f, SegmentWorkspace& ws) {
+  const uint32_t N = uint32_t(W) * uint32_t(H);
   ws.labels.create(H, W, CV_32S);
   ws.root_to_label.resize(N);
   int32_t* root_to_label = ws.root_to_label.data();
@@ -188,7 +202,7 @@ int32_t merge_components(const cv::Mat& gray8, const SegmentParams& p, SegmentWo
     int32_t* L = ws.labels.ptr<int32_t>(y);
     const uint32_t base = uint32_t(y) * uint32_t(W);
     for (int x = 0; x < W; ++x) {
-      const uint32_t r = find_root(parent, base + x);
+      const uint32_t r = find_root(f.parent, base + x);
       int32_t& lab = root_to_label[r];
       if (lab < 0) lab = next++;
       L[x] = lab;
@@ -197,55 +211,25 @@ int32_t merge_components(const cv::Mat& gray8, const SegmentParams& p, SegmentWo
   return next;
 }
 
-}  // namespace
-
-Segmentation segment_graph(const cv::Mat& gray8, const SegmentParams& p, SegmentWorkspace& ws) {
-  if (gray8.empty() || gray8.type() != CV_8UC1) {
-    throw Error("segment_graph: expected a non-empty 8-bit single-channel image");
+// Bucket starts from the two halves' histograms: count[w] becomes the top half's cursor (the
+// start of bucket w) and cursor_bottom[w] where its bottom-half edges begin; count[256] = all.
+void bucket_starts(uint32_t* count, const uint32_t* count_bottom, uint32_t* cursor_bottom) {
+  uint32_t start = 0;
+  for (int w = 0; w < 256; ++w) {
+    const uint32_t n_top = count[w + 1], n_bottom = count_bottom[w + 1];
+    count[w] = start;
+    cursor_bottom[w] = start + n_top;
+    start += n_top + n_bottom;
   }
-  const int W = gray8.cols, H = gray8.rows;
+  count[256] = start;
+}
+
+// Scatter the edges into their buckets row by row, the directions of a row in turn (the order
+// of the straightforward loop), the top and the bottom half side by side.
+void scatter_edges(int W, int H, int ndir, const SegmentWorkspace& ws, uint32_t* count, uint32_t* cursor_bottom,
+                   uint32_t* edges) {
   const uint32_t N = uint32_t(W) * uint32_t(H);
-  if (N >= (1u << 30)) throw Error("segment_graph: image too large (at most 2^30 pixels)");
-  const int ndir = p.eight_connected ? 4 : 2;
-  // Index offset from p to q for each direction.
-  const int64_t q_offset[4] = {1, W, int64_t(W) + 1, 1 - int64_t(W)};
-
-  // --- Counting sort of the edges by weight (weights are integers in [0, 255]). The edges are
-  // generated direction by direction, row-major within a direction, and the sort is stable, so
-  // the visiting order (and the result) does not depend on anything but the image. An edge is
-  // one 32-bit word: pixel index << 2 | direction; the weight is implied by its bucket.
-  // The scatter below runs the top and the bottom half of the image side by side: two
-  // independent chains of bucket-cursor increments instead of one (flat sky repeats a weight,
-  // and each increment would otherwise wait for the previous one). So each half has its own
-  // histogram; within a bucket the top half's edges still precede the bottom half's.
   const int y_mid = H / 2;
-  ws.count.assign(2 * 257, 0);
-  ws.rejected_end.resize(256);
-  uint32_t* count = ws.count.data();           // all edges: count[w] = end of bucket w − 1 ...
-  uint32_t* count_bottom = count + 257;        // the bottom half's share of each bucket
-  ws.weight.resize(size_t(N) * ndir);
-  for (int dir = 0; dir < ndir; ++dir) {
-    uint8_t* wd = ws.weight.data() + size_t(dir) * N;
-    edge_weights_of_direction(gray8, p.d_n, dir, 0, y_mid, wd, count + 1);
-    edge_weights_of_direction(gray8, p.d_n, dir, y_mid, H, wd, count_bottom + 1);
-  }
-  // Bucket starts: cursor_top[w] = start of bucket w, cursor_bottom[w] = where its bottom-half
-  // edges begin. count[] becomes the bucket ends once the scatter has run.
-  uint32_t cursor_bottom[256];
-  {
-    uint32_t start = 0;
-    for (int w = 0; w < 256; ++w) {
-      const uint32_t n_top = count[w + 1], n_bottom = count_bottom[w + 1];
-      count[w] = start;  // the top half's cursor
-      cursor_bottom[w] = start + n_top;
-      start += n_top + n_bottom;
-    }
-    count[256] = start;
-  }
-  const size_t n_edges = count[256];
-  ws.edges.resize(n_edges);
-  uint32_t* edges = ws.edges.data();
-  // Scatter row by row, the directions of a row in turn (the order of the original loop).
   auto row_edges = [&](int y, int dir) {  // edges of direction dir leaving row y
     const int qy = y + kDy[dir];
     return qy < 0 || qy >= H ? 0 : W - kDx[dir];
@@ -269,15 +253,60 @@ Segmentation segment_graph(const cv::Mat& gray8, const SegmentParams& p, Segment
       for (int xb = x; xb < nb; ++xb) edges[cursor_bottom[wb[xb]]++] = ((base_b + uint32_t(xb)) << 2) | uint32_t(dir);
     }
   }
+}
+
+// Counting sort of the edges by weight (weights are integers in [0, 255]). The edges are
+// generated direction by direction, row-major within a direction, and the sort is stable, so the
+// visiting order (and the result) depends on nothing but the image. An edge is one 32-bit word:
+// pixel index << 2 | direction; the weight is implied by its bucket. The scatter runs the top
+// and the bottom half of the image side by side: two independent chains of bucket-cursor
+// increments instead of one (flat sky repeats a weight, and each increment would otherwise wait
+// for the previous one), so each half has its own histogram; within a bucket the top half's
+// edges still precede the bottom half's. Afterwards bucket w spans [count[w−1], count[w]).
+size_t sort_edges(const cv::Mat& gray8, const SegmentParams& p, SegmentWorkspace& ws) {
+  const int W = gray8.cols, H = gray8.rows;
+  const uint32_t N = uint32_t(W) * uint32_t(H);
+  const int ndir = p.eight_connected ? 4 : 2;
+  const int y_mid = H / 2;
+  ws.count.assign(2 * 257, 0);
+  ws.rejected_end.resize(256);
+  uint32_t* count = ws.count.data();       // all edges: count[w] = end of bucket w − 1 ...
+  uint32_t* count_bottom = count + 257;    // the bottom half's share of each bucket
+  ws.weight.resize(size_t(N) * ndir);
+  for (int dir = 0; dir < ndir; ++dir) {
+    uint8_t* wd = ws.weight.data() + size_t(dir) * N;
+    edge_weights_of_direction(gray8, p.d_n, dir, 0, y_mid, wd, count + 1);
+    edge_weights_of_direction(gray8, p.d_n, dir, y_mid, H, wd, count_bottom + 1);
+  }
+  uint32_t cursor_bottom[256];
+  bucket_starts(count, count_bottom, cursor_bottom);
+  const size_t n_edges = count[256];
+  ws.edges.resize(n_edges);
+  scatter_edges(W, H, ndir, ws, count, cursor_bottom, ws.edges.data());
   // The top half's cursors now stop where the bottom half's edges begin; the bottom half's
   // cursors at the bucket ends.
   for (int w = 0; w < 256; ++w) count[w] = cursor_bottom[w];
-  // After the scatter count[w] is the end of bucket w: bucket w spans [count[w-1], count[w]).
+  return n_edges;
+}
 
-  const int32_t n_labels = merge_components(gray8, p, ws, count, edges, n_edges, q_offset);
+}  // namespace
+
+// The driver, as in [28]'s reference code: edge weights and sorting → criterion (1) → small
+// components → labels.
+Segmentation segment_graph(const cv::Mat& gray8, const SegmentParams& p, SegmentWorkspace& ws) {
+  if (gray8.empty() || gray8.type() != CV_8UC1) {
+    throw Error("segment_graph: expected a non-empty 8-bit single-channel image");
+  }
+  const int W = gray8.cols, H = gray8.rows;
+  if (uint64_t(W) * uint64_t(H) >= (1u << 30)) throw Error("segment_graph: image too large (at most 2^30 pixels)");
+  const int64_t q_offset[4] = {1, W, int64_t(W) + 1, 1 - int64_t(W)};
+  const size_t n_edges = sort_edges(gray8, p, ws);
+  const Forest f = init_forest(gray8, p, ws, q_offset);
+  const int first_unmergeable = merge_by_criterion(p, f, ws, ws.count.data(), ws.edges.data(), n_edges);
+  merge_small_components(p, f, ws, ws.count.data(), ws.edges.data(), first_unmergeable);
   Segmentation out;
+  out.count = compact_labels(W, H, f, ws);
   out.labels = ws.labels;  // shares the workspace's buffer: valid until the next call with ws
-  out.count = n_labels;
   return out;
 }
 

@@ -33,7 +33,7 @@ double noise_sigma_immerkaer(const cv::Mat& g) {
 }
 
 void bilateral_filter_rows_u8(const cv::Mat& g, int d, double sigma_color, double sigma_space, cv::Mat& out) {
-  CV_Assert(g.type() == CV_8UC1 && d >= 1);
+  if (g.type() != CV_8UC1 || d < 1) throw Error("bilateral filter: expected an 8-bit grey image and a diameter >= 1");
   const int H = g.rows, W = g.cols;
   // OpenCV's radius for a given diameter: d/2, but at least 1 (so d = 1 filters a 3 × 3 window).
   const int r = std::max(d / 2, 1);

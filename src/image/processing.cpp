@@ -27,66 +27,68 @@ cv::Size processing_size(cv::Size input, int max_side) {
 }
 }  // namespace
 
-void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, DownscaleScratch& sc) {
-  CV_Assert(in.type() == CV_8UC1 && size.width >= 1 && size.height >= 1 && size.width <= in.cols &&
-            size.height <= in.rows);
-  out.create(size, CV_8UC1);
-  const int Wi = in.cols, Hi = in.rows, Wo = size.width, Ho = size.height;
-  if (Wi % Wo == 0 && Hi % Ho == 0) {
-    // Integer ratios: exact box sums (rows first, then groups of kx columns), rounded half up.
-    const int kx = Wi / Wo, ky = Hi / Ho;
-    const uint32_t area = uint32_t(kx * ky);
-    // (sum + area/2) / area by a multiply and a shift: with m = ⌊2^40/area⌋ + 1 the product
-    // overestimates the quotient by less than sum/2^40 < 256·area/2^40, which is below the
-    // distance 1/area to the next integer whenever area < 2^16: the floor is exact. (A
-    // division per output pixel was most of this stage's time.)
-    CV_Assert(area < (1u << 16));
-    const uint64_t m = (uint64_t(1) << 40) / area + 1;
-    // Column sums in 16 bits while ky rows of 255 fit (ky ≤ 257): eight lanes per SSE2 add
-    // instead of four. Wider boxes fall back to 32 bits. Same sums either way.
-    // kx_c: the box width as a compile-time constant for the common ratios to 160 px (320, 480,
-    // 640, 960, 1280, 1920 px wide; the inner loop unrolls: half this stage's time at 480×300),
-    // 0 = the run-time kx.
-    auto box_rows = [&](auto* col, auto kx_c) {
-      using Sum = std::remove_pointer_t<decltype(col)>;
-      const int kxs = kx_c.value ? int(kx_c.value) : kx;
-      for (int yo = 0; yo < Ho; ++yo) {
-        const uint8_t* r0 = in.ptr<uint8_t>(yo * ky);
-        for (int i = 0; i < Wi; ++i) col[i] = r0[i];
-        for (int j = 1; j < ky; ++j) {
-          const uint8_t* r = in.ptr<uint8_t>(yo * ky + j);
-          for (int i = 0; i < Wi; ++i) col[i] = Sum(col[i] + r[i]);
-        }
-        uint8_t* o = out.ptr<uint8_t>(yo);
-        for (int xo = 0; xo < Wo; ++xo) {
-          uint32_t sum = 0;
-          for (int i = 0; i < kxs; ++i) sum += col[xo * kxs + i];
-          o[xo] = uint8_t((uint64_t(sum + area / 2) * m) >> 40);
-        }
-      }
-    };
-    auto with_width = [&](auto* col) {
-      switch (kx) {
-        case 2: box_rows(col, std::integral_constant<int, 2>{}); break;
-        case 3: box_rows(col, std::integral_constant<int, 3>{}); break;
-        case 4: box_rows(col, std::integral_constant<int, 4>{}); break;
-        case 6: box_rows(col, std::integral_constant<int, 6>{}); break;
-        case 8: box_rows(col, std::integral_constant<int, 8>{}); break;
-        case 12: box_rows(col, std::integral_constant<int, 12>{}); break;
-        default: box_rows(col, std::integral_constant<int, 0>{}); break;
-      }
-    };
-    if (ky <= 257) {
-      sc.column_sum16.resize(size_t(Wi));
-      with_width(sc.column_sum16.data());
-    } else {
-      sc.column_sum.resize(size_t(Wi));
-      with_width(sc.column_sum.data());
+namespace {
+
+// One output row per ky input rows: column sums of type Sum, then groups of kx columns, each
+// box sum divided by `area` as (sum + area/2)·m >> 40. KX is the box width as a compile-time
+// constant for the common ratios (the inner loop unrolls), 0 = the run-time kx.
+template <typename Sum, int KX>
+void box_rows(const cv::Mat& in, int kx, int ky, uint32_t area, uint64_t m, Sum* col, cv::Mat& out) {
+  const int kxs = KX ? KX : kx;
+  const int Wi = in.cols;
+  for (int yo = 0; yo < out.rows; ++yo) {
+    const uint8_t* r0 = in.ptr<uint8_t>(yo * ky);
+    for (int i = 0; i < Wi; ++i) col[i] = r0[i];
+    for (int j = 1; j < ky; ++j) {
+      const uint8_t* r = in.ptr<uint8_t>(yo * ky + j);
+      for (int i = 0; i < Wi; ++i) col[i] = Sum(col[i] + r[i]);
     }
-    return;
+    uint8_t* o = out.ptr<uint8_t>(yo);
+    for (int xo = 0; xo < out.cols; ++xo) {
+      uint32_t sum = 0;
+      for (int i = 0; i < kxs; ++i) sum += col[xo * kxs + i];
+      o[xo] = uint8_t((uint64_t(sum + area / 2) * m) >> 40);
+    }
   }
-  // Fractional ratios: output pixel i covers input [i·s, (i+1)·s) on each axis and each input
-  // pixel counts by its overlap with that interval (the pixel-area relation), normalised by s.
+}
+
+template <typename Sum>
+void box_rows_of_width(const cv::Mat& in, int kx, int ky, uint32_t area, uint64_t m, Sum* col, cv::Mat& out) {
+  switch (kx) {  // the ratios from the usual widths (320 to 1920 px) to 160 px
+    case 2: box_rows<Sum, 2>(in, kx, ky, area, m, col, out); break;
+    case 3: box_rows<Sum, 3>(in, kx, ky, area, m, col, out); break;
+    case 4: box_rows<Sum, 4>(in, kx, ky, area, m, col, out); break;
+    case 6: box_rows<Sum, 6>(in, kx, ky, area, m, col, out); break;
+    case 8: box_rows<Sum, 8>(in, kx, ky, area, m, col, out); break;
+    case 12: box_rows<Sum, 12>(in, kx, ky, area, m, col, out); break;
+    default: box_rows<Sum, 0>(in, kx, ky, area, m, col, out); break;
+  }
+}
+
+// Integer ratios: exact box sums (rows first, then groups of kx columns), rounded half up.
+// (sum + area/2) / area by a multiply and a shift: with m = ⌊2^40/area⌋ + 1 the product
+// overestimates the quotient by less than sum/2^40 < 256·area/2^40, which is below the distance
+// 1/area to the next integer whenever area < 2^16: the floor is exact, without a division per
+// output pixel. Column sums in 16 bits while ky rows of 255 fit (ky ≤ 257): eight lanes per SSE2
+// add instead of four; taller boxes fall back to 32 bits. Same sums either way.
+void downscale_integer_ratio(const cv::Mat& in, cv::Mat& out, DownscaleScratch& sc) {
+  const int kx = in.cols / out.cols, ky = in.rows / out.rows;
+  const uint32_t area = uint32_t(kx * ky);
+  if (area >= (1u << 16)) throw Error("downscale: a box of " + std::to_string(area) + " pixels (at most 65535)");
+  const uint64_t m = (uint64_t(1) << 40) / area + 1;
+  if (ky <= 257) {
+    sc.column_sum16.resize(size_t(in.cols));
+    box_rows_of_width(in, kx, ky, area, m, sc.column_sum16.data(), out);
+  } else {
+    sc.column_sum.resize(size_t(in.cols));
+    box_rows_of_width(in, kx, ky, area, m, sc.column_sum.data(), out);
+  }
+}
+
+// Fractional ratios: output pixel i covers input [i·s, (i+1)·s) on each axis and each input
+// pixel counts by its overlap with that interval (the pixel-area relation), normalised by s.
+void downscale_fractional(const cv::Mat& in, cv::Mat& out, DownscaleScratch& sc) {
+  const int Wi = in.cols, Hi = in.rows, Wo = out.cols, Ho = out.rows;
   const double sx = double(Wi) / Wo, sy = double(Hi) / Ho;
   sc.x_first.resize(size_t(Wo));
   sc.x_count.resize(size_t(Wo));
@@ -121,6 +123,16 @@ void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, Downscale
   }
 }
 
+}  // namespace
+
+void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, DownscaleScratch& sc) {
+  if (in.type() != CV_8UC1 || size.width < 1 || size.height < 1 || size.width > in.cols || size.height > in.rows)
+    throw Error("downscale: expected an 8-bit grey image and an output size within it");
+  out.create(size, CV_8UC1);
+  if (in.cols % size.width == 0 && in.rows % size.height == 0) downscale_integer_ratio(in, out, sc);
+  else downscale_fractional(in, out, sc);
+}
+
 const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out, DownscaleScratch& scratch) {
   const cv::Size ps = processing_size(input.size(), max_side);
   if (ps == input.size()) return input;
@@ -137,7 +149,8 @@ const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& o
 }
 
 void median_blur_u8(const cv::Mat& src, int ksize, cv::Mat& dst, std::vector<uint8_t>& padded) {
-  CV_Assert(src.type() == CV_8UC1 && ksize >= 1 && ksize % 2 == 1);
+  if (src.type() != CV_8UC1 || ksize < 1 || ksize % 2 == 0)
+    throw Error("median filter: expected an 8-bit grey image and an odd window size");
   const int W = src.cols, H = src.rows, r = ksize / 2;
   dst.create(H, W, CV_8U);
   if (W == 0 || H == 0) return;
@@ -198,13 +211,13 @@ void median_blur_u8(const cv::Mat& src, int ksize, cv::Mat& dst, std::vector<uin
 }
 
 void fill_u8(cv::Mat& m, uint8_t value) {
-  CV_Assert(m.depth() == CV_8U);
+  if (m.depth() != CV_8U) throw Error("fill_u8: expected an 8-bit matrix");
   const size_t row_bytes = size_t(m.cols) * m.elemSize();
   for (int y = 0; y < m.rows; ++y) std::memset(m.ptr(y), value, row_bytes);
 }
 
 double otsu_threshold(const cv::Mat& gray8) {
-  CV_Assert(gray8.type() == CV_8UC1);
+  if (gray8.type() != CV_8UC1) throw Error("Otsu threshold: expected an 8-bit grey image");
   uint32_t h[256] = {};
   for (int y = 0; y < gray8.rows; ++y) {
     const uint8_t* r = gray8.ptr<uint8_t>(y);

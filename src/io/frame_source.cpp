@@ -53,7 +53,59 @@ struct FrameSource::Impl {
   int index = 0;
   std::string open_error;
   bool lazy = false;
+
+  void open(const std::string& src);
+  void next_input();
+  bool read_video_frame(const std::string& src, cv::Mat reuse, Frame& f);
 };
+
+// The current input as a folder, a video or one image file; open_error says why it cannot be read.
+void FrameSource::Impl::open(const std::string& src) {
+  opened = true;
+  files.clear();
+  file_i = 0;
+  index = 0;
+  is_video = false;
+  open_error.clear();
+  std::error_code ec;
+  if (fs::is_directory(src, ec)) {
+    files = list_images(src);
+    if (files.empty()) open_error = src + ": folder holds no images";
+  } else if (!fs::exists(src, ec)) {
+    open_error = src + ": no such file or folder";
+  } else if (is_video_path(src)) {
+    is_video = true;
+    if (!video.open(src, cv::CAP_FFMPEG) && !video.open(src)) open_error = src + ": cannot open the video";
+  } else {
+    files = {src};
+  }
+}
+
+void FrameSource::Impl::next_input() {
+  open_error.clear();
+  files.clear();
+  is_video = false;
+  file_i = 0;
+  ++input;
+  opened = false;
+}
+
+// The next frame of the open video into `f` (decoded into `reuse` when it has a buffer); false
+// at its end, with the video released.
+bool FrameSource::Impl::read_video_frame(const std::string& src, cv::Mat reuse, Frame& f) {
+  cv::Mat img = std::move(reuse);
+  bool ok = false;
+  try { ok = video.read(img); } catch (const cv::Exception&) { ok = false; }
+  if (!ok || img.empty()) {
+    video.release();
+    return false;
+  }
+  f.index = index++;
+  const double ms = video.get(cv::CAP_PROP_POS_MSEC);
+  f.t_s = fps > 0 ? f.index / fps : (ms >= 0 ? ms / 1000.0 : -1);
+  try { f.bgr = to_bgr8(img, src); } catch (const Error& e) { f.error = e.what(); }
+  return true;
+}
 
 void FrameSource::set_lazy_images(bool lazy) { impl_->lazy = lazy; }
 
@@ -73,57 +125,21 @@ bool FrameSource::next(Frame& f) {
   Impl& m = *impl_;
   while (m.input < m.inputs.size()) {
     const std::string& src = m.inputs[m.input];
-    if (!m.opened) {
-      m.opened = true;
-      m.files.clear();
-      m.file_i = 0;
-      m.index = 0;
-      m.is_video = false;
-      m.open_error.clear();
-      std::error_code ec;
-      if (fs::is_directory(src, ec)) {
-        m.files = list_images(src);
-        if (m.files.empty()) m.open_error = src + ": folder holds no images";
-      } else if (!fs::exists(src, ec)) {
-        m.open_error = src + ": no such file or folder";
-      } else if (is_video_path(src)) {
-        m.is_video = true;
-        if (!m.video.open(src, cv::CAP_FFMPEG) && !m.video.open(src))
-          m.open_error = src + ": cannot open the video";
-      } else {
-        m.files = {src};
-      }
-    }
+    if (!m.opened) m.open(src);
     // A video frame is read into the buffer of the Frame passed in when nobody else holds it, so
-    // a caller that recycles its Frames decodes without allocating (and without faulting in a
-    // fresh 7 MB buffer for every 1920×1200 frame).
+    // a caller that recycles its Frames decodes without allocating a fresh buffer per frame.
     cv::Mat reuse;
     if (f.bgr.u && f.bgr.u->refcount == 1) reuse = std::move(f.bgr);
     f = Frame{};
     f.source = src;
-    if (!m.open_error.empty()) {
+    if (!m.open_error.empty()) {  // one frame that says why the input cannot be read
       f.index = 0;
       f.error = m.open_error;
-      m.open_error = "";
-      m.files.clear();
-      m.is_video = false;
-      m.file_i = 0;
-      ++m.input;
-      m.opened = false;
+      m.next_input();
       return true;
     }
     if (m.is_video) {
-      cv::Mat img = std::move(reuse);
-      bool ok = false;
-      try { ok = m.video.read(img); } catch (const cv::Exception& e) { ok = false; }
-      if (ok && !img.empty()) {
-        f.index = m.index++;
-        const double ms = m.video.get(cv::CAP_PROP_POS_MSEC);
-        f.t_s = m.fps > 0 ? f.index / m.fps : (ms >= 0 ? ms / 1000.0 : -1);
-        try { f.bgr = to_bgr8(img, src); } catch (const Error& e) { f.error = e.what(); }
-        return true;
-      }
-      m.video.release();
+      if (m.read_video_frame(src, std::move(reuse), f)) return true;
     } else if (m.file_i < m.files.size()) {
       f.file = m.files[m.file_i++];
       f.index = m.index++;
@@ -132,8 +148,7 @@ bool FrameSource::next(Frame& f) {
       if (!m.lazy) f.decode();
       return true;
     }
-    ++m.input;
-    m.opened = false;
+    m.next_input();
   }
   return false;
 }

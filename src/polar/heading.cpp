@@ -3,7 +3,9 @@
 #include "horizon/angles.hpp"
 #include "horizon/polar.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace horizon {
 
@@ -34,6 +36,129 @@ void HeadingParams::validate() const {
   if (!(coarse_step_deg > 0 && coarse_step_deg <= 30)) throw Error("heading: coarse_step_deg must be in (0, 30]");
 }
 
+namespace {
+
+// Per pixel: v = the ray in the level frame without heading, a, b = v × the camera's x and y
+// axes in that frame; measured (cos 2A, sin 2A) and the DoP weight.
+struct Px {
+  cv::Vec3d v, a, b;
+  double c2, s2, w, dop;
+};
+
+int count_usable(const StokesImage& st, double min_dop) {
+  int n = 0;
+  for (int y = 0; y < st.valid.rows; ++y)
+    for (int x = 0; x < st.valid.cols; ++x) n += st.valid.at<uint8_t>(y, x) && st.dop.at<float>(y, x) >= min_dop;
+  return n;
+}
+
+// The usable pixels on an even grid (every `step`-th row and column), rotated into the level frame
+// by `level` (seed 001 eq. 22 and its transfer matrix).
+std::vector<Px> level_pixels(const StokesImage& st, const CameraModel& cam, const Attitude& level, int step,
+                             double min_dop) {
+  const cv::Matx33d Kinv = cam.K().inv();
+  // Camera → level (ψ = 0).
+  const cv::Matx33d M = rot_y(level.pitch_deg * kRadPerDeg) * rot_x(level.roll_deg * kRadPerDeg) * cam.R_body_cam;
+  const cv::Vec3d m1(M(0, 0), M(1, 0), M(2, 0)), m2(M(0, 1), M(1, 1), M(2, 1));
+  std::vector<Px> px;
+  for (int y = 0; y < st.valid.rows; y += step)
+    for (int x = 0; x < st.valid.cols; x += step) {
+      if (!st.valid.at<uint8_t>(y, x)) continue;
+      const double dop = st.dop.at<float>(y, x);
+      if (dop < min_dop) continue;
+      cv::Vec3d r = Kinv * cv::Vec3d(x, y, 1);
+      r /= cv::norm(r);
+      const cv::Vec3d v = M * r;
+      // Measured doubled angle straight from the Stokes vector: (cos 2A, sin 2A) = (Q, U)/√(Q² + U²).
+      const double q = st.Q.at<float>(y, x), u = st.U.at<float>(y, x), n = std::hypot(q, u);
+      if (n <= 0) continue;
+      // e_c.x = m1·(s × v) = s·(v × m1), e_c.y = s·(v × m2).
+      px.push_back({v, v.cross(m1), v.cross(m2), q / n, u / n, dop, dop});
+    }
+  return px;
+}
+
+// Σ w·sin²(A_meas − A_model) / Σ w for the sun direction s.
+double aop_cost(const std::vector<Px>& px, const cv::Vec3d& s) {
+  double c = 0, ws = 0;
+  for (const auto& q : px) {
+    const double ex = s.dot(q.a), ey = s.dot(q.b), n2 = ex * ex + ey * ey;
+    if (n2 < 1e-12) continue;
+    const double cm = (ex * ex - ey * ey) / n2, sm = 2 * ex * ey / n2;
+    c += q.w * 0.5 * (1 - (q.c2 * cm + q.s2 * sm));
+    ws += q.w;
+  }
+  return ws > 0 ? c / ws : 1.0;
+}
+
+// The Rayleigh DoP pattern's misfit: the best δmax, then the residual sum of squares.
+double dop_misfit(const std::vector<Px>& px, const cv::Vec3d& s) {
+  double sxy = 0, sxx = 0;
+  std::vector<double> model(px.size());
+  for (size_t i = 0; i < px.size(); ++i) {
+    const double cg = s.dot(px[i].v);
+    model[i] = (1 - cg * cg) / (1 + cg * cg);
+    sxy += model[i] * px[i].dop;
+    sxx += model[i] * model[i];
+  }
+  const double k = sxx > 0 ? sxy / sxx : 0;
+  double r = 0;
+  for (size_t i = 0; i < px.size(); ++i) r += (px[i].dop - k * model[i]) * (px[i].dop - k * model[i]);
+  return r;
+}
+
+// Golden-section search of the AoP cost within 1.5 coarse steps of h0.
+double refine_heading(const std::vector<Px>& px, const SunPosition& sun, double h0, double coarse_step_deg) {
+  double a = h0 - 1.5 * coarse_step_deg, b = h0 + 1.5 * coarse_step_deg;
+  const double g = 0.5 * (std::sqrt(5.0) - 1);
+  double c = b - g * (b - a), d = a + g * (b - a);
+  double fc = aop_cost(px, sun_ned(sun, c)), fd = aop_cost(px, sun_ned(sun, d));
+  for (int it = 0; it < 40 && b - a > 2e-3; ++it) {
+    if (fc < fd) { b = d; d = c; fd = fc; c = b - g * (b - a); fc = aop_cost(px, sun_ned(sun, c)); }
+    else { a = c; c = d; fc = fd; d = a + g * (b - a); fd = aop_cost(px, sun_ned(sun, d)); }
+  }
+  return 0.5 * (a + b);
+}
+
+// The local minima of a coarse scan of ψ on every k-th pixel (about 300), best first.
+std::vector<std::pair<double, double>> coarse_minima(const std::vector<Px>& px, const SunPosition& sun,
+                                                     double coarse_step_deg) {
+  std::vector<Px> few;
+  const size_t k = std::max<size_t>(1, px.size() / 300);
+  for (size_t i = 0; i < px.size(); i += k) few.push_back(px[i]);
+  std::vector<std::pair<double, double>> scan;
+  for (double h = 0; h < 360; h += coarse_step_deg) scan.emplace_back(aop_cost(few, sun_ned(sun, h)), h);
+  const size_t n = scan.size();
+  std::vector<std::pair<double, double>> local;
+  for (size_t i = 0; i < n; ++i)
+    if (scan[i].first <= scan[(i + n - 1) % n].first && scan[i].first <= scan[(i + 1) % n].first) local.push_back(scan[i]);
+  std::sort(local.begin(), local.end());
+  if (local.empty()) local.push_back(scan.front());
+  return local;
+}
+
+// Coarse scan of ψ, the two best minima (≈ ψ and ψ + 180°) refined, and the DoP pattern to choose
+// between them. Returns the heading in [0, 360) and the RMS AoP residual as an angle.
+double fit_heading(const std::vector<Px>& px, const SunPosition& sun, double coarse_step_deg, double& residual_deg) {
+  const auto local = coarse_minima(px, sun, coarse_step_deg);
+  double best = refine_heading(px, sun, local[0].second, coarse_step_deg);
+  // The runner-up about 180° away: decide by the DoP pattern (and the AoP cost).
+  for (size_t i = 1; i < local.size(); ++i) {
+    const double d = std::fabs(std::remainder(local[i].second - best, 360.0));
+    if (d <= 150) continue;
+    const double alt = refine_heading(px, sun, local[i].second, coarse_step_deg);
+    const double c1 = aop_cost(px, sun_ned(sun, best)), c2 = aop_cost(px, sun_ned(sun, alt));
+    const double d1 = dop_misfit(px, sun_ned(sun, best)), d2 = dop_misfit(px, sun_ned(sun, alt));
+    if (c2 + 0.5 * d2 / px.size() < c1 + 0.5 * d1 / px.size()) best = alt;
+    break;
+  }
+  // RMS of sin(A_meas − A_model) is √cost; as an angle:
+  residual_deg = std::asin(std::min(1.0, std::sqrt(std::max(0.0, aop_cost(px, sun_ned(sun, best)))))) * kDegPerRad;
+  return std::fmod(std::fmod(best, 360.0) + 360.0, 360.0);
+}
+
+}  // namespace
+
 HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in, const SunPosition& sun,
                                const Attitude& att, const HeadingParams& p) {
   p.validate();
@@ -46,10 +171,7 @@ HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in,
   }
   if (st.aop_rad.empty()) throw Error("heading: empty Stokes image");
   const CameraModel cam = cam_in.scaled_to(st.aop_rad.size());
-  // Pixels: an even grid over the valid, polarized ones.
-  int n_valid = 0;
-  for (int y = 0; y < st.valid.rows; ++y)
-    for (int x = 0; x < st.valid.cols; ++x) n_valid += st.valid.at<uint8_t>(y, x) && st.dop.at<float>(y, x) >= p.min_dop;
+  const int n_valid = count_usable(st, p.min_dop);
   if (n_valid < 50) {
     out.reason_code = Reason::kTooFewPixels;
     out.reason = n_valid == 0 ? "no usable pixel (the sky is saturated, under-exposed or unpolarized)"
@@ -57,104 +179,11 @@ HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in,
     return out;
   }
   const int step = std::max(1, int(std::floor(std::sqrt(double(n_valid) / p.max_pixels))));
-  const cv::Matx33d Kinv = cam.K().inv();
-  // Per pixel: v = the ray in the level frame without heading, m1, m2 = the camera's x and y axes
-  // in that frame; measured (cos 2A, sin 2A) and the DoP weight.
-  struct Px { cv::Vec3d v, a, b; double c2, s2, w, dop; };
-  auto make = [&](const Attitude& level) {
-    const cv::Matx33d M = rot_y(level.pitch_deg * kRadPerDeg) * rot_x(level.roll_deg * kRadPerDeg) * cam.R_body_cam;  // camera → level (ψ = 0)
-    const cv::Vec3d m1(M(0, 0), M(1, 0), M(2, 0)), m2(M(0, 1), M(1, 1), M(2, 1));
-    std::vector<Px> px;
-    for (int y = 0; y < st.valid.rows; y += step)
-      for (int x = 0; x < st.valid.cols; x += step) {
-        if (!st.valid.at<uint8_t>(y, x)) continue;
-        const double dop = st.dop.at<float>(y, x);
-        if (dop < p.min_dop) continue;
-        cv::Vec3d r = Kinv * cv::Vec3d(x, y, 1);
-        r /= cv::norm(r);
-        const cv::Vec3d v = M * r;
-        // Measured doubled angle straight from the Stokes vector: (cos 2A, sin 2A) = (Q, U)/√(Q² + U²).
-        const double q = st.Q.at<float>(y, x), u = st.U.at<float>(y, x), n = std::hypot(q, u);
-        if (n <= 0) continue;
-        // e_c.x = m1·(s × v) = s·(v × m1), e_c.y = s·(v × m2).
-        px.push_back({v, v.cross(m1), v.cross(m2), q / n, u / n, dop, dop});
-      }
-    return px;
-  };
-  auto cost = [](const std::vector<Px>& px, const cv::Vec3d& s) {  // Σ w·sin²(A_meas − A_model)
-    double c = 0, ws = 0;
-    for (const auto& q : px) {
-      const double ex = s.dot(q.a), ey = s.dot(q.b), n2 = ex * ex + ey * ey;
-      if (n2 < 1e-12) continue;
-      const double cm = (ex * ex - ey * ey) / n2, sm = 2 * ex * ey / n2;
-      c += q.w * 0.5 * (1 - (q.c2 * cm + q.s2 * sm));
-      ws += q.w;
-    }
-    return ws > 0 ? c / ws : 1.0;
-  };
-  auto dop_misfit = [](const std::vector<Px>& px, const cv::Vec3d& s) {  // best δmax, then residual
-    double sxy = 0, sxx = 0;
-    std::vector<double> model(px.size());
-    for (size_t i = 0; i < px.size(); ++i) {
-      const double cg = s.dot(px[i].v);
-      model[i] = (1 - cg * cg) / (1 + cg * cg);
-      sxy += model[i] * px[i].dop;
-      sxx += model[i] * model[i];
-    }
-    const double k = sxx > 0 ? sxy / sxx : 0;
-    double r = 0;
-    for (size_t i = 0; i < px.size(); ++i) r += (px[i].dop - k * model[i]) * (px[i].dop - k * model[i]);
-    return r;
-  };
-  auto fit = [&](const std::vector<Px>& px, double& residual) {
-    // Coarse scan of ψ, the two best minima (≈ ψ and ψ + 180°), golden-section refinement of each,
-    // and the DoP pattern to choose between them.
-    // The coarse scan on every k-th pixel (about 300), the refinement on all of them.
-    std::vector<Px> few;
-    const size_t k = std::max<size_t>(1, px.size() / 300);
-    for (size_t i = 0; i < px.size(); i += k) few.push_back(px[i]);
-    std::vector<std::pair<double, double>> scan;
-    for (double h = 0; h < 360; h += p.coarse_step_deg) scan.emplace_back(cost(few, sun_ned(sun, h)), h);
-    const size_t n = scan.size();
-    std::vector<std::pair<double, double>> local;
-    for (size_t i = 0; i < n; ++i)
-      if (scan[i].first <= scan[(i + n - 1) % n].first && scan[i].first <= scan[(i + 1) % n].first) local.push_back(scan[i]);
-    std::sort(local.begin(), local.end());
-    auto refine = [&](double h0) {
-      double a = h0 - 1.5 * p.coarse_step_deg, b = h0 + 1.5 * p.coarse_step_deg;
-      const double g = 0.5 * (std::sqrt(5.0) - 1);
-      double c = b - g * (b - a), d = a + g * (b - a);
-      double fc = cost(px, sun_ned(sun, c)), fd = cost(px, sun_ned(sun, d));
-      for (int it = 0; it < 40 && b - a > 2e-3; ++it) {
-        if (fc < fd) { b = d; d = c; fd = fc; c = b - g * (b - a); fc = cost(px, sun_ned(sun, c)); }
-        else { a = c; c = d; fc = fd; d = a + g * (b - a); fd = cost(px, sun_ned(sun, d)); }
-      }
-      return 0.5 * (a + b);
-    };
-    double best = refine(local.empty() ? scan.front().second : local[0].second);
-    if (local.size() > 1) {
-      // The runner-up about 180° away: decide by the DoP pattern (and the AoP cost).
-      for (size_t i = 1; i < local.size(); ++i) {
-        const double d = std::fabs(std::remainder(local[i].second - best, 360.0));
-        if (d > 150) {
-          const double alt = refine(local[i].second);
-          const double c1 = cost(px, sun_ned(sun, best)), c2 = cost(px, sun_ned(sun, alt));
-          const double d1 = dop_misfit(px, sun_ned(sun, best)), d2 = dop_misfit(px, sun_ned(sun, alt));
-          if (c2 + 0.5 * d2 / px.size() < c1 + 0.5 * d1 / px.size()) best = alt;
-          break;
-        }
-      }
-    }
-    // RMS of sin(A_meas − A_model) is √cost; as an angle:
-    residual = std::asin(std::min(1.0, std::sqrt(std::max(0.0, cost(px, sun_ned(sun, best)))))) * kDegPerRad;
-    return std::fmod(std::fmod(best, 360.0) + 360.0, 360.0);
-  };
-  const auto px_comp = make(att);
-  const auto px_flat = make(Attitude{0, 0});
-  double r_comp = 0, r_flat = 0;
-  out.heading_deg = fit(px_comp, r_comp);
-  out.heading_uncompensated_deg = fit(px_flat, r_flat);
-  out.residual_deg = r_comp;
+  const auto px_comp = level_pixels(st, cam, att, step, p.min_dop);
+  const auto px_flat = level_pixels(st, cam, Attitude{0, 0}, step, p.min_dop);
+  double r_flat = 0;
+  out.heading_deg = fit_heading(px_comp, sun, p.coarse_step_deg, out.residual_deg);
+  out.heading_uncompensated_deg = fit_heading(px_flat, sun, p.coarse_step_deg, r_flat);
   double dsum = 0;
   for (auto& q : px_comp) dsum += q.dop;
   out.dop = dsum / double(px_comp.size());

@@ -83,6 +83,55 @@ Rgb ground_colour(double n, double e, uint64_t seed) {
   return {base.b * v, base.g * v, base.r * v};
 }
 
+// The sky and haze colours of a scene: a camera exposed for the ground sees the sky bright, pale
+// at the horizon and blue at the zenith.
+struct SceneColours {
+  Rgb zenith, horizon, cloud;
+  double beta;  // Koschmieder extinction 3.912 / visibility (1/m), 0 without haze
+};
+
+SceneColours scene_colours(const SceneParams& sc) {
+  return {sc.overcast ? Rgb{0.70, 0.70, 0.70} : Rgb{0.92, 0.66, 0.42},
+          sc.overcast ? Rgb{0.84, 0.84, 0.84} : Rgb{0.97, 0.91, 0.86},
+          sc.overcast ? Rgb{0.86, 0.86, 0.86} : Rgb{0.96, 0.96, 0.96},
+          sc.visibility_m > 0 ? 3.912 / sc.visibility_m : 0.0};
+}
+
+// The colour seen along the unit world ray d (NED) from `ne` at the scene's altitude.
+Rgb ray_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const SceneColours& k) {
+  if (d[2] > 1e-6) {  // below the horizon: the ground plane at altitude, faded by the haze
+    const double t = sc.altitude_m / d[2];
+    const Rgb g = ground_colour(ne.x + t * d[0], ne.y + t * d[1], sc.seed);
+    return mix(k.horizon, g, std::exp(-k.beta * t));
+  }
+  // Sky: gradient with elevation, clouds on a layer 1500 m up.
+  const double elev = std::asin(std::min(1.0, -d[2]));
+  Rgb c = mix(k.horizon, k.zenith, std::pow(std::max(0.0, elev) / (kPi / 2), 0.55));
+  if (sc.cloud_cover > 0 && -d[2] > 0.015) {
+    const double t = 1500.0 / -d[2];
+    const double cn = fbm((ne.x + t * d[0]) / 900.0, (ne.y + t * d[1]) / 900.0, sc.seed + 51, 5);
+    double a = std::clamp((cn - (1.0 - sc.cloud_cover)) * 6.0, 0.0, 1.0);
+    a *= std::exp(-k.beta * 0.2 * t);  // far clouds fade into the haze
+    c = mix(c, k.cloud, a * 0.85);
+  }
+  return c;
+}
+
+// Ideal (undistorted) coordinates of every sub-sample (S × S per pixel), then of every pixel centre.
+std::vector<cv::Point2d> sample_points(const CameraModel& cam, int S) {
+  const int W = cam.size.width, H = cam.size.height;
+  std::vector<cv::Point2d> sub;
+  sub.reserve(size_t(W) * H * S * S + size_t(W) * H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int j = 0; j < S; ++j)
+        for (int i = 0; i < S; ++i) sub.emplace_back(x + (i + 0.5) / S - 0.5, y + (j + 0.5) / S - 0.5);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) sub.emplace_back(x, y);
+  if (cam.has_distortion()) sub = cam.undistort_points(sub);
+  return sub;
+}
+
 }  // namespace
 
 RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double yaw_deg, cv::Point2d ne,
@@ -93,55 +142,23 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
   const cv::Matx33d R_wb = rot_z(yaw_deg * kRadPerDeg) * rot_y(att.pitch_deg * kRadPerDeg) * rot_x(att.roll_deg * kRadPerDeg);
   const cv::Matx33d R_wc = R_wb * cam.R_body_cam;
   const cv::Matx33d Kinv = cam.K().inv();
-  const double beta = sc.visibility_m > 0 ? 3.912 / sc.visibility_m : 0.0;
-  // A camera exposed for the ground: the sky is bright, pale at the horizon, blue at the zenith.
-  const Rgb zenith = sc.overcast ? Rgb{0.70, 0.70, 0.70} : Rgb{0.92, 0.66, 0.42};
-  const Rgb horizon_c = sc.overcast ? Rgb{0.84, 0.84, 0.84} : Rgb{0.97, 0.91, 0.86};
-  const Rgb cloud_c = sc.overcast ? Rgb{0.86, 0.86, 0.86} : Rgb{0.96, 0.96, 0.96};
-
-  // Ideal (undistorted) coordinates of every sub-sample and of every pixel centre.
-  std::vector<cv::Point2d> sub;
-  sub.reserve(size_t(W) * H * S * S + size_t(W) * H);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      for (int j = 0; j < S; ++j)
-        for (int i = 0; i < S; ++i) sub.emplace_back(x + (i + 0.5) / S - 0.5, y + (j + 0.5) / S - 0.5);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) sub.emplace_back(x, y);
-  if (cam.has_distortion()) sub = cam.undistort_points(sub);
-
-  RenderedFrame out;
-  cv::Mat img(H, W, CV_32FC3);
-  out.sky_mask.create(H, W, CV_8U);
-  size_t k = 0;
+  const SceneColours colours = scene_colours(sc);
+  const std::vector<cv::Point2d> sub = sample_points(cam, S);
   auto ray_world = [&](const cv::Point2d& p) {
     const cv::Vec3d dc = Kinv * cv::Vec3d(p.x, p.y, 1.0);
     const cv::Vec3d dw = R_wc * dc;
     return dw / cv::norm(dw);
   };
+
+  RenderedFrame out;
+  cv::Mat img(H, W, CV_32FC3);
+  out.sky_mask.create(H, W, CV_8U);
+  size_t k = 0;
   for (int y = 0; y < H; ++y) {
     for (int x = 0; x < W; ++x) {
       Rgb acc{0, 0, 0};
       for (int s = 0; s < S * S; ++s, ++k) {
-        const cv::Vec3d d = ray_world(sub[k]);
-        Rgb c;
-        if (d[2] > 1e-6) {  // below the horizon: the ground plane at altitude
-          const double t = sc.altitude_m / d[2];
-          const double gn = ne.x + t * d[0], ge = ne.y + t * d[1];
-          const Rgb g = ground_colour(gn, ge, sc.seed);
-          const double f = std::exp(-beta * t);
-          c = mix(horizon_c, g, f);
-        } else {  // sky: gradient with elevation, clouds on a layer 1500 m up
-          const double elev = std::asin(std::min(1.0, -d[2]));
-          c = mix(horizon_c, zenith, std::pow(std::max(0.0, elev) / (kPi / 2), 0.55));
-          if (sc.cloud_cover > 0 && -d[2] > 0.015) {
-            const double t = 1500.0 / -d[2];
-            const double cn = fbm((ne.x + t * d[0]) / 900.0, (ne.y + t * d[1]) / 900.0, sc.seed + 51, 5);
-            double a = std::clamp((cn - (1.0 - sc.cloud_cover)) * 6.0, 0.0, 1.0);
-            a *= std::exp(-beta * 0.2 * t);  // far clouds fade into the haze
-            c = mix(c, cloud_c, a * 0.85);
-          }
-        }
+        const Rgb c = ray_colour(ray_world(sub[k]), ne, sc, colours);
         acc.b += c.b; acc.g += c.g; acc.r += c.r;
       }
       const double inv = sc.brightness / double(S * S);

@@ -36,6 +36,8 @@ class AngleKalman {
   double time_s() const { return t_; }
 
  private:
+  void initialise(double t_s);          // from the first measurements (init above)
+  void measurement_update(double z_deg);
   double r_, q_;
   int n_init_;
   double prior_precision_[3];  // 1/σ² of the initial angle (0: none), rate and acceleration
