@@ -83,6 +83,26 @@ add_library(horizon_eval
 target_include_directories(horizon_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(horizon_eval PUBLIC horizon PRIVATE horizon_io opencv_imgcodecs)
 
+# The Python module (python/): the pipeline and the tracker over numpy images. The libraries it
+# links are built position-independent for it.
+option(HORIZON_BUILD_PYTHON "Build the Python module when pybind11 is installed" ON)
+if(HORIZON_BUILD_PYTHON)
+  # Debian's interpreter, for which apt installs numpy and pytest, unless one is given.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(HORIZON_BUILD_PYTHON AND pybind11_FOUND AND Python3_FOUND)
+  set_target_properties(horizon PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  pybind11_add_module(horizon_python python/horizon_module.cpp)
+  set_target_properties(horizon_python PROPERTIES OUTPUT_NAME horizon
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_link_libraries(horizon_python PRIVATE horizon)
+  set(HORIZON_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
+endif()
+
 # The command-line tool: one file per subcommand.
 add_executable(horizon_cli
   apps/horizon/main.cpp
@@ -102,6 +122,7 @@ target_link_libraries(horizon_cli PRIVATE horizon horizon_io horizon_sim horizon
 if(HORIZON_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(examples)
 endif()
 if(HORIZON_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all setup configure build demo test bench eval clean
+.PHONY: all setup configure build demo test lint format bench eval clean
 
 all: build
 
@@ -19,6 +19,17 @@ build: configure
 # The main job on its built-in default: render a flight, detect, compare with the truth.
 demo: build
 	./$(BUILD)/horizon demo
+
+# Layout (.clang-format) and function size / cognitive complexity (.clang-tidy) of the sources.
+SOURCES = $(shell git ls-files '*.cpp' '*.hpp')
+lint: build
+	@clang-format --dry-run --Werror $(SOURCES) && echo "lint: clang-format clean ($(words $(SOURCES)) files)"
+	@run-clang-tidy -p $(BUILD) -j $(JOBS) -quiet '$(CURDIR)/(src|apps)/.*\.cpp' > $(BUILD)/clang-tidy.log 2>&1 || \
+	  { grep -E 'warning:|error:' $(BUILD)/clang-tidy.log | sort -u; exit 1; }
+	@echo "lint: clang-format and clang-tidy clean"
+
+format:
+	clang-format -i $(SOURCES)
 
 bench: build
 	./$(BUILD)/bench/bench_ghld --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -22,8 +22,8 @@
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
-#include <opencv2/imgproc.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/segmentation.hpp>
 
 #include <algorithm>
@@ -114,7 +114,8 @@ void BM_SegmentSpeedup(benchmark::State& st, Input input) {
     const auto t0 = Clock::now();
     gs->processImage(g, out);
     const auto t1 = Clock::now();
-    for (int i = 0; i < kOursPerIteration; ++i) benchmark::DoNotOptimize(ghld::segment_graph(g, ghld::SegmentParams{}, ws));
+    for (int i = 0; i < kOursPerIteration; ++i)
+      benchmark::DoNotOptimize(ghld::segment_graph(g, ghld::SegmentParams{}, ws));
     const auto t2 = Clock::now();
     opencv_s += std::chrono::duration<double>(t1 - t0).count();
     ours_s += std::chrono::duration<double>(t2 - t1).count() / kOursPerIteration;
@@ -188,20 +189,27 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   refine::EdgeRefineResult er;
   // Each stage as the detector calls it, into reused buffers.
   std::function<void()> once;
-  if (stage == "cvt_gray") once = [&] { cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY); };
-  else if (stage == "downscale") once = [&] { to_processing_size(gray, p.process_max_side, small, scratch); };
-  else if (stage == "segment") once = [&] { ghld::segment_graph(work, p.segment, sws); };
-  else if (stage == "cascade") once = [&] { ghld::cascade_filter(seg, work, p.cascade, cws, cas); };
-  else if (stage == "grow") once = [&] { ghld::grow_sky(seg, work, cas, p.grow, gws, mask); };
-  else if (stage == "line") once = [&] { ghld::extract_horizon_line(mask, p.line, lws, nullptr, lr); };
-  else if (stage == "edge_refine") once = [&] { refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews, er); };
+  if (stage == "cvt_gray")
+    once = [&] { cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY); };
+  else if (stage == "downscale")
+    once = [&] { to_processing_size(gray, p.process_max_side, small, scratch); };
+  else if (stage == "segment")
+    once = [&] { ghld::segment_graph(work, p.segment, sws); };
+  else if (stage == "cascade")
+    once = [&] { ghld::cascade_filter(seg, work, p.cascade, cws, cas); };
+  else if (stage == "grow")
+    once = [&] { ghld::grow_sky(seg, work, cas, p.grow, gws, mask); };
+  else if (stage == "line")
+    once = [&] { ghld::extract_horizon_line(mask, p.line, lws, nullptr, lr); };
+  else if (stage == "edge_refine")
+    once = [&] { refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews, er); };
   st.counters["allocs_per_call"] = allocations_per_call(once);
   for (auto _ : st) {
     once();
     benchmark::ClobberMemory();
   }
-  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " (processing " +
-              std::to_string(work.cols) + "x" + std::to_string(work.rows) + ")");
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " (processing " + std::to_string(work.cols) +
+              "x" + std::to_string(work.rows) + ")");
 }
 void BM_Dehaze(benchmark::State& st, Input input) {
   cv::setNumThreads(1);
@@ -239,16 +247,20 @@ void BM_HsvStage(benchmark::State& st, std::string stage, Input input) {
   const cv::Mat mask = hsv::segment_hsv(work, p.segment, ws).clone();
   const hsv::CannyResult edges = hsv::adaptive_bilateral_canny(mask, p.canny);
   std::function<void()> once;
-  if (stage == "downscale") once = [&] { benchmark::DoNotOptimize(to_processing_size(f, p.process_max_side, small)); };
-  else if (stage == "segment") once = [&] { benchmark::DoNotOptimize(hsv::segment_hsv(work, p.segment, ws)); };
-  else if (stage == "canny") once = [&] { benchmark::DoNotOptimize(hsv::adaptive_bilateral_canny(mask, p.canny)); };
-  else if (stage == "hough") once = [&] { benchmark::DoNotOptimize(hsv::pick_horizon_segments(edges.edges, mask, p.hough)); };
+  if (stage == "downscale")
+    once = [&] { benchmark::DoNotOptimize(to_processing_size(f, p.process_max_side, small)); };
+  else if (stage == "segment")
+    once = [&] { benchmark::DoNotOptimize(hsv::segment_hsv(work, p.segment, ws)); };
+  else if (stage == "canny")
+    once = [&] { benchmark::DoNotOptimize(hsv::adaptive_bilateral_canny(mask, p.canny)); };
+  else if (stage == "hough")
+    once = [&] { benchmark::DoNotOptimize(hsv::pick_horizon_segments(edges.edges, mask, p.hough)); };
   for (auto _ : st) {
     once();
     benchmark::ClobberMemory();
   }
-  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " (processing " +
-              std::to_string(work.cols) + "x" + std::to_string(work.rows) + ")");
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " (processing " + std::to_string(work.cols) +
+              "x" + std::to_string(work.rows) + ")");
 }
 // One tracker update per frame (30 fps), with 0 or 7 gyro samples per frame (200 Hz).
 void BM_Tracker(benchmark::State& st, Filter filter, bool gyro) {
@@ -290,17 +302,21 @@ BENCHMARK_CAPTURE(BM_DetectHsv, rendered, Input::rendered)->DenseRange(0, 3)->Un
 BENCHMARK_CAPTURE(BM_DetectHsv, dev, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Segment, rendered, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Segment, dev, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_OpenCvGraphSegmentation, rendered, Input::rendered)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvGraphSegmentation, rendered, Input::rendered)
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OpenCvGraphSegmentation, dev, Input::dev)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SegmentSpeedup, rendered, Input::rendered)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SegmentSpeedup, dev, Input::dev)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default, Path::fine, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_dev, Path::fine, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Detect, full_resolution, Path::full_resolution, Input::rendered)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, full_resolution, Path::full_resolution, Input::rendered)
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, paper, Path::paper, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, paper_dev, Path::paper, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 // Stage benchmarks: <stage> on the rendered frame, <stage>_dev on the dev frame.
-#define HORIZON_STAGE(fn, name)                                                                                    \
+#define HORIZON_STAGE(fn, name)                                                                                      \
   BENCHMARK_CAPTURE(fn, name, std::string(#name), Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond); \
   BENCHMARK_CAPTURE(fn, name##_dev, std::string(#name), Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)
 HORIZON_STAGE(BM_Stage, cvt_gray);

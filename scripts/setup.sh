@@ -2,8 +2,10 @@
 # Install what the project needs from Debian 12's packages, only what is missing.
 set -euo pipefail
 PKGS=(cmake g++ make pkg-config
-      libopencv-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
-      libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev liberfa-dev)
+      libopencv-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev liberfa-dev
+      libgtest-dev libgmock-dev libbenchmark-dev
+      pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
+      clang-format clang-tidy)  # CI's style and function-size checks
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

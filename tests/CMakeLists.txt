@@ -3,7 +3,9 @@ include(GoogleTest)
 
 set(HORIZON_TESTS
   test_segment
+  test_processing
   test_cascade
+  test_lsd
   test_line_extract
   test_geometry
   test_attitude
@@ -17,6 +19,7 @@ set(HORIZON_TESTS
   test_polar
   test_cli
   test_dataset
+  test_io
 )
 foreach(t ${HORIZON_TESTS})
   add_executable(${t} ${t}.cpp)

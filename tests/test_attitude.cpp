@@ -59,7 +59,7 @@ TEST(Attitude, PaperModelPitchDegradesWithRoll) {
     return std::fabs(attitude_paper_model(l, sky_point(l, cam.size), cam.size, cam.vfov_deg()).pitch_deg - pitch);
   };
   EXPECT_LT(paper_pitch_err(0, 0), 1e-6);
-  EXPECT_LT(paper_pitch_err(0, 8), 1.0);        // eq. (6) is linear in the image, tan() is not
+  EXPECT_LT(paper_pitch_err(0, 8), 1.0);                     // eq. (6) is linear in the image, tan() is not
   EXPECT_GT(paper_pitch_err(45, 8), paper_pitch_err(0, 8));  // Fig. 8: the error grows with roll
   EXPECT_GT(paper_pitch_err(60, 8), paper_pitch_err(30, 8));
   // The pinhole model has no such error.

@@ -17,7 +17,9 @@ cv::Mat rendered(double roll = 10, double pitch = 2, cv::Size size = {480, 300})
   return render_forward(test::test_camera(size), {roll, pitch}, 0, {0, 0}, test::clean_scene()).bgr;
 }
 std::string message_of(const std::function<void()>& f) {
-  try { f(); } catch (const Error& e) { return e.what(); }
+  try {
+    f();
+  } catch (const Error& e) { return e.what(); }
   return "";
 }
 }  // namespace
@@ -84,7 +86,7 @@ TEST(BadInput, TinyImagesGiveNoHorizonWithAReason) {
 
 TEST(BadInput, AllSkyAndAllGroundGiveNoConfidentLine) {
   auto det = make_detector({});
-  const Detection sky = det->detect(rendered(0, 60));     // looking far above the horizon
+  const Detection sky = det->detect(rendered(0, 60));  // looking far above the horizon
   EXPECT_FALSE(sky.has_horizon) << "confidence " << sky.confidence;
   EXPECT_FALSE(sky.reason.empty());
   const Detection ground = det->detect(rendered(0, -60));  // looking down at the fields

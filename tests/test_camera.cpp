@@ -71,7 +71,8 @@ TEST(Camera, KalibrCamchainWithRotation) {
   - [%.12f, %.12f, %.12f, 0.0]
   - [%.12f, %.12f, %.12f, 0.02]
   - [0.0, 0.0, 0.0, 1.0]
-)", R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+)",
+                R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
   const CameraModel c = CameraModel::from_yaml(write(d.path / "camchain.yaml", buf));
   EXPECT_EQ(c.size, cv::Size(1920, 1200));
   EXPECT_TRUE(c.has_calibrated_rotation);
@@ -86,7 +87,9 @@ TEST(Camera, KalibrCamchainWithRotation) {
 TEST(Camera, BadFilesAndValuesAreClearErrors) {
   test::TempDir d("bad");
   EXPECT_THROW(CameraModel::from_yaml((d.path / "missing.yaml").string()), Error);
-  const auto nan_path = write(d.path / "nan.yaml", "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [.nan, 0, 320, 0, 400, 240, 0, 0, 1]\n");
+  const auto nan_path =
+      write(d.path / "nan.yaml",
+            "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [.nan, 0, 320, 0, 400, 240, 0, 0, 1]\n");
   try {
     CameraModel::from_yaml(nan_path);
     FAIL() << "NaN focal length accepted";
@@ -94,7 +97,9 @@ TEST(Camera, BadFilesAndValuesAreClearErrors) {
     EXPECT_NE(std::string(e.what()).find("nan.yaml"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("focal"), std::string::npos) << e.what();
   }
-  const auto neg = write(d.path / "neg.yaml", "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [-400, 0, 320, 0, 400, 240, 0, 0, 1]\n");
+  const auto neg =
+      write(d.path / "neg.yaml",
+            "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [-400, 0, 320, 0, 400, 240, 0, 0, 1]\n");
   EXPECT_THROW(CameraModel::from_yaml(neg), Error);
   const auto junk = write(d.path / "junk.yaml", "just: [a, list\n");
   EXPECT_THROW(CameraModel::from_yaml(junk), Error);

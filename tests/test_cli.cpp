@@ -4,9 +4,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
 
 using namespace horizon;
 
@@ -42,8 +42,8 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
   }
   return rows;
 }
-const std::vector<std::string> kContract{"source", "frame", "has_horizon", "x1", "y1", "x2", "y2",
-                                         "roll_deg", "pitch_deg", "confidence", "ms"};
+const std::vector<std::string> kContract{"source", "frame",    "has_horizon", "x1",         "y1", "x2",
+                                         "y2",     "roll_deg", "pitch_deg",   "confidence", "ms"};
 }  // namespace
 
 TEST(Cli, SimulateThenDetectFollowsTheCsvContract) {
@@ -73,7 +73,10 @@ TEST(Cli, JsonlOutput) {
   test::TempDir d("jsonl");
   ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 2", d.path).status, 0);
   const auto out = d.path / "rows.jsonl";
-  ASSERT_EQ(run("detect " + (d.path / "sim" / "images" / "frame_000001.png").string() + " --out " + out.string(), d.path).status, 0);
+  ASSERT_EQ(
+      run("detect " + (d.path / "sim" / "images" / "frame_000001.png").string() + " --out " + out.string(), d.path)
+          .status,
+      0);
   std::ifstream f(out);
   std::string line;
   ASSERT_TRUE(std::getline(f, line));
@@ -103,9 +106,11 @@ TEST(Cli, ABadFrameIsReportedAndTheBatchGoesOn) {
 
 TEST(Cli, BadCameraFileExitsWithAClearMessage) {
   test::TempDir d("cam");
-  std::ofstream(d.path / "cam.yaml") << "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [0, 0, 320, 0, 0, 240, 0, 0, 1]\n";
+  std::ofstream(d.path / "cam.yaml")
+      << "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [0, 0, 320, 0, 0, 240, 0, 0, 1]\n";
   ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 1", d.path).status, 0);
-  const Result r = run("detect " + (d.path / "sim" / "images").string() + " --camera " + (d.path / "cam.yaml").string(), d.path);
+  const Result r =
+      run("detect " + (d.path / "sim" / "images").string() + " --camera " + (d.path / "cam.yaml").string(), d.path);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("cam.yaml"), std::string::npos) << r.err;
 }
@@ -122,7 +127,8 @@ TEST(Cli, DemoRunsAndWritesItsOutputs) {
 TEST(Cli, EnhanceWritesDehazedImagesAndQualityFigures) {
   test::TempDir d("enhance");
   ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 2 --visibility 1000", d.path).status, 0);
-  const Result r = run("enhance " + (d.path / "sim" / "images").string() + " --out " + (d.path / "enh").string(), d.path);
+  const Result r =
+      run("enhance " + (d.path / "sim" / "images").string() + " --out " + (d.path / "enh").string(), d.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto rows = parse_csv(r.out);
   ASSERT_EQ(rows.size(), 3u);
@@ -163,7 +169,8 @@ TEST(Cli, ParallelDetectWritesTheSameRowsInFrameOrder) {
   EXPECT_EQ(one.err.find("frames in "), std::string::npos) << "no timing unless asked";
   auto strip_ms = [](const std::string& text) {  // the ms column differs run to run
     auto rows = parse_csv(text);
-    for (auto& r : rows) if (r.size() > 10) r[10] = "";
+    for (auto& r : rows)
+      if (r.size() > 10) r[10] = "";
     return rows;
   };
   const auto a = strip_ms(one.out), b = strip_ms(two.out);
@@ -174,19 +181,24 @@ TEST(Cli, ParallelDetectWritesTheSameRowsInFrameOrder) {
 
 TEST(Cli, HeadingBatchFromSimulatedSkies) {
   test::TempDir d("sky");
-  ASSERT_EQ(run("simulate " + (d.path / "sky").string() + " --sky --frames 3 --seed 2 --width 160 --height 128", d.path).status, 0);
+  ASSERT_EQ(run("simulate " + (d.path / "sky").string() + " --sky --frames 3 --seed 2 --width 160 --height 128", d.path)
+                .status,
+            0);
   // A fourth row whose images are missing: reported, the batch goes on.
-  std::ofstream(d.path / "sky" / "batch.csv", std::ios::app) << "nope0.png,nope45.png,nope90.png,nope135.png,2026-06-21T10:00:00Z,48,11,0,0\n";
-  const Result r = run("heading --batch " + (d.path / "sky" / "batch.csv").string() + " --camera " +
-                           (d.path / "sky" / "camera.yaml").string() + " --truth " + (d.path / "sky" / "truth.csv").string(),
-                       d.path);
+  std::ofstream(d.path / "sky" / "batch.csv", std::ios::app)
+      << "nope0.png,nope45.png,nope90.png,nope135.png,2026-06-21T10:00:00Z,48,11,0,0\n";
+  const Result r =
+      run("heading --batch " + (d.path / "sky" / "batch.csv").string() + " --camera " +
+              (d.path / "sky" / "camera.yaml").string() + " --truth " + (d.path / "sky" / "truth.csv").string(),
+          d.path);
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("nope0.png"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("heading RMSE over 3 rows"), std::string::npos) << r.err;
   const auto rows = parse_csv(r.out);
   ASSERT_EQ(rows.size(), 5u);
-  const std::vector<std::string> head{"row", "heading_deg", "heading_uncompensated_deg", "sun_azimuth_deg",
-                                      "sun_elevation_deg", "dop", "residual", "ms"};
+  const std::vector<std::string> head{
+      "row",      "heading_deg", "heading_uncompensated_deg", "sun_azimuth_deg", "sun_elevation_deg", "dop",
+      "residual", "ms"};
   for (size_t i = 0; i < head.size(); ++i) EXPECT_EQ(rows[0][i], head[i]);
   std::ifstream tf(d.path / "sky" / "truth.csv");
   std::string line;
@@ -202,7 +214,11 @@ TEST(Cli, HeadingBatchFromSimulatedSkies) {
 
 TEST(Cli, FilteredSequenceAddsRawAndGatedColumns) {
   test::TempDir d("filter");
-  ASSERT_EQ(run("simulate " + (d.path / "fl").string() + " --flight --frames 40 --fps 30 --gap 0.5 --gap-duration 0.3 --seed 3", d.path).status, 0);
+  ASSERT_EQ(run("simulate " + (d.path / "fl").string() +
+                    " --flight --frames 40 --fps 30 --gap 0.5 --gap-duration 0.3 --seed 3",
+                d.path)
+                .status,
+            0);
   const std::string in = (d.path / "fl" / "images").string(), cam = (d.path / "fl" / "camera.yaml").string();
   // A folder without --fps has no time steps for the filter: every frame says so.
   const Result no_fps = run("detect " + in + " --filter kalman -q", d.path);

@@ -57,7 +57,7 @@ TEST(Metrics, ReadLabelsBothLayouts) {
   ASSERT_EQ(a.size(), 1u);
   EXPECT_TRUE(a[0].has_horizon);
   const Line la = a[0].line({480, 480});
-  EXPECT_NEAR(la.signed_distance({0, 120}), 0, 1e-9);   // y = 0.5·x + 0.25·480
+  EXPECT_NEAR(la.signed_distance({0, 120}), 0, 1e-9);  // y = 0.5·x + 0.25·480
   EXPECT_NEAR(la.signed_distance({100, 170}), 0, 1e-9);
   const auto b = read_labels((d.path / "b.csv").string());
   ASSERT_EQ(b.size(), 2u);

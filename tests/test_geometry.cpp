@@ -61,29 +61,77 @@ TEST(Line, SkyBySideCountsEverySample) {
   // (distance exactly 0: negative side), lines outside the image, masks below and above 128 px
   // (grid step 1 and > 1), odd sizes.
   cv::RNG rng(17);
-  for (const cv::Size size : {cv::Size(160, 100), cv::Size(97, 61), cv::Size(480, 300), cv::Size(1, 7), cv::Size(300, 1000)}) {
+  for (const cv::Size size :
+       {cv::Size(160, 100), cv::Size(97, 61), cv::Size(480, 300), cv::Size(1, 7), cv::Size(300, 1000)}) {
     cv::Mat mask(size, CV_8U, cv::Scalar(0));
     for (int i = 0; i < 40; ++i)
       cv::circle(mask, {rng.uniform(0, size.width), rng.uniform(0, size.height)}, rng.uniform(1, 40), cv::Scalar(255),
                  cv::FILLED);
-    std::vector<Line> lines = {Line::through({0, 20}, {10, 20}), Line::through({12, 0}, {12, 10}),
-                               Line::through({0, 0}, {8, 8}), Line::through({5, 0}, {0, 5}),
+    std::vector<Line> lines = {Line::through({0, 20}, {10, 20}),      Line::through({12, 0}, {12, 10}),
+                               Line::through({0, 0}, {8, 8}),         Line::through({5, 0}, {0, 5}),
                                Line::through({-50, -10}, {-40, -90}), Line::through({0, 1e6}, {1, 1e6})};
     for (int i = 0; i < 200; ++i)
-      lines.push_back(Line::from_angle_point(rng.uniform(-CV_PI, CV_PI),
-                                             {rng.uniform(-10.0, size.width + 10.0), rng.uniform(-10.0, size.height + 10.0)}));
+      lines.push_back(Line::from_angle_point(
+          rng.uniform(-CV_PI, CV_PI), {rng.uniform(-10.0, size.width + 10.0), rng.uniform(-10.0, size.height + 10.0)}));
     const int step = std::max(1, std::min(size.width, size.height) / 64);
     for (const Line& l : lines) {
       long long pn = 0, ps = 0, nn = 0, ns = 0;
       for (int y = 0; y < size.height; y += step)
         for (int x = 0; x < size.width; x += step) {
           const bool sky = mask.at<uint8_t>(y, x) != 0;
-          if (l.signed_distance({double(x), double(y)}) > 0) { ++pn; ps += sky; }
-          else { ++nn; ns += sky; }
+          if (l.signed_distance({double(x), double(y)}) > 0) {
+            ++pn;
+            ps += sky;
+          } else {
+            ++nn;
+            ns += sky;
+          }
         }
       const SkyBySide f = sky_by_side(l, mask);
       EXPECT_EQ(f.positive, pn ? double(ps) / double(pn) : 0) << size << " " << l.a << " " << l.b << " " << l.c;
       EXPECT_EQ(f.negative, nn ? double(ns) / double(nn) : 0) << size << " " << l.a << " " << l.b << " " << l.c;
     }
   }
+}
+
+TEST(LineFit, TotalLeastSquares) {
+  std::vector<cv::Point2d> pts;
+  for (int i = 0; i < 50; ++i) pts.emplace_back(i, 0.5 * i + 3);
+  const auto l = fit_line_tls(pts);
+  ASSERT_TRUE(l);
+  EXPECT_NEAR(std::fabs(l->angle_deg()), std::atan(0.5) * 180 / CV_PI, 1e-9);
+  EXPECT_NEAR(l->signed_distance({10, 8}), 0, 1e-9);
+  EXPECT_FALSE(fit_line_tls({{1, 1}}));
+  EXPECT_FALSE(fit_line_tls({{1, 1}, {1, 1}}));
+}
+
+TEST(LineFit, ShrinkingBandLeavesOutliersAndNeedsItsSpan) {
+  // 80 points on y = 0.2·x + 10, and 20 far off: the band closes on the line and drops them.
+  std::vector<cv::Point2d> pts;
+  for (int i = 0; i < 80; ++i) pts.emplace_back(i, 0.2 * i + 10 + (i % 2 ? 0.3 : -0.3));
+  for (int i = 0; i < 20; ++i) pts.emplace_back(4 * i, 0.2 * 4 * i + 10 + 40);
+  Line line = Line::from_angle_point(0.25, {40, 18});  // a rough start
+  std::vector<cv::Point2d> inliers;
+  BandFitWorkspace ws;
+  ASSERT_TRUE(fit_line_in_shrinking_band(pts, {3, 30.0, 2.0, 8, 0}, ws, line, inliers));
+  EXPECT_EQ(inliers.size(), 80u);
+  EXPECT_NEAR(line.angle_deg(), std::atan(0.2) * 180 / CV_PI, 0.05);
+  EXPECT_NEAR(line.signed_distance({40, 18}), 0, 0.05);
+  // Too few points in the band, or points spanning too little: the start line is kept.
+  Line start = Line::from_angle_point(0.0, {0, 500});
+  Line kept = start;
+  inliers.clear();
+  EXPECT_FALSE(fit_line_in_shrinking_band(pts, {3, 5.0, 2.0, 8, 0}, ws, kept, inliers));
+  EXPECT_TRUE(inliers.empty());
+  EXPECT_DOUBLE_EQ(kept.c, start.c);
+  kept = line;
+  EXPECT_FALSE(fit_line_in_shrinking_band(pts, {3, 30.0, 2.0, 8, 1000.0}, ws, kept, inliers));
+}
+
+TEST(LineFit, BoundarySupportIsTheShareWithinTheDistance) {
+  const Line l = Line::through({0, 0}, {10, 0});
+  const std::vector<cv::Point2d> pts{{0, 0.5}, {1, -1.9}, {2, 2.5}, {3, 10}};
+  EXPECT_DOUBLE_EQ(boundary_support(l, pts), 0.5);
+  EXPECT_DOUBLE_EQ(boundary_support(l, pts, 3.0), 0.75);
+  EXPECT_DOUBLE_EQ(boundary_support(l, {}), 0.0);
 }

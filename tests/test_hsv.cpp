@@ -118,7 +118,10 @@ TEST(HsvAttitude, ThePapersCalibrationAndClosedForm) {
   // pitch = atan((k·u0 + b − v0)·cos(roll)/fy); the shared pinhole implementation must agree.
   CameraModel cam;
   cam.size = {656, 429};
-  cam.fx = 417.4831; cam.fy = 417.5472; cam.cx = 327.8796; cam.cy = 214.3221;
+  cam.fx = 417.4831;
+  cam.fy = 417.5472;
+  cam.cx = 327.8796;
+  cam.cy = 214.3221;
   cam.validate();
   for (double roll : {-30.0, -7.5, 0.0, 12.0, 28.0})
     for (double pitch : {-15.0, -2.0, 0.0, 6.0, 18.0}) {

@@ -12,7 +12,8 @@ struct SimRun {
   AttitudeErrorStats pinhole, paper;
   int missed = 0;
 };
-SimRun run_frames(const CameraModel& render_cam, const CameraModel& detect_cam, int frames, uint64_t seed, SceneParams scene) {
+SimRun run_frames(const CameraModel& render_cam, const CameraModel& detect_cam, int frames, uint64_t seed,
+                  SceneParams scene) {
   PipelineOptions o;
   o.camera = detect_cam;
   Pipeline pipe(o);
@@ -25,7 +26,10 @@ SimRun run_frames(const CameraModel& render_cam, const CameraModel& detect_cam, 
     scene.seed = seed * 100 + uint64_t(i);
     const RenderedFrame fr = render_forward(render_cam, truth, 180 * u(rng), {1000 * u(rng), 1000 * u(rng)}, scene);
     const FrameResult res = pipe.process(fr.bgr);
-    if (!res.has_attitude) { ++r.missed; continue; }
+    if (!res.has_attitude) {
+      ++r.missed;
+      continue;
+    }
     pin.push_back({res.attitude_pinhole, truth});
     pap.push_back({res.attitude_paper, truth});
   }

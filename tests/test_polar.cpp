@@ -96,7 +96,8 @@ TEST(Heading, TiltCompensationOnRenderedSkies) {
     ASSERT_TRUE(h.has_heading) << h.reason;
     EXPECT_GE(h.heading_deg, 0);
     EXPECT_LT(h.heading_deg, 360);
-    const double e = std::remainder(h.heading_deg - heading, 360.0), eu = std::remainder(h.heading_uncompensated_deg - heading, 360.0);
+    const double e = std::remainder(h.heading_deg - heading, 360.0),
+                 eu = std::remainder(h.heading_uncompensated_deg - heading, 360.0);
     se += e * e;
     su += eu * eu;
     EXPECT_LT(h.residual_deg, 5.0);

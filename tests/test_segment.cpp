@@ -1,8 +1,8 @@
 // GHLD stage 1 (III-B): the modified graph segmentation.
 #include "ghld/segment.hpp"
-#include "image/processing.hpp"
 #include "horizon/sim.hpp"
 #include "horizon/types.hpp"
+#include "image/processing.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -36,7 +36,10 @@ cv::Mat reference_segmentation(const cv::Mat& g, const SegmentParams& p) {
   const int W = g.cols, H = g.rows;
   const int h = (p.d_n - 1) / 2, t = p.d_n - 1 - h;
   auto I = [&](int x, int y) { return int(g.at<uint8_t>(std::clamp(y, 0, H - 1), std::clamp(x, 0, W - 1))); };
-  struct Edge { int w; uint32_t a, b; };
+  struct Edge {
+    int w;
+    uint32_t a, b;
+  };
   std::vector<Edge> edges;
   const int dxs[4] = {1, 0, 1, 1}, dys[4] = {0, 1, 1, -1};
   for (int y = 0; y < H; ++y)
@@ -51,8 +54,14 @@ cv::Mat reference_segmentation(const cv::Mat& g, const SegmentParams& p) {
   const size_t N = size_t(W) * size_t(H);
   std::vector<uint32_t> parent(N), size(N, 1);
   std::vector<float> int_w(N, 0.f), sum_w(N, 0.f), sum_i(N);
-  for (size_t i = 0; i < N; ++i) { parent[i] = uint32_t(i); sum_i[i] = float(g.data[i]); }
-  auto find = [&](uint32_t x) { while (parent[x] != x) x = parent[x]; return x; };
+  for (size_t i = 0; i < N; ++i) {
+    parent[i] = uint32_t(i);
+    sum_i[i] = float(g.data[i]);
+  }
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x];
+    return x;
+  };
   const float k = float(p.k), b = float(p.b);
   auto tau = [&](uint32_t r) { return int_w[r] + k / float(size[r]) + b; };
   auto mean_i = [&](uint32_t r) { return sum_i[r] / float(size[r]); };
@@ -216,111 +225,4 @@ TEST(Segment, RejectsInvalidParameters) {
   EXPECT_THROW(p.validate(), horizon::Error);
   cv::Mat colour(10, 10, CV_8UC3);
   EXPECT_THROW(segment_graph(colour, SegmentParams{}), horizon::Error);
-}
-
-TEST(Processing, OtsuThresholdIsOpenCvs) {
-  // Sky growing uses our own Otsu (no thresholded image written); it must pick OpenCV's level,
-  // ties and empty classes included.
-  cv::RNG rng(3);
-  for (int trial = 0; trial < 30; ++trial) {
-    cv::Mat g(37 + trial, 51, CV_8U);
-    if (trial % 3 == 0) rng.fill(g, cv::RNG::UNIFORM, 0, 256);
-    else if (trial % 3 == 1) rng.fill(g, cv::RNG::NORMAL, 60 + 4 * trial, 10 + trial);
-    else g.setTo(trial * 7 % 256);  // one grey level: no split
-    if (trial % 5 == 4) g(cv::Rect(0, 0, 20, 10)).setTo(250);
-    cv::Mat dummy;
-    EXPECT_EQ(horizon::otsu_threshold(g), cv::threshold(g, dummy, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU))
-        << "trial " << trial;
-  }
-}
-
-TEST(Processing, IntegerRatioDownscaleIsTheRoundedBoxMean) {
-  // Integer ratios: every output is (box sum + area/2) / area exactly — the multiply-and-shift
-  // that replaces the division must not be off by one anywhere, so every box sum a box can take
-  // is produced, from the smallest to 255·area, plus the exact multiples of the area where a
-  // quotient that is slightly low would be truncated. Boxes: the widths with their own unrolled
-  // code (2, 3 = 480×300 → 160×100, 4, 6, 8, 12 = 1920×1200 → 160×100), one without (5×7), and
-  // one too tall for 16-bit column sums (1×258).
-  horizon::DownscaleScratch scratch;
-  for (const cv::Size k : {cv::Size(2, 2), cv::Size(3, 3), cv::Size(4, 4), cv::Size(6, 6), cv::Size(8, 8),
-                           cv::Size(12, 12), cv::Size(5, 7), cv::Size(1, 258)}) {
-    const int area = k.area(), n_sums = 255 * area + 1;
-    const int out_w = 256, out_h = (n_sums + out_w - 1) / out_w;
-    cv::Mat in(out_h * k.height, out_w * k.width, CV_8U, cv::Scalar(0));
-    for (int i = 0; i < out_w * out_h; ++i) {  // box i holds sum min(i, 255·area)
-      int left = std::min(i, n_sums - 1);
-      const int bx = i % out_w, by = i / out_w;
-      for (int dy = 0; dy < k.height; ++dy)
-        for (int dx = 0; dx < k.width; ++dx) {
-          const int v = std::min(left, 255);
-          in.at<uint8_t>(by * k.height + dy, bx * k.width + dx) = uint8_t(v);
-          left -= v;
-        }
-    }
-    cv::Mat out;
-    horizon::downscale_area_u8(in, {out_w, out_h}, out, scratch);
-    int wrong = 0;
-    for (int i = 0; i < out_w * out_h; ++i) {
-      const int sum = std::min(i, n_sums - 1);
-      wrong += out.at<uint8_t>(i / out_w, i % out_w) != (sum + area / 2) / area;
-    }
-    EXPECT_EQ(wrong, 0) << k;
-  }
-}
-
-TEST(Processing, MedianBlurIsOpenCvs) {
-  // Exactly cv::medianBlur (borders replicated) for every window the HSV segmentation can use and
-  // more, on noise (every rank distribution), on a smooth ramp with a step (long runs of equal
-  // levels, where the tracked median must skip empty and full bins), on sizes smaller than the
-  // window and on a rendered frame.
-  cv::RNG rng(5);
-  std::vector<uint8_t> padded;
-  cv::Mat ramp(61, 97, CV_8U);
-  for (int y = 0; y < ramp.rows; ++y)
-    for (int x = 0; x < ramp.cols; ++x) ramp.at<uint8_t>(y, x) = uint8_t(x < 50 ? 2 * x + y / 8 : 250 - y);
-  std::vector<cv::Mat> images = {ramp};
-  for (const cv::Size s : {cv::Size(1, 1), cv::Size(3, 2), cv::Size(5, 40), cv::Size(240, 150), cv::Size(33, 17)}) {
-    cv::Mat noise(s, CV_8U);
-    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
-    images.push_back(noise);
-  }
-  cv::Mat sparse(50, 70, CV_8U, cv::Scalar(0));  // mostly 0 with a few 255: the extremes
-  for (int i = 0; i < 200; ++i) sparse.at<uint8_t>(rng.uniform(0, 50), rng.uniform(0, 70)) = 255;
-  images.push_back(sparse);
-  cv::Mat rendered;
-  cv::cvtColor(horizon::render_forward(horizon::CameraModel::from_hfov({240, 150}, 73.3), {12, 3}, 40, {0, 0},
-                                       horizon::SceneParams{}).bgr,
-               rendered, cv::COLOR_BGR2GRAY);
-  images.push_back(rendered);
-  for (const cv::Mat& im : images)
-    for (const int k : {1, 3, 5, 7, 9, 15, 21, 31}) {
-      cv::Mat ours, theirs;
-      horizon::median_blur_u8(im, k, ours, padded);
-      cv::medianBlur(im, theirs, k);
-      EXPECT_EQ(cv::countNonZero(ours != theirs), 0) << im.size() << " window " << k;
-    }
-}
-
-TEST(Processing, AreaDownscaleAgreesWithOpenCvInterArea) {
-  // Our allocation-free area averaging against cv::resize(INTER_AREA): integer ratios (box sums)
-  // and fractional ones (area weights), on noise and on a smooth ramp. ±1 grey level (rounding).
-  cv::RNG rng(11);
-  horizon::DownscaleScratch scratch;
-  const cv::Size cases[][2] = {{{480, 300}, {160, 100}}, {{240, 150}, {160, 100}}, {{1920, 1200}, {160, 100}},
-                               {{333, 207}, {160, 99}},  {{97, 61}, {41, 23}},    {{480, 480}, {160, 160}}};
-  for (auto& c : cases) {
-    cv::Mat noise(c[0], CV_8U), ramp(c[0], CV_8U);
-    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
-    for (int y = 0; y < ramp.rows; ++y)
-      for (int x = 0; x < ramp.cols; ++x) ramp.at<uint8_t>(y, x) = uint8_t((x * 255) / ramp.cols ^ (y & 16));
-    for (const cv::Mat* in : {&noise, &ramp}) {
-      cv::Mat ours, ref;
-      horizon::downscale_area_u8(*in, c[1], ours, scratch);
-      cv::resize(*in, ref, c[1], 0, 0, cv::INTER_AREA);
-      double max_diff = 0;
-      cv::minMaxLoc(cv::abs(cv::Mat_<int>(ours) - cv::Mat_<int>(ref)), nullptr, &max_diff);
-      EXPECT_LE(max_diff, 1.0) << c[0] << " -> " << c[1];
-      EXPECT_NEAR(cv::mean(ours)[0], cv::mean(ref)[0], 0.5) << c[0] << " -> " << c[1];
-    }
-  }
 }

@@ -1,12 +1,12 @@
 // Attitude over time: Gaussian coefficients, the Kalman filter, the gate, gyro fusion, wrap-around.
 #include "horizon/attitude.hpp"
-#include "horizon/sim.hpp"
 #include "horizon/sensor_log.hpp"
+#include "horizon/sim.hpp"
 #include "horizon/tracker.hpp"
+#include "test_util.hpp"
 #include "track/gaussian.hpp"
 #include "track/gyro_ekf.hpp"
 #include "track/kalman.hpp"
-#include "test_util.hpp"
 
 #include <fstream>
 #include <random>
@@ -50,7 +50,10 @@ TEST(Kalman, ConstantRateHasNoLagAndLessNoise) {
     k.update(t, z);
     if (i > 100) {
       const double e = k.angle_deg() - truth;
-      se += e * e; sm += (z - truth) * (z - truth); bias += e; ++cnt;
+      se += e * e;
+      sm += (z - truth) * (z - truth);
+      bias += e;
+      ++cnt;
     }
   }
   EXPECT_LT(std::fabs(bias / cnt), 0.1);
@@ -139,7 +142,7 @@ TEST(Tracker, AltitudeGate) {
   Tracker tr(p);
   EXPECT_FALSE(tr.update(0.0, Attitude{1, 1}, 3.0).has_attitude);  // below 8 m: not trusted
   EXPECT_TRUE(tr.update(0.1, Attitude{1, 1}, 20.0).has_attitude);
-  EXPECT_TRUE(tr.update(0.2, Attitude{1, 1}, -1).has_attitude);    // unknown altitude: trusted
+  EXPECT_TRUE(tr.update(0.2, Attitude{1, 1}, -1).has_attitude);  // unknown altitude: trusted
 }
 
 TEST(Tracker, GyroCarriesTheAttitudeThroughATwoSecondGap) {
@@ -164,11 +167,13 @@ TEST(Tracker, GyroCarriesTheAttitudeThroughATwoSecondGap) {
   for (const auto& t : truth) {
     // The horizon is seen outside the pull-up (2.4 s to 5.6 s includes the ramps).
     const bool seen = t.t_s < 2.5 || t.t_s > 5.5;
-    const auto z = seen ? std::optional<Attitude>(Attitude{t.attitude.roll_deg + n(rng), t.attitude.pitch_deg + n(rng)}) : std::nullopt;
+    const auto z = seen ? std::optional<Attitude>(Attitude{t.attitude.roll_deg + n(rng), t.attitude.pitch_deg + n(rng)})
+                        : std::nullopt;
     const TrackerOutput o = tr.update(t.t_s, z);
     if (!o.has_attitude) ++without;
-    if (!seen) gap_err = std::max({gap_err, std::fabs(wrap_deg_180(o.attitude.roll_deg - t.attitude.roll_deg)),
-                                   std::fabs(o.attitude.pitch_deg - t.attitude.pitch_deg)});
+    if (!seen)
+      gap_err = std::max({gap_err, std::fabs(wrap_deg_180(o.attitude.roll_deg - t.attitude.roll_deg)),
+                          std::fabs(o.attitude.pitch_deg - t.attitude.pitch_deg)});
   }
   EXPECT_EQ(without, 0);
   // Bias 0.4/−0.3/0.2 deg/s, mostly estimated before the gap: 3 s × the residual stays under 1°.
@@ -193,9 +198,7 @@ TEST(Tracker, ImuCsvErrorsNameTheFile) {
   try {
     read_imu_csv((d.path / "bad.csv").string());
     FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.csv: row 3"), std::string::npos) << e.what();
-  }
+  } catch (const Error& e) { EXPECT_NE(std::string(e.what()).find("bad.csv: row 3"), std::string::npos) << e.what(); }
   std::ofstream(d.path / "ok.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m\n0,0.1,0,0,5\n1,0.1,0,0,15\n";
   const ImuLog log = read_imu_csv((d.path / "ok.csv").string());
   EXPECT_EQ(log.samples.size(), 2u);

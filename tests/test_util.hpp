@@ -31,6 +31,14 @@ inline std::filesystem::path shared_dir() {
   return HORIZON_SHARED_DIR;
 }
 
+// 255 on the positive side of `l`, 0 elsewhere (pixel centres tested).
+inline cv::Mat half_plane_mask(cv::Size s, const Line& l) {
+  cv::Mat m(s, CV_8U);
+  for (int y = 0; y < s.height; ++y)
+    for (int x = 0; x < s.width; ++x) m.at<uint8_t>(y, x) = l.signed_distance({double(x), double(y)}) > 0 ? 255 : 0;
+  return m;
+}
+
 struct TempDir {
   std::filesystem::path path;
   explicit TempDir(const std::string& name) {
@@ -40,7 +48,10 @@ struct TempDir {
     std::filesystem::remove_all(path);
     std::filesystem::create_directories(path);
   }
-  ~TempDir() { std::error_code ec; std::filesystem::remove_all(path, ec); }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
 };
 
 }  // namespace horizon::test

@@ -5,8 +5,8 @@
 #include "common.hpp"
 
 #include "horizon/attitude.hpp"
-#include "horizon/tracker.hpp"
 #include "horizon/csv.hpp"
+#include "horizon/tracker.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -37,8 +37,7 @@ double num(const CsvTable& t, size_t row, int c) {
     size_t used = 0;
     const double x = std::stod(v, &used);
     if (used == v.size()) return x;
-  } catch (const std::exception&) {
-  }
+  } catch (const std::exception&) {}
   throw Error(t.path + ": line " + std::to_string(t.line[row]) + ", column " + t.header[size_t(c)] + ": '" + v +
               "' is not a number");
 }
@@ -52,14 +51,27 @@ long frame_index(const CsvTable& t, size_t row, int c) {
   return long(x);
 }
 
-struct Series { std::vector<double> t, ref_roll, ref_pitch, roll[4], pitch[4]; std::vector<bool> has; };  // raw, kalman, gaussian, as written
+struct Series {
+  std::vector<double> t, ref_roll, ref_pitch, roll[4], pitch[4];
+  std::vector<bool> has;
+};  // raw, kalman, gaussian, as written
 
 void stats(const std::vector<double>& e, double& mean, double& var, int& n) {
-  n = 0; mean = 0; var = 0;
-  for (double x : e) if (std::isfinite(x)) { mean += x; ++n; }
-  if (!n) { mean = var = std::nan(""); return; }
+  n = 0;
+  mean = 0;
+  var = 0;
+  for (double x : e)
+    if (std::isfinite(x)) {
+      mean += x;
+      ++n;
+    }
+  if (!n) {
+    mean = var = std::nan("");
+    return;
+  }
   mean /= n;
-  for (double x : e) if (std::isfinite(x)) var += (x - mean) * (x - mean);
+  for (double x : e)
+    if (std::isfinite(x)) var += (x - mean) * (x - mean);
   var /= n;
 }
 
@@ -72,12 +84,22 @@ void plot(const Series& s, const std::string& path) {
     const std::vector<double>& ref = panel == 0 ? s.ref_roll : s.ref_pitch;
     const std::vector<double>* series = panel == 0 ? s.roll : s.pitch;
     double lo = 1e9, hi = -1e9;
-    for (double v : ref) if (std::isfinite(v)) { lo = std::min(lo, v); hi = std::max(hi, v); }
-    for (int k = 0; k < 3; ++k) for (double v : series[k]) if (std::isfinite(v)) { lo = std::min(lo, v); hi = std::max(hi, v); }
+    for (double v : ref)
+      if (std::isfinite(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    for (int k = 0; k < 3; ++k)
+      for (double v : series[k])
+        if (std::isfinite(v)) {
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
     if (hi <= lo) { hi = lo + 1; }
     const int top = pad + panel * (H / 2), bottom = top + H / 2 - 2 * pad + 20;
     auto P = [&](double t, double v) {
-      return cv::Point(pad + int((t - t0) / (t1 - t0) * (W - 2 * pad)), bottom - int((v - lo) / (hi - lo) * (bottom - top)));
+      return cv::Point(pad + int((t - t0) / (t1 - t0) * (W - 2 * pad)),
+                       bottom - int((v - lo) / (hi - lo) * (bottom - top)));
     };
     cv::rectangle(img, {pad, top}, {W - pad, bottom}, {0, 0, 0}, 1);
     char label[96];
@@ -87,10 +109,15 @@ void plot(const Series& s, const std::string& path) {
     auto draw = [&](const std::vector<double>& v, const cv::Scalar& c, bool dots) {
       cv::Point prev(-1, -1);
       for (size_t i = 0; i < v.size(); ++i) {
-        if (!std::isfinite(v[i])) { prev = {-1, -1}; continue; }
+        if (!std::isfinite(v[i])) {
+          prev = {-1, -1};
+          continue;
+        }
         const cv::Point q = P(s.t[i], v[i]);
-        if (dots) cv::circle(img, q, 2, c, cv::FILLED);
-        else if (prev.x >= 0) cv::line(img, prev, q, c, 2, cv::LINE_AA);
+        if (dots)
+          cv::circle(img, q, 2, c, cv::FILLED);
+        else if (prev.x >= 0)
+          cv::line(img, prev, q, c, 2, cv::LINE_AA);
         prev = q;
       }
     };
@@ -110,10 +137,14 @@ struct Columns {
 };
 
 Columns prediction_columns(const CsvTable& p) {
-  Columns c{p.column("frame"), p.column("t_s"), p.column("has_horizon"), p.column("roll_raw_deg"),
+  Columns c{p.column("frame"),         p.column("t_s"),      p.column("has_horizon"), p.column("roll_raw_deg"),
             p.column("pitch_raw_deg"), p.column("roll_deg"), p.column("pitch_deg")};
-  if (c.roll < 0) { c.roll = c.roll_written; c.pitch = c.pitch_written; }
-  if (c.roll < 0 || c.pitch < 0) throw Error(p.path + ": no roll_deg/pitch_deg columns (expected horizon detect output)");
+  if (c.roll < 0) {
+    c.roll = c.roll_written;
+    c.pitch = c.pitch_written;
+  }
+  if (c.roll < 0 || c.pitch < 0)
+    throw Error(p.path + ": no roll_deg/pitch_deg columns (expected horizon detect output)");
   return c;
 }
 
@@ -137,7 +168,10 @@ class ReferenceIndex {
     double best = 1e9;
     long ri = -1;
     for (auto j : {it, it == by_t_.begin() ? it : it - 1})
-      if (j != by_t_.end() && std::fabs(j->first - t) < best) { best = std::fabs(j->first - t); ri = long(j->second); }
+      if (j != by_t_.end() && std::fabs(j->first - t) < best) {
+        best = std::fabs(j->first - t);
+        ri = long(j->second);
+      }
     return best > 0.02 ? -1 : ri;
   }
 
@@ -185,8 +219,10 @@ Series match_and_filter(const CompareArgs& a, const CsvTable& p, const CsvTable&
 
 // Table I's layout: mean and variance of the raw, Kalman and Gaussian errors. Returns the raw σ.
 std::array<double, 2> print_error_table(const Series& s) {
-  std::printf("| Attitude | Mean of raw error (°) | Variance of raw error (°²) | Mean of Kalman error (°) | "
-              "Variance of Kalman error (°²) | Mean of Gaussian error (°) | Variance of Gaussian error (°²) | frames raw/Kalman/Gaussian |\n");
+  std::printf(
+      "| Attitude | Mean of raw error (°) | Variance of raw error (°²) | Mean of Kalman error (°) | "
+      "Variance of Kalman error (°²) | Mean of Gaussian error (°) | Variance of Gaussian error (°²) | frames "
+      "raw/Kalman/Gaussian |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   std::array<double, 2> raw_sigma{0, 0};
   for (int angle = 0; angle < 2; ++angle) {
@@ -200,8 +236,8 @@ std::array<double, 2> print_error_table(const Series& s) {
       stats(e, mean[k], var[k], n[k]);
     }
     raw_sigma[size_t(angle)] = std::sqrt(var[0]);
-    std::printf("| %s | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %d/%d/%d |\n", angle == 0 ? "Roll" : "Pitch", mean[0], var[0],
-                mean[1], var[1], mean[2], var[2], n[0], n[1], n[2]);
+    std::printf("| %s | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %d/%d/%d |\n", angle == 0 ? "Roll" : "Pitch", mean[0],
+                var[0], mean[1], var[1], mean[2], var[2], n[0], n[1], n[2]);
   }
   return raw_sigma;
 }
@@ -214,14 +250,19 @@ void print_as_written(const Series& s, const std::string& pred) {
   for (size_t i = 0; i < s.t.size(); ++i) {
     er.push_back(wrap_deg_180(s.roll[3][i] - s.ref_roll[i]));
     ep.push_back(s.pitch[3][i] - s.ref_pitch[i]);
-    if (!std::isfinite(s.roll[3][i])) ++without;
-    else if (!s.has[i]) { ++gap_n; gap_max = std::max({gap_max, std::fabs(er.back()), std::fabs(ep.back())}); }
+    if (!std::isfinite(s.roll[3][i]))
+      ++without;
+    else if (!s.has[i]) {
+      ++gap_n;
+      gap_max = std::max({gap_max, std::fabs(er.back()), std::fabs(ep.back())});
+    }
   }
   stats(er, mr, vr, nr);
   stats(ep, mp, vp, np);
-  std::printf("as written in %s (roll_deg, pitch_deg): roll mean %.4f° var %.4f°², pitch mean %.4f° var %.4f°²; "
-              "%d frames without attitude; %d frames without horizon, max error there %.3f°\n",
-              pred.c_str(), mr, vr, mp, vp, without, gap_n, gap_max);
+  std::printf(
+      "as written in %s (roll_deg, pitch_deg): roll mean %.4f° var %.4f°², pitch mean %.4f° var %.4f°²; "
+      "%d frames without attitude; %d frames without horizon, max error there %.3f°\n",
+      pred.c_str(), mr, vr, mp, vp, without, gap_n, gap_max);
 }
 
 // The error variance per angle of the raw detections replayed through a tracker.
@@ -248,15 +289,18 @@ std::array<double, 2> replay_variance(const Series& s, const TrackerParams& tp) 
 
 // Per angle, the value among `values` (set on both angles by `set`) with the least variance.
 template <typename Set>
-void sweep(const Series& s, const TrackerParams& base, const std::vector<double>& values, const Set& set, double best[2],
-           double best_var[2]) {
+void sweep(const Series& s, const TrackerParams& base, const std::vector<double>& values, const Set& set,
+           double best[2], double best_var[2]) {
   best_var[0] = best_var[1] = 1e300;
   for (const double value : values) {
     TrackerParams tp = base;
     set(tp.kalman, value);
     const std::array<double, 2> v = replay_variance(s, tp);
     for (int angle = 0; angle < 2; ++angle)
-      if (v[size_t(angle)] < best_var[angle]) { best_var[angle] = v[size_t(angle)]; best[angle] = value; }
+      if (v[size_t(angle)] < best_var[angle]) {
+        best_var[angle] = v[size_t(angle)];
+        best[angle] = value;
+      }
   }
 }
 
@@ -273,19 +317,23 @@ void print_noise_choice(const Series& s, const TrackerParams& kp, const std::arr
   std::vector<double> q_grid;
   for (int step = 0; step <= 16; ++step) q_grid.push_back(std::pow(10.0, 2.0 + step / 4.0));
   double best_q[2] = {0, 0}, best_var[2];
-  sweep(s, replay, q_grid, [](KalmanParams& k, double q) { k.roll_jerk_psd = k.pitch_jerk_psd = q; }, best_q, best_var);
-  std::printf("process noise with the least Kalman error variance on this run (at the raw sigma): "
-              "--jerk-psd-roll %.3g --jerk-psd-pitch %.3g (variance %.4f, %.4f deg²)\n",
-              best_q[0], best_q[1], best_var[0], best_var[1]);
+  sweep(
+      s, replay, q_grid, [](KalmanParams& k, double q) { k.roll_jerk_psd = k.pitch_jerk_psd = q; }, best_q, best_var);
+  std::printf(
+      "process noise with the least Kalman error variance on this run (at the raw sigma): "
+      "--jerk-psd-roll %.3g --jerk-psd-pitch %.3g (variance %.4f, %.4f deg²)\n",
+      best_q[0], best_q[1], best_var[0], best_var[1]);
   replay.kalman.roll_jerk_psd = best_q[0];
   replay.kalman.pitch_jerk_psd = best_q[1];
   double best_accel[2] = {0, 0}, best_accel_var[2];
-  sweep(s, replay, {3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 3000.0},
-        [](KalmanParams& k, double sigma) { k.roll_init_accel_sigma_deg_s2 = k.pitch_init_accel_sigma_deg_s2 = sigma; },
-        best_accel, best_accel_var);
-  std::printf("initial acceleration prior with the least variance at that process noise: "
-              "--init-accel-sigma-roll %.3g --init-accel-sigma-pitch %.3g (variance %.4f, %.4f deg²)\n",
-              best_accel[0], best_accel[1], best_accel_var[0], best_accel_var[1]);
+  sweep(
+      s, replay, {3.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 3000.0},
+      [](KalmanParams& k, double sigma) { k.roll_init_accel_sigma_deg_s2 = k.pitch_init_accel_sigma_deg_s2 = sigma; },
+      best_accel, best_accel_var);
+  std::printf(
+      "initial acceleration prior with the least variance at that process noise: "
+      "--init-accel-sigma-roll %.3g --init-accel-sigma-pitch %.3g (variance %.4f, %.4f deg²)\n",
+      best_accel[0], best_accel[1], best_accel_var[0], best_accel_var[1]);
 }
 
 int run_compare(const CompareArgs& a) {
@@ -300,8 +348,9 @@ int run_compare(const CompareArgs& a) {
   std::printf("horizon compare %s against %s (%zu matched frames)\n", a.pred.c_str(), a.ref.c_str(), s.t.size());
   const std::array<double, 2> raw_sigma = print_error_table(s);
   if (p.column("roll_raw_deg") >= 0) print_as_written(s, a.pred);  // the file was filtered: its own columns too
-  std::printf("raw error sigma: roll %.4f°, pitch %.4f° (the Kalman measurement noise: --meas-sigma-roll/--meas-sigma-pitch)\n",
-              raw_sigma[0], raw_sigma[1]);
+  std::printf(
+      "raw error sigma: roll %.4f°, pitch %.4f° (the Kalman measurement noise: --meas-sigma-roll/--meas-sigma-pitch)\n",
+      raw_sigma[0], raw_sigma[1]);
   print_noise_choice(s, kp, raw_sigma);
   plot(s, a.plot);
   std::printf("plot: %s\n", a.plot.c_str());
@@ -311,9 +360,11 @@ int run_compare(const CompareArgs& a) {
 
 Runner add_compare(CLI::App& app) {
   auto a = std::make_shared<CompareArgs>();
-  CLI::App* c = app.add_subcommand("compare", "Raw, Kalman and Gaussian errors against a reference attitude (Table I, Fig. 13)");
+  CLI::App* c =
+      app.add_subcommand("compare", "Raw, Kalman and Gaussian errors against a reference attitude (Table I, Fig. 13)");
   c->add_option("pred", a->pred, "horizon detect output (CSV)")->required();
-  c->add_option("reference", a->ref, "Reference attitude CSV with roll_deg,pitch_deg and frame or t_s (e.g. truth.csv)")->required();
+  c->add_option("reference", a->ref, "Reference attitude CSV with roll_deg,pitch_deg and frame or t_s (e.g. truth.csv)")
+      ->required();
   c->add_option("--plot", a->plot, "PNG plot of the three against the reference")->capture_default_str();
   c->add_option("--fps", a->fps, "Frame rate when the prediction has no t_s");
   add_kalman_options(c, a->kalman, "");

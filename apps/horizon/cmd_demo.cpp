@@ -5,9 +5,9 @@
 
 #include "horizon/eval.hpp"
 #include "horizon/frame_source.hpp"
-#include "horizon/writer.hpp"
 #include "horizon/overlay.hpp"
 #include "horizon/sim.hpp"
+#include "horizon/writer.hpp"
 
 #include <opencv2/videoio.hpp>
 
@@ -72,7 +72,8 @@ int run_demo(const DemoArgs& a) {
     ms.push_back(r.ms);
     if (vw.isOpened()) {
       char cap[96];
-      std::snprintf(cap, sizeof cap, "truth roll %.1f pitch %.1f", truth[i].attitude.roll_deg, truth[i].attitude.pitch_deg);
+      std::snprintf(cap, sizeof cap, "truth roll %.1f pitch %.1f", truth[i].attitude.roll_deg,
+                    truth[i].attitude.pitch_deg);
       vw.write(draw_overlay(fr.bgr, r, cap));
     }
     progress.update(int(i) + 1, int(truth.size()));
@@ -84,7 +85,8 @@ int run_demo(const DemoArgs& a) {
   std::printf("  roll  error: RMSE %.3f°  bias %+.3f°  max %.3f°\n", st.roll_rmse, st.roll_bias, st.roll_max);
   std::printf("  pitch error: RMSE %.3f°  bias %+.3f°  max %.3f°\n", st.pitch_rmse, st.pitch_bias, st.pitch_max);
   std::printf("  detection time: median %.3f ms\n", median_of(ms));
-  std::printf("  attitude CSV: %s\n  overlay video: %s\n", csv.c_str(), vw.isOpened() ? video.c_str() : "(not written: no encoder)");
+  std::printf("  attitude CSV: %s\n  overlay video: %s\n", csv.c_str(),
+              vw.isOpened() ? video.c_str() : "(not written: no encoder)");
   return detected == int(truth.size()) ? 0 : 1;
 }
 }  // namespace

@@ -3,10 +3,10 @@
 #include "common.hpp"
 
 #include "horizon/frame_source.hpp"
-#include "horizon/writer.hpp"
 #include "horizon/overlay.hpp"
 #include "horizon/sensor_log.hpp"
 #include "horizon/tracker.hpp"
+#include "horizon/writer.hpp"
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -133,9 +133,7 @@ class ParallelBatches {
     try {
       results_[i] = std::make_unique<FrameResult>(pipe.process(fr.bgr));
       if (!a_.overlay_dir.empty()) write_overlay(a_, fr, *results_[i]);
-    } catch (const Error& e) {
-      errors_[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what();
-    }
+    } catch (const Error& e) { errors_[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what(); }
     if (!fr.file.empty()) fr.bgr.release();  // a decoded image file is not recycled: free it now
   }
 
@@ -149,8 +147,7 @@ class ParallelBatches {
   std::vector<std::string> errors_;
 };
 
-int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, int threads,
-                 int& n) {
+int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, int threads, int& n) {
   source.set_lazy_images(true);
   cv::setNumThreads(1);  // the parallelism is across frames; OpenCV's own pool would oversubscribe
   ParallelBatches batches(a, threads);
@@ -195,8 +192,8 @@ Sequence make_sequence(const DetectArgs& a) {
 
 // One frame of a sequence: detected with the tracker's prediction as the prior, then filtered.
 // roll_deg, pitch_deg (contract columns 7, 8) become the filtered values, and the raw ones follow.
-std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame& f,
-                                     std::unique_ptr<FrameResult>& r, std::string& error) {
+std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame& f, std::unique_ptr<FrameResult>& r,
+                                     std::string& error) {
   error = f.error;
   if (seq && error.empty() && f.t_s < 0)
     error = f.source + ": no timestamps for the filter (give --fps for folders and image lists)";
@@ -204,9 +201,7 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
     try {
       const std::optional<Attitude> pred = seq ? seq->tracker->predict(f.t_s) : std::nullopt;
       r = std::make_unique<FrameResult>(pipe.process(f.bgr, pred ? &*pred : nullptr));
-    } catch (const Error& e) {
-      error = f.source + " frame " + std::to_string(f.index) + ": " + e.what();
-    }
+    } catch (const Error& e) { error = f.source + " frame " + std::to_string(f.index) + ": " + e.what(); }
   }
   auto v = contract_values(f, r.get());
   if (seq) {
@@ -227,8 +222,8 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
 }
 
 // Frames in order on this thread (a filter needs them so), decoding overlapped by a reader thread.
-int run_sequential(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress,
-                   Sequence* seq, int& n) {
+int run_sequential(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, Sequence* seq,
+                   int& n) {
   Pipeline pipe(make_pipeline_options(a.common));
   PrefetchedFrames frames(source);
   Frame f;
@@ -293,8 +288,10 @@ Runner add_detect(CLI::App& app) {
       ->transform(CLI::CheckedTransformer(std::map<std::string, Filter>{
           {"none", Filter::kNone}, {"gaussian", Filter::kGaussian}, {"kalman", Filter::kKalman}}))
       ->default_str("none");
-  c->add_option("--imu", args->imu_file, "Gyro log t_s,gx_rad_s,gy_rad_s,gz_rad_s (body rates) to fuse (needs --filter kalman)");
-  c->add_option("--telemetry", args->telemetry_file, "CSV with t_s and altitude_m: detections below 8 m are not trusted");
+  c->add_option("--imu", args->imu_file,
+                "Gyro log t_s,gx_rad_s,gy_rad_s,gz_rad_s (body rates) to fuse (needs --filter kalman)");
+  c->add_option("--telemetry", args->telemetry_file,
+                "CSV with t_s and altitude_m: detections below 8 m are not trusted");
   add_kalman_options(c, args->kalman, "from horizon compare");
   add_common_options(c, args->common);
   return [args] { return run_detect(*args); };

@@ -26,8 +26,9 @@ int run_enhance(const EnhanceArgs& a) {
   FrameSource src(a.inputs);
   Frame f;
   int failed = 0, n = 0;
-  std::printf("file,entropy_before,entropy_after,rms_contrast_before,rms_contrast_after,"
-              "avg_gradient_before,avg_gradient_after,atmospheric_light_bgr,mean_transmission,ms,out\n");
+  std::printf(
+      "file,entropy_before,entropy_after,rms_contrast_before,rms_contrast_after,"
+      "avg_gradient_before,avg_gradient_after,atmospheric_light_bgr,mean_transmission,ms,out\n");
   while (src.next(f)) {
     ++n;
     if (!f.error.empty()) {

@@ -4,8 +4,8 @@
 #include "common.hpp"
 
 #include "horizon/eval.hpp"
-#include "horizon/image.hpp"
 #include "horizon/frame_source.hpp"
+#include "horizon/image.hpp"
 #include "horizon/overlay.hpp"
 #include "horizon/sim.hpp"
 
@@ -42,8 +42,12 @@ void print_attitude(const char* name, const AttitudeErrorStats& s) {
 
 nlohmann::json stats_json(const AttitudeErrorStats& s) {
   return {{"n", s.n},
-          {"roll_rmse_deg", num(s.roll_rmse)}, {"roll_bias_deg", num(s.roll_bias)}, {"roll_max_deg", num(s.roll_max)},
-          {"pitch_rmse_deg", num(s.pitch_rmse)}, {"pitch_bias_deg", num(s.pitch_bias)}, {"pitch_max_deg", num(s.pitch_max)}};
+          {"roll_rmse_deg", num(s.roll_rmse)},
+          {"roll_bias_deg", num(s.roll_bias)},
+          {"roll_max_deg", num(s.roll_max)},
+          {"pitch_rmse_deg", num(s.pitch_rmse)},
+          {"pitch_bias_deg", num(s.pitch_bias)},
+          {"pitch_max_deg", num(s.pitch_max)}};
 }
 
 void print_report(const EvalArgs& a, const EvalSummary& s) {
@@ -66,12 +70,20 @@ nlohmann::json summary_json(const EvalArgs& a, const EvalSummary& s) {
   j["method"] = method_name(a.common.method);
   j["preset"] = preset_name(a.common.preset);
   j["dehaze"] = a.common.dehaze;
-  j["summary"] = {{"frames", s.frames}, {"pass_rate", num(s.pass_rate)}, {"mean_angle_deg", num(s.mean_angle_deg)},
-                  {"median_angle_deg", num(s.median_angle_deg)}, {"mean_rho_px", num(s.mean_rho_px)},
-                  {"mean_rho_rel", num(s.mean_rho_rel)}, {"hlw_auc", num(s.hlw_auc)}, {"mean_iou", num(s.mean_iou)},
+  j["summary"] = {{"frames", s.frames},
+                  {"pass_rate", num(s.pass_rate)},
+                  {"mean_angle_deg", num(s.mean_angle_deg)},
+                  {"median_angle_deg", num(s.median_angle_deg)},
+                  {"mean_rho_px", num(s.mean_rho_px)},
+                  {"mean_rho_rel", num(s.mean_rho_rel)},
+                  {"hlw_auc", num(s.hlw_auc)},
+                  {"mean_iou", num(s.mean_iou)},
                   {"confusion", {{"tp", s.tp}, {"fn", s.fn}, {"fp", s.fp}, {"tn", s.tn}}},
-                  {"confident_wrong", s.confident_wrong}, {"decode_errors", s.decode_errors},
-                  {"ms_mean", num(s.ms_mean)}, {"ms_median", num(s.ms_median)}, {"ms_p90", num(s.ms_p90)}};
+                  {"confident_wrong", s.confident_wrong},
+                  {"decode_errors", s.decode_errors},
+                  {"ms_mean", num(s.ms_mean)},
+                  {"ms_median", num(s.ms_median)},
+                  {"ms_p90", num(s.ms_p90)}};
   return j;
 }
 
@@ -103,7 +115,10 @@ void attitude_against_truth(const EvalArgs& a, const std::vector<FrameEval>& fra
       const auto a1 = attitude_error_stats(pin_by_roll[bin]), a2 = attitude_error_stats(v);
       std::printf("    |roll| %2d-%2d°: n=%3d  pinhole %.3f°  paper %.3f° (bias %+.3f°)\n", bin * 15, bin * 15 + 15,
                   a2.n, a1.pitch_rmse, a2.pitch_rmse, a2.pitch_bias);
-      bins.push_back({{"roll_from_deg", bin * 15}, {"roll_to_deg", bin * 15 + 15}, {"pinhole", stats_json(a1)}, {"paper", stats_json(a2)}});
+      bins.push_back({{"roll_from_deg", bin * 15},
+                      {"roll_to_deg", bin * 15 + 15},
+                      {"pinhole", stats_json(a1)},
+                      {"paper", stats_json(a2)}});
     }
     j["attitude"] = {{"pinhole", stats_json(sp)}, {"paper", stats_json(sq)}, {"paper_by_roll", bins}};
   }
@@ -112,10 +127,18 @@ void attitude_against_truth(const EvalArgs& a, const std::vector<FrameEval>& fra
 nlohmann::json per_frame_json(const std::vector<FrameEval>& frames) {
   nlohmann::json per = nlohmann::json::array();
   for (const auto& f : frames) {
-    per.push_back({{"filename", f.filename}, {"truth_has", f.truth_has}, {"predicted_has", f.predicted_has},
-                   {"angle_deg", num(f.err.angle_deg)}, {"rho_px", num(f.err.rho_px)}, {"hlw", num(f.err.hlw)},
-                   {"pass", f.err.pass}, {"iou", num(f.iou)}, {"confidence", f.confidence}, {"ms", f.ms},
-                   {"reason", f.reason}, {"error", f.error}});
+    per.push_back({{"filename", f.filename},
+                   {"truth_has", f.truth_has},
+                   {"predicted_has", f.predicted_has},
+                   {"angle_deg", num(f.err.angle_deg)},
+                   {"rho_px", num(f.err.rho_px)},
+                   {"hlw", num(f.err.hlw)},
+                   {"pass", f.err.pass},
+                   {"iou", num(f.iou)},
+                   {"confidence", f.confidence},
+                   {"ms", f.ms},
+                   {"reason", f.reason},
+                   {"error", f.error}});
   }
   return per;
 }
@@ -123,7 +146,8 @@ nlohmann::json per_frame_json(const std::vector<FrameEval>& frames) {
 // The worst frames with overlays: failures first, then by HLW error.
 void draw_worst(const EvalArgs& a, const std::vector<FrameEval>& frames, const std::string& out_dir) {
   std::vector<const FrameEval*> order;
-  for (const auto& f : frames) if (f.truth_has || f.predicted_has) order.push_back(&f);
+  for (const auto& f : frames)
+    if (f.truth_has || f.predicted_has) order.push_back(&f);
   auto badness = [](const FrameEval* f) {
     if (!f->error.empty()) return 1e9;
     if (f->truth_has != f->predicted_has) return 1e8;
@@ -145,7 +169,8 @@ void draw_worst(const EvalArgs& a, const std::vector<FrameEval>& frames, const s
     cv::Mat ov = draw_overlay(img, f.result, "truth in red");
     cv::Point2d p1, p2;
     auto it = label_of.find(f.filename);
-    if (it != label_of.end() && it->second.has_horizon && clip_to_image(it->second.line(img.size()), img.size(), p1, p2))
+    if (it != label_of.end() && it->second.has_horizon &&
+        clip_to_image(it->second.line(img.size()), img.size(), p1, p2))
       cv::line(ov, cv::Point(int(p1.x), int(p1.y)), cv::Point(int(p2.x), int(p2.y)), {0, 0, 255}, 1, cv::LINE_AA);
     cv::imwrite((wdir / (fs::path(f.filename).stem().string() + ".png")).string(), ov);
   }
@@ -187,8 +212,10 @@ Runner add_eval(CLI::App& app) {
   c->add_option("--out,-o", args->out_dir, "Folder for eval.json and the worst frames' overlays (default out/eval)");
   c->add_option("--worst", args->worst, "How many worst frames to list and draw")->capture_default_str();
   c->add_option("--blue-sky", args->blue_sky,
-                 "Only frames where at least this fraction of the labelled sky is blue by the second paper's rule (H in [0.5, 0.7], S >= 0.3)");
-  c->add_option("--row", args->row_label, "Print only one Markdown table row with this label (pass, angle, AUC, time, confident wrong)");
+                "Only frames where at least this fraction of the labelled sky is blue by the second paper's rule (H in "
+                "[0.5, 0.7], S >= 0.3)");
+  c->add_option("--row", args->row_label,
+                "Print only one Markdown table row with this label (pass, angle, AUC, time, confident wrong)");
   add_common_options(c, args->common);
   return [args] { return run_eval(*args); };
 }

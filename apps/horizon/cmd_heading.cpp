@@ -1,17 +1,17 @@
 // horizon heading : polarized-light heading with tilt compensation (seed 001, Sections 3–4).
 #include "commands.hpp"
 
-#include "horizon/polar.hpp"
 #include "horizon/csv.hpp"
+#include "horizon/polar.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <chrono>
-#include <iostream>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -40,7 +40,8 @@ struct Row {
 
 HeadingResult solve(const HeadingArgs& a, const Row& r, double& ms) {
   if (r.time.empty()) throw Error("missing time (--time or a time_utc column)");
-  if (!std::isfinite(r.lat) || !std::isfinite(r.lon)) throw Error("missing place (--lat and --lon, or lat_deg/lon_deg columns)");
+  if (!std::isfinite(r.lat) || !std::isfinite(r.lon))
+    throw Error("missing place (--lat and --lon, or lat_deg/lon_deg columns)");
   if (!std::isfinite(r.roll) || !std::isfinite(r.pitch)) throw Error("roll and pitch must be finite");
   Observer o;
   o.lat_deg = r.lat;
@@ -70,8 +71,10 @@ HeadingResult solve(const HeadingArgs& a, const Row& r, double& ms) {
   }
   // ms: Stokes analysis and the fit, decoding and the camera file excluded.
   const auto t0 = std::chrono::steady_clock::now();
-  if (!r.mosaic.empty()) st = stokes_from_mosaic(first);
-  else st = stokes_from_four(first, others[0], others[1], others[2]);
+  if (!r.mosaic.empty())
+    st = stokes_from_mosaic(first);
+  else
+    st = stokes_from_four(first, others[0], others[1], others[2]);
   const HeadingResult h = estimate_heading(st, cam, sun, Attitude{r.roll, r.pitch});
   ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return h;
@@ -90,7 +93,8 @@ int run_single(const HeadingArgs& a) {
   std::printf("heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual_deg,ms,reason\n");
   std::printf("%s,%s,%.4f,%.4f,%s,%s,%.3f,%s\n", h.has_heading ? f3(h.heading_deg).c_str() : "",
               h.has_heading ? f3(h.heading_uncompensated_deg).c_str() : "", h.sun.azimuth_deg, h.sun.elevation_deg,
-              h.has_heading ? f3(h.dop).c_str() : "", h.has_heading ? f3(h.residual_deg).c_str() : "", ms, h.reason.c_str());
+              h.has_heading ? f3(h.dop).c_str() : "", h.has_heading ? f3(h.residual_deg).c_str() : "", ms,
+              h.reason.c_str());
   if (!h.has_heading) std::fprintf(stderr, "horizon heading: no heading: %s\n", h.reason.c_str());
   return h.has_heading ? 0 : 1;
 }
@@ -101,9 +105,9 @@ struct BatchColumns {
 };
 
 BatchColumns batch_columns(const CsvTable& t) {
-  const BatchColumns c{t.column("i0"), t.column("i45"), t.column("i90"), t.column("i135"), t.column("mosaic"),
-                       t.column("time_utc"), t.column("lat_deg"), t.column("lon_deg"), t.column("roll_deg"),
-                       t.column("pitch_deg")};
+  const BatchColumns c{t.column("i0"),       t.column("i45"),      t.column("i90"),     t.column("i135"),
+                       t.column("mosaic"),   t.column("time_utc"), t.column("lat_deg"), t.column("lon_deg"),
+                       t.column("roll_deg"), t.column("pitch_deg")};
   if ((c.mosaic < 0 && (c.i0 < 0 || c.i45 < 0 || c.i90 < 0 || c.i135 < 0)) || c.time < 0 || c.lat < 0 || c.lon < 0)
     throw Error(t.path + ": expected columns i0,i45,i90,i135 (or mosaic),time_utc,lat_deg,lon_deg,roll_deg,pitch_deg");
   return c;
@@ -122,13 +126,20 @@ Row batch_row(const CsvTable& t, size_t i, const BatchColumns& c, const fs::path
       size_t used = 0;
       const double x = std::stod(v, &used);
       if (used == v.size()) return x;
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
     throw Error(t.path + ": line " + std::to_string(t.line[i]) + ", column " + t.header[size_t(col)] + ": '" + v +
                 "' is not a number");
   };
-  return Row{path(c.i0), path(c.i45), path(c.i90), path(c.i135), path(c.mosaic), t.cell(i, c.time),
-             number(c.lat, std::nan("")), number(c.lon, std::nan("")), number(c.roll, 0.0), number(c.pitch, 0.0)};
+  return Row{path(c.i0),
+             path(c.i45),
+             path(c.i90),
+             path(c.i135),
+             path(c.mosaic),
+             t.cell(i, c.time),
+             number(c.lat, std::nan("")),
+             number(c.lon, std::nan("")),
+             number(c.roll, 0.0),
+             number(c.pitch, 0.0)};
 }
 
 // RMSE against simulate --sky's truth.csv, compensated and not.
@@ -174,8 +185,12 @@ int run_batch(const HeadingArgs& a) {
            << (h.has_heading ? f3(h.heading_uncompensated_deg) : "") << ',' << f3(h.sun.azimuth_deg) << ','
            << f3(h.sun.elevation_deg) << ',' << (h.has_heading ? f3(h.dop) : "") << ','
            << (h.has_heading ? f3(h.residual_deg) : "") << ',' << f3(ms) << ',' << h.reason << '\n';
-      if (!h.has_heading) { ++failed; std::fprintf(stderr, "horizon heading: row %d: %s\n", row, h.reason.c_str()); }
-      got.emplace_back(h.has_heading ? h.heading_deg : std::nan(""), h.has_heading ? h.heading_uncompensated_deg : std::nan(""));
+      if (!h.has_heading) {
+        ++failed;
+        std::fprintf(stderr, "horizon heading: row %d: %s\n", row, h.reason.c_str());
+      }
+      got.emplace_back(h.has_heading ? h.heading_deg : std::nan(""),
+                       h.has_heading ? h.heading_uncompensated_deg : std::nan(""));
     } catch (const Error& e) {
       ++failed;
       std::fprintf(stderr, "horizon heading: row %d: %s\n", row, e.what());
@@ -207,11 +222,14 @@ Runner add_heading(CLI::App& app) {
   c->add_option("--roll", a->roll, "Roll from the horizon, degrees")->capture_default_str();
   c->add_option("--pitch", a->pitch, "Pitch from the horizon, degrees")->capture_default_str();
   c->add_option("--camera", a->camera_file, "Sky camera: ROS camera_info or Kalibr camchain YAML");
-  c->add_option("--hfov", a->hfov, "Sky camera horizontal field of view without --camera, degrees")->capture_default_str();
+  c->add_option("--hfov", a->hfov, "Sky camera horizontal field of view without --camera, degrees")
+      ->capture_default_str();
   c->add_option("--height", a->height, "Height above the ellipsoid, m")->capture_default_str();
   c->add_option("--pressure", a->pressure, "Air pressure for refraction, hPa")->capture_default_str();
   c->add_option("--temperature", a->temperature, "Air temperature for refraction, °C")->capture_default_str();
-  c->add_option("--sun", a->sun_model, "Sun model: erfa (default) or paper")->check(CLI::IsMember({"erfa", "paper"}))->capture_default_str();
+  c->add_option("--sun", a->sun_model, "Sun model: erfa (default) or paper")
+      ->check(CLI::IsMember({"erfa", "paper"}))
+      ->capture_default_str();
   c->add_option("--batch", a->batch, "CSV: i0,i45,i90,i135 (or mosaic),time_utc,lat_deg,lon_deg,roll_deg,pitch_deg");
   c->add_option("--out,-o", a->out, "Batch output CSV (- = stdout)")->capture_default_str();
   c->add_option("--truth", a->truth, "With --batch: truth.csv of horizon simulate --sky; prints the heading RMSE");
@@ -225,7 +243,8 @@ namespace horizon::cli {
 namespace {
 struct SunArgs {
   std::string time;
-  double lat = std::nan(""), lon = std::nan(""), height = 0, pressure = 1013.25, temperature = 15, delta_t = std::nan("");
+  double lat = std::nan(""), lon = std::nan(""), height = 0, pressure = 1013.25, temperature = 15,
+         delta_t = std::nan("");
 };
 }  // namespace
 

@@ -36,8 +36,10 @@ int run_simulate(SimArgs a) {
     so.sky.dop_noise = a.dop_noise;
     if (a.width != 480 || a.height != 300) so.size = {a.width, a.height};
     simulate_sky_batch(a.out, so);
-    std::printf("horizon simulate --sky: %d rows in %s: batch.csv (the input of horizon heading --batch), truth.csv, "
-                "camera.yaml, images/\n", so.rows, a.out.c_str());
+    std::printf(
+        "horizon simulate --sky: %d rows in %s: batch.csv (the input of horizon heading --batch), truth.csv, "
+        "camera.yaml, images/\n",
+        so.rows, a.out.c_str());
     return 0;
   }
   if (a.flight) {
@@ -51,15 +53,19 @@ int run_simulate(SimArgs a) {
     const auto rows = simulate_flight(a.out, a.f, a.o);
     int with = 0;
     for (auto& r : rows) with += r.has_horizon;
-    std::printf("horizon simulate --flight: %zu frames at %.0f fps (%d with a horizon) in %s: images/, masks/sky/, "
-                "label.csv, truth.csv, imu.csv, camera.yaml\n", rows.size(), a.o.fps, with, a.out.c_str());
+    std::printf(
+        "horizon simulate --flight: %zu frames at %.0f fps (%d with a horizon) in %s: images/, masks/sky/, "
+        "label.csv, truth.csv, imu.csv, camera.yaml\n",
+        rows.size(), a.o.fps, with, a.out.c_str());
     return 0;
   }
   const auto rows = simulate_dataset(a.out, a.o);
   int with = 0;
   for (auto& r : rows) with += r.has_horizon;
-  std::printf("horizon simulate: %zu frames (%d with a horizon) in %s: images/, masks/sky/, label.csv, truth.csv, camera.yaml\n",
-              rows.size(), with, a.out.c_str());
+  std::printf(
+      "horizon simulate: %zu frames (%d with a horizon) in %s: images/, masks/sky/, label.csv, truth.csv, "
+      "camera.yaml\n",
+      rows.size(), with, a.out.c_str());
   return 0;
 }
 }  // namespace
@@ -81,23 +87,31 @@ Runner add_simulate(CLI::App& app) {
   c->add_option("--noise", a->o.scene.noise_sigma, "Sensor noise sigma, grey levels")->capture_default_str();
   c->add_option("--brightness", a->o.scene.brightness, "Exposure factor (< 1 = low light)")->capture_default_str();
   c->add_flag("--overcast", a->o.scene.overcast, "Grey sky without blue");
-  c->add_flag("--sky", a->sky, "Polarizer images of a Rayleigh sky for horizon heading (size 320x256 unless --width/--height)");
+  c->add_flag("--sky", a->sky,
+              "Polarizer images of a Rayleigh sky for horizon heading (size 320x256 unless --width/--height)");
   c->add_flag("--mosaic", a->mosaic, "With --sky: write IMX250MZR mosaics instead of four images");
-  c->add_option("--max-tilt", a->max_tilt, "With --sky: roll and pitch uniform in ±this, degrees")->capture_default_str();
+  c->add_option("--max-tilt", a->max_tilt, "With --sky: roll and pitch uniform in ±this, degrees")
+      ->capture_default_str();
   c->add_option("--dop-noise", a->dop_noise, "With --sky: DoP noise")->capture_default_str();
-  c->add_flag("--flight", a->flight, "A continuous flight (smooth manoeuvres, turbulence, gyro log) instead of random attitudes");
+  c->add_flag("--flight", a->flight,
+              "A continuous flight (smooth manoeuvres, turbulence, gyro log) instead of random attitudes");
   c->add_option("--fps", a->o.fps, "Frame rate of the flight")->capture_default_str();
   c->add_option("--turbulence", a->f.turbulence_deg, "Turbulence RMS per angle, degrees")->capture_default_str();
   c->add_option("--turbulence-band", a->turbulence_band, "Turbulence frequency band LO,HI in Hz")
       ->delimiter(',')
       ->expected(2)
       ->capture_default_str();
-  c->add_option("--roll-amplitude", a->f.roll_amplitude_deg, "Manoeuvre roll amplitude, degrees")->capture_default_str();
-  c->add_option("--pitch-amplitude", a->f.pitch_amplitude_deg, "Manoeuvre pitch amplitude, degrees")->capture_default_str();
+  c->add_option("--roll-amplitude", a->f.roll_amplitude_deg, "Manoeuvre roll amplitude, degrees")
+      ->capture_default_str();
+  c->add_option("--pitch-amplitude", a->f.pitch_amplitude_deg, "Manoeuvre pitch amplitude, degrees")
+      ->capture_default_str();
   c->add_option("--gap", a->gaps, "Start time (s) of a stretch without horizon (a pull-up); repeatable");
   c->add_option("--gap-duration", a->gap_s, "Duration of each stretch, s")->capture_default_str();
-  c->add_option("--gap-pitch", a->gap_pitch, "Pitch added during a stretch, degrees (negative: a dive)")->capture_default_str();
-  c->add_option("--camera-jitter", a->f.camera_jitter_deg, "Camera vibration sigma per axis per frame, degrees (flight)")->capture_default_str();
+  c->add_option("--gap-pitch", a->gap_pitch, "Pitch added during a stretch, degrees (negative: a dive)")
+      ->capture_default_str();
+  c->add_option("--camera-jitter", a->f.camera_jitter_deg,
+                "Camera vibration sigma per axis per frame, degrees (flight)")
+      ->capture_default_str();
   c->add_option("--imu-rate", a->f.imu_rate_hz, "Gyro log rate, Hz")->capture_default_str();
   c->add_option("--gyro-noise", a->f.gyro_noise_deg_s, "Gyro noise sigma, deg/s")->capture_default_str();
   return [a] { return run_simulate(*a); };

@@ -1,9 +1,9 @@
 #include "common.hpp"
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <unistd.h>
 
 namespace horizon::cli {
 
@@ -25,12 +25,14 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
       ->transform(enum_names({Preset::kDefault, Preset::kPaper}, preset_name))
       ->default_str(preset_name(a.preset));
   app->add_option("--camera", a.camera_file, "ROS camera_info or Kalibr camchain YAML");
-  app->add_option("--hfov", a.hfov_deg, "Horizontal field of view in degrees when no --camera is given")->capture_default_str();
+  app->add_option("--hfov", a.hfov_deg, "Horizontal field of view in degrees when no --camera is given")
+      ->capture_default_str();
   app->add_option("--attitude-model", a.attitude_model, "pinhole (exact) or paper (eqs. 4-6)")
       ->transform(enum_names({AttitudeModel::kPinhole, AttitudeModel::kPaper}, attitude_model_name))
       ->default_str(attitude_model_name(a.attitude_model));
-  app->add_option("--process-max-side", a.process_max_side,
-                  "Downscale frames whose longer side exceeds this before detection (0 = preset, -1 = full resolution)");
+  app->add_option(
+      "--process-max-side", a.process_max_side,
+      "Downscale frames whose longer side exceeds this before detection (0 = preset, -1 = full resolution)");
   app->add_flag("--dehaze", a.dehaze, "Run the Retinex + dark-channel dehazing front end before the method");
   app->add_flag("--quiet,-q", a.quiet, "No progress on stderr");
 }
@@ -41,13 +43,16 @@ void add_kalman_options(CLI::App* app, KalmanParams& k, const std::string& what)
       ->capture_default_str();
   app->add_option("--meas-sigma-pitch", k.pitch_meas_sigma_deg, "Kalman measurement noise of pitch, deg" + from)
       ->capture_default_str();
-  app->add_option("--jerk-psd-roll", k.roll_jerk_psd, "Kalman process noise of roll, deg²/s⁵" + from)->capture_default_str();
+  app->add_option("--jerk-psd-roll", k.roll_jerk_psd, "Kalman process noise of roll, deg²/s⁵" + from)
+      ->capture_default_str();
   app->add_option("--jerk-psd-pitch", k.pitch_jerk_psd, "Kalman process noise of pitch, deg²/s⁵" + from)
       ->capture_default_str();
   app->add_option("--init-accel-sigma-roll", k.roll_init_accel_sigma_deg_s2,
-                  "Kalman prior σ of the initial roll acceleration, deg/s²" + from)->capture_default_str();
+                  "Kalman prior σ of the initial roll acceleration, deg/s²" + from)
+      ->capture_default_str();
   app->add_option("--init-accel-sigma-pitch", k.pitch_init_accel_sigma_deg_s2,
-                  "Kalman prior σ of the initial pitch acceleration, deg/s²" + from)->capture_default_str();
+                  "Kalman prior σ of the initial pitch acceleration, deg/s²" + from)
+      ->capture_default_str();
 }
 
 PipelineOptions make_pipeline_options(const CommonArgs& a) {
@@ -72,8 +77,10 @@ Progress::Progress(bool quiet, std::string label) : enabled_(!quiet && isatty(2)
 
 void Progress::update(int done, int total) {
   if (!enabled_) return;
-  if (total > 0) std::fprintf(stderr, "\r%s %d/%d", label_.c_str(), done, total);
-  else std::fprintf(stderr, "\r%s %d", label_.c_str(), done);
+  if (total > 0)
+    std::fprintf(stderr, "\r%s %d/%d", label_.c_str(), done, total);
+  else
+    std::fprintf(stderr, "\r%s %d", label_.c_str(), done);
   shown_ = true;
 }
 

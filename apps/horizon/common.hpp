@@ -34,6 +34,7 @@ class Progress {
   Progress(bool quiet, std::string label);
   void update(int done, int total);
   void finish();
+
  private:
   bool enabled_;
   std::string label_;

@@ -21,9 +21,7 @@ int main(int argc, char** argv) {
   add(horizon::cli::add_sun(app));
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  } catch (const CLI::ParseError& e) { return app.exit(e); }
   try {
     for (auto* sub : app.get_subcommands()) return runners.at(sub)();
   } catch (const horizon::Error& e) {

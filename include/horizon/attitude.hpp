@@ -28,8 +28,7 @@ cv::Vec3d up_in_camera(const Attitude& attitude, const CameraModel& camera);
 // Fit the horizon to boundary points after removing lens distortion: the line through the
 // undistorted points, with the sky side taken from `line_raw` (what the detector found in raw
 // pixels). Returns line_raw unchanged when the camera has no distortion.
-Line undistort_line(const Line& line_raw, const std::vector<cv::Point2d>& boundary_raw_px,
-                    const CameraModel& camera);
+Line undistort_line(const Line& line_raw, const std::vector<cv::Point2d>& boundary_raw_px, const CameraModel& camera);
 
 // The paper's model (GHLD III-E, eqs. (4)–(6)), for comparison.
 //   roll: θ = atan(k) of y = k·x + b in the image; −θ when the sky centroid is above the line
@@ -37,8 +36,7 @@ Line undistort_line(const Line& line_raw, const std::vector<cv::Point2d>& bounda
 //   pitch ≈ F_A·(S1 − S0/2)/S0, S1 = area on the sky side of the line, S0 = image area,
 //         F_A = vertical field of view in degrees. Valid only for small roll (Fig. 8).
 // The camera's mounting rotation is not used (the paper assumes aligned axes).
-Attitude attitude_paper_model(const Line& line, cv::Point2d sky_centroid_px, cv::Size image_size,
-                              double vfov_deg);
+Attitude attitude_paper_model(const Line& line, cv::Point2d sky_centroid_px, cv::Size image_size, double vfov_deg);
 
 // Area of the part of a width × height image on the positive side of `line` (pixels²).
 double area_on_positive_side(const Line& line, cv::Size image_size);

@@ -12,8 +12,8 @@
 namespace horizon {
 
 struct CameraModel {
-  cv::Size size{0, 0};                 // image size the intrinsics belong to, pixels
-  double fx = 0, fy = 0, cx = 0, cy = 0;  // pinhole intrinsics, pixels (cx, cy: pixel-centre origin)
+  cv::Size size{0, 0};                        // image size the intrinsics belong to, pixels
+  double fx = 0, fy = 0, cx = 0, cy = 0;      // pinhole intrinsics, pixels (cx, cy: pixel-centre origin)
   std::array<double, 5> dist{0, 0, 0, 0, 0};  // plumb_bob k1 k2 p1 p2 k3
   // Rotation taking camera-axis vectors (x right, y down, z forward) to body FRD axes.
   // Default: the camera looks along body x, its x along body y, its y along body z.

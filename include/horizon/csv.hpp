@@ -14,10 +14,10 @@ struct CsvTable {
   std::string path;
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
-  std::vector<int> line;  // the file's line number (header = 1) of each row, for error messages
-  int column(const std::string& name) const;                 // −1 when absent
-  const std::string& cell(size_t row, int column) const;     // "" when absent or short
-  std::string raw(size_t row) const;                         // the row joined back, for messages
+  std::vector<int> line;                      // the file's line number (header = 1) of each row, for error messages
+  int column(const std::string& name) const;  // −1 when absent
+  const std::string& cell(size_t row, int column) const;  // "" when absent or short
+  std::string raw(size_t row) const;                      // the row joined back, for messages
 };
 
 // Throws horizon::Error "<path>: cannot open the <what>" / "<path>: empty <what>".

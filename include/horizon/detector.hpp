@@ -66,18 +66,18 @@ namespace refine {
 // then the line is refitted by total least squares in a shrinking band.
 struct EdgeRefineParams {
   bool enabled = false;
-  double radius_fraction = 0.10;   // profile half-length R = this × the image's longer side
-  double departure = 0.15;         // fraction of the sky-ground contrast that ends the sky
+  double radius_fraction = 0.10;  // profile half-length R = this × the image's longer side
+  double departure = 0.15;        // fraction of the sky-ground contrast that ends the sky
   // A pixel integrates the scene over its footprint, so a sampled profile leaves the sky level
   // about half a pixel before the edge does (for a sharp step the `departure` crossing between
   // bilinear samples lies 0.55 px on the sky side on average over the edge's sub-pixel phase).
   // The crossing is moved this far toward the ground.
   double footprint_offset_px = 0.5;
-  double min_contrast = 8.0;       // grey levels; flatter profiles are not used
-  double band_fraction = 0.04;     // first fitting band = this × longer side; then 3·robust σ
+  double min_contrast = 8.0;    // grey levels; flatter profiles are not used
+  double band_fraction = 0.04;  // first fitting band = this × longer side; then 3·robust σ
   double min_band_fraction = 0.015;
   int iterations = 3;
-  int max_points = 2000;           // boundary points used (evenly subsampled beyond this)
+  int max_points = 2000;  // boundary points used (evenly subsampled beyond this)
   // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
   // clamped to [0, 1]. The usual pass tolerance is 5 % of the height and the line lies within
   // the transition, so a transition twice that wide leaves the pass a coin toss.

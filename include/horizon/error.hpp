@@ -20,20 +20,20 @@ class Error : public std::runtime_error {
 // Why a detector, a stage or the heading gave no result. kNone when there is one.
 enum class Reason : uint8_t {
   kNone = 0,
-  kImageTooSmall,        // under kMinDetectSide pixels on a side
-  kNoBorderComponent,    // GHLD III-C: no component touches the image border
-  kSizeFilter,           // GHLD III-C: no border component covers Thr_size of the image
-  kIntensityFilter,      // GHLD III-C: no large border component brighter than the mean
-  kScoreFilter,          // GHLD III-C: no candidate reaches Thr_score
-  kNoBoundary,           // the sky component has no boundary inside the image
-  kBoundaryTooShort,     // fewer boundary points than a line needs
-  kNoLineSegment,        // GHLD III-D: no straight segment along the boundary
-  kNoBlueSky,            // HSV 2.2: the colour rule finds (almost) no sky
-  kAllSky,               // HSV 2.2: the sky mask covers the whole frame
-  kNoStraightEdge,       // HSV 2.3: no PPHT segment along the sky mask
-  kLineOutsideImage,     // the fitted line does not cross the image
-  kSunBelowHorizon,      // heading: night, no skylight pattern
-  kTooFewPixels,         // heading: too few valid, polarized pixels
+  kImageTooSmall,      // under kMinDetectSide pixels on a side
+  kNoBorderComponent,  // GHLD III-C: no component touches the image border
+  kSizeFilter,         // GHLD III-C: no border component covers Thr_size of the image
+  kIntensityFilter,    // GHLD III-C: no large border component brighter than the mean
+  kScoreFilter,        // GHLD III-C: no candidate reaches Thr_score
+  kNoBoundary,         // the sky component has no boundary inside the image
+  kBoundaryTooShort,   // fewer boundary points than a line needs
+  kNoLineSegment,      // GHLD III-D: no straight segment along the boundary
+  kNoBlueSky,          // HSV 2.2: the colour rule finds (almost) no sky
+  kAllSky,             // HSV 2.2: the sky mask covers the whole frame
+  kNoStraightEdge,     // HSV 2.3: no PPHT segment along the sky mask
+  kLineOutsideImage,   // the fitted line does not cross the image
+  kSunBelowHorizon,    // heading: night, no skylight pattern
+  kTooFewPixels,       // heading: too few valid, polarized pixels
 };
 
 // A stable identifier for a Reason ("image_too_small", ...), for logs and machine readers.

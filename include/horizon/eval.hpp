@@ -27,11 +27,11 @@ std::vector<LineLabel> read_labels(const std::string& csv_path);
 // Per-frame line metrics.
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 struct LineErrors {
-  double angle_deg = kNaN;   // min(|Δθ|, 180 − |Δθ|)
-  double rho_px = kNaN;      // |Δρ| of the Hesse normal forms (normal with n_y ≥ 0, origin top-left)
-  double rho_rel = kNaN;     // |Δρ| / H
-  double hlw = kNaN;         // max vertical gap at the left and right borders / H
-  bool pass = false;         // angle < 5° and |Δρ|/H < 5 %
+  double angle_deg = kNaN;  // min(|Δθ|, 180 − |Δθ|)
+  double rho_px = kNaN;     // |Δρ| of the Hesse normal forms (normal with n_y ≥ 0, origin top-left)
+  double rho_rel = kNaN;    // |Δρ| / H
+  double hlw = kNaN;        // max vertical gap at the left and right borders / H
+  bool pass = false;        // angle < 5° and |Δρ|/H < 5 %
 };
 LineErrors line_errors(const Line& predicted, const Line& truth, cv::Size size);
 double hesse_rho(const Line& l);  // ρ with n_y ≥ 0 (n_x ≥ 0 when n_y = 0)
@@ -63,7 +63,7 @@ struct EvalSummary {
 };
 
 struct EvalOptions {
-  std::string dataset;          // folder with images/, label.csv and optionally masks/sky/
+  std::string dataset;  // folder with images/, label.csv and optionally masks/sky/
   PipelineOptions pipeline;
   std::function<void(int done, int total)> progress;  // optional
   // Keep only "blue-sky" frames: at least this fraction of the labelled sky (masks/sky/) passes

@@ -16,14 +16,14 @@ namespace horizon::ghld {
 
 // Stage 1, the modified Felzenszwalb–Huttenlocher segmentation (III-B).
 struct SegmentParams {
-  int d_n = 3;           // III-B modification 2: distance between the weighed samples (1 = [28])
-  double k = 5.0;        // eq. (2): τ(C) = k/|C| + b
-  double b = 3.5;        // eq. (2): constant part of τ
-  double thr_w = 6.0;    // eq. (1): |MnW(Cn) − MnW(Cm)| < ThrW (grey levels)
-  double thr_i = 50.0;   // eq. (1): |MnI(Cn) − MnI(Cm)| < ThrI (grey levels)
-  int thr_s = 100;       // III-B modification 4: components below ThrS pixels are merged
+  int d_n = 3;                  // III-B modification 2: distance between the weighed samples (1 = [28])
+  double k = 5.0;               // eq. (2): τ(C) = k/|C| + b
+  double b = 3.5;               // eq. (2): constant part of τ
+  double thr_w = 6.0;           // eq. (1): |MnW(Cn) − MnW(Cm)| < ThrW (grey levels)
+  double thr_i = 50.0;          // eq. (1): |MnI(Cn) − MnI(Cm)| < ThrI (grey levels)
+  int thr_s = 100;              // III-B modification 4: components below ThrS pixels are merged
   bool eight_connected = true;  // [28] uses the 8-neighbourhood
-  void validate() const;  // throws horizon::Error
+  void validate() const;        // throws horizon::Error
 };
 
 // Stage 2, the connected-domain cascade (III-C).
@@ -41,8 +41,8 @@ struct CascadeParams {
 // Beyond the paper: the sky component absorbs its bright, smooth neighbours (sky_grow.hpp).
 struct SkyGrowParams {
   bool enabled = false;
-  double max_texture = 6.0;     // grey levels per pixel step; the sky's is typically < 3
-  double otsu_margin = 0.0;     // grey levels added to the Otsu threshold
+  double max_texture = 6.0;  // grey levels per pixel step; the sky's is typically < 3
+  double otsu_margin = 0.0;  // grey levels added to the Otsu threshold
   void validate() const;
 };
 
@@ -59,26 +59,26 @@ struct LsdParams {
 
 // Stage 3, horizon line extraction (III-D, Algorithm 1).
 struct LineParams {
-  LsdParams lsd;                   // Alg. 1 step 3
-  double band_px = 2.5;            // Alg. 1 step 3: band around the boundary that LSD segments must lie in
-  double a_thr_deg = 10.0;         // Alg. 1 step 5: A_thr
-  double ransac_threshold_px = 2.0;  // Alg. 1 step 6 (paper silent): endpoint distance to be an inlier
-  int ransac_max_hypotheses = 2000;  // Alg. 1 step 6: minimal samples tried (all when fewer)
+  LsdParams lsd;                       // Alg. 1 step 3
+  double band_px = 2.5;                // Alg. 1 step 3: band around the boundary that LSD segments must lie in
+  double a_thr_deg = 10.0;             // Alg. 1 step 5: A_thr
+  double ransac_threshold_px = 2.0;    // Alg. 1 step 6 (paper silent): endpoint distance to be an inlier
+  int ransac_max_hypotheses = 2000;    // Alg. 1 step 6: minimal samples tried (all when fewer)
   double min_segment_length_px = 4.0;  // shorter LSD segments are ignored (paper silent)
-  int min_boundary_points = 8;     // fewer boundary points than this: no horizon
+  int min_boundary_points = 8;         // fewer boundary points than this: no horizon
   // Beyond the paper: total-least-squares refinement on the boundary points.
-  int refine_iterations = 0;       // 0 = the paper's step-7 line as is
-  double refine_band_px = 20.0;     // first band; later bands shrink to 3·(robust residual σ)
+  int refine_iterations = 0;     // 0 = the paper's step-7 line as is
+  double refine_band_px = 20.0;  // first band; later bands shrink to 3·(robust residual σ)
   double refine_min_band_px = 12.0;
   double refine_min_span_fraction = 0.08;  // the refit's points must span this fraction of the longer image side
-  double prior_gain = 1.0;          // III-E end: how strongly a prior line favours its cluster
+  double prior_gain = 1.0;                 // III-E end: how strongly a prior line favours its cluster
   void validate() const;
 };
 
 struct GhldParams {
   SegmentParams segment;
   CascadeParams cascade;
-  SkyGrowParams grow;              // beyond the paper
+  SkyGrowParams grow;  // beyond the paper
   LineParams line;
   refine::EdgeRefineParams edges;  // beyond the paper
   int process_max_side = 480;      // IV-A: frames were downsampled to 480×300 for real time

@@ -27,7 +27,7 @@ struct HsvSegmentParams {
   double v_min = 0.15;              // darker pixels are never sky
   int bilateral_d = 9;              // 2.2: bilateral smoothing of the threshold map
   double bilateral_sigma_color = 0.1, bilateral_sigma_space = 5.0;
-  int close_size = 7;               // 2.2: morphological closing (ellipse, pixels)
+  int close_size = 7;  // 2.2: morphological closing (ellipse, pixels)
   // Beyond the paper (tuned preset): the sky near the horizon is pale (S < 0.3), so the blue
   // mask stops short of the horizon. With grow_pale, bright unsaturated pixels (V ≥ T(x) and V at
   // least the frame's Otsu threshold of V, S < s_min) join the sky when they are connected to the
@@ -39,9 +39,9 @@ struct HsvSegmentParams {
 // 2.3: the adaptive bilateral filter and Canny thresholds from the gradient's statistics.
 struct CannyParams {
   double color_min = 10, color_per_noise = 3.0, color_per_contrast = 0.25;  // 2.3, our σ_color rule
-  double space_fraction = 0.01;   // 2.3: σ_space × longer side
-  double high_percentile = 0.7;   // 2.3: T_h from the gradient statistics
-  double low_ratio = 0.4;         // 2.3: T_l = low_ratio · T_h
+  double space_fraction = 0.01;                                             // 2.3: σ_space × longer side
+  double high_percentile = 0.7;                                             // 2.3: T_h from the gradient statistics
+  double low_ratio = 0.4;                                                   // 2.3: T_l = low_ratio · T_h
   void validate() const;
 };
 
@@ -84,14 +84,14 @@ class HsvDetector final : public Detector {
 // transmission t and the dehazed L' follow He, Sun and Tang's dark channel prior; the
 // reflectance R = I / L is histogram-equalised; the output is R'·L'.
 struct DehazeParams {
-  double sigma_fraction = 0.03;   // 2.1: Gaussian σ of the illumination, × longer image side
-  double patch_fraction = 0.03;   // 2.1 / He et al.: dark-channel patch Ω, × longer image side
-  double top_fraction = 0.001;    // 2.1: brightest 0.1 % of the dark channel give A
-  double omega = 0.95;            // 2.1: ω, haze kept for depth perception
-  double t0 = 0.1;                // 2.1: lower bound of the transmission
-  double clear_percentile = 0.01; // our haze-free reference d0; 0 = d0 = 0, the paper's t
-  double reflectance_gain = -1.0; // 2.1: weight of the histogram-equalised R (1 = paper, < 0 = by haze)
-  int work_divisor = 4;           // L, dark channel and t at 1/work_divisor resolution
+  double sigma_fraction = 0.03;    // 2.1: Gaussian σ of the illumination, × longer image side
+  double patch_fraction = 0.03;    // 2.1 / He et al.: dark-channel patch Ω, × longer image side
+  double top_fraction = 0.001;     // 2.1: brightest 0.1 % of the dark channel give A
+  double omega = 0.95;             // 2.1: ω, haze kept for depth perception
+  double t0 = 0.1;                 // 2.1: lower bound of the transmission
+  double clear_percentile = 0.01;  // our haze-free reference d0; 0 = d0 = 0, the paper's t
+  double reflectance_gain = -1.0;  // 2.1: weight of the histogram-equalised R (1 = paper, < 0 = by haze)
+  int work_divisor = 4;            // L, dark channel and t at 1/work_divisor resolution
   void validate() const;
 };
 
@@ -107,9 +107,9 @@ cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& params = {}, DehazeDiagn
 // No-reference image-quality figures (2.1's Table 2 reports entropy, NRPBM and PBM; we found no
 // definition of the latter two we could cite, so we report these instead, named as they are).
 struct ImageQuality {
-  double entropy_bits = 0;       // Shannon entropy of the 256-bin grey histogram
-  double rms_contrast = 0;       // standard deviation of the grey image / 255
-  double average_gradient = 0;   // mean of sqrt((gx² + gy²) / 2) of the grey image (grey levels)
+  double entropy_bits = 0;      // Shannon entropy of the 256-bin grey histogram
+  double rms_contrast = 0;      // standard deviation of the grey image / 255
+  double average_gradient = 0;  // mean of sqrt((gx² + gy²) / 2) of the grey image (grey levels)
 };
 ImageQuality image_quality(const cv::Mat& bgr8);
 

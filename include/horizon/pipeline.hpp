@@ -26,17 +26,17 @@ struct PipelineOptions {
   std::optional<CameraModel> camera;  // a calibration; without one, K comes from hfov_deg per frame size
   double hfov_deg = 73.3;             // IV-A: the paper's camera, 73.3° × 57.5°
   AttitudeModel attitude_model = AttitudeModel::kPinhole;  // which model gives FrameResult::attitude
-  void validate() const;  // throws horizon::Error
+  void validate() const;                                   // throws horizon::Error
 };
 
 struct FrameResult {
   Detection detection;
   bool has_attitude = false;
-  Attitude attitude;         // from the chosen model (rectified for the camera's mounting)
+  Attitude attitude;  // from the chosen model (rectified for the camera's mounting)
   Attitude attitude_pinhole;
-  Attitude attitude_paper;   // eqs. (4)–(6) with the paper's rectification (7)–(8)
-  cv::Point2d p1, p2;        // where the line crosses the image border (input pixels)
-  double ms = 0;             // detection + attitude, decoding excluded
+  Attitude attitude_paper;  // eqs. (4)–(6) with the paper's rectification (7)–(8)
+  cv::Point2d p1, p2;       // where the line crosses the image border (input pixels)
+  double ms = 0;            // detection + attitude, decoding excluded
 };
 
 class Pipeline {

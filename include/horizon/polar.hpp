@@ -28,7 +28,7 @@ UtcTime parse_utc(const std::string& iso);
 struct Observer {
   double lat_deg = 0, lon_deg = 0;  // geodetic, east positive
   double height_m = 0;
-  double pressure_hpa = 1013.25;    // 0 = no refraction
+  double pressure_hpa = 1013.25;  // 0 = no refraction
   double temperature_c = 15;
   // TT − UT1 in seconds, as NREL SPA takes it (UT1 = UTC): the ephemeris is read at UTC + ΔT.
   // NaN = TT from the leap-second table. UT1 is taken as UTC (|UT1 − UTC| < 0.9 s).
@@ -60,10 +60,10 @@ struct StokesParams {
   void validate() const;
 };
 struct StokesImage {
-  cv::Mat I, Q, U;     // CV_32F
-  cv::Mat aop_rad;     // ½·atan2(U, Q), in (−π/2, π/2]
-  cv::Mat dop;         // √(Q² + U²)/I
-  cv::Mat valid;       // CV_8U, 255 where usable
+  cv::Mat I, Q, U;         // CV_32F
+  cv::Mat aop_rad;         // ½·atan2(U, Q), in (−π/2, π/2]
+  cv::Mat dop;             // √(Q² + U²)/I
+  cv::Mat valid;           // CV_8U, 255 where usable
   double pixel_pitch = 1;  // input pixels per Stokes pixel (2 for a mosaic)
 };
 // Four 8-bit grey images behind polarizers at 0°, 45°, 90°, 135°. Throws on unequal sizes/types.
@@ -74,8 +74,8 @@ StokesImage stokes_from_four(const cv::Mat& i0, const cv::Mat& i45, const cv::Ma
 StokesImage stokes_from_mosaic(const cv::Mat& mosaic, const StokesParams& params = {});
 
 struct HeadingParams {
-  int max_pixels = 1500;     // pixels used in the fit (an even grid of the valid ones)
-  double min_dop = 0.03;     // less polarized pixels carry no direction
+  int max_pixels = 1500;  // pixels used in the fit (an even grid of the valid ones)
+  double min_dop = 0.03;  // less polarized pixels carry no direction
   double coarse_step_deg = 2.0;
   void validate() const;
 };
@@ -83,10 +83,10 @@ struct HeadingResult {
   bool has_heading = false;
   Reason reason_code = Reason::kNone;  // why there is no heading
   std::string reason;
-  double heading_deg = 0;             // compensated with roll and pitch
+  double heading_deg = 0;                // compensated with roll and pitch
   double heading_uncompensated_deg = 0;  // the image centre taken as the zenith
-  double residual_deg = 0;            // RMS AoP residual of the compensated fit
-  double dop = 0;                     // mean DoP of the pixels used
+  double residual_deg = 0;               // RMS AoP residual of the compensated fit
+  double dop = 0;                        // mean DoP of the pixels used
   int pixels = 0;
   SunPosition sun;
 };

@@ -32,9 +32,9 @@ struct SceneParams {
 };
 
 struct RenderedFrame {
-  cv::Mat bgr;           // CV_8UC3
-  cv::Mat sky_mask;      // CV_8U, 255 where the pixel's ray points above the true horizon
-  Line horizon;          // true horizon in ideal pixels (sky on the positive side); invalid if none
+  cv::Mat bgr;               // CV_8UC3
+  cv::Mat sky_mask;          // CV_8U, 255 where the pixel's ray points above the true horizon
+  Line horizon;              // true horizon in ideal pixels (sky on the positive side); invalid if none
   bool has_horizon = false;  // the true horizon crosses the image
 };
 
@@ -118,7 +118,8 @@ std::vector<SimTruth> flight_trajectory(const FlightOptions& options, std::vecto
                                         std::vector<FlightImu>* imu = nullptr);
 // Render the flight: images/, masks/sky/, label.csv, truth.csv, imu.csv
 // (t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m), camera.yaml.
-std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOptions& flight, const SimOptions& options);
+std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOptions& flight,
+                                      const SimOptions& options);
 
 // A single-scattering Rayleigh sky seen by the sky camera: DoP = δmax·sin²γ/(1 + cos²γ), E-vector
 // ⟂ the scattering plane, intensity ∝ the Rayleigh phase (1 + cos²γ) with a darkening toward the

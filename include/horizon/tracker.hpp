@@ -20,10 +20,10 @@
 namespace horizon {
 
 struct GateParams {
-  double base_deg = 6.0;            // allowed jump at dt → 0 (detection noise, a few σ)
-  double max_roll_rate_deg_s = 180.0;   // expected motion: fastest roll rate of the airframe
-  double max_pitch_rate_deg_s = 90.0;   // and pitch rate
-  int reinit_after = 5;             // rejections in a row that mean the track, not the frame, is wrong
+  double base_deg = 6.0;               // allowed jump at dt → 0 (detection noise, a few σ)
+  double max_roll_rate_deg_s = 180.0;  // expected motion: fastest roll rate of the airframe
+  double max_pitch_rate_deg_s = 90.0;  // and pitch rate
+  int reinit_after = 5;                // rejections in a row that mean the track, not the frame, is wrong
   void validate() const;
 };
 
@@ -49,16 +49,16 @@ struct KalmanParams {
 };
 
 struct GaussianParams {
-  int window = 10;      // IV-C: K, the number of recent measurements
-  double sigma = 3.0;   // IV-C: coefficients exp(−0.5 (k/σ)²), normalised
+  int window = 10;     // IV-C: K, the number of recent measurements
+  double sigma = 3.0;  // IV-C: coefficients exp(−0.5 (k/σ)²), normalised
   void validate() const;
   // The normalised coefficients, oldest first (IV-C: [0.0026 … 0.2350] for K = 10, σ = 3).
   std::vector<double> coefficients() const;
 };
 
 struct GyroParams {
-  double rate_noise_deg_s = 0.3;        // gyro white noise σ per sample (deg/s)
-  double bias_walk_deg_s_sqrt_s = 0.02; // bias random walk (deg/s/√s)
+  double rate_noise_deg_s = 0.3;         // gyro white noise σ per sample (deg/s)
+  double bias_walk_deg_s_sqrt_s = 0.02;  // bias random walk (deg/s/√s)
   double initial_bias_sigma_deg_s = 1.0;
   void validate() const;
 };
@@ -76,7 +76,7 @@ struct TrackerParams {
   KalmanParams kalman;
   GaussianParams gaussian;
   GyroParams gyro;
-  double min_altitude_m = 8.0;    // IV-A: detection trusted only above this altitude
+  double min_altitude_m = 8.0;  // IV-A: detection trusted only above this altitude
   void validate() const;
 };
 
@@ -86,12 +86,12 @@ struct ImuSample {
 };
 
 struct TrackerOutput {
-  bool has_attitude = false;   // false before the first fix (and without a gyro in a long gap)
-  Attitude attitude;           // filtered (the raw measurement with filter "none")
-  bool gated = false;          // the gate rejected this frame's measurement
+  bool has_attitude = false;      // false before the first fix (and without a gyro in a long gap)
+  Attitude attitude;              // filtered (the raw measurement with filter "none")
+  bool gated = false;             // the gate rejected this frame's measurement
   bool measurement_used = false;  // the measurement updated the filter
   bool reinitialised = false;
-  std::string note;            // why a measurement was not used
+  std::string note;  // why a measurement was not used
 };
 
 // One Tracker per sequence. Feed frames in time order.

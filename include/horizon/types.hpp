@@ -43,18 +43,18 @@ bool clip_to_image(const Line& line, cv::Size size, cv::Point2d& p1, cv::Point2d
 // What a detector returns for one frame. It knows nothing of cameras or time.
 struct Detection {
   bool has_horizon = false;
-  Line line;                 // input pixels, sky on the positive side
-  double confidence = 0.0;   // in [0, 1]; see the detector's documentation for its meaning
+  Line line;                           // input pixels, sky on the positive side
+  double confidence = 0.0;             // in [0, 1]; see the detector's documentation for its meaning
   Reason reason_code = Reason::kNone;  // why there is no horizon (kNone when has_horizon)
-  std::string reason;        // the same for a person, with the figures behind it
+  std::string reason;                  // the same for a person, with the figures behind it
 
   // Diagnostics for overlays, evaluation and the paper's attitude model.
-  cv::Mat sky_mask;                        // CV_8U, 255 = sky, at the processing resolution
-  double mask_scale = 1.0;                 // input pixels per sky_mask pixel
-  std::vector<cv::Point2d> boundary_px;    // sky-ground boundary, raw (distorted) input pixels
-  std::vector<cv::Vec4f> segments_px;      // line segments that voted for the line (input px)
-  double sky_score = 0.0;                  // cascade score (3) of the chosen component
-  cv::Point2d sky_centroid_px{0, 0};       // centroid of the sky component, input pixels
+  cv::Mat sky_mask;                      // CV_8U, 255 = sky, at the processing resolution
+  double mask_scale = 1.0;               // input pixels per sky_mask pixel
+  std::vector<cv::Point2d> boundary_px;  // sky-ground boundary, raw (distorted) input pixels
+  std::vector<cv::Vec4f> segments_px;    // line segments that voted for the line (input px)
+  double sky_score = 0.0;                // cascade score (3) of the chosen component
+  cv::Point2d sky_centroid_px{0, 0};     // centroid of the sky component, input pixels
 };
 
 }  // namespace horizon

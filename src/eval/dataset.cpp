@@ -1,7 +1,7 @@
+#include "horizon/csv.hpp"
 #include "horizon/eval.hpp"
 #include "horizon/frame_source.hpp"
 #include "horizon/image.hpp"
-#include "horizon/csv.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -56,7 +56,8 @@ double blue_sky_fraction(const cv::Mat& bgr8, const cv::Mat& truth) {
 
 std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
   const fs::path root(o.dataset);
-  if (!fs::is_directory(root)) throw Error(o.dataset + ": not a folder (expected a dataset with images/ and label.csv)");
+  if (!fs::is_directory(root))
+    throw Error(o.dataset + ": not a folder (expected a dataset with images/ and label.csv)");
   if (!fs::exists(root / "label.csv")) throw Error(o.dataset + ": no label.csv");
   const auto labels = read_labels((root / "label.csv").string());
   Pipeline pipe(o.pipeline);
@@ -74,15 +75,14 @@ std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
       if (o.blue_sky_min_fraction > 0) {
         const fs::path mp = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
         cv::Mat truth = cv::imread(mp.string(), cv::IMREAD_GRAYSCALE);
-        if (truth.empty() || truth.size() != img.size() || blue_sky_fraction(img, truth > 127) < o.blue_sky_min_fraction) {
+        if (truth.empty() || truth.size() != img.size() ||
+            blue_sky_fraction(img, truth > 127) < o.blue_sky_min_fraction) {
           if (o.progress) o.progress(++done, int(labels.size()));
           continue;
         }
       }
       fe.result = pipe.process(img);
-    } catch (const Error& e) {
-      fe.error = e.what();
-    }
+    } catch (const Error& e) { fe.error = e.what(); }
     if (fe.error.empty()) {
       const Detection& d = fe.result.detection;
       fe.predicted_has = d.has_horizon;

@@ -73,12 +73,20 @@ AttitudeErrorStats attitude_error_stats(const std::vector<AttitudeSample>& s) {
   for (const auto& x : s) {
     const double dr = wrap_deg_180(x.estimate.roll_deg - x.truth.roll_deg);
     const double dp = x.estimate.pitch_deg - x.truth.pitch_deg;
-    r2 += dr * dr; rb += dr; p2 += dp * dp; pb += dp;
-    rm = std::max(rm, std::fabs(dr)); pm = std::max(pm, std::fabs(dp));
+    r2 += dr * dr;
+    rb += dr;
+    p2 += dp * dp;
+    pb += dp;
+    rm = std::max(rm, std::fabs(dr));
+    pm = std::max(pm, std::fabs(dp));
   }
   const double n = double(s.size());
-  o.roll_rmse = std::sqrt(r2 / n); o.roll_bias = rb / n; o.roll_max = rm;
-  o.pitch_rmse = std::sqrt(p2 / n); o.pitch_bias = pb / n; o.pitch_max = pm;
+  o.roll_rmse = std::sqrt(r2 / n);
+  o.roll_bias = rb / n;
+  o.roll_max = rm;
+  o.pitch_rmse = std::sqrt(p2 / n);
+  o.pitch_bias = pb / n;
+  o.pitch_max = pm;
   return o;
 }
 

@@ -7,9 +7,18 @@
 
 namespace horizon {
 
-cv::Matx33d rot_x(double r) { const double c = std::cos(r), s = std::sin(r); return {1, 0, 0, 0, c, -s, 0, s, c}; }
-cv::Matx33d rot_y(double r) { const double c = std::cos(r), s = std::sin(r); return {c, 0, s, 0, 1, 0, -s, 0, c}; }
-cv::Matx33d rot_z(double r) { const double c = std::cos(r), s = std::sin(r); return {c, -s, 0, s, c, 0, 0, 0, 1}; }
+cv::Matx33d rot_x(double r) {
+  const double c = std::cos(r), s = std::sin(r);
+  return {1, 0, 0, 0, c, -s, 0, s, c};
+}
+cv::Matx33d rot_y(double r) {
+  const double c = std::cos(r), s = std::sin(r);
+  return {c, 0, s, 0, 1, 0, -s, 0, c};
+}
+cv::Matx33d rot_z(double r) {
+  const double c = std::cos(r), s = std::sin(r);
+  return {c, -s, 0, s, c, 0, 0, 0, 1};
+}
 
 cv::Vec3d up_in_camera(const Line& l, const CameraModel& cam) {
   const cv::Vec3d u = cam.K().t() * cv::Vec3d(l.a, l.b, l.c);  // u ∝ Kᵀ·l, sky side positive

@@ -1,8 +1,8 @@
 #include "horizon/camera.hpp"
 #include "horizon/angles.hpp"
 
-#include <opencv2/calib3d.hpp>
 #include <yaml-cpp/yaml.h>
+#include <opencv2/calib3d.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -12,15 +12,13 @@ namespace horizon {
 
 cv::Matx33d CameraModel::nominal_R_body_cam() {
   // Columns are the camera axes in body FRD: cam x → body y, cam y → body z, cam z → body x.
-  return {0, 0, 1,
-          1, 0, 0,
-          0, 1, 0};
+  return {0, 0, 1, 1, 0, 0, 0, 1, 0};
 }
 
 CameraModel CameraModel::from_hfov(cv::Size size, double hfov_deg) {
   if (size.width <= 0 || size.height <= 0)
-    throw Error("camera from --hfov: image size " + std::to_string(size.width) + "x" +
-                std::to_string(size.height) + " must be positive");
+    throw Error("camera from --hfov: image size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                " must be positive");
   if (!std::isfinite(hfov_deg) || hfov_deg <= 0 || hfov_deg >= 180)
     throw Error("camera from --hfov: horizontal field of view " + std::to_string(hfov_deg) +
                 " deg must be in (0, 180)");
@@ -61,7 +59,10 @@ void read_ros_camera_info(const YAML::Node& root, const std::string& path, Camer
   c.size = {root["image_width"].as<int>(), root["image_height"].as<int>()};
   const auto K = read_numbers(root["camera_matrix"], path, "camera_matrix");
   if (K.size() != 9) throw Error(path + ": camera_matrix must have 9 numbers, found " + std::to_string(K.size()));
-  c.fx = K[0]; c.cx = K[2]; c.fy = K[4]; c.cy = K[5];
+  c.fx = K[0];
+  c.cx = K[2];
+  c.fy = K[4];
+  c.cy = K[5];
   if (!root["distortion_coefficients"]) return;
   const std::string model = root["distortion_model"] ? root["distortion_model"].as<std::string>() : "plumb_bob";
   if (model != "plumb_bob" && model != "rational_polynomial")
@@ -80,10 +81,14 @@ void read_kalibr_camchain(const YAML::Node& root, const std::string& path, Camer
   if (!cam["intrinsics"])
     throw Error(path + ": neither ROS camera_info (camera_matrix) nor Kalibr camchain (cam0.intrinsics)");
   const std::string model = cam["camera_model"] ? cam["camera_model"].as<std::string>() : "pinhole";
-  if (model != "pinhole") throw Error(path + ": Kalibr camera_model '" + model + "' is not supported (expected pinhole)");
+  if (model != "pinhole")
+    throw Error(path + ": Kalibr camera_model '" + model + "' is not supported (expected pinhole)");
   const auto in = read_numbers(cam["intrinsics"], path, "intrinsics");
   if (in.size() != 4) throw Error(path + ": Kalibr intrinsics must be [fu, fv, pu, pv]");
-  c.fx = in[0]; c.fy = in[1]; c.cx = in[2]; c.cy = in[3];
+  c.fx = in[0];
+  c.fy = in[1];
+  c.cx = in[2];
+  c.cy = in[3];
   if (!cam["resolution"]) throw Error(path + ": Kalibr camchain needs resolution: [width, height]");
   const auto res = read_numbers(cam["resolution"], path, "resolution");
   if (res.size() != 2) throw Error(path + ": resolution must be [width, height]");
@@ -112,16 +117,14 @@ CameraModel CameraModel::from_yaml(const std::string& path) {
     root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
     throw Error(path + ": cannot open the camera file");
-  } catch (const YAML::Exception& e) {
-    throw Error(path + ": not valid YAML (" + std::string(e.what()) + ")");
-  }
+  } catch (const YAML::Exception& e) { throw Error(path + ": not valid YAML (" + std::string(e.what()) + ")"); }
   CameraModel c;
   try {
-    if (root["camera_matrix"]) read_ros_camera_info(root, path, c);
-    else read_kalibr_camchain(root, path, c);
-  } catch (const YAML::Exception& e) {
-    throw Error(path + ": malformed camera file (" + std::string(e.what()) + ")");
-  }
+    if (root["camera_matrix"])
+      read_ros_camera_info(root, path, c);
+    else
+      read_kalibr_camchain(root, path, c);
+  } catch (const YAML::Exception& e) { throw Error(path + ": malformed camera file (" + std::string(e.what()) + ")"); }
   c.validate(path);
   return c;
 }
@@ -137,14 +140,16 @@ CameraModel CameraModel::scaled_to(cv::Size s) const {
   }
   CameraModel c = *this;
   c.size = s;
-  c.fx = fx * sx; c.fy = fy * sy;
+  c.fx = fx * sx;
+  c.fy = fy * sy;
   c.cx = (cx + 0.5) * sx - 0.5;  // pixel-centre origin
   c.cy = (cy + 0.5) * sy - 0.5;
   return c;
 }
 
 bool CameraModel::has_distortion() const {
-  for (double d : dist) if (d != 0) return true;
+  for (double d : dist)
+    if (d != 0) return true;
   return false;
 }
 double CameraModel::vfov_deg() const { return rad_to_deg(2 * std::atan(0.5 * size.height / fy)); }
@@ -157,8 +162,10 @@ void CameraModel::validate(const std::string& what) const {
   if (!std::isfinite(fx) || !std::isfinite(fy) || fx <= 0 || fy <= 0)
     fail("focal lengths fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy) + " must be finite and > 0");
   if (!std::isfinite(cx) || !std::isfinite(cy)) fail("principal point must be finite");
-  for (double d : dist) if (!std::isfinite(d)) fail("distortion coefficients must be finite");
-  for (int i = 0; i < 9; ++i) if (!std::isfinite(R_body_cam.val[i])) fail("rotation must be finite");
+  for (double d : dist)
+    if (!std::isfinite(d)) fail("distortion coefficients must be finite");
+  for (int i = 0; i < 9; ++i)
+    if (!std::isfinite(R_body_cam.val[i])) fail("rotation must be finite");
   const cv::Matx33d I = R_body_cam * R_body_cam.t();
   if (cv::norm(I - cv::Matx33d::eye()) > 1e-3 || cv::determinant(R_body_cam) < 0)
     fail("the camera-to-body rotation is not a rotation matrix");
@@ -189,8 +196,8 @@ void CameraModel::write_camera_info(const std::string& path, const std::string& 
   f.precision(12);
   f << "image_width: " << size.width << "\nimage_height: " << size.height << "\ncamera_name: " << name
     << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << fx << ", 0, " << cx << ", 0, " << fy << ", " << cy
-    << ", 0, 0, 1]\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n  data: ["
-    << dist[0] << ", " << dist[1] << ", " << dist[2] << ", " << dist[3] << ", " << dist[4] << "]\n";
+    << ", 0, 0, 1]\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [" << dist[0]
+    << ", " << dist[1] << ", " << dist[2] << ", " << dist[3] << ", " << dist[4] << "]\n";
 }
 
 }  // namespace horizon

@@ -1,5 +1,5 @@
-#include "horizon/types.hpp"
 #include "horizon/angles.hpp"
+#include "horizon/types.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -44,7 +44,8 @@ bool clip_to_image(const Line& l, cv::Size size, cv::Point2d& p1, cv::Point2d& p
   const double xmax = size.width - 1, ymax = size.height - 1;
   std::vector<cv::Point2d> hits;
   auto add = [&](cv::Point2d p) {
-    for (auto& h : hits) if (std::hypot(h.x - p.x, h.y - p.y) < 1e-9) return;
+    for (auto& h : hits)
+      if (std::hypot(h.x - p.x, h.y - p.y) < 1e-9) return;
     hits.push_back(p);
   };
   const double eps = 1e-9;
@@ -66,7 +67,11 @@ bool clip_to_image(const Line& l, cv::Size size, cv::Point2d& p1, cv::Point2d& p
   for (size_t i = 0; i < hits.size(); ++i)
     for (size_t j = i + 1; j < hits.size(); ++j) {
       const double d = std::hypot(hits[i].x - hits[j].x, hits[i].y - hits[j].y);
-      if (d > best) { best = d; p1 = hits[i]; p2 = hits[j]; }
+      if (d > best) {
+        best = d;
+        p1 = hits[i];
+        p2 = hits[j];
+      }
     }
   if (p1.x > p2.x || (p1.x == p2.x && p1.y > p2.y)) std::swap(p1, p2);  // left to right
   return best > 0;

@@ -8,13 +8,18 @@ namespace horizon {
 std::optional<Line> fit_line_tls(const std::vector<cv::Point2d>& pts) {
   if (pts.size() < 2) return std::nullopt;
   double mx = 0, my = 0;
-  for (auto& p : pts) { mx += p.x; my += p.y; }
+  for (auto& p : pts) {
+    mx += p.x;
+    my += p.y;
+  }
   mx /= double(pts.size());
   my /= double(pts.size());
   double sxx = 0, sxy = 0, syy = 0;
   for (auto& p : pts) {
     const double dx = p.x - mx, dy = p.y - my;
-    sxx += dx * dx; sxy += dx * dy; syy += dy * dy;
+    sxx += dx * dx;
+    sxy += dx * dy;
+    syy += dy * dy;
   }
   if (sxx + syy <= 1e-12) return std::nullopt;
   // Direction = principal eigenvector of the scatter matrix.
@@ -46,13 +51,24 @@ SkyBySide sky_by_side(const Line& line, const cv::Mat& mask) {
     int lo = 1, hi = nx;
     while (lo < hi) {
       const int mid = lo + (hi - lo) / 2;
-      if (positive(mid) != first) hi = mid;
-      else lo = mid + 1;
+      if (positive(mid) != first)
+        hi = mid;
+      else
+        lo = mid + 1;
     }
     const long long sky_head = count_sky(M, 0, lo), sky_tail = count_sky(M, lo, nx);
     const long long n_head = lo, n_tail = nx - lo;
-    if (first) { pos_n += n_head; pos_sky += sky_head; neg_n += n_tail; neg_sky += sky_tail; }
-    else { neg_n += n_head; neg_sky += sky_head; pos_n += n_tail; pos_sky += sky_tail; }
+    if (first) {
+      pos_n += n_head;
+      pos_sky += sky_head;
+      neg_n += n_tail;
+      neg_sky += sky_tail;
+    } else {
+      neg_n += n_head;
+      neg_sky += sky_head;
+      pos_n += n_tail;
+      pos_sky += sky_tail;
+    }
   }
   SkyBySide out;
   out.positive = pos_n ? double(pos_sky) / double(pos_n) : 0;

@@ -83,7 +83,8 @@ void score_components(const CascadeParams& p, double min_size, CascadeResult& ou
   }
   for (auto& c : out.components) {
     c.score = ((max_s > 0 ? c.size / max_s : 0) + (max_i > 0 ? c.mean_intensity / max_i : 0) +
-               (max_b > 0 ? c.border_pixels / max_b : 0)) / 3.0;
+               (max_b > 0 ? c.border_pixels / max_b : 0)) /
+              3.0;
   }
 }
 
@@ -91,12 +92,14 @@ void score_components(const CascadeParams& p, double min_size, CascadeResult& ou
 void run_filters(const CascadeParams& p, double min_size, CascadeWorkspace& ws, CascadeResult& out) {
   std::vector<const ComponentStats*>& cand = ws.cand;
   cand.clear();
-  for (const auto& c : out.components) if (c.border_pixels > 0) cand.push_back(&c);
+  for (const auto& c : out.components)
+    if (c.border_pixels > 0) cand.push_back(&c);
   auto keep = [&](auto pred, Reason code, const char* why) {
     if (cand.empty()) return;
     std::vector<const ComponentStats*>& next = ws.next;
     next.clear();
-    for (auto* c : cand) if (pred(*c)) next.push_back(c);
+    for (auto* c : cand)
+      if (pred(*c)) next.push_back(c);
     if (next.empty()) {
       out.reason_code = code;
       out.reason = why;
@@ -131,8 +134,8 @@ void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const Cascade
   score_components(p, min_size, out);
   run_filters(p, min_size, ws, out);
   if (ws.cand.empty()) return;
-  const ComponentStats* best = *std::max_element(
-      ws.cand.begin(), ws.cand.end(), [](auto* a, auto* b) { return a->score < b->score; });
+  const ComponentStats* best =
+      *std::max_element(ws.cand.begin(), ws.cand.end(), [](auto* a, auto* b) { return a->score < b->score; });
   out.found = true;
   out.sky = *best;
 }

@@ -22,18 +22,18 @@ namespace horizon::ghld {
 
 struct ComponentStats {
   int label = -1;
-  int size = 0;                 // pixels
-  cv::Point2d centroid{0, 0};   // processing pixels
-  double mean_intensity = 0;    // grey levels
+  int size = 0;                // pixels
+  cv::Point2d centroid{0, 0};  // processing pixels
+  double mean_intensity = 0;   // grey levels
   cv::Rect bbox;
-  int border_pixels = 0;        // pixels on the image border (B_num)
-  double score = 0;             // eq. (3)
+  int border_pixels = 0;  // pixels on the image border (B_num)
+  double score = 0;       // eq. (3)
 };
 
 struct CascadeResult {
   bool found = false;
   ComponentStats sky;
-  Reason reason_code = Reason::kNone;   // which filter removed the last candidate
+  Reason reason_code = Reason::kNone;  // which filter removed the last candidate
   std::string reason;
   std::vector<ComponentStats> components;  // all of them, for diagnostics
   double image_mean = 0;
@@ -50,8 +50,8 @@ struct CascadeWorkspace {
 };
 
 // Fills `out` (its vectors keep their capacity: at a steady frame size nothing is allocated).
-void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params,
-                    CascadeWorkspace& ws, CascadeResult& out);
+void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params, CascadeWorkspace& ws,
+                    CascadeResult& out);
 CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params);
 
 }  // namespace horizon::ghld

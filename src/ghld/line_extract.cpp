@@ -58,8 +58,14 @@ void fill_holes(const cv::Mat& mask, cv::Mat& filled, std::vector<int>& stack) {
       }
     }
   };
-  for (int x = 0; x < W; ++x) { seed(x, 0); seed(x, H - 1); }
-  for (int y = 1; y + 1 < H; ++y) { seed(0, y); seed(W - 1, y); }
+  for (int x = 0; x < W; ++x) {
+    seed(x, 0);
+    seed(x, H - 1);
+  }
+  for (int y = 1; y + 1 < H; ++y) {
+    seed(0, y);
+    seed(W - 1, y);
+  }
   while (!stack.empty()) {
     const int v = stack.back();
     stack.pop_back();
@@ -111,7 +117,10 @@ int flood_boundary(LineWorkspace& ws, int start, uint8_t from, uint8_t to, cv::R
     ws.stack.pop_back();
     ++n;
     const int y = i / W, x = i - y * W;
-    x0 = std::min(x0, x); x1 = std::max(x1, x); y0 = std::min(y0, y); y1 = std::max(y1, y);
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const int j = (y + dy) * W + (x + dx);
@@ -136,12 +145,15 @@ bool keep_largest_boundary(const LineParams& p, LineWorkspace& ws, LineResult& o
     if (Bd[i] == 255) {
       cv::Rect unused;
       const int area = flood_boundary(ws, i, 255, 1, unused);
-      if (area > best_area) { best_area = area; best_seed = i; }
+      if (area > best_area) {
+        best_area = area;
+        best_seed = i;
+      }
     }
   if (best_seed < 0 || best_area < p.min_boundary_points) {
     out.reason_code = best_seed < 0 ? Reason::kNoBoundary : Reason::kBoundaryTooShort;
-    out.reason = best_seed < 0 ? "the sky component has no boundary inside the image"
-                               : "the sky-ground boundary is too short";
+    out.reason =
+        best_seed < 0 ? "the sky component has no boundary inside the image" : "the sky-ground boundary is too short";
     return false;
   }
   flood_boundary(ws, best_seed, 1, 2, bb);
@@ -188,7 +200,10 @@ void segments_in_band(const LineParams& p, LineWorkspace& ws, const cv::Rect& bb
     ws.band_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
   lsd_detect(ws.filled(roi), p.lsd, ws.lsd, ws.raw);
   for (auto s : ws.raw) {
-    s[0] += float(roi.x); s[1] += float(roi.y); s[2] += float(roi.x); s[3] += float(roi.y);
+    s[0] += float(roi.x);
+    s[1] += float(roi.y);
+    s[2] += float(roi.x);
+    s[3] += float(roi.y);
     if (seg_len(s) < p.min_segment_length_px) continue;
     if (in_band(ws, roi, r, s[0], s[1]) && in_band(ws, roi, r, s[2], s[3]) &&
         in_band(ws, roi, r, 0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3])))
@@ -224,7 +239,10 @@ void best_angle_cluster(const LineParams& p, const Line* prior, LineWorkspace& w
       const double da = angle_diff_deg(A[pi], prior->angle_deg()) / p.a_thr_deg;
       score *= 1.0 + p.prior_gain * std::exp(-0.5 * da * da);
     }
-    if (score > best_score) { best_score = score; best_p = pi; }
+    if (score > best_score) {
+      best_score = score;
+      best_p = pi;
+    }
   }
   for (size_t q = 0; q < m; ++q)
     if (angle_diff_deg(A[best_p], A[q]) < p.a_thr_deg) out.cluster.push_back(int(q));
@@ -252,7 +270,10 @@ void ransac_inliers(const LineParams& p, LineWorkspace& ws, LineResult& out) {
   auto try_h = [&](const Line& h) {
     ++tried;
     const double sc = inliers_of(h, ws.idx);
-    if (sc > best_sc) { best_sc = sc; out.ransac_inliers = ws.idx; }
+    if (sc > best_sc) {
+      best_sc = sc;
+      out.ransac_inliers = ws.idx;
+    }
   };
   for (int q : out.cluster) {
     const auto& s = out.segments[size_t(q)];
@@ -285,8 +306,8 @@ Line weighted_line(const LineWorkspace& ws, const LineResult& out) {
 // without a refit the boundary points within 2 px are its inliers.
 void refine_in_band(const LineParams& p, LineWorkspace& ws, Line& line, LineResult& out) {
   const int longer = std::max(ws.boundary.cols, ws.boundary.rows);
-  const BandFitParams band{p.refine_iterations, p.refine_band_px, p.refine_min_band_px,
-                           size_t(p.min_boundary_points), p.refine_min_span_fraction * longer};
+  const BandFitParams band{p.refine_iterations, p.refine_band_px, p.refine_min_band_px, size_t(p.min_boundary_points),
+                           p.refine_min_span_fraction * longer};
   fit_line_in_shrinking_band(out.boundary, band, ws.band_fit, line, out.inliers);
   if (out.inliers.empty()) {
     for (auto& q : out.boundary)
@@ -315,7 +336,7 @@ void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWork
   outer_contour(sky_mask, ws.filled, ws.boundary, ws.stack);  // step 1
   cv::Rect bb;
   if (!keep_largest_boundary(p, ws, out, bb)) return;  // step 2
-  segments_in_band(p, ws, bb, out);                      // step 3
+  segments_in_band(p, ws, bb, out);                    // step 3
   std::optional<Line> line;
   if (!out.segments.empty()) {
     best_angle_cluster(p, prior, ws, out);  // steps 4–5

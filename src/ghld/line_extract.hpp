@@ -32,9 +32,9 @@ namespace horizon::ghld {
 // Buffers reused across frames: at a steady frame size the stage allocates nothing.
 struct LineWorkspace {
   LsdWorkspace lsd;
-  cv::Mat boundary, filled;   // CV_8U, mask size
-  cv::Mat band_kernel;        // step 3's elliptic neighbourhood
-  std::vector<int> stack;     // flood fills
+  cv::Mat boundary, filled;    // CV_8U, mask size
+  cv::Mat band_kernel;         // step 3's elliptic neighbourhood
+  std::vector<int> stack;      // flood fills
   std::vector<cv::Vec4f> raw;  // LSD output
   std::vector<double> angle_deg, length;
   std::vector<cv::Point2d> mid;
@@ -46,12 +46,12 @@ struct LineResult {
   bool found = false;
   Reason reason_code = Reason::kNone;
   std::string reason;
-  Line line;                               // processing pixels, sky on the positive side
-  std::vector<cv::Point2d> boundary;       // the kept sky-ground boundary (processing px)
-  std::vector<cv::Point2d> inliers;        // boundary points the final line was fitted to
-  std::vector<cv::Vec4f> segments;         // all LSD segments in the band
+  Line line;                                 // processing pixels, sky on the positive side
+  std::vector<cv::Point2d> boundary;         // the kept sky-ground boundary (processing px)
+  std::vector<cv::Point2d> inliers;          // boundary points the final line was fitted to
+  std::vector<cv::Vec4f> segments;           // all LSD segments in the band
   std::vector<int> cluster, ransac_inliers;  // indices into `segments`
-  double support = 0;                      // fraction of the boundary within 2 px of the line
+  double support = 0;                        // fraction of the boundary within 2 px of the line
 };
 
 // Step 1's two sets without findContours: `filled` = the sky mask with its holes filled (255),

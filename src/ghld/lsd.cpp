@@ -102,8 +102,14 @@ void resample_source(int i, int size_in, double s, int& i0, float& f) {
   const double v = (i + 0.5) / s - 0.5;
   i0 = int(std::floor(v));
   f = float(v - i0);
-  if (i0 < 0) { i0 = 0; f = 0; }
-  if (i0 >= size_in - 1) { i0 = size_in - 1; f = 0; }
+  if (i0 < 0) {
+    i0 = 0;
+    f = 0;
+  }
+  if (i0 >= size_in - 1) {
+    i0 = size_in - 1;
+    f = 0;
+  }
 }
 
 // Bilinear resampling of the X × Y `blurred` image into ws.scaled (W × H), 8-bit results.
@@ -267,8 +273,8 @@ double density_of(const std::vector<LsdWorkspace::RegionPoint>& reg, const Rect&
 }
 
 // Step 5b: drop the points farthest from the seed (radius × 0.75 each round) until dense enough.
-bool reduce_region_radius(double reg_angle, double prec, double density, double density_th, int W,
-                          LsdWorkspace& ws, Rect& rec) {
+bool reduce_region_radius(double reg_angle, double prec, double density, double density_th, int W, LsdWorkspace& ws,
+                          Rect& rec) {
   auto& reg = ws.region;
   const double xc = reg[0].x, yc = reg[0].y;
   double rad_sq = std::max((xc - rec.x1) * (xc - rec.x1) + (yc - rec.y1) * (yc - rec.y1),
@@ -325,9 +331,9 @@ bool refine(double reg_angle, double prec, double density_th, int W, int H, LsdW
 void lsd_detect(const cv::Mat& gray8, const LsdParams& p, LsdWorkspace& ws, std::vector<cv::Vec4f>& lines) {
   if (gray8.empty() || gray8.type() != CV_8UC1) throw Error("lsd_detect: expected a non-empty 8-bit grey image");
   lines.clear();
-  const double prec = kPi * p.ang_th_deg / 180;   // τ in radians
-  const double prob = p.ang_th_deg / 180;          // p: probability of an aligned point
-  const double rho = p.quant / std::sin(prec);     // gradient norm threshold
+  const double prec = kPi * p.ang_th_deg / 180;  // τ in radians
+  const double prob = p.ang_th_deg / 180;        // p: probability of an aligned point
+  const double rho = p.quant / std::sin(prec);   // gradient norm threshold
   int W = gray8.cols, H = gray8.rows;
   if (p.scale != 1) {
     gaussian_sampler(gray8, p.scale, p.sigma_scale, ws, W, H);

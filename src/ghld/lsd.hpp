@@ -31,15 +31,15 @@
 
 namespace horizon::ghld {
 
-struct LsdWorkspace {  // reused across calls
+struct LsdWorkspace {                      // reused across calls
   std::vector<float> tmp, scaled, kernel;  // gaussian_sampler: the two blur passes, result, taps
   std::vector<float> row_in;               // gaussian_sampler: one input row as floats
   std::vector<int> col_x0;                 // gaussian_sampler: per output column, source column
   std::vector<float> col_fx;               //   and its fraction
   std::vector<float> angle, modgrad;       // ll_angle, per scaled pixel (angle NOTDEF = −1024)
   std::vector<uint8_t> used;
-  std::vector<uint32_t> bin_count;         // pseudo-ordering (counting sort)
-  std::vector<int> ordered;                // pixel indices, strongest norm first
+  std::vector<uint32_t> bin_count;  // pseudo-ordering (counting sort)
+  std::vector<int> ordered;         // pixel indices, strongest norm first
   struct RegionPoint {
     int x, y;
     float angle, modgrad;

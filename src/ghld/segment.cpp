@@ -154,9 +154,9 @@ int merge_by_criterion(const SegmentParams& p, const Forest& f, SegmentWorkspace
       if (ra == rb) continue;
       const SegmentWorkspace::Node& A = f.node[ra];
       const SegmentWorkspace::Node& B = f.node[rb];
-      if (w < std::min(A.tau, B.tau) &&                    // eq. (1), line 1 with (2)
-          std::fabs(A.mean_i - B.mean_i) < thr_i &&        // eq. (1), line 2
-          std::fabs(A.mean_w - B.mean_w) < thr_w) {        // eq. (1), line 3
+      if (w < std::min(A.tau, B.tau) &&              // eq. (1), line 1 with (2)
+          std::fabs(A.mean_i - B.mean_i) < thr_i &&  // eq. (1), line 2
+          std::fabs(A.mean_w - B.mean_w) < thr_w) {  // eq. (1), line 3
         max_tau = std::max(max_tau, f.node[f.join(ra, rb, w)].tau);
       } else {
         rejected[n_rejected++] = edges[e];
@@ -170,8 +170,8 @@ int merge_by_criterion(const SegmentParams& p, const Forest& f, SegmentWorkspace
 // Post-processing (III-B modification 4): components smaller than ThrS merge across their
 // lightest edge. Below first_unmergeable the edges are those the main loop rejected; from it
 // on, all edges straight from the sorted list (the same result as visiting them twice).
-void merge_small_components(const SegmentParams& p, const Forest& f, const SegmentWorkspace& ws,
-                            const uint32_t* count, const uint32_t* edges, int first_unmergeable) {
+void merge_small_components(const SegmentParams& p, const Forest& f, const SegmentWorkspace& ws, const uint32_t* count,
+                            const uint32_t* edges, int first_unmergeable) {
   if (p.thr_s <= 1) return;
   const uint32_t thr_s = uint32_t(p.thr_s);
   const uint32_t* rejected = ws.rejected.data();
@@ -270,8 +270,8 @@ size_t sort_edges(const cv::Mat& gray8, const SegmentParams& p, SegmentWorkspace
   const int y_mid = H / 2;
   ws.count.assign(2 * 257, 0);
   ws.rejected_end.resize(256);
-  uint32_t* count = ws.count.data();       // all edges: count[w] = end of bucket w − 1 ...
-  uint32_t* count_bottom = count + 257;    // the bottom half's share of each bucket
+  uint32_t* count = ws.count.data();     // all edges: count[w] = end of bucket w − 1 ...
+  uint32_t* count_bottom = count + 257;  // the bottom half's share of each bucket
   ws.weight.resize(size_t(N) * ndir);
   for (int dir = 0; dir < ndir; ++dir) {
     uint8_t* wd = ws.weight.data() + size_t(dir) * N;

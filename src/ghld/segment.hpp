@@ -42,30 +42,30 @@ struct SegmentWorkspace {
   // What criterion (1) reads at the two roots of every edge (16 bytes, one cache line access),
   // recomputed from the running sums at each merge (at most N − 1 times, against 4N edges).
   struct Node {
-    float tau;              // Int(C) + τ(C) = Int(C) + k/|C| + b, eq. (2)
-    float mean_i;           // MnI(C) = sum_i / |C|
-    float mean_w;           // MnW(C) = sum_w / (|C| − 1), 0 for a single pixel
-    uint32_t size;          // |C|
+    float tau;      // Int(C) + τ(C) = Int(C) + k/|C| + b, eq. (2)
+    float mean_i;   // MnI(C) = sum_i / |C|
+    float mean_w;   // MnW(C) = sum_w / (|C| − 1), 0 for a single pixel
+    uint32_t size;  // |C|
   };
-  struct Sums {             // read only when two components merge
-    float int_w;            // Int(C): largest MST edge weight (= last merged weight)
-    float sum_w;            // sum of MST edge weights
-    float sum_i;            // sum of grey levels
+  struct Sums {   // read only when two components merge
+    float int_w;  // Int(C): largest MST edge weight (= last merged weight)
+    float sum_w;  // sum of MST edge weights
+    float sum_i;  // sum of grey levels
   };
-  std::vector<uint32_t> parent;    // union-find forest over pixels
-  std::vector<Node> node;          // valid at roots
-  std::vector<Sums> sums;          // valid at roots
-  std::vector<uint8_t> weight;     // per direction, per pixel: the edge's d_n-spaced weight
-  std::vector<uint32_t> edges;     // sorted by weight: pixel index << 2 | direction
-  std::vector<uint32_t> count;     // counting-sort bucket ends
-  std::vector<uint32_t> rejected;  // edges across components that failed (1), in order
+  std::vector<uint32_t> parent;        // union-find forest over pixels
+  std::vector<Node> node;              // valid at roots
+  std::vector<Sums> sums;              // valid at roots
+  std::vector<uint8_t> weight;         // per direction, per pixel: the edge's d_n-spaced weight
+  std::vector<uint32_t> edges;         // sorted by weight: pixel index << 2 | direction
+  std::vector<uint32_t> count;         // counting-sort bucket ends
+  std::vector<uint32_t> rejected;      // edges across components that failed (1), in order
   std::vector<uint32_t> rejected_end;  // per weight: end of its run in `rejected`
   std::vector<int32_t> root_to_label;
-  cv::Mat labels;                  // CV_32S output buffer
+  cv::Mat labels;  // CV_32S output buffer
 };
 
 struct Segmentation {
-  cv::Mat labels;      // CV_32S, component index in [0, count) per pixel (the workspace's buffer)
+  cv::Mat labels;  // CV_32S, component index in [0, count) per pixel (the workspace's buffer)
   int count = 0;
 };
 

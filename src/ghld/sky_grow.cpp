@@ -46,12 +46,18 @@ void texture_and_pairs(const Segmentation& seg, const cv::Mat& gray8, SkyGrowWor
     for (int x = 0; x < W; ++x) {
       const int l = L[x];
       if (x + 1 < W) {
-        if (L[x + 1] == l) { tex_sum[l] += uint64_t(std::abs(int(G[x + 1]) - int(G[x]))); ++tex_n[l]; }
-        else link(uint32_t(l), uint32_t(L[x + 1]));
+        if (L[x + 1] == l) {
+          tex_sum[l] += uint64_t(std::abs(int(G[x + 1]) - int(G[x])));
+          ++tex_n[l];
+        } else
+          link(uint32_t(l), uint32_t(L[x + 1]));
       }
       if (Ld) {
-        if (Ld[x] == l) { tex_sum[l] += uint64_t(std::abs(int(Gd[x]) - int(G[x]))); ++tex_n[l]; }
-        else link(uint32_t(l), uint32_t(Ld[x]));
+        if (Ld[x] == l) {
+          tex_sum[l] += uint64_t(std::abs(int(Gd[x]) - int(G[x])));
+          ++tex_n[l];
+        } else
+          link(uint32_t(l), uint32_t(Ld[x]));
       }
     }
   }

@@ -33,7 +33,7 @@ struct SkyGrowWorkspace {
 
 // Writes the sky mask (CV_8U, 255 = sky) of the chosen component and the components it absorbed
 // into `mask` (its buffer is reused at a steady size).
-void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade,
-              const SkyGrowParams& params, SkyGrowWorkspace& ws, cv::Mat& mask);
+void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade, const SkyGrowParams& params,
+              SkyGrowWorkspace& ws, cv::Mat& mask);
 
 }  // namespace horizon::ghld

@@ -21,7 +21,7 @@ HsvParams HsvParams::tuned() {
   HsvParams p;
   p.edges.enabled = true;
   p.segment.grow_pale = true;  // beyond the paper: segment.hpp
-  p.process_max_side = 240;  // coarse mask, fine line: as for GHLD
+  p.process_max_side = 240;    // coarse mask, fine line: as for GHLD
   return p;
 }
 
@@ -43,7 +43,10 @@ std::vector<cv::Point2d> largest_region_boundary(const cv::Mat& mask) {
   double area = -1;
   for (size_t i = 0; i < contours.size(); ++i) {
     const double a = cv::contourArea(contours[i]);
-    if (a > area) { area = a; biggest = i; }
+    if (a > area) {
+      area = a;
+      biggest = i;
+    }
   }
   std::vector<cv::Point2d> boundary;
   if (!contours.empty())

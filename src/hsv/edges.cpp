@@ -83,7 +83,8 @@ CannyResult adaptive_bilateral_canny(const cv::Mat& g, const CannyParams& p) {
   v.reserve(mag.total() / 8);
   for (int y = 0; y < mag.rows; ++y) {
     const float* m = mag.ptr<float>(y);
-    for (int x = 0; x < mag.cols; ++x) if (m[x] > 1.0f) v.push_back(m[x]);
+    for (int x = 0; x < mag.cols; ++x)
+      if (m[x] > 1.0f) v.push_back(m[x]);
   }
   if (v.empty()) {
     out.edges = cv::Mat::zeros(g.size(), CV_8U);
@@ -132,7 +133,10 @@ HoughPick pick_horizon_segments(const cv::Mat& edges, const cv::Mat& mask, const
     const auto& s = out.segments[i];
     len[i] = std::hypot(double(s[2] - s[0]), double(s[3] - s[1]));
     agr[i] = agreement(s);
-    if (len[i] * agr[i] > best_score) { best_score = len[i] * agr[i]; best = i; }
+    if (len[i] * agr[i] > best_score) {
+      best_score = len[i] * agr[i];
+      best = i;
+    }
   }
   if (best_score <= 0) return out;
   const auto& b = out.segments[best];
@@ -144,7 +148,8 @@ HoughPick pick_horizon_segments(const cv::Mat& edges, const cv::Mat& mask, const
     const Line sl = Line::through({double(s[0]), double(s[1])}, {double(s[2]), double(s[3])});
     if (angle_diff_deg(sl.angle_deg(), bl.angle_deg()) > p.collinear_deg) continue;
     if (std::fabs(bl.signed_distance({double(s[0]), double(s[1])})) > p.collinear_px ||
-        std::fabs(bl.signed_distance({double(s[2]), double(s[3])})) > p.collinear_px) continue;
+        std::fabs(bl.signed_distance({double(s[2]), double(s[3])})) > p.collinear_px)
+      continue;
     if (agr[i] < 0.5) continue;
     out.chosen.push_back(int(i));
     const cv::Point2d a(s[0], s[1]), c(s[2], s[3]);

@@ -39,7 +39,7 @@ double noise_sigma_immerkaer(const cv::Mat& gray8);
 void bilateral_filter_rows_u8(const cv::Mat& gray8, int d, double sigma_color, double sigma_space, cv::Mat& out);
 
 struct CannyResult {
-  cv::Mat edges;              // CV_8U, 255 on edges
+  cv::Mat edges;  // CV_8U, 255 on edges
   double sigma_color = 0, sigma_space = 0, low = 0, high = 0;
 };
 CannyResult adaptive_bilateral_canny(const cv::Mat& gray8, const CannyParams& params);

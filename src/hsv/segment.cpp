@@ -66,8 +66,8 @@ void blue_mask(const HsvSegmentParams& p, const HsvRange& r, HsvWorkspace& ws) {
     uint8_t* M = ws.mask.ptr<uint8_t>(y);
     for (int x = 0; x < V.cols; ++x) {
       const float v = Vv[x] / 255.0f;
-      M[x] = (H[x] >= r.h0 && H[x] <= r.h1 && S[x] >= r.s0 && S[x] <= r.s1 && v >= T[x] && v >= float(p.v_min)) ? 255
-                                                                                                             : 0;
+      M[x] =
+          (H[x] >= r.h0 && H[x] <= r.h1 && S[x] >= r.s0 && S[x] <= r.s1 && v >= T[x] && v >= float(p.v_min)) ? 255 : 0;
     }
   }
 }
@@ -95,7 +95,8 @@ void grow_pale(const HsvSegmentParams& p, const HsvRange& r, HsvWorkspace& ws) {
   for (int y = 0; y < V.rows; ++y) {
     const int32_t* L = ws.labels.ptr<int32_t>(y);
     const uint8_t* M = ws.mask.ptr<uint8_t>(y);
-    for (int x = 0; x < V.cols; ++x) if (M[x]) seeded[size_t(L[x])] = 1;
+    for (int x = 0; x < V.cols; ++x)
+      if (M[x]) seeded[size_t(L[x])] = 1;
   }
   for (int y = 0; y < V.rows; ++y) {
     const int32_t* L = ws.labels.ptr<int32_t>(y);

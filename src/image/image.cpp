@@ -4,7 +4,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-
 namespace horizon {
 
 cv::Mat to_bgr8(const cv::Mat& img, const std::string& what) {
@@ -30,8 +29,7 @@ cv::Mat to_bgr8(const cv::Mat& img, const std::string& what) {
     case 1: cv::cvtColor(depth8, bgr, cv::COLOR_GRAY2BGR); break;
     case 3: bgr = depth8; break;
     case 4: cv::cvtColor(depth8, bgr, cv::COLOR_BGRA2BGR); break;
-    default:
-      throw Error(what + ": " + std::to_string(depth8.channels()) + " channels (expected 1, 3 or 4)");
+    default: throw Error(what + ": " + std::to_string(depth8.channels()) + " channels (expected 1, 3 or 4)");
   }
   return bgr;
 }

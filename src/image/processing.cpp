@@ -129,8 +129,10 @@ void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, Downscale
   if (in.type() != CV_8UC1 || size.width < 1 || size.height < 1 || size.width > in.cols || size.height > in.rows)
     throw Error("downscale: expected an 8-bit grey image and an output size within it");
   out.create(size, CV_8UC1);
-  if (in.cols % size.width == 0 && in.rows % size.height == 0) downscale_integer_ratio(in, out, sc);
-  else downscale_fractional(in, out, sc);
+  if (in.cols % size.width == 0 && in.rows % size.height == 0)
+    downscale_integer_ratio(in, out, sc);
+  else
+    downscale_fractional(in, out, sc);
 }
 
 const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out, DownscaleScratch& scratch) {

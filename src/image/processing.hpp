@@ -40,12 +40,12 @@ struct ProcessingScale {
 // work on (`input` itself or `out`). Grey images are averaged over each output pixel's area here
 // (integer box sums at integer ratios, separable area weights otherwise), allocating nothing once
 // `out` and `scratch` have their size; colour images go to cv::resize(INTER_AREA).
-struct DownscaleScratch {  // reused across frames
+struct DownscaleScratch {              // reused across frames
   std::vector<uint16_t> column_sum16;  // integer ratios: sum of the rows of one output row (ky ≤ 257)
   std::vector<uint32_t> column_sum;    // the same for taller boxes
-  std::vector<float> column_acc;     // fractional ratios: area-weighted sum of those rows
-  std::vector<int> x_first, x_count;  // per output column: first input column and how many
-  std::vector<float> x_weight;        // their weights, x_count per output column, in order
+  std::vector<float> column_acc;       // fractional ratios: area-weighted sum of those rows
+  std::vector<int> x_first, x_count;   // per output column: first input column and how many
+  std::vector<float> x_weight;         // their weights, x_count per output column, in order
 };
 const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out, DownscaleScratch& scratch);
 const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out);

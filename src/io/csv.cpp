@@ -18,8 +18,11 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   for (size_t i = 0; i < line.size(); ++i) {
     const char ch = line[i];
     if (ch == '"') {
-      if (quoted && i + 1 < line.size() && line[i + 1] == '"') { cur += '"'; ++i; }
-      else quoted = !quoted;
+      if (quoted && i + 1 < line.size() && line[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else
+        quoted = !quoted;
     } else if (ch == ',' && !quoted) {
       finish();
     } else {

@@ -1,6 +1,6 @@
-#include "horizon/image.hpp"
 #include "horizon/frame_source.hpp"
 #include "horizon/error.hpp"
+#include "horizon/image.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -25,11 +25,13 @@ std::string lower_ext(const std::string& p) {
 }  // namespace
 
 bool FrameSource::is_video_path(const std::string& p) {
-  static const std::vector<std::string> v{".mp4", ".avi", ".mkv", ".mov", ".webm", ".m4v", ".mpg", ".mpeg", ".wmv", ".ts"};
+  static const std::vector<std::string> v{".mp4", ".avi", ".mkv",  ".mov", ".webm",
+                                          ".m4v", ".mpg", ".mpeg", ".wmv", ".ts"};
   return std::find(v.begin(), v.end(), lower_ext(p)) != v.end();
 }
 bool FrameSource::is_image_path(const std::string& p) {
-  static const std::vector<std::string> v{".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm", ".jp2", ".exr", ".hdr"};
+  static const std::vector<std::string> v{".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp",
+                                          ".pgm", ".ppm",  ".pnm", ".jp2", ".exr", ".hdr"};
   return std::find(v.begin(), v.end(), lower_ext(p)) != v.end();
 }
 
@@ -44,7 +46,7 @@ std::vector<std::string> FrameSource::list_images(const std::string& folder) {
 struct FrameSource::Impl {
   std::vector<std::string> inputs;
   double fps = 0;
-  size_t input = 0;         // current input
+  size_t input = 0;  // current input
   bool opened = false;
   std::vector<std::string> files;  // images of the current input
   size_t file_i = 0;
@@ -95,7 +97,9 @@ void FrameSource::Impl::next_input() {
 bool FrameSource::Impl::read_video_frame(const std::string& src, cv::Mat reuse, Frame& f) {
   cv::Mat img = std::move(reuse);
   bool ok = false;
-  try { ok = video.read(img); } catch (const cv::Exception&) { ok = false; }
+  try {
+    ok = video.read(img);
+  } catch (const cv::Exception&) { ok = false; }
   if (!ok || img.empty()) {
     video.release();
     return false;
@@ -103,7 +107,9 @@ bool FrameSource::Impl::read_video_frame(const std::string& src, cv::Mat reuse, 
   f.index = index++;
   const double ms = video.get(cv::CAP_PROP_POS_MSEC);
   f.t_s = fps > 0 ? f.index / fps : (ms >= 0 ? ms / 1000.0 : -1);
-  try { f.bgr = to_bgr8(img, src); } catch (const Error& e) { f.error = e.what(); }
+  try {
+    f.bgr = to_bgr8(img, src);
+  } catch (const Error& e) { f.error = e.what(); }
   return true;
 }
 
@@ -112,7 +118,9 @@ void FrameSource::set_lazy_images(bool lazy) { impl_->lazy = lazy; }
 void Frame::decode() {
   if (!lazy) return;
   lazy = false;
-  try { bgr = read_image_bgr8(file); } catch (const Error& e) { error = e.what(); }
+  try {
+    bgr = read_image_bgr8(file);
+  } catch (const Error& e) { error = e.what(); }
 }
 
 FrameSource::FrameSource(std::vector<std::string> inputs, double fps) : impl_(std::make_unique<Impl>()) {
@@ -173,7 +181,11 @@ struct PrefetchedFrames::Impl {
         }
         const bool more = source.next(f);  // decoding happens here, off the caller's thread
         std::lock_guard<std::mutex> lock(m);
-        if (!more) { done = true; cv.notify_all(); break; }
+        if (!more) {
+          done = true;
+          cv.notify_all();
+          break;
+        }
         queue.push_back(std::move(f));
         cv.notify_all();
       }
@@ -210,9 +222,7 @@ cv::Mat read_image_bgr8(const std::string& path) {
   cv::Mat img;
   try {
     img = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_IGNORE_ORIENTATION);
-  } catch (const cv::Exception& e) {
-    throw Error(path + ": cannot decode (" + e.msg + ")");
-  }
+  } catch (const cv::Exception& e) { throw Error(path + ": cannot decode (" + e.msg + ")"); }
   if (img.empty()) throw Error(path + ": cannot decode (not an image, truncated or unsupported format)");
   return to_bgr8(img, path);
 }

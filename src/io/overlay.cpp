@@ -34,8 +34,10 @@ cv::Mat draw_overlay(const cv::Mat& bgr, const FrameResult& r, const std::string
   cv::putText(out, text, {6, int(18 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {0, 0, 0}, thick + 2, cv::LINE_AA);
   cv::putText(out, text, {6, int(18 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {255, 255, 255}, thick, cv::LINE_AA);
   if (!caption.empty()) {
-    cv::putText(out, caption, {6, out.rows - int(8 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {0, 0, 0}, thick + 2, cv::LINE_AA);
-    cv::putText(out, caption, {6, out.rows - int(8 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {255, 255, 255}, thick, cv::LINE_AA);
+    cv::putText(out, caption, {6, out.rows - int(8 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {0, 0, 0}, thick + 2,
+                cv::LINE_AA);
+    cv::putText(out, caption, {6, out.rows - int(8 * scale)}, cv::FONT_HERSHEY_SIMPLEX, fs, {255, 255, 255}, thick,
+                cv::LINE_AA);
   }
   return out;
 }

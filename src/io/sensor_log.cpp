@@ -21,14 +21,14 @@ ImuLog read_log(const std::string& path, bool rates) {
     try {
       ImuSample s{std::stod(t.cell(i, ct)), 0, 0, 0};
       if (rates) s = {s.t_s, std::stod(t.cell(i, cx)), std::stod(t.cell(i, cy)), std::stod(t.cell(i, cz))};
-      if (!std::isfinite(s.t_s) || !std::isfinite(s.gx_rad_s) || !std::isfinite(s.gy_rad_s) || !std::isfinite(s.gz_rad_s))
+      if (!std::isfinite(s.t_s) || !std::isfinite(s.gx_rad_s) || !std::isfinite(s.gy_rad_s) ||
+          !std::isfinite(s.gz_rad_s))
         throw std::invalid_argument("not finite");
-      if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s) throw Error(path + ": row " + row + " goes back in time");
+      if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s)
+        throw Error(path + ": row " + row + " goes back in time");
       if (rates) log.samples.push_back(s);
       if (!t.cell(i, ca).empty()) log.altitude.emplace_back(s.t_s, std::stod(t.cell(i, ca)));
-    } catch (const Error&) {
-      throw;
-    } catch (const std::exception&) {
+    } catch (const Error&) { throw; } catch (const std::exception&) {
       throw Error(path + ": row " + row + " is malformed: '" + t.raw(i) + "'");
     }
   }

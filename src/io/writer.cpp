@@ -1,5 +1,5 @@
-#include "horizon/frame_source.hpp"
 #include "horizon/writer.hpp"
+#include "horizon/frame_source.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,8 +8,8 @@
 namespace horizon {
 
 const std::vector<std::string>& contract_columns() {
-  static const std::vector<std::string> c{"source", "frame", "has_horizon", "x1",        "y1", "x2",
-                                          "y2",     "roll_deg", "pitch_deg", "confidence", "ms"};
+  static const std::vector<std::string> c{"source", "frame",    "has_horizon", "x1",         "y1", "x2",
+                                          "y2",     "roll_deg", "pitch_deg",   "confidence", "ms"};
   return c;
 }
 
@@ -20,7 +20,8 @@ std::string format_number(double v, int decimals) {
   std::string s(buf);
   if (s == "-0" || s.rfind("-0.", 0) == 0) {  // no "-0.000"
     bool zero = true;
-    for (char c : s) if (c >= '1' && c <= '9') zero = false;
+    for (char c : s)
+      if (c >= '1' && c <= '9') zero = false;
     if (zero) s.erase(0, 1);
   }
   return s;
@@ -65,7 +66,9 @@ RowWriter::RowWriter(const std::string& path, std::vector<std::string> columns) 
 }
 
 RowWriter::~RowWriter() { flush(); }
-void RowWriter::flush() { if (out_) out_->flush(); }
+void RowWriter::flush() {
+  if (out_) out_->flush();
+}
 
 namespace {
 bool looks_numeric(const std::string& s) {
@@ -77,7 +80,10 @@ bool looks_numeric(const std::string& s) {
 std::string csv_escape(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string o = "\"";
-  for (char c : s) { if (c == '"') o += '"'; o += c == '\n' ? ' ' : c; }
+  for (char c : s) {
+    if (c == '"') o += '"';
+    o += c == '\n' ? ' ' : c;
+  }
   return o + "\"";
 }
 std::string json_escape(const std::string& s) {
@@ -88,8 +94,12 @@ std::string json_escape(const std::string& s) {
       case '\\': o += "\\\\"; break;
       case '\n': o += "\\n"; break;
       default:
-        if (static_cast<unsigned char>(c) < 0x20) { char b[8]; std::snprintf(b, sizeof b, "\\u%04x", c); o += b; }
-        else o += c;
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char b[8];
+          std::snprintf(b, sizeof b, "\\u%04x", c);
+          o += b;
+        } else
+          o += c;
     }
   }
   return o + "\"";
@@ -102,8 +112,8 @@ void RowWriter::write(const std::vector<std::string>& values) {
     *out_ << '{';
     for (size_t i = 0; i < columns_.size(); ++i) {
       const std::string& v = values[i];
-      const bool text_col = columns_[i] == "source" || columns_[i] == "file" || columns_[i] == "error" ||
-                            columns_[i] == "reason";
+      const bool text_col =
+          columns_[i] == "source" || columns_[i] == "file" || columns_[i] == "error" || columns_[i] == "reason";
       *out_ << (i ? "," : "") << json_escape(columns_[i]) << ':'
             << (v.empty() && !text_col ? "null" : (!text_col && looks_numeric(v) ? v : json_escape(v)));
     }

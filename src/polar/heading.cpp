@@ -1,6 +1,6 @@
 // Heading from the sky's AoP field with tilt compensation (seed 001, Section 4, eq. 22).
-#include "horizon/attitude.hpp"
 #include "horizon/angles.hpp"
+#include "horizon/attitude.hpp"
 #include "horizon/polar.hpp"
 
 #include <algorithm>
@@ -19,9 +19,7 @@ cv::Vec3d sun_ned(const SunPosition& s, double heading_deg) {
 
 cv::Matx33d sky_R_body_cam() {
   // Columns: camera x → body −y (left), camera y → body −x (backward), camera z → body −z (up).
-  return {0, -1, 0,
-          -1, 0, 0,
-          0, 0, -1};
+  return {0, -1, 0, -1, 0, 0, 0, 0, -1};
 }
 
 CameraModel sky_camera_from_hfov(cv::Size size, double hfov_deg) {
@@ -114,8 +112,19 @@ double refine_heading(const std::vector<Px>& px, const SunPosition& sun, double 
   double c = b - g * (b - a), d = a + g * (b - a);
   double fc = aop_cost(px, sun_ned(sun, c)), fd = aop_cost(px, sun_ned(sun, d));
   for (int it = 0; it < 40 && b - a > 2e-3; ++it) {
-    if (fc < fd) { b = d; d = c; fd = fc; c = b - g * (b - a); fc = aop_cost(px, sun_ned(sun, c)); }
-    else { a = c; c = d; fc = fd; d = a + g * (b - a); fd = aop_cost(px, sun_ned(sun, d)); }
+    if (fc < fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - g * (b - a);
+      fc = aop_cost(px, sun_ned(sun, c));
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + g * (b - a);
+      fd = aop_cost(px, sun_ned(sun, d));
+    }
   }
   return 0.5 * (a + b);
 }
@@ -131,7 +140,8 @@ std::vector<std::pair<double, double>> coarse_minima(const std::vector<Px>& px, 
   const size_t n = scan.size();
   std::vector<std::pair<double, double>> local;
   for (size_t i = 0; i < n; ++i)
-    if (scan[i].first <= scan[(i + n - 1) % n].first && scan[i].first <= scan[(i + 1) % n].first) local.push_back(scan[i]);
+    if (scan[i].first <= scan[(i + n - 1) % n].first && scan[i].first <= scan[(i + 1) % n].first)
+      local.push_back(scan[i]);
   std::sort(local.begin(), local.end());
   if (local.empty()) local.push_back(scan.front());
   return local;

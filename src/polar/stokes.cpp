@@ -1,13 +1,14 @@
 // Stokes analysis of a sky camera behind polarizers (seed 001, Section 3).
-#include "horizon/polar.hpp"
 #include "horizon/angles.hpp"
+#include "horizon/polar.hpp"
 
 #include <cmath>
 
 namespace horizon {
 
 void StokesParams::validate() const {
-  if (min_level < 0 || max_level > 255 || min_level >= max_level) throw Error("Stokes: need 0 <= min_level < max_level <= 255");
+  if (min_level < 0 || max_level > 255 || min_level >= max_level)
+    throw Error("Stokes: need 0 <= min_level < max_level <= 255");
 }
 
 namespace {
@@ -24,24 +25,33 @@ inline float fast_atan2(float y, float x) {
   return y < 0 ? -r : r;
 }
 
-StokesImage analyse(const cv::Mat& i0, const cv::Mat& i45, const cv::Mat& i90, const cv::Mat& i135, const StokesParams& p) {
+StokesImage analyse(const cv::Mat& i0, const cv::Mat& i45, const cv::Mat& i90, const cv::Mat& i135,
+                    const StokesParams& p) {
   StokesImage s;
   const cv::Size sz = i0.size();
-  s.I.create(sz, CV_32F); s.Q.create(sz, CV_32F); s.U.create(sz, CV_32F);
-  s.aop_rad.create(sz, CV_32F); s.dop.create(sz, CV_32F); s.valid.create(sz, CV_8U);
+  s.I.create(sz, CV_32F);
+  s.Q.create(sz, CV_32F);
+  s.U.create(sz, CV_32F);
+  s.aop_rad.create(sz, CV_32F);
+  s.dop.create(sz, CV_32F);
+  s.valid.create(sz, CV_8U);
   for (int y = 0; y < sz.height; ++y) {
-    const uint8_t *a = i0.ptr<uint8_t>(y), *b = i45.ptr<uint8_t>(y), *c = i90.ptr<uint8_t>(y), *d = i135.ptr<uint8_t>(y);
-    float *I = s.I.ptr<float>(y), *Q = s.Q.ptr<float>(y), *U = s.U.ptr<float>(y), *A = s.aop_rad.ptr<float>(y), *P = s.dop.ptr<float>(y);
+    const uint8_t *a = i0.ptr<uint8_t>(y), *b = i45.ptr<uint8_t>(y), *c = i90.ptr<uint8_t>(y),
+                  *d = i135.ptr<uint8_t>(y);
+    float *I = s.I.ptr<float>(y), *Q = s.Q.ptr<float>(y), *U = s.U.ptr<float>(y), *A = s.aop_rad.ptr<float>(y),
+          *P = s.dop.ptr<float>(y);
     uint8_t* V = s.valid.ptr<uint8_t>(y);
     for (int x = 0; x < sz.width; ++x) {
       const int lo = std::min(std::min(a[x], b[x]), std::min(c[x], d[x]));
       const int hi = std::max(std::max(a[x], b[x]), std::max(c[x], d[x]));
       const float i = 0.5f * float(a[x] + b[x] + c[x] + d[x]);  // I = (I0 + I45 + I90 + I135)/2
-      const float q = float(a[x]) - float(c[x]);                 // Q = I0 − I90
-      const float u = float(b[x]) - float(d[x]);                 // U = I45 − I135
-      I[x] = i; Q[x] = q; U[x] = u;
-      A[x] = 0.5f * fast_atan2(u, q);                            // AoP = ½·atan2(U, Q)
-      P[x] = i > 0 ? std::sqrt(q * q + u * u) / i : 0.f;         // DoP = √(Q² + U²)/I
+      const float q = float(a[x]) - float(c[x]);                // Q = I0 − I90
+      const float u = float(b[x]) - float(d[x]);                // U = I45 − I135
+      I[x] = i;
+      Q[x] = q;
+      U[x] = u;
+      A[x] = 0.5f * fast_atan2(u, q);                     // AoP = ½·atan2(U, Q)
+      P[x] = i > 0 ? std::sqrt(q * q + u * u) / i : 0.f;  // DoP = √(Q² + U²)/I
       V[x] = (lo > p.min_level && hi < p.max_level) ? 255 : 0;
     }
   }
@@ -54,7 +64,8 @@ void check(const cv::Mat& m, const char* name, cv::Size size) {
 }
 }  // namespace
 
-StokesImage stokes_from_four(const cv::Mat& i0, const cv::Mat& i45, const cv::Mat& i90, const cv::Mat& i135, const StokesParams& p) {
+StokesImage stokes_from_four(const cv::Mat& i0, const cv::Mat& i45, const cv::Mat& i90, const cv::Mat& i135,
+                             const StokesParams& p) {
   p.validate();
   check(i0, "0°", i0.size());
   check(i45, "45°", i0.size());
@@ -74,7 +85,8 @@ StokesImage stokes_from_mosaic(const cv::Mat& m, const StokesParams& p) {
   for (int y = 0; y < half.height; ++y) {
     const uint8_t* r0 = m.ptr<uint8_t>(2 * y);
     const uint8_t* r1 = m.ptr<uint8_t>(2 * y + 1);
-    uint8_t *a90 = i90.ptr<uint8_t>(y), *a45 = i45.ptr<uint8_t>(y), *a135 = i135.ptr<uint8_t>(y), *a0 = i0.ptr<uint8_t>(y);
+    uint8_t *a90 = i90.ptr<uint8_t>(y), *a45 = i45.ptr<uint8_t>(y), *a135 = i135.ptr<uint8_t>(y),
+            *a0 = i0.ptr<uint8_t>(y);
     for (int x = 0; x < half.width; ++x) {
       a90[x] = r0[2 * x];
       a45[x] = r0[2 * x + 1];

@@ -1,6 +1,6 @@
 // The sun's position: ERFA (the default) and seed 001's formulas (Section 3).
-#include "horizon/polar.hpp"
 #include "horizon/angles.hpp"
+#include "horizon/polar.hpp"
 
 #include <erfa.h>
 #include <erfam.h>
@@ -22,7 +22,8 @@ UtcTime parse_utc(const std::string& s) {
   UtcTime t;
   int n = 0;
   char tz[16] = {0};
-  const int got = std::sscanf(s.c_str(), "%d-%d-%dT%d:%d:%lf%n", &t.year, &t.month, &t.day, &t.hour, &t.minute, &t.second, &n);
+  const int got =
+      std::sscanf(s.c_str(), "%d-%d-%dT%d:%d:%lf%n", &t.year, &t.month, &t.day, &t.hour, &t.minute, &t.second, &n);
   if (got != 6) throw Error("time '" + s + "': expected ISO 8601 UTC like 2026-06-21T10:00:00Z");
   std::snprintf(tz, sizeof tz, "%s", s.c_str() + n);
   double offset_h = 0;
@@ -51,8 +52,10 @@ UtcTime parse_utc(const std::string& s) {
 }
 
 void Observer::validate() const {
-  if (!std::isfinite(lat_deg) || lat_deg < -90 || lat_deg > 90) throw Error("observer: latitude must be in [-90, 90] degrees");
-  if (!std::isfinite(lon_deg) || lon_deg < -180 || lon_deg > 360) throw Error("observer: longitude must be in [-180, 360] degrees");
+  if (!std::isfinite(lat_deg) || lat_deg < -90 || lat_deg > 90)
+    throw Error("observer: latitude must be in [-90, 90] degrees");
+  if (!std::isfinite(lon_deg) || lon_deg < -180 || lon_deg > 360)
+    throw Error("observer: longitude must be in [-180, 360] degrees");
   if (!std::isfinite(height_m) || !std::isfinite(pressure_hpa) || pressure_hpa < 0 || !std::isfinite(temperature_c))
     throw Error("observer: height, pressure (>= 0) and temperature must be finite");
 }
@@ -84,9 +87,9 @@ SunPosition sun_position_erfa(const UtcTime& t, const Observer& o) {
   const double px_arcsec = ERFA_DR2AS / dist_au;
   const double dut1 = 0.0;  // UT1 − UTC: below 0.9 s by definition; not known here
   double aob, zob, hob, dob, rob, eo;
-  const int rc = eraAtco13(ra, dec, 0, 0, px_arcsec, 0, u1, u2, dut1,
-                           o.lon_deg * kRadPerDeg, o.lat_deg * kRadPerDeg, o.height_m, 0, 0, o.pressure_hpa, o.temperature_c, 0.0,
-                           0.55, &aob, &zob, &hob, &dob, &rob, &eo);
+  const int rc =
+      eraAtco13(ra, dec, 0, 0, px_arcsec, 0, u1, u2, dut1, o.lon_deg * kRadPerDeg, o.lat_deg * kRadPerDeg, o.height_m,
+                0, 0, o.pressure_hpa, o.temperature_c, 0.0, 0.55, &aob, &zob, &hob, &dob, &rob, &eo);
   if (rc < 0) throw Error("sun: ERFA could not compute the position (unacceptable date)");
   SunPosition s;
   s.azimuth_deg = eraAnp(aob) * kDegPerRad;
@@ -104,15 +107,16 @@ SunPosition sun_position_paper(const UtcTime& t, const Observer& o) {
   const double decl = 0.3723 + 23.2567 * std::sin(th) + 0.1149 * std::sin(2 * th) - 0.1712 * std::sin(3 * th) -
                       0.758 * std::cos(th) + 0.3656 * std::cos(2 * th) + 0.0201 * std::cos(3 * th);  // degrees
   const double Et = 0.0028 - 1.9857 * std::sin(th) + 9.9059 * std::sin(2 * th) - 7.0924 * std::cos(th) -
-                    0.6882 * std::cos(2 * th);  // minutes
-  const double Sd = hours + o.lon_deg / 15.0;    // local mean solar time, hours
-  const double St = Sd + Et / 60.0;              // true solar time
-  const double w = 15.0 * (St - 12.0) * kRadPerDeg;    // hour angle, positive in the afternoon
+                    0.6882 * std::cos(2 * th);       // minutes
+  const double Sd = hours + o.lon_deg / 15.0;        // local mean solar time, hours
+  const double St = Sd + Et / 60.0;                  // true solar time
+  const double w = 15.0 * (St - 12.0) * kRadPerDeg;  // hour angle, positive in the afternoon
   const double phi = o.lat_deg * kRadPerDeg, d = decl * kRadPerDeg;
   const double sin_h = std::sin(phi) * std::sin(d) + std::cos(phi) * std::cos(d) * std::cos(w);
   SunPosition s;
   s.elevation_deg = std::asin(std::clamp(sin_h, -1.0, 1.0)) * kDegPerRad;
-  const double az = std::atan2(-std::cos(d) * std::sin(w), std::sin(d) * std::cos(phi) - std::cos(d) * std::cos(w) * std::sin(phi));
+  const double az =
+      std::atan2(-std::cos(d) * std::sin(w), std::sin(d) * std::cos(phi) - std::cos(d) * std::cos(w) * std::sin(phi));
   s.azimuth_deg = std::fmod(az * kDegPerRad + 360.0, 360.0);
   return s;
 }

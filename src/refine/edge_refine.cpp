@@ -31,7 +31,8 @@ inline float bilinear(const uint8_t* r0, const uint8_t* r1, int x0, int x1, doub
 inline float sample(const cv::Mat& g, double x, double y) {  // bilinear, clamped
   x = std::clamp(x, 0.0, double(g.cols - 1));
   y = std::clamp(y, 0.0, double(g.rows - 1));
-  const int x0 = std::min(int(x), g.cols - 2 < 0 ? 0 : g.cols - 2), y0 = std::min(int(y), g.rows - 2 < 0 ? 0 : g.rows - 2);
+  const int x0 = std::min(int(x), g.cols - 2 < 0 ? 0 : g.cols - 2),
+            y0 = std::min(int(y), g.rows - 2 < 0 ? 0 : g.rows - 2);
   const int x1 = std::min(x0 + 1, g.cols - 1), y1 = std::min(y0 + 1, g.rows - 1);
   return bilinear(g.ptr<uint8_t>(y0), g.ptr<uint8_t>(y1), x0, x1, x - x0, y - y0);
 }

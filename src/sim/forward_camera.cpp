@@ -1,7 +1,7 @@
-#include "horizon/attitude.hpp"
 #include "horizon/angles.hpp"
-#include "horizon/sim.hpp"
+#include "horizon/attitude.hpp"
 #include "horizon/csv.hpp"
+#include "horizon/sim.hpp"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -39,7 +39,11 @@ namespace {
 // Integer hash → [0, 1).
 inline double hash01(int64_t x, int64_t y, uint64_t seed) {
   uint64_t h = seed ^ (uint64_t(x) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(y) * 0xC2B2AE3D27D4EB4Full);
-  h ^= h >> 33; h *= 0xff51afd7ed558ccdull; h ^= h >> 33; h *= 0xc4ceb9fe1a85ec53ull; h ^= h >> 33;
+  h ^= h >> 33;
+  h *= 0xff51afd7ed558ccdull;
+  h ^= h >> 33;
+  h *= 0xc4ceb9fe1a85ec53ull;
+  h ^= h >> 33;
   return double(h >> 11) * (1.0 / 9007199254740992.0);
 }
 
@@ -59,13 +63,19 @@ inline double fbm(double x, double y, uint64_t seed, int octaves) {
   for (int o = 0; o < octaves; ++o) {
     s += amp * value_noise(x, y, seed + uint64_t(o) * 1013);
     norm += amp;
-    x *= 2.03; y *= 2.03; amp *= 0.5;
+    x *= 2.03;
+    y *= 2.03;
+    amp *= 0.5;
   }
   return s / norm;
 }
 
-struct Rgb { double b, g, r; };
-inline Rgb mix(const Rgb& p, const Rgb& q, double t) { return {p.b + (q.b - p.b) * t, p.g + (q.g - p.g) * t, p.r + (q.r - p.r) * t}; }
+struct Rgb {
+  double b, g, r;
+};
+inline Rgb mix(const Rgb& p, const Rgb& q, double t) {
+  return {p.b + (q.b - p.b) * t, p.g + (q.g - p.g) * t, p.r + (q.r - p.r) * t};
+}
 
 // Field colours (BGR): grass, forest, bare soil, stubble, crops, fallow, dark forest.
 const Rgb kPalette[] = {{0.15, 0.36, 0.24}, {0.11, 0.27, 0.18}, {0.18, 0.29, 0.37}, {0.24, 0.44, 0.50},
@@ -139,7 +149,8 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
   sc.validate();
   cam.validate("simulated camera");
   const int W = cam.size.width, H = cam.size.height, S = sc.supersample;
-  const cv::Matx33d R_wb = rot_z(yaw_deg * kRadPerDeg) * rot_y(att.pitch_deg * kRadPerDeg) * rot_x(att.roll_deg * kRadPerDeg);
+  const cv::Matx33d R_wb =
+      rot_z(yaw_deg * kRadPerDeg) * rot_y(att.pitch_deg * kRadPerDeg) * rot_x(att.roll_deg * kRadPerDeg);
   const cv::Matx33d R_wc = R_wb * cam.R_body_cam;
   const cv::Matx33d Kinv = cam.K().inv();
   const SceneColours colours = scene_colours(sc);
@@ -159,7 +170,9 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
       Rgb acc{0, 0, 0};
       for (int s = 0; s < S * S; ++s, ++k) {
         const Rgb c = ray_colour(ray_world(sub[k]), ne, sc, colours);
-        acc.b += c.b; acc.g += c.g; acc.r += c.r;
+        acc.b += c.b;
+        acc.g += c.g;
+        acc.r += c.r;
       }
       const double inv = sc.brightness / double(S * S);
       img.at<cv::Vec3f>(y, x) = cv::Vec3f(float(acc.b * inv), float(acc.g * inv), float(acc.r * inv));
@@ -190,8 +203,10 @@ void write_truth_csv(const std::string& path, const std::vector<SimTruth>& rows)
   for (const auto& r : rows) {
     f << r.frame << ',' << r.filename << ',' << r.t_s << ',' << r.attitude.roll_deg << ',' << r.attitude.pitch_deg
       << ',' << r.yaw_deg << ',' << r.altitude_m << ',' << (r.has_horizon ? 1 : 0) << ',';
-    if (r.has_horizon) f << r.p1.x << ',' << r.p1.y << ',' << r.p2.x << ',' << r.p2.y;
-    else f << ",,,";
+    if (r.has_horizon)
+      f << r.p1.x << ',' << r.p1.y << ',' << r.p2.x << ',' << r.p2.y;
+    else
+      f << ",,,";
     f << '\n';
   }
 }
@@ -258,7 +273,8 @@ std::vector<SimTruth> read_truth_csv(const std::string& path) {
   const CsvTable t = read_csv(path, "truth file");
   static const char* kHead[] = {"frame", "filename", "t_s", "roll_deg", "pitch_deg"};
   for (int i = 0; i < 5; ++i)
-    if (t.header.size() <= size_t(i) || t.header[size_t(i)] != kHead[i]) throw Error(path + ": not a horizon truth.csv");
+    if (t.header.size() <= size_t(i) || t.header[size_t(i)] != kHead[i])
+      throw Error(path + ": not a horizon truth.csv");
   std::vector<SimTruth> out;
   for (size_t i = 0; i < t.rows.size(); ++i) {
     auto num = [&](int c) { return std::stod(t.cell(i, c)); };
@@ -275,9 +291,7 @@ std::vector<SimTruth> read_truth_csv(const std::string& path) {
         s.p1 = {num(8), num(9)};
         s.p2 = {num(10), num(11)};
       }
-    } catch (const std::exception&) {
-      throw Error(path + ": malformed row '" + t.raw(i) + "'");
-    }
+    } catch (const std::exception&) { throw Error(path + ": malformed row '" + t.raw(i) + "'"); }
     out.push_back(s);
   }
   return out;
@@ -305,9 +319,15 @@ struct Trajectory {
   explicit Trajectory(const FlightOptions& opt) : o(opt) {
     std::mt19937_64 rng(o.seed);
     std::uniform_real_distribution<double> ph(0, 2 * kPi), fr(o.turbulence_band_hz[0], o.turbulence_band_hz[1]);
-    pr1 = ph(rng); pr2 = ph(rng); pp1 = ph(rng); pp2 = ph(rng);
+    pr1 = ph(rng);
+    pr2 = ph(rng);
+    pp1 = ph(rng);
+    pp2 = ph(rng);
     for (int a = 0; a < 2; ++a) {
-      for (int i = 0; i < 8; ++i) { tf[a][i] = fr(rng); tp[a][i] = ph(rng); }
+      for (int i = 0; i < 8; ++i) {
+        tf[a][i] = fr(rng);
+        tp[a][i] = ph(rng);
+      }
       ta[a] = o.turbulence_deg / std::sqrt(8 * 0.5);  // RMS of eight unit sinusoids = 2
     }
   }
@@ -322,8 +342,10 @@ struct Trajectory {
       const double r = o.gap_ramp_s, t0 = g.start_s - r, t1 = g.start_s + g.duration_s + r;
       if (t <= t0 || t >= t1) continue;
       double w = 1;
-      if (t < g.start_s) w = 0.5 - 0.5 * std::cos(kPi * (t - t0) / r);
-      else if (t > g.start_s + g.duration_s) w = 0.5 + 0.5 * std::cos(kPi * (t - g.start_s - g.duration_s) / r);
+      if (t < g.start_s)
+        w = 0.5 - 0.5 * std::cos(kPi * (t - t0) / r);
+      else if (t > g.start_s + g.duration_s)
+        w = 0.5 + 0.5 * std::cos(kPi * (t - g.start_s - g.duration_s) / r);
       p += w * g.pitch_deg;
     }
     return p;
@@ -331,10 +353,12 @@ struct Trajectory {
   // Roll and pitch (deg) at t.
   Attitude at(double t) const {
     Attitude a;
-    a.roll_deg = o.roll_amplitude_deg * (0.75 * std::sin(2 * kPi * t / 6.0 + pr1) + 0.25 * std::sin(2 * kPi * t / 2.3 + pr2)) +
-                 turbulence(0, t);
-    a.pitch_deg = o.pitch_amplitude_deg * (0.7 * std::sin(2 * kPi * t / 5.0 + pp1) + 0.3 * std::sin(2 * kPi * t / 1.9 + pp2)) +
-                  turbulence(1, t) + gap_pitch(t);
+    a.roll_deg =
+        o.roll_amplitude_deg * (0.75 * std::sin(2 * kPi * t / 6.0 + pr1) + 0.25 * std::sin(2 * kPi * t / 2.3 + pr2)) +
+        turbulence(0, t);
+    a.pitch_deg =
+        o.pitch_amplitude_deg * (0.7 * std::sin(2 * kPi * t / 5.0 + pp1) + 0.3 * std::sin(2 * kPi * t / 1.9 + pp2)) +
+        turbulence(1, t) + gap_pitch(t);
     return a;
   }
   double yaw_rate_rad_s(double t) const {  // coordinated turn: ψ̇ = g·tan φ / v
@@ -343,7 +367,8 @@ struct Trajectory {
 };
 }  // namespace
 
-std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::Point2d>* ne_out, std::vector<FlightImu>* imu) {
+std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::Point2d>* ne_out,
+                                        std::vector<FlightImu>* imu) {
   o.validate();
   const Trajectory tr(o);
   std::mt19937_64 rng(o.seed * 7 + 3);
@@ -371,7 +396,8 @@ std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::
     if (imu && t <= t_end + 1e-9) {
       const Attitude a = tr.at(t), a1 = tr.at(t + h), a0 = tr.at(t - h);
       const double phi = a.roll_deg * kRadPerDeg, theta = a.pitch_deg * kRadPerDeg;
-      const double phid = (a1.roll_deg - a0.roll_deg) * kRadPerDeg / (2 * h), thetad = (a1.pitch_deg - a0.pitch_deg) * kRadPerDeg / (2 * h);
+      const double phid = (a1.roll_deg - a0.roll_deg) * kRadPerDeg / (2 * h),
+                   thetad = (a1.pitch_deg - a0.pitch_deg) * kRadPerDeg / (2 * h);
       const double psid = tr.yaw_rate_rad_s(t);
       // Body rates from Euler-angle rates (inverse of the kinematics in track/gyro_ekf.hpp).
       const cv::Vec3d w(phid - psid * std::sin(theta), thetad * std::cos(phi) + psid * std::sin(phi) * std::cos(theta),
@@ -433,7 +459,8 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
   f.precision(10);
   f << "t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m\n";
   for (const auto& s : imu)
-    f << s.t_s << ',' << s.rate_rad_s[0] << ',' << s.rate_rad_s[1] << ',' << s.rate_rad_s[2] << ',' << fo.altitude_m << '\n';
+    f << s.t_s << ',' << s.rate_rad_s[0] << ',' << s.rate_rad_s[1] << ',' << s.rate_rad_s[2] << ',' << fo.altitude_m
+      << '\n';
   return rows;
 }
 

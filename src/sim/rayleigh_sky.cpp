@@ -1,6 +1,6 @@
 // A single-scattering Rayleigh sky for the polarization tests (seed 001, Sections 3–4).
-#include "horizon/attitude.hpp"
 #include "horizon/angles.hpp"
+#include "horizon/attitude.hpp"
 #include "horizon/polar.hpp"
 #include "horizon/sim.hpp"
 
@@ -11,7 +11,8 @@ namespace horizon {
 PolarizerImages render_polarized_sky(const CameraModel& cam, const SunPosition& sun, double heading_deg,
                                      const Attitude& att, const RayleighSkyParams& p) {
   cam.validate("sky camera");
-  const cv::Matx33d R_wc = rot_z(heading_deg * kRadPerDeg) * rot_y(att.pitch_deg * kRadPerDeg) * rot_x(att.roll_deg * kRadPerDeg) * cam.R_body_cam;
+  const cv::Matx33d R_wc = rot_z(heading_deg * kRadPerDeg) * rot_y(att.pitch_deg * kRadPerDeg) *
+                           rot_x(att.roll_deg * kRadPerDeg) * cam.R_body_cam;
   const cv::Matx33d Kinv = cam.K().inv();
   const double az = sun.azimuth_deg * kRadPerDeg, el = sun.elevation_deg * kRadPerDeg;
   const cv::Vec3d s(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el));  // NED
@@ -30,15 +31,19 @@ PolarizerImages render_polarized_sky(const CameraModel& cam, const SunPosition& 
       const double cg = std::clamp(s.dot(r), -1.0, 1.0);
       double i, d, a;
       if (r[2] > 0) {  // below the horizon: dark ground, unpolarized
-        i = 0.2 * p.brightness; d = 0; a = 0;
+        i = 0.2 * p.brightness;
+        d = 0;
+        a = 0;
       } else {
         const double elev = std::asin(std::min(1.0, -r[2]));
         i = p.brightness * 0.5 * (1 + cg * cg) * (0.75 + 0.25 * std::sin(elev));  // Rayleigh phase, darker low
         d = p.dop_max * (1 - cg * cg) / (1 + cg * cg);
         cv::Vec3d e = s.cross(r);
         const double n = cv::norm(e);
-        if (n < 1e-12) { d = 0; a = 0; }
-        else {
+        if (n < 1e-12) {
+          d = 0;
+          a = 0;
+        } else {
           const cv::Vec3d ec = R_wc.t() * (e / n);
           a = std::atan2(ec[1], ec[0]);
         }
@@ -56,7 +61,7 @@ PolarizerImages render_polarized_sky(const CameraModel& cam, const SunPosition& 
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x)
         f[k].at<float>(y, x) = float(0.5 * I.at<float>(y, x) *
-                                     (1 + dop.at<float>(y, x) * std::cos(2 * (aop.at<float>(y, x) - angles[k]))) +
+                                         (1 + dop.at<float>(y, x) * std::cos(2 * (aop.at<float>(y, x) - angles[k]))) +
                                      rng.gaussian(sigma));
   }
   f[0].convertTo(out.i0, CV_8U);
@@ -133,7 +138,8 @@ void simulate_sky_batch(const std::string& out_dir, const SkySimOptions& o) {
     }
     char ts[40];
     std::snprintf(ts, sizeof ts, "%04d-%02d-%02dT%02d:%02d:00Z", t.year, t.month, t.day, t.hour, t.minute);
-    batch << ',' << ts << ',' << obs.lat_deg << ',' << obs.lon_deg << ',' << att.roll_deg << ',' << att.pitch_deg << '\n';
+    batch << ',' << ts << ',' << obs.lat_deg << ',' << obs.lon_deg << ',' << att.roll_deg << ',' << att.pitch_deg
+          << '\n';
     truth << i << ',' << heading << ',' << att.roll_deg << ',' << att.pitch_deg << ',' << sun.azimuth_deg << ','
           << sun.elevation_deg << '\n';
   }

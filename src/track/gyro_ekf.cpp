@@ -39,8 +39,12 @@ void GyroEkf::predict(double t_s, const cv::Vec3d& wm) {
   A(1, 4) = sp;
   const cv::Matx<double, 5, 5> F = cv::Matx<double, 5, 5>::eye() + A * dt;
   cv::Matx<double, 5, 3> G = cv::Matx<double, 5, 3>::zeros();
-  for (int j = 0; j < 3; ++j) { G(0, j) = -A(0, 2 + j); G(1, j) = -A(1, 2 + j); }
-  const double sg2 = n_.rate_sigma_rad_s * n_.rate_sigma_rad_s, sb2 = n_.bias_walk_rad_s_sqrt_s * n_.bias_walk_rad_s_sqrt_s;
+  for (int j = 0; j < 3; ++j) {
+    G(0, j) = -A(0, 2 + j);
+    G(1, j) = -A(1, 2 + j);
+  }
+  const double sg2 = n_.rate_sigma_rad_s * n_.rate_sigma_rad_s,
+               sb2 = n_.bias_walk_rad_s_sqrt_s * n_.bias_walk_rad_s_sqrt_s;
   cv::Matx<double, 5, 5> Q = (G * G.t()) * (sg2 * dt * dt);  // the rate noise integrated over dt
   for (int i = 2; i < 5; ++i) Q(i, i) += sb2 * dt;
   x_(0) = phi + phi_dot * dt;
@@ -57,12 +61,18 @@ void GyroEkf::update(double roll, double pitch) {
   cv::Matx22d S(P_(0, 0) + n_.roll_meas_sigma_rad * n_.roll_meas_sigma_rad, P_(0, 1), P_(1, 0),
                 P_(1, 1) + n_.pitch_meas_sigma_rad * n_.pitch_meas_sigma_rad);
   cv::Matx<double, 5, 2> PHt;
-  for (int i = 0; i < 5; ++i) { PHt(i, 0) = P_(i, 0); PHt(i, 1) = P_(i, 1); }
+  for (int i = 0; i < 5; ++i) {
+    PHt(i, 0) = P_(i, 0);
+    PHt(i, 1) = P_(i, 1);
+  }
   const cv::Matx<double, 5, 2> K = PHt * S.inv();
   x_ += K * y;
   x_(0) = std::remainder(x_(0), 2 * kPi);
   cv::Matx<double, 5, 5> KH = cv::Matx<double, 5, 5>::zeros();
-  for (int i = 0; i < 5; ++i) { KH(i, 0) = K(i, 0); KH(i, 1) = K(i, 1); }
+  for (int i = 0; i < 5; ++i) {
+    KH(i, 0) = K(i, 0);
+    KH(i, 1) = K(i, 1);
+  }
   P_ = (cv::Matx<double, 5, 5>::eye() - KH) * P_;
   P_ = 0.5 * (P_ + P_.t());
 }

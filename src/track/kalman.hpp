@@ -36,7 +36,7 @@ class AngleKalman {
   double time_s() const { return t_; }
 
  private:
-  void initialise(double t_s);          // from the first measurements (init above)
+  void initialise(double t_s);  // from the first measurements (init above)
   void measurement_update(double z_deg);
   double r_, q_;
   int n_init_;

@@ -24,8 +24,8 @@ void KalmanParams::validate() const {
   if (init_measurements < 1 || init_measurements > 30) throw Error("kalman: init_measurements must be in [1, 30]");
   if (!(init_rate_sigma_deg_s >= 0 && roll_init_accel_sigma_deg_s2 >= 0 && pitch_init_accel_sigma_deg_s2 >= 0))
     throw Error("kalman: initial rate and acceleration sigmas must be >= 0 (0 = no prior)");
-  if (init_measurements < 3 && (init_rate_sigma_deg_s == 0 || roll_init_accel_sigma_deg_s2 == 0 ||
-                                pitch_init_accel_sigma_deg_s2 == 0))
+  if (init_measurements < 3 &&
+      (init_rate_sigma_deg_s == 0 || roll_init_accel_sigma_deg_s2 == 0 || pitch_init_accel_sigma_deg_s2 == 0))
     throw Error("kalman: without a rate and acceleration prior the initial quadratic needs init_measurements >= 3");
 }
 void GaussianParams::validate() const {
@@ -73,8 +73,9 @@ struct Tracker::Impl {
                p.kalman.init_rate_sigma_deg_s, p.kalman.pitch_init_accel_sigma_deg_s2),
         groll(p.gaussian.window, p.gaussian.sigma, true),
         gpitch(p.gaussian.window, p.gaussian.sigma, false),
-        ekf({p.gyro.rate_noise_deg_s * kRadPerDeg, p.gyro.bias_walk_deg_s_sqrt_s * kRadPerDeg, p.gyro.initial_bias_sigma_deg_s * kRadPerDeg,
-             p.kalman.roll_meas_sigma_deg * kRadPerDeg, p.kalman.pitch_meas_sigma_deg * kRadPerDeg}) {}
+        ekf({p.gyro.rate_noise_deg_s * kRadPerDeg, p.gyro.bias_walk_deg_s_sqrt_s * kRadPerDeg,
+             p.gyro.initial_bias_sigma_deg_s * kRadPerDeg, p.kalman.roll_meas_sigma_deg * kRadPerDeg,
+             p.kalman.pitch_meas_sigma_deg * kRadPerDeg}) {}
 
   // Gyro propagation up to t_s: each sample's rate is held until the next sample.
   void propagate_gyro(double t_s) {
@@ -99,7 +100,8 @@ struct Tracker::Impl {
   std::optional<Attitude> prediction(double t_s) const {
     if (have_imu) {
       if (!ekf.initialised()) return std::nullopt;
-      return Attitude{wrap_deg_180(ekf.roll_rad() * kDegPerRad), ekf.pitch_rad() * kDegPerRad};  // at the last propagation
+      return Attitude{wrap_deg_180(ekf.roll_rad() * kDegPerRad),
+                      ekf.pitch_rad() * kDegPerRad};  // at the last propagation
     }
     if (!kroll.initialised() || last_used_t < 0 || t_s - last_used_t > kMaxCoastS) return std::nullopt;
     return Attitude{kroll.predicted_deg(t_s), kpitch.predicted_deg(t_s)};
@@ -116,8 +118,10 @@ struct Tracker::Impl {
 
   void use(double t_s, const Attitude& z) {
     if (have_imu) {
-      if (!ekf.initialised()) ekf.initialise(t_s, z.roll_deg * kRadPerDeg, z.pitch_deg * kRadPerDeg);
-      else ekf.update(z.roll_deg * kRadPerDeg, z.pitch_deg * kRadPerDeg);
+      if (!ekf.initialised())
+        ekf.initialise(t_s, z.roll_deg * kRadPerDeg, z.pitch_deg * kRadPerDeg);
+      else
+        ekf.update(z.roll_deg * kRadPerDeg, z.pitch_deg * kRadPerDeg);
     }
     kroll.update(t_s, z.roll_deg);
     kpitch.update(t_s, z.pitch_deg);
@@ -209,7 +213,9 @@ TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measure
     out.has_attitude = true;
     out.attitude = {wrap_deg_180(m.ekf.roll_rad() * kDegPerRad), m.ekf.pitch_rad() * kDegPerRad};
   } else if (m.kroll.initialised()) {
-    if (out.measurement_used || (out.gated && t_s - m.last_used_t <= kMaxCoastS)) {  // no horizon, no attitude (but a gated frame keeps the prediction)
+    if (out.measurement_used ||
+        (out.gated &&
+         t_s - m.last_used_t <= kMaxCoastS)) {  // no horizon, no attitude (but a gated frame keeps the prediction)
       out.has_attitude = true;
       out.attitude = {m.kroll.predicted_deg(t_s), m.kpitch.predicted_deg(t_s)};
     }

@@ -1,0 +1,146 @@
+// The library's edges: frame sources (image files, folders, videos, errors that do not stop a
+// batch) and the per-frame writers (the contract's columns, CSV quoting, JSONL types).
+#include "horizon/frame_source.hpp"
+#include "horizon/writer.hpp"
+#include "test_util.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <fstream>
+#include <sstream>
+
+using namespace horizon;
+namespace fs = std::filesystem;
+
+namespace {
+cv::Mat frame_with_level(int v) { return cv::Mat(24, 32, CV_8UC3, cv::Scalar(v, v, v)); }
+
+std::string read_all(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::vector<Frame> read_every_frame(FrameSource& src) {
+  std::vector<Frame> out;
+  Frame f;
+  while (src.next(f)) out.push_back(f);
+  return out;
+}
+}  // namespace
+
+TEST(FrameSource, FolderInNameOrderWithTimesAndABadFileInTheMiddle) {
+  test::TempDir d("frames");
+  cv::imwrite((d.path / "b.png").string(), frame_with_level(20));
+  cv::imwrite((d.path / "a.png").string(), frame_with_level(10));
+  std::ofstream(d.path / "c.png") << "not an image";
+  cv::imwrite((d.path / "d.png").string(), frame_with_level(40));
+  std::ofstream(d.path / "notes.txt") << "ignored: not an image name";
+  FrameSource src({d.path.string()}, 10.0);
+  const auto frames = read_every_frame(src);
+  ASSERT_EQ(frames.size(), 4u);
+  EXPECT_EQ(fs::path(frames[0].file).filename(), "a.png");
+  EXPECT_EQ(frames[0].bgr.at<cv::Vec3b>(0, 0)[0], 10);
+  EXPECT_EQ(fs::path(frames[1].file).filename(), "b.png");
+  EXPECT_NEAR(frames[1].t_s, 0.1, 1e-12);  // index / fps
+  EXPECT_TRUE(frames[2].bgr.empty());
+  EXPECT_NE(frames[2].error.find("c.png"), std::string::npos) << frames[2].error;
+  EXPECT_EQ(frames[3].index, 3);  // the batch went on
+  EXPECT_EQ(frames[3].bgr.at<cv::Vec3b>(0, 0)[0], 40);
+  for (const auto& f : frames) EXPECT_EQ(f.source, d.path.string());
+}
+
+TEST(FrameSource, MissingInputsAndEmptyFoldersAreOneErrorFrameEach) {
+  test::TempDir d("missing");
+  fs::create_directories(d.path / "empty");
+  cv::imwrite((d.path / "one.png").string(), frame_with_level(7));
+  FrameSource src({(d.path / "nope.png").string(), (d.path / "empty").string(), (d.path / "one.png").string()});
+  const auto frames = read_every_frame(src);
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_NE(frames[0].error.find("no such file"), std::string::npos) << frames[0].error;
+  EXPECT_NE(frames[1].error.find("no images"), std::string::npos) << frames[1].error;
+  EXPECT_TRUE(frames[2].error.empty());
+  EXPECT_EQ(frames[2].t_s, -1);  // no --fps: no time for an image file
+}
+
+TEST(FrameSource, LazyImagesAreDecodedByTheCaller) {
+  test::TempDir d("lazy");
+  cv::imwrite((d.path / "x.png").string(), frame_with_level(99));
+  FrameSource src({d.path.string()});
+  src.set_lazy_images(true);
+  Frame f;
+  ASSERT_TRUE(src.next(f));
+  EXPECT_TRUE(f.lazy);
+  EXPECT_TRUE(f.bgr.empty());
+  f.decode();
+  ASSERT_FALSE(f.bgr.empty());
+  EXPECT_EQ(f.bgr.at<cv::Vec3b>(5, 5)[2], 99);
+  EXPECT_FALSE(src.next(f));
+}
+
+TEST(FrameSource, VideoFramesWithTimestampsAndPrefetchKeepsTheOrder) {
+  test::TempDir d("video");
+  const std::string path = (d.path / "clip.avi").string();
+  {
+    cv::VideoWriter vw(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, {32, 24});
+    ASSERT_TRUE(vw.isOpened());
+    for (int i = 0; i < 6; ++i) vw.write(frame_with_level(30 * i));
+  }
+  EXPECT_TRUE(FrameSource::is_video_path(path));
+  FrameSource src({path});
+  PrefetchedFrames ahead(src, 2);
+  Frame f;
+  int n = 0;
+  while (ahead.next(f)) {
+    ASSERT_TRUE(f.error.empty()) << f.error;
+    EXPECT_EQ(f.index, n);
+    EXPECT_NEAR(f.bgr.at<cv::Vec3b>(12, 16)[1], 30 * n, 6);  // MJPG is lossy
+    EXPECT_NEAR(f.t_s, n / 25.0, 1e-3);
+    ++n;
+  }
+  EXPECT_EQ(n, 6);
+}
+
+TEST(RowWriter, CsvQuotesTextAndKeepsTheContractFirst) {
+  test::TempDir d("csv");
+  const fs::path out = d.path / "rows.csv";
+  std::vector<std::string> cols = contract_columns();
+  cols.push_back("reason");
+  {
+    RowWriter w(out.string(), cols);
+    Frame f;
+    f.source = "in,put.mp4";
+    f.index = 3;
+    FrameResult r;  // no horizon
+    r.ms = 1.25;
+    auto v = contract_values(f, &r);
+    v.push_back("say \"no\", twice");
+    w.write(v);
+    EXPECT_THROW(w.write({"too", "few"}), Error);
+  }
+  const std::string text = read_all(out);
+  EXPECT_EQ(text,
+            "source,frame,has_horizon,x1,y1,x2,y2,roll_deg,pitch_deg,confidence,ms,reason\n"
+            "\"in,put.mp4\",3,0,,,,,,,,1.250,\"say \"\"no\"\", twice\"\n");
+}
+
+TEST(RowWriter, JsonlHasNullsNumbersAndEscapedText) {
+  test::TempDir d("jsonl");
+  const fs::path out = d.path / "rows.jsonl";
+  {
+    RowWriter w(out.string(), {"source", "roll_deg", "pitch_deg", "reason"});
+    w.write({"a\\b.png", "-1.500", "", "line\nbreak"});
+  }
+  EXPECT_EQ(read_all(out),
+            "{\"source\":\"a\\\\b.png\",\"roll_deg\":-1.500,\"pitch_deg\":null,\"reason\":\"line\\nbreak\"}\n");
+  EXPECT_THROW(RowWriter((d.path / "no/such/dir/x.csv").string(), {"a"}), Error);
+}
+
+TEST(RowWriter, NumbersHaveNoNegativeZeroAndNaNIsEmpty) {
+  EXPECT_EQ(format_number(-0.0004, 3), "0.000");
+  EXPECT_EQ(format_number(-0.0006, 3), "-0.001");
+  EXPECT_EQ(format_number(std::nan(""), 3), "");
+  EXPECT_EQ(format_number(12.3456, 2), "12.35");
+}
