@@ -1,5 +1,6 @@
 // The library's edges: frame sources (image files, folders, videos, errors that do not stop a
 // batch) and the per-frame writers (the contract's columns, CSV quoting, JSONL types).
+#include "horizon/csv.hpp"
 #include "horizon/frame_source.hpp"
 #include "horizon/writer.hpp"
 #include "test_util.hpp"
@@ -143,4 +144,22 @@ TEST(RowWriter, NumbersHaveNoNegativeZeroAndNaNIsEmpty) {
   EXPECT_EQ(format_number(-0.0006, 3), "-0.001");
   EXPECT_EQ(format_number(std::nan(""), 3), "");
   EXPECT_EQ(format_number(12.3456, 2), "12.35");
+}
+
+TEST(Csv, NumbersAreParsedOrNamedAsWrong) {
+  test::TempDir d("csvnum");
+  const fs::path p = d.path / "t.csv";
+  std::ofstream(p) << "t_s,roll_deg\n0.5,\n\"1.5\",abc\n";
+  const CsvTable t = read_csv(p.string(), "test table");
+  EXPECT_DOUBLE_EQ(t.number(0, t.column("t_s"), -1), 0.5);
+  EXPECT_DOUBLE_EQ(t.number(0, t.column("roll_deg"), -1), -1);  // empty: the fallback
+  EXPECT_DOUBLE_EQ(t.number(1, t.column("t_s"), -1), 1.5);
+  EXPECT_DOUBLE_EQ(t.number(1, t.column("pitch_deg"), -7), -7);  // absent column: the fallback
+  try {
+    t.number(1, t.column("roll_deg"), 0);
+    FAIL() << "text is not a number";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("t.csv: line 3, column roll_deg: 'abc'"), std::string::npos) << m;
+  }
 }

@@ -28,19 +28,8 @@ struct CompareArgs {
   KalmanParams kalman;
 };
 
-// A numeric cell; NaN where it is empty (no value) or absent. Text that is not a number is an
-// error naming the file, the row and the column.
-double num(const CsvTable& t, size_t row, int c) {
-  const std::string& v = t.cell(row, c);
-  if (v.empty()) return std::nan("");
-  try {
-    size_t used = 0;
-    const double x = std::stod(v, &used);
-    if (used == v.size()) return x;
-  } catch (const std::exception&) {}
-  throw Error(t.path + ": line " + std::to_string(t.line[row]) + ", column " + t.header[size_t(c)] + ": '" + v +
-              "' is not a number");
-}
+// A numeric cell; NaN where it is empty (no value) or absent, an error where it is text.
+double num(const CsvTable& t, size_t row, int c) { return t.number(row, c, std::nan("")); }
 
 // A frame index cell: −1 where it is empty, an error where it is not a whole number.
 long frame_index(const CsvTable& t, size_t row, int c) {

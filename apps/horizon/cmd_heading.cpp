@@ -113,23 +113,13 @@ BatchColumns batch_columns(const CsvTable& t) {
   return c;
 }
 
-// One batch row; a number that does not parse is an error naming the row and the column.
+// One batch row; a number that does not parse is an error naming the line and the column.
 Row batch_row(const CsvTable& t, size_t i, const BatchColumns& c, const fs::path& base) {
   auto path = [&](int col) {
     const std::string& v = t.cell(i, col);
     return v.empty() ? v : (base / v).string();
   };
-  auto number = [&](int col, double fallback) {
-    const std::string& v = t.cell(i, col);
-    if (v.empty()) return fallback;
-    try {
-      size_t used = 0;
-      const double x = std::stod(v, &used);
-      if (used == v.size()) return x;
-    } catch (const std::exception&) {}
-    throw Error(t.path + ": line " + std::to_string(t.line[i]) + ", column " + t.header[size_t(col)] + ": '" + v +
-                "' is not a number");
-  };
+  auto number = [&](int col, double fallback) { return t.number(i, col, fallback); };
   return Row{path(c.i0),
              path(c.i45),
              path(c.i90),

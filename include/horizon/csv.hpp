@@ -17,7 +17,10 @@ struct CsvTable {
   std::vector<int> line;                      // the file's line number (header = 1) of each row, for error messages
   int column(const std::string& name) const;  // −1 when absent
   const std::string& cell(size_t row, int column) const;  // "" when absent or short
-  std::string raw(size_t row) const;                      // the row joined back, for messages
+  // The cell as a number: `fallback` when it is empty or absent; text that is not a number
+  // throws horizon::Error naming the file, the line and the column.
+  double number(size_t row, int column, double fallback) const;
+  std::string raw(size_t row) const;  // the row joined back, for messages
 };
 
 // Throws horizon::Error "<path>: cannot open the <what>" / "<path>: empty <what>".

@@ -17,10 +17,10 @@ cv::Matx33d CameraModel::nominal_R_body_cam() {
 
 CameraModel CameraModel::from_hfov(cv::Size size, double hfov_deg) {
   if (size.width <= 0 || size.height <= 0)
-    throw Error("camera from --hfov: image size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
-                " must be positive");
+    throw Error("camera from a field of view: image size " + std::to_string(size.width) + "x" +
+                std::to_string(size.height) + " must be positive");
   if (!std::isfinite(hfov_deg) || hfov_deg <= 0 || hfov_deg >= 180)
-    throw Error("camera from --hfov: horizontal field of view " + std::to_string(hfov_deg) +
+    throw Error("camera from a field of view: horizontal field of view " + std::to_string(hfov_deg) +
                 " deg must be in (0, 180)");
   CameraModel c;
   c.size = size;

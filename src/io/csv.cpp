@@ -45,6 +45,18 @@ const std::string& CsvTable::cell(size_t row, int c) const {
   return rows[row][size_t(c)];
 }
 
+double CsvTable::number(size_t row, int c, double fallback) const {
+  const std::string& v = cell(row, c);
+  if (v.empty()) return fallback;
+  try {
+    size_t used = 0;
+    const double x = std::stod(v, &used);
+    if (used == v.size()) return x;
+  } catch (const std::exception&) {}
+  throw Error(path + ": line " + std::to_string(line[row]) + ", column " + header[size_t(c)] + ": '" + v +
+              "' is not a number");
+}
+
 std::string CsvTable::raw(size_t row) const {
   std::string s;
   for (size_t i = 0; i < rows[row].size(); ++i) s += (i ? "," : "") + rows[row][i];

@@ -26,7 +26,7 @@ void SceneParams::validate() const {
 }
 
 void SimOptions::validate() const {
-  if (frames < 1) throw Error("simulate: --frames must be >= 1");
+  if (frames < 1) throw Error("simulation: the number of frames must be >= 1");
   if (size.width < 16 || size.height < 16) throw Error("simulate: image size must be at least 16x16");
   if (!(max_roll_deg >= 0 && max_roll_deg <= 180)) throw Error("simulate: max roll must be in [0, 180]");
   if (!(max_pitch_deg >= 0 && max_pitch_deg <= 90)) throw Error("simulate: max pitch must be in [0, 90]");

@@ -90,7 +90,7 @@ PolarizerImages render_polarized_sky(const CameraModel& cam, const SunPosition& 
 namespace horizon {
 
 void simulate_sky_batch(const std::string& out_dir, const SkySimOptions& o) {
-  if (o.rows < 1) throw Error("simulate --sky: --frames must be >= 1");
+  if (o.rows < 1) throw Error("sky simulation: the number of rows must be >= 1");
   namespace fs = std::filesystem;
   const fs::path root(out_dir);
   fs::create_directories(root / "images");
@@ -115,7 +115,7 @@ void simulate_sky_batch(const std::string& out_dir, const SkySimOptions& o) {
       t = {2026, 1 + int(12 * u(rng)) % 12, 1 + int(28 * u(rng)) % 28, int(24 * u(rng)) % 24, int(60 * u(rng)) % 60, 0};
       sun = sun_position_erfa(t, obs);
       if (sun.elevation_deg >= o.min_sun_elevation_deg && sun.elevation_deg <= o.max_sun_elevation_deg) break;
-      if (tries > 10000) throw Error("simulate --sky: no time with the sun in the elevation band");
+      if (tries > 10000) throw Error("sky simulation: no time with the sun in the elevation band");
     }
     const double heading = 360 * u(rng);
     const Attitude att{o.max_tilt_deg * (2 * u(rng) - 1), o.max_tilt_deg * (2 * u(rng) - 1)};
