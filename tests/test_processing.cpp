@@ -6,8 +6,6 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include <random>
-
 using namespace horizon;
 
 TEST(Processing, OtsuThresholdIsOpenCvs) {

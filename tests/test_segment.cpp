@@ -7,8 +7,6 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include <set>
-
 using namespace horizon::ghld;
 
 namespace {
