@@ -15,7 +15,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <memory>
 #include <thread>
 
@@ -284,10 +283,8 @@ Runner add_detect(CLI::App& app) {
   c->add_option("--fps", args->fps, "Frame rate for timestamps of folders (and to override a video's)");
   c->add_option("--threads", args->threads, "Worker threads without a filter (0 = every core)")->capture_default_str();
   c->add_flag("--timing", args->timing, "Print the frame loop's duration and frames per second on stderr");
-  c->add_option("--filter", args->filter, "Temporal filter over the sequence: none, gaussian or kalman")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, Filter>{
-          {"none", Filter::kNone}, {"gaussian", Filter::kGaussian}, {"kalman", Filter::kKalman}}))
-      ->default_str("none");
+  add_enum_option(c, "--filter", args->filter, {Filter::kNone, Filter::kGaussian, Filter::kKalman}, filter_name,
+                  "Temporal filter over the sequence");
   c->add_option("--imu", args->imu_file,
                 "Gyro log t_s,gx_rad_s,gy_rad_s,gz_rad_s (body rates) to fuse (needs --filter kalman)");
   c->add_option("--telemetry", args->telemetry_file,

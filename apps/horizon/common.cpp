@@ -3,33 +3,18 @@
 #include <unistd.h>
 #include <cmath>
 #include <cstdio>
-#include <map>
 
 namespace horizon::cli {
 
-namespace {
-// CLI11 maps option strings to the library's enums; the names are the library's own.
-template <typename E>
-CLI::CheckedTransformer enum_names(std::initializer_list<E> values, const char* (*name)(E)) {
-  std::map<std::string, E> m;
-  for (E v : values) m.emplace(name(v), v);
-  return CLI::CheckedTransformer(m);
-}
-}  // namespace
-
 void add_common_options(CLI::App* app, CommonArgs& a) {
-  app->add_option("--method", a.method, "Detection method: ghld or hsv")
-      ->transform(enum_names({Method::kGhld, Method::kHsv}, method_name))
-      ->default_str(method_name(a.method));
-  app->add_option("--preset", a.preset, "Parameter set: default (tuned) or paper (as published)")
-      ->transform(enum_names({Preset::kDefault, Preset::kPaper}, preset_name))
-      ->default_str(preset_name(a.preset));
+  add_enum_option(app, "--method", a.method, {Method::kGhld, Method::kHsv}, method_name, "Detection method");
+  add_enum_option(app, "--preset", a.preset, {Preset::kDefault, Preset::kPaper}, preset_name,
+                  "Parameter set: default (tuned) or paper (as published)");
   app->add_option("--camera", a.camera_file, "ROS camera_info or Kalibr camchain YAML");
   app->add_option("--hfov", a.hfov_deg, "Horizontal field of view in degrees when no --camera is given")
       ->capture_default_str();
-  app->add_option("--attitude-model", a.attitude_model, "pinhole (exact) or paper (eqs. 4-6)")
-      ->transform(enum_names({AttitudeModel::kPinhole, AttitudeModel::kPaper}, attitude_model_name))
-      ->default_str(attitude_model_name(a.attitude_model));
+  add_enum_option(app, "--attitude-model", a.attitude_model, {AttitudeModel::kPinhole, AttitudeModel::kPaper},
+                  attitude_model_name, "pinhole (exact) or paper (eqs. 4-6)");
   app->add_option(
       "--process-max-side", a.process_max_side,
       "Downscale frames whose longer side exceeds this before detection (0 = preset, -1 = full resolution)");

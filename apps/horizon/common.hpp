@@ -6,7 +6,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <initializer_list>
 #include <string>
+#include <vector>
 
 namespace horizon::cli {
 
@@ -20,6 +22,22 @@ struct CommonArgs {
   bool quiet = false;
   bool dehaze = false;
 };
+
+// An option whose value is one of the library's names for an enum (method_name, filter_name, ...):
+// CLI11 checks the string against the names, and the enum is set from it. The help lists the
+// names; a wrong one is an error naming the option and the choices.
+template <typename E>
+CLI::Option* add_enum_option(CLI::App* app, const std::string& flag, E& target, std::initializer_list<E> values,
+                             const char* (*name)(E), const std::string& help) {
+  std::vector<std::string> names;
+  for (E v : values) names.push_back(name(v));
+  const std::vector<E> choices(values);
+  auto set = [&target, names, choices](const std::string& s) {
+    for (size_t i = 0; i < names.size(); ++i)
+      if (names[i] == s) target = choices[i];
+  };
+  return app->add_option_function<std::string>(flag, set, help)->check(CLI::IsMember(names))->default_str(name(target));
+}
 
 void add_common_options(CLI::App* app, CommonArgs& args);
 // The Kalman filter's noise options (--meas-sigma-*, --jerk-psd-*, --init-accel-sigma-*), shared
