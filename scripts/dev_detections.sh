@@ -17,7 +17,7 @@ run() {  # name, detect options...
   python3 -c 'import json, sys
 j = json.load(open(sys.argv[1]))
 for f in j["frames"]: f.pop("ms", None)
-j["summary"] = {k: v for k, v in j["summary"].items() if not k.startswith("ms")}
+j["summary"] = {k: v for k, v in j["summary"].items() if not k.startswith("ms") and k != "reliability"}  # times; derived
 json.dump(j, open(sys.argv[2], "w"), indent=1, sort_keys=True)' "$out/eval-$name/eval.json" "$out/$name.eval.json"
   rm -rf "$out/eval-$name"
 }

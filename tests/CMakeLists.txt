@@ -20,6 +20,7 @@ set(HORIZON_TESTS
   test_cli
   test_dataset
   test_io
+  test_sim
 )
 foreach(t ${HORIZON_TESTS})
   add_executable(${t} ${t}.cpp)

@@ -71,3 +71,35 @@ TEST(Metrics, Percentiles) {
   EXPECT_DOUBLE_EQ(percentile_of({0, 10}, 0.9), 9);
   EXPECT_TRUE(std::isnan(median_of({})));
 }
+
+TEST(Metrics, ReliabilityBinsAndRiskCoverage) {
+  // Five frames with a line: the two least confident fail (one of them has no true horizon);
+  // one frame abstains and does not count.
+  auto frame = [](double conf, bool truth, bool pass, bool predicted = true) {
+    FrameEval f;
+    f.truth_has = truth;
+    f.predicted_has = predicted;
+    f.confidence = conf;
+    f.err.pass = pass;
+    return f;
+  };
+  const std::vector<FrameEval> frames{frame(0.95, true, true),   frame(0.72, true, true),
+                                      frame(0.55, true, true),   frame(0.15, true, false),
+                                      frame(0.05, false, false), frame(0.9, true, false, false)};
+  const Reliability r = reliability(frames);
+  ASSERT_EQ(r.bins.size(), 10u);
+  EXPECT_EQ(r.bins[9].frames, 1);
+  EXPECT_EQ(r.bins[9].passed, 1);
+  EXPECT_EQ(r.bins[1].frames, 1);
+  EXPECT_EQ(r.bins[1].passed, 0);
+  EXPECT_EQ(r.bins[0].frames, 1);  // a line where there is no horizon never passes
+  EXPECT_EQ(r.bins[0].passed, 0);
+  ASSERT_EQ(r.risk_coverage.size(), 5u);
+  EXPECT_DOUBLE_EQ(r.risk_coverage[2].first, 0.6);
+  EXPECT_DOUBLE_EQ(r.risk_coverage[2].second, 0.0);  // the three most confident all pass
+  EXPECT_DOUBLE_EQ(r.risk_coverage[4].second, 0.4);
+  EXPECT_NEAR(r.aurc, (0 + 0 + 0 + 0.25 + 0.4) / 5, 1e-12);
+  // Failures at the top of the confidence are what a worse AURC says.
+  const Reliability worse = reliability({frame(0.95, true, false), frame(0.72, true, true), frame(0.55, true, true)});
+  EXPECT_GT(worse.aurc, reliability({frame(0.95, true, true), frame(0.72, true, true), frame(0.55, true, false)}).aurc);
+}

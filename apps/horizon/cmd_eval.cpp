@@ -50,6 +50,30 @@ nlohmann::json stats_json(const AttitudeErrorStats& s) {
           {"pitch_max_deg", num(s.pitch_max)}};
 }
 
+// The reliability table and the risk–coverage curve at a few coverages.
+void print_reliability(const Reliability& r) {
+  std::printf("  confidence reliability (frames with a line: how many pass, by confidence)\n");
+  for (const auto& b : r.bins) {
+    if (b.frames == 0) continue;
+    std::printf("    %.1f-%.1f: %4d frames, %5.1f %% pass\n", b.lo, b.hi, b.frames, 100.0 * b.passed / b.frames);
+  }
+  if (r.risk_coverage.empty()) return;
+  std::printf("  risk-coverage (most confident first): AURC %.4f;", r.aurc);
+  for (const double c : {0.25, 0.5, 0.75, 1.0}) {
+    const size_t k = std::min(r.risk_coverage.size() - 1, size_t(std::ceil(c * double(r.risk_coverage.size()))) - 1);
+    std::printf(" %.0f %% kept: %.1f %% fail%s", 100 * r.risk_coverage[k].first, 100 * r.risk_coverage[k].second,
+                c < 1.0 ? "," : "\n");
+  }
+}
+
+nlohmann::json reliability_json(const Reliability& r) {
+  nlohmann::json bins = nlohmann::json::array(), curve = nlohmann::json::array();
+  for (const auto& b : r.bins)
+    bins.push_back({{"from", b.lo}, {"to", b.hi}, {"frames", b.frames}, {"passed", b.passed}});
+  for (const auto& [coverage, risk] : r.risk_coverage) curve.push_back({coverage, risk});
+  return {{"bins", bins}, {"risk_coverage", curve}, {"aurc", num(r.aurc)}};
+}
+
 void print_report(const EvalArgs& a, const EvalSummary& s) {
   std::printf("horizon eval %s  (method %s%s, preset %s, %d frames)\n", a.dataset.c_str(), method_name(a.common.method),
               a.common.dehaze ? " + dehaze" : "", preset_name(a.common.preset), s.frames);
@@ -62,6 +86,7 @@ void print_report(const EvalArgs& a, const EvalSummary& s) {
   std::printf("  %-28s %d\n", "confident wrong (conf≥0.5)", s.confident_wrong);
   std::printf("  %-28s mean %.3f  median %.3f  p90 %.3f ms\n", "detection time", s.ms_mean, s.ms_median, s.ms_p90);
   if (s.decode_errors) std::printf("  %-28s %d\n", "unreadable frames", s.decode_errors);
+  print_reliability(s.reliability);
 }
 
 nlohmann::json summary_json(const EvalArgs& a, const EvalSummary& s) {
@@ -83,7 +108,8 @@ nlohmann::json summary_json(const EvalArgs& a, const EvalSummary& s) {
                   {"decode_errors", s.decode_errors},
                   {"ms_mean", num(s.ms_mean)},
                   {"ms_median", num(s.ms_median)},
-                  {"ms_p90", num(s.ms_p90)}};
+                  {"ms_p90", num(s.ms_p90)},
+                  {"reliability", reliability_json(s.reliability)}};
   return j;
 }
 

@@ -14,6 +14,7 @@ struct SimArgs {
   SimOptions o;
   bool flight = false;
   bool sky = false, mosaic = false;
+  bool thin_sky = false, no_horizon = false;
   double max_tilt = 30, dop_noise = 0.02;
   FlightOptions f;
   std::vector<double> gaps;  // start times of no-horizon stretches
@@ -24,6 +25,8 @@ struct SimArgs {
 };
 
 int run_simulate(SimArgs a) {
+  if (a.thin_sky && a.no_horizon) throw Error("simulate: --thin-sky and --no-horizon exclude each other");
+  a.o.views = a.thin_sky ? Views::kThinSky : (a.no_horizon ? Views::kNoHorizon : Views::kRandom);
   a.o.size = {a.width, a.height};
   a.o.seed = a.seed;
   a.o.scene.seed = a.seed;
@@ -87,6 +90,12 @@ Runner add_simulate(CLI::App& app) {
   c->add_option("--noise", a->o.scene.noise_sigma, "Sensor noise sigma, grey levels")->capture_default_str();
   c->add_option("--brightness", a->o.scene.brightness, "Exposure factor (< 1 = low light)")->capture_default_str();
   c->add_flag("--overcast", a->o.scene.overcast, "Grey sky without blue");
+  c->add_flag("--thin-sky", a->thin_sky, "Attitudes that leave 2-10 % of the frame as sky");
+  c->add_flag("--no-horizon", a->no_horizon, "Views without a horizon: ground-only and sky-only, alternately");
+  c->add_flag("--letterbox", a->o.letterbox, "Pad the frames to 16:9 with constant bars (DVR, 4:3 in 16:9)");
+  c->add_flag("--osd", a->o.osd, "Draw an FPV on-screen display (text, crosshair, gauges) over each frame");
+  c->add_option("--jpeg-quality", a->o.jpeg_quality, "Write the frames as JPEG of this quality (0 = PNG)")
+      ->capture_default_str();
   c->add_flag("--sky", a->sky,
               "Polarizer images of a Rayleigh sky for horizon heading (size 320x256 unless --width/--height)");
   c->add_flag("--mosaic", a->mosaic, "With --sky: write IMX250MZR mosaics instead of four images");

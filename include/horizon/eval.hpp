@@ -51,6 +51,25 @@ struct FrameEval {
   FrameResult result;
 };
 
+// How far the confidence can be trusted, over the frames that report a line (a line on a frame
+// without a horizon never passes):
+//   bins           per confidence bin [k/n, (k+1)/n): how many frames and how many pass;
+//   risk_coverage  the frames sorted by confidence, most confident first; point k is (coverage
+//                  k/n, risk = the fraction of the first k that fail) — the curve a threshold on
+//                  the confidence walks along;
+//   aurc           the mean risk over the curve (0 = every line passes, or the failures have the
+//                  lowest confidences).
+struct ReliabilityBin {
+  double lo = 0, hi = 0;
+  int frames = 0, passed = 0;
+};
+struct Reliability {
+  std::vector<ReliabilityBin> bins;
+  std::vector<std::pair<double, double>> risk_coverage;
+  double aurc = kNaN;
+};
+Reliability reliability(const std::vector<FrameEval>& frames, int n_bins = 10);
+
 struct EvalSummary {
   int frames = 0, decode_errors = 0;
   int tp = 0, fn = 0, fp = 0, tn = 0;  // has-horizon confusion (truth × predicted)
@@ -60,6 +79,7 @@ struct EvalSummary {
   double mean_iou = kNaN;
   double ms_mean = 0, ms_median = 0, ms_p90 = 0;
   int confident_wrong = 0;  // pass fails while confidence ≥ 0.5
+  Reliability reliability;
 };
 
 struct EvalOptions {

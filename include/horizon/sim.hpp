@@ -53,14 +53,30 @@ struct SimTruth {
   Line horizon;
 };
 
+// Which views a rendered set holds.
+enum class Views : uint8_t {
+  kRandom,     // roll and pitch uniform in ±max_roll_deg, ±max_pitch_deg
+  kThinSky,    // roll as above, pitch such that 2–10 % of the frame is sky (nose down, low altitude)
+  kNoHorizon,  // no horizon in the frame: ground-only and sky-only views, alternately
+};
+
 struct SimOptions {
   int frames = 20;
   uint64_t seed = 1;
-  cv::Size size{480, 300};
+  cv::Size size{480, 300};  // the sensor's image; letterbox pads it
   double hfov_deg = 73.3;
   double max_roll_deg = 60, max_pitch_deg = 18;  // random attitudes uniform in ±these
   double fps = 30;
   SceneParams scene;
+  Views views = Views::kRandom;
+  // A 16:9 recording of the sensor's image: constant bars (black or a uniform colour, their widths
+  // drawn once per set from the seed) pad it, as a DVR or a 4:3 camera in a 16:9 stream does. The
+  // truth, the masks and camera.yaml are those of the padded frame.
+  bool letterbox = false;
+  // An on-screen display drawn over every frame: text, a crosshair, gauges and a recording dot, in
+  // a layout and a font drawn per frame, thin high-contrast glyphs as FPV OSDs draw them.
+  bool osd = false;
+  int jpeg_quality = 0;  // > 0: frames written as JPEG of this quality (1–100); 0: PNG
   void validate() const;
 };
 

@@ -145,7 +145,32 @@ EvalSummary summarise(const std::vector<FrameEval>& frames) {
   s.ms_mean = mean(ms);
   s.ms_median = median_of(ms);
   s.ms_p90 = percentile_of(ms, 0.9);
+  s.reliability = reliability(frames);
   return s;
+}
+
+Reliability reliability(const std::vector<FrameEval>& frames, int n_bins) {
+  Reliability r;
+  for (int k = 0; k < n_bins; ++k) r.bins.push_back({double(k) / n_bins, double(k + 1) / n_bins, 0, 0});
+  std::vector<std::pair<double, bool>> lines;  // (confidence, passes)
+  for (const auto& f : frames) {
+    if (!f.predicted_has) continue;
+    const bool pass = f.truth_has && f.err.pass;
+    lines.emplace_back(f.confidence, pass);
+    ReliabilityBin& b = r.bins[size_t(std::clamp(int(f.confidence * n_bins), 0, n_bins - 1))];
+    ++b.frames;
+    b.passed += pass;
+  }
+  std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  double failed = 0, risk_sum = 0;
+  for (size_t k = 0; k < lines.size(); ++k) {
+    failed += !lines[k].second;
+    const double risk = failed / double(k + 1);
+    r.risk_coverage.emplace_back(double(k + 1) / double(lines.size()), risk);
+    risk_sum += risk;
+  }
+  if (!lines.empty()) r.aurc = risk_sum / double(lines.size());
+  return r;
 }
 
 }  // namespace horizon

@@ -5,6 +5,7 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -30,6 +31,7 @@ void SimOptions::validate() const {
   if (!(max_roll_deg >= 0 && max_roll_deg <= 180)) throw Error("simulate: max roll must be in [0, 180]");
   if (!(max_pitch_deg >= 0 && max_pitch_deg <= 90)) throw Error("simulate: max pitch must be in [0, 90]");
   if (!(fps > 0)) throw Error("simulate: fps must be > 0");
+  if (jpeg_quality < 0 || jpeg_quality > 100) throw Error("simulation: JPEG quality must be in [0, 100]");
   scene.validate();
 }
 
@@ -213,15 +215,21 @@ void write_truth_csv(const std::string& path, const std::vector<SimTruth>& rows)
 namespace {
 // One rendered frame into the dataset layout: images/, masks/sky/ and its label.csv row
 // (y = slope·x + offset·H; a vertical line is written with a very steep slope).
-void write_frame(const fs::path& root, int index, const RenderedFrame& fr, SimTruth& t, std::ofstream& labels) {
+void write_frame(const fs::path& root, int index, const RenderedFrame& fr, SimTruth& t, std::ofstream& labels,
+                 int jpeg_quality) {
   char name[64];
   std::snprintf(name, sizeof name, "frame_%06d.png", index);
+  const std::string mask_name = name;
+  if (jpeg_quality > 0) std::snprintf(name, sizeof name, "frame_%06d.jpg", index);
   t.filename = name;
   t.has_horizon = fr.has_horizon;
   t.horizon = fr.horizon;
   if (t.has_horizon) clip_to_image(fr.horizon, fr.bgr.size(), t.p1, t.p2);
-  cv::imwrite((root / "images" / name).string(), fr.bgr);
-  cv::imwrite((root / "masks" / "sky" / name).string(), fr.sky_mask);
+  if (jpeg_quality > 0)
+    cv::imwrite((root / "images" / name).string(), fr.bgr, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality});
+  else
+    cv::imwrite((root / "images" / name).string(), fr.bgr);
+  cv::imwrite((root / "masks" / "sky" / mask_name).string(), fr.sky_mask);
   labels << name << ',' << (t.has_horizon ? 1 : 0) << ',';
   if (t.has_horizon) {
     const double b = std::fabs(fr.horizon.b) > 1e-9 ? fr.horizon.b : std::copysign(1e-9, fr.horizon.b);
@@ -230,6 +238,122 @@ void write_frame(const fs::path& root, int index, const RenderedFrame& fr, SimTr
     labels << ",\n";
   }
 }
+
+// The fraction of the image above the true horizon for an attitude (0 or 1 without a horizon).
+double sky_fraction(const CameraModel& cam, const Attitude& att) {
+  const Line l = line_from_attitude(att, cam);
+  const double area = double(cam.size.area());
+  if (!l.valid()) return up_in_camera(att, cam)[2] < 0 ? 1.0 : 0.0;  // looking up or down the vertical
+  return area_on_positive_side(l, cam.size) / area;
+}
+
+// Roll and pitch for one frame of the set. The random views draw exactly what earlier versions
+// drew, so that a seed renders the same set.
+Attitude draw_attitude(const SimOptions& o, const CameraModel& cam, int frame, std::mt19937_64& rng,
+                       std::uniform_real_distribution<double>& u) {
+  if (o.views == Views::kRandom) {
+    const double roll = o.max_roll_deg * u(rng);
+    return {roll, o.max_pitch_deg * u(rng)};
+  }
+  const bool thin = o.views == Views::kThinSky;
+  for (int tries = 0; tries < 100000; ++tries) {
+    const double roll = thin ? o.max_roll_deg * u(rng) : 180.0 * u(rng);
+    const double pitch = thin ? -0.5 * cam.vfov_deg() * (1.0 + 0.5 * (u(rng) + 1.0)) + 1.0 : 90.0 * u(rng);
+    const Attitude a{roll, pitch};
+    const double f = sky_fraction(cam, a);
+    cv::Point2d p1, p2;
+    const Line l = line_from_attitude(a, cam);
+    const bool crosses = l.valid() && clip_to_image(l, cam.size, p1, p2);
+    if (thin && crosses && f >= 0.02 && f <= 0.10) return a;
+    if (!thin && !crosses && (frame % 2 == 0 ? f == 0.0 : f == 1.0)) return a;  // ground-only, sky-only
+  }
+  throw Error("simulation: found no attitude for the requested views");
+}
+
+// Bars around the sensor's image that make a 16:9 frame: their total from the aspect ratio, the
+// split between the two sides and the colour drawn once per set.
+struct Bars {
+  int left = 0, right = 0, top = 0, bottom = 0;
+  cv::Scalar colour;
+};
+
+Bars letterbox_bars(cv::Size sensor, uint64_t seed) {
+  std::mt19937_64 rng(seed * 7777 + 5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Bars b;
+  const double target = 16.0 / 9.0, aspect = double(sensor.width) / sensor.height;
+  const double split = 0.3 + 0.4 * u(rng);
+  if (aspect < target) {  // pillarbox
+    const int total = std::max(2, int(std::lround(sensor.height * target)) - sensor.width);
+    b.left = int(std::lround(split * total));
+    b.right = total - b.left;
+  } else {  // letterbox
+    const int total = std::max(2, int(std::lround(sensor.width / target)) - sensor.height);
+    b.top = int(std::lround(split * total));
+    b.bottom = total - b.top;
+  }
+  const bool black = u(rng) < 0.7;
+  const double v = black ? 16 * u(rng) : 40 + 160 * u(rng);
+  b.colour = black ? cv::Scalar(v, v, v) : cv::Scalar(v, v * (0.8 + 0.4 * u(rng)), v * (0.8 + 0.4 * u(rng)));
+  return b;
+}
+
+void pad_frame(RenderedFrame& fr, const Bars& b) {
+  cv::copyMakeBorder(fr.bgr, fr.bgr, b.top, b.bottom, b.left, b.right, cv::BORDER_CONSTANT, b.colour);
+  cv::copyMakeBorder(fr.sky_mask, fr.sky_mask, b.top, b.bottom, b.left, b.right, cv::BORDER_CONSTANT, 0);
+  if (fr.horizon.valid()) fr.horizon = fr.horizon.mapped(1.0, b.left, 1.0, b.top);
+}
+
+CameraModel padded_camera(CameraModel cam, const Bars& b) {
+  cam.size = {cam.size.width + b.left + b.right, cam.size.height + b.top + b.bottom};
+  cam.cx += b.left;
+  cam.cy += b.top;
+  return cam;
+}
+
+// An FPV on-screen display inside `area`: a few readouts in one of the Hershey fonts (white or
+// yellow, with or without a dark outline), a crosshair at the centre, a battery gauge and a
+// recording dot, placed at random near the edges.
+void draw_osd(cv::Mat& bgr, cv::Rect area, uint64_t seed) {
+  std::mt19937_64 rng(seed * 31337 + 11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int fonts[] = {cv::FONT_HERSHEY_SIMPLEX, cv::FONT_HERSHEY_PLAIN, cv::FONT_HERSHEY_DUPLEX,
+                       cv::FONT_HERSHEY_COMPLEX_SMALL};
+  const int font = fonts[size_t(u(rng) * 4) % 4];
+  const double scale = (0.35 + 0.35 * u(rng)) * area.height / 300.0 * (font == cv::FONT_HERSHEY_PLAIN ? 1.6 : 1.0);
+  const cv::Scalar ink = u(rng) < 0.6 ? cv::Scalar(255, 255, 255) : cv::Scalar(60, 240, 250);
+  const bool outline = u(rng) < 0.5;
+  const int thick = std::max(1, int(std::lround(area.height / 300.0)));
+  char text[6][24];
+  std::snprintf(text[0], sizeof text[0], "%.1fV", 10 + 6 * u(rng));
+  std::snprintf(text[1], sizeof text[1], "ALT %dm", int(400 * u(rng)));
+  std::snprintf(text[2], sizeof text[2], "%02d:%02d", int(10 * u(rng)), int(60 * u(rng)));
+  std::snprintf(text[3], sizeof text[3], "SPD %d", int(120 * u(rng)));
+  std::snprintf(text[4], sizeof text[4], "RSSI %d", int(100 * u(rng)));
+  std::snprintf(text[5], sizeof text[5], "%dmAh", int(3000 * u(rng)));
+  for (const auto& t : text) {
+    if (u(rng) < 0.25) continue;
+    const bool top = u(rng) < 0.5;
+    const int x = area.x + int((0.03 + 0.75 * u(rng)) * area.width);
+    const int y = area.y + int((top ? 0.06 + 0.12 * u(rng) : 0.84 + 0.12 * u(rng)) * area.height);
+    if (outline) cv::putText(bgr, t, {x, y}, font, scale, {0, 0, 0}, thick + 2, cv::LINE_AA);
+    cv::putText(bgr, t, {x, y}, font, scale, ink, thick, cv::LINE_AA);
+  }
+  const cv::Point c(area.x + area.width / 2, area.y + area.height / 2);
+  const int r = area.height / 20;
+  cv::line(bgr, c - cv::Point(2 * r, 0), c - cv::Point(r / 2, 0), ink, thick, cv::LINE_AA);
+  cv::line(bgr, c + cv::Point(r / 2, 0), c + cv::Point(2 * r, 0), ink, thick, cv::LINE_AA);
+  cv::line(bgr, c - cv::Point(0, r), c - cv::Point(0, r / 3), ink, thick, cv::LINE_AA);
+  cv::circle(bgr, c, std::max(1, r / 6), ink, cv::FILLED, cv::LINE_AA);
+  const cv::Rect gauge(area.x + int(0.05 * area.width), area.y + int(0.22 * area.height), area.width / 14,
+                       area.height / 40 + 2);
+  cv::rectangle(bgr, gauge, ink, thick);
+  cv::rectangle(bgr, {gauge.x, gauge.y, int(gauge.width * u(rng)), gauge.height}, ink, cv::FILLED);
+  if (u(rng) < 0.6)
+    cv::circle(bgr, {area.x + area.width - area.width / 12, area.y + area.height / 12}, std::max(2, area.height / 60),
+               {30, 30, 230}, cv::FILLED, cv::LINE_AA);
+}
+
 }  // namespace
 
 std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOptions& o) {
@@ -238,7 +362,9 @@ std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOpti
   fs::create_directories(root / "images");
   fs::create_directories(root / "masks" / "sky");
   const CameraModel cam = CameraModel::from_hfov(o.size, o.hfov_deg);
-  cam.write_camera_info((root / "camera.yaml").string());
+  const Bars bars = o.letterbox ? letterbox_bars(o.size, o.seed) : Bars{};
+  const CameraModel frame_cam = o.letterbox ? padded_camera(cam, bars) : cam;
+  frame_cam.write_camera_info((root / "camera.yaml").string());
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<SimTruth> rows;
@@ -250,14 +376,16 @@ std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOpti
     SimTruth t;
     t.frame = i;
     t.t_s = i / o.fps;
-    t.attitude = {o.max_roll_deg * u(rng), o.max_pitch_deg * u(rng)};
+    t.attitude = draw_attitude(o, cam, i, rng, u);
     t.yaw_deg = 180.0 * u(rng);
     t.altitude_m = o.scene.altitude_m;
     const cv::Point2d ne(2000.0 * u(rng), 2000.0 * u(rng));
     SceneParams sc = o.scene;
     sc.seed = o.scene.seed * 1000003ull + uint64_t(i);
-    const RenderedFrame fr = render_forward(cam, t.attitude, t.yaw_deg, ne, sc);
-    write_frame(root, i, fr, t, labels);
+    RenderedFrame fr = render_forward(cam, t.attitude, t.yaw_deg, ne, sc);
+    if (o.letterbox) pad_frame(fr, bars);
+    if (o.osd) draw_osd(fr.bgr, {bars.left, bars.top, o.size.width, o.size.height}, sc.seed);
+    write_frame(root, i, fr, t, labels, o.jpeg_quality);
     rows.push_back(t);
   }
   write_truth_csv((root / "truth.csv").string(), rows);
@@ -451,7 +579,7 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
       f16 += noise;
       f16.convertTo(fr.bgr, CV_8UC3);
     }
-    write_frame(root, int(i), fr, t, labels);
+    write_frame(root, int(i), fr, t, labels, so.jpeg_quality);
   }
   write_truth_csv((root / "truth.csv").string(), rows);
   std::ofstream f(root / "imu.csv");
