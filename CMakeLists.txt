@@ -32,6 +32,7 @@ add_library(horizon
   src/geometry/attitude.cpp
   src/image/image.cpp
   src/image/processing.cpp
+  src/image/active_area.cpp
   src/refine/edge_refine.cpp
   src/ghld/segment.cpp
   src/ghld/cascade.cpp

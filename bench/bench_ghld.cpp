@@ -17,6 +17,7 @@
 #include "hsv/dehaze.hpp"
 #include "hsv/edges.hpp"
 #include "hsv/segment.hpp"
+#include "image/active_area.hpp"
 #include "image/processing.hpp"
 #include "refine/edge_refine.hpp"
 
@@ -189,7 +190,9 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   refine::EdgeRefineResult er;
   // Each stage as the detector calls it, into reused buffers.
   std::function<void()> once;
-  if (stage == "cvt_gray")
+  if (stage == "active_area")  // the pipeline's bar search, before the detector (a frame without bars)
+    once = [&] { benchmark::DoNotOptimize(find_active_area(f)); };
+  else if (stage == "cvt_gray")
     once = [&] { cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY); };
   else if (stage == "downscale")
     once = [&] { to_processing_size(gray, p.process_max_side, small, scratch); };
@@ -319,6 +322,7 @@ BENCHMARK_CAPTURE(BM_Detect, paper_dev, Path::paper, Input::dev)->DenseRange(0, 
 #define HORIZON_STAGE(fn, name)                                                                                      \
   BENCHMARK_CAPTURE(fn, name, std::string(#name), Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond); \
   BENCHMARK_CAPTURE(fn, name##_dev, std::string(#name), Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)
+HORIZON_STAGE(BM_Stage, active_area);
 HORIZON_STAGE(BM_Stage, cvt_gray);
 HORIZON_STAGE(BM_Stage, downscale);
 HORIZON_STAGE(BM_Stage, segment);

@@ -21,6 +21,7 @@ set(HORIZON_TESTS
   test_dataset
   test_io
   test_sim
+  test_active_area
 )
 foreach(t ${HORIZON_TESTS})
   add_executable(${t} ${t}.cpp)

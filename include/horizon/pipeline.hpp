@@ -26,7 +26,10 @@ struct PipelineOptions {
   std::optional<CameraModel> camera;  // a calibration; without one, K comes from hfov_deg per frame size
   double hfov_deg = 73.3;             // IV-A: the paper's camera, 73.3° × 57.5°
   AttitudeModel attitude_model = AttitudeModel::kPinhole;  // which model gives FrameResult::attitude
-  void validate() const;                                   // throws horizon::Error
+  // Detect inside the active area (letterbox and pillarbox bars left out, image/active_area.hpp)
+  // and report the line and the attitude in the full frame, with the full frame's camera model.
+  bool active_area = true;
+  void validate() const;  // throws horizon::Error
 };
 
 struct FrameResult {
@@ -52,6 +55,7 @@ class Pipeline {
   const PipelineOptions& options() const { return options_; }
 
  private:
+  void detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d);
   PipelineOptions options_;
   std::unique_ptr<Detector> detector_;
   std::map<std::pair<int, int>, CameraModel> cameras_;

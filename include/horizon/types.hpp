@@ -49,7 +49,8 @@ struct Detection {
   std::string reason;                  // the same for a person, with the figures behind it
 
   // Diagnostics for overlays, evaluation and the paper's attitude model.
-  cv::Mat sky_mask;                      // CV_8U, 255 = sky, at the processing resolution
+  cv::Rect active_area_px;               // the part of the frame inside constant bars (empty: all of it)
+  cv::Mat sky_mask;                      // CV_8U, 255 = sky, over the active area, processing resolution
   double mask_scale = 1.0;               // input pixels per sky_mask pixel
   std::vector<cv::Point2d> boundary_px;  // sky-ground boundary, raw (distorted) input pixels
   std::vector<cv::Vec4f> segments_px;    // line segments that voted for the line (input px)

@@ -91,8 +91,11 @@ std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
       if (!d.sky_mask.empty() && fs::exists(mask_path)) {
         cv::Mat truth = cv::imread(mask_path.string(), cv::IMREAD_GRAYSCALE);
         if (!truth.empty() && truth.size() == img.size()) {
-          cv::Mat pred;
-          cv::resize(d.sky_mask, pred, img.size(), 0, 0, cv::INTER_NEAREST);
+          // The mask covers the active area (the whole frame without bars); outside it, no sky.
+          const cv::Rect area = d.active_area_px.empty() ? cv::Rect(0, 0, img.cols, img.rows) : d.active_area_px;
+          cv::Mat pred = cv::Mat::zeros(img.size(), CV_8U);
+          cv::Mat inside = pred(area);
+          cv::resize(d.sky_mask, inside, area.size(), 0, 0, cv::INTER_NEAREST);
           fe.iou = mask_iou(pred, truth > 127);
         }
       }

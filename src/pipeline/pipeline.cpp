@@ -1,5 +1,7 @@
 #include "horizon/pipeline.hpp"
 
+#include "image/active_area.hpp"
+
 #include <chrono>
 #include <cmath>
 
@@ -28,6 +30,34 @@ const CameraModel& Pipeline::camera_for(cv::Size s) {
   return it->second;
 }
 
+namespace {
+// The detection made in the active area `a`, moved to the full frame's pixels.
+void to_full_frame(const cv::Rect& a, Detection& d) {
+  const double x0 = a.x, y0 = a.y;
+  d.active_area_px = a;
+  if (d.line.valid()) d.line = d.line.mapped(1.0, x0, 1.0, y0);
+  for (auto& p : d.boundary_px) p += cv::Point2d(x0, y0);
+  for (auto& s : d.segments_px) s += cv::Vec4f(float(x0), float(y0), float(x0), float(y0));
+  d.sky_centroid_px += cv::Point2d(x0, y0);
+}
+}  // namespace
+
+// Bars are looked for on every frame: a frame without them costs one line per edge, and a
+// folder may mix sources whose bars differ.
+void Pipeline::detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d) {
+  const cv::Rect full(0, 0, bgr8.cols, bgr8.rows);
+  const cv::Rect a = options_.active_area && !bgr8.empty() && bgr8.type() == CV_8UC3 ? find_active_area(bgr8) : full;
+  if (a == full) {
+    detector_->detect_into(bgr8, prior, d);
+    d.active_area_px = cv::Rect();
+    return;
+  }
+  std::optional<Line> prior_in_area;  // the prior in the active area's pixels
+  if (prior) prior_in_area = prior->mapped(1.0, -a.x, 1.0, -a.y);
+  detector_->detect_into(bgr8(a), prior_in_area ? &*prior_in_area : nullptr, d);
+  to_full_frame(a, d);
+}
+
 FrameResult Pipeline::process(const cv::Mat& bgr8, const Attitude* predicted) {
   FrameResult r;
   process_into(bgr8, predicted, r);
@@ -42,7 +72,7 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   const CameraModel& cam = camera_for(bgr8.size());  // may throw on a mismatched camera file
   Line prior;
   if (predicted) prior = line_from_attitude(*predicted, cam);
-  detector_->detect_into(bgr8, predicted && prior.valid() ? &prior : nullptr, r.detection);
+  detect_in_active_area(bgr8, predicted && prior.valid() ? &prior : nullptr, r.detection);
   const Detection& d = r.detection;
   if (d.has_horizon && clip_to_image(d.line, bgr8.size(), r.p1, r.p2)) {
     // Lens distortion is removed from the boundary points before the line is fitted.
