@@ -182,10 +182,10 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   ghld::LineWorkspace lws;
   ghld::LineResult lr;
   ghld::extract_horizon_line(mask, p.line, lws, nullptr, lr);
-  const double sx = double(s.width) / work.cols, sy = double(s.height) / work.rows;
-  const Line line_in = lr.line.mapped(sx, 0.5 * (sx - 1), sy, 0.5 * (sy - 1));
+  const ProcessingScale scale(s, work.size());
+  const Line line_in = scale.line_to_input(lr.line);
   std::vector<cv::Point2d> boundary_in;
-  for (auto& q : lr.boundary) boundary_in.emplace_back(sx * q.x + 0.5 * (sx - 1), sy * q.y + 0.5 * (sy - 1));
+  for (auto& q : lr.boundary) boundary_in.push_back(scale.to_input(q));
   refine::EdgeRefineWorkspace ews;
   refine::EdgeRefineResult er;
   // Each stage as the detector calls it, into reused buffers.

@@ -202,8 +202,9 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
       r = std::make_unique<FrameResult>(pipe.process(f.bgr, pred ? &*pred : nullptr));
     } catch (const Error& e) { error = f.source + " frame " + std::to_string(f.index) + ": " + e.what(); }
   }
+  if (!seq) return row_values(f, r.get(), error);
   auto v = contract_values(f, r.get());
-  if (seq) {
+  {
     const bool att = r && r->has_attitude;
     TrackerOutput to;
     if (r)
