@@ -6,6 +6,7 @@
 #include "test_util.hpp"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 using namespace horizon;
 namespace fs = std::filesystem;
@@ -90,4 +91,47 @@ TEST(Sim, RandomViewsAreUnchangedByTheNewOptions) {
     EXPECT_EQ(r1[i].attitude.roll_deg, r2[i].attitude.roll_deg);
     EXPECT_EQ(r1[i].attitude.pitch_deg, r2[i].attitude.pitch_deg);
   }
+}
+
+TEST(Sim, SkylineClutterRisesAboveTheHorizonFromLowDownAndHidesTheSky) {
+  const CameraModel cam = test::test_camera();
+  const Attitude level{0, 0};
+  for (Skyline k : {Skyline::kTrees, Skyline::kBuildings, Skyline::kHills}) {
+    SceneParams low = test::clean_scene(5);
+    low.altitude_m = 2;
+    low.skyline = k;
+    const RenderedFrame f = render_forward(cam, level, 30, {0, 0}, low);
+    // The horizon row (level camera: the middle row) and a few rows above it are partly clutter:
+    // not sky in the truth mask, and darker than the sky beside it.
+    const int row = cam.size.height / 2 - 3;
+    const int sky_px = cv::countNonZero(f.sky_mask.row(row));
+    EXPECT_LT(sky_px, cam.size.width) << skyline_name(k);
+    EXPECT_GT(cv::countNonZero(f.sky_mask.row(0)), cam.size.width - 1) << skyline_name(k);  // sky high up
+    // The true horizon is still the attitude's, whatever stands on it.
+    EXPECT_LT(line_errors(f.horizon, line_from_attitude(level, cam), cam.size).angle_deg, 1e-9);
+    // From 2 km up the same clutter is far below the line of sight to the horizon.
+    SceneParams high = low;
+    high.altitude_m = 2000;
+    const RenderedFrame h = render_forward(cam, level, 30, {0, 0}, high);
+    EXPECT_EQ(cv::countNonZero(h.sky_mask.row(cam.size.height / 2 - 1)), cam.size.width) << skyline_name(k);
+  }
+}
+
+TEST(Sim, MotionBlurSmearsTheImageButNotTheTruth) {
+  const CameraModel cam = test::test_camera();
+  SceneParams sharp = test::clean_scene(6), blurred = sharp;
+  blurred.motion_blur_px = 8;
+  const RenderedFrame a = render_forward(cam, {10, 2}, 30, {0, 0}, sharp);
+  const RenderedFrame b = render_forward(cam, {10, 2}, 30, {0, 0}, blurred);
+  EXPECT_EQ(cv::countNonZero(a.sky_mask != b.sky_mask), 0);
+  auto gradient = [](const cv::Mat& bgr) {
+    cv::Mat g, dx;
+    cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+    cv::Sobel(g, dx, CV_32F, 1, 1);
+    return cv::norm(dx, cv::NORM_L1);
+  };
+  EXPECT_LT(gradient(b.bgr), 0.7 * gradient(a.bgr));
+  SceneParams bad = sharp;
+  bad.motion_blur_px = -1;
+  EXPECT_THROW(bad.validate(), Error);
 }

@@ -1,5 +1,6 @@
 // horizon simulate OUT : rendered frames with exact truth, in the dataset layout `eval` reads.
 #include "commands.hpp"
+#include "common.hpp"
 
 #include "horizon/polar.hpp"
 #include "horizon/sim.hpp"
@@ -22,7 +23,12 @@ struct SimArgs {
   double gap_s = 2.0, gap_pitch = 60.0;
   int width = 480, height = 300;
   uint64_t seed = 1;
+  bool altitude_given = false;
 };
+
+// A skyline rises above the horizon only from low down: without --altitude, 2 m (a ground
+// vehicle, a low FPV pass).
+constexpr double kSkylineAltitudeM = 2.0;
 
 int run_simulate(SimArgs a) {
   if (a.thin_sky && a.no_horizon) throw Error("simulate: --thin-sky and --no-horizon exclude each other");
@@ -30,6 +36,7 @@ int run_simulate(SimArgs a) {
   a.o.size = {a.width, a.height};
   a.o.seed = a.seed;
   a.o.scene.seed = a.seed;
+  if (a.o.scene.skyline != Skyline::kNone && !a.altitude_given) a.o.scene.altitude_m = kSkylineAltitudeM;
   if (a.sky) {
     SkySimOptions so;
     so.rows = a.o.frames;
@@ -84,7 +91,9 @@ Runner add_simulate(CLI::App& app) {
   c->add_option("--hfov", a->o.hfov_deg, "Horizontal field of view, degrees")->capture_default_str();
   c->add_option("--max-roll", a->o.max_roll_deg, "Roll uniform in ±this, degrees")->capture_default_str();
   c->add_option("--max-pitch", a->o.max_pitch_deg, "Pitch uniform in ±this, degrees")->capture_default_str();
-  c->add_option("--altitude", a->o.scene.altitude_m, "Altitude above the ground plane, m")->capture_default_str();
+  c->add_option("--altitude", a->o.scene.altitude_m, "Altitude above the ground plane, m (2 with --skyline)")
+      ->capture_default_str()
+      ->each([a](const std::string&) { a->altitude_given = true; });
   c->add_option("--visibility", a->o.scene.visibility_m, "Visibility (haze), m; 0 = none")->capture_default_str();
   c->add_option("--clouds", a->o.scene.cloud_cover, "Cloud cover in [0, 1]")->capture_default_str();
   c->add_option("--noise", a->o.scene.noise_sigma, "Sensor noise sigma, grey levels")->capture_default_str();
@@ -94,6 +103,10 @@ Runner add_simulate(CLI::App& app) {
   c->add_flag("--no-horizon", a->no_horizon, "Views without a horizon: ground-only and sky-only, alternately");
   c->add_flag("--letterbox", a->o.letterbox, "Pad the frames to 16:9 with constant bars (DVR, 4:3 in 16:9)");
   c->add_flag("--osd", a->o.osd, "Draw an FPV on-screen display (text, crosshair, gauges) over each frame");
+  add_enum_option(c, "--skyline", a->o.scene.skyline, {Skyline::kTrees, Skyline::kBuildings, Skyline::kHills},
+                  skyline_name, "Clutter on the skyline: trees, buildings or hills (its top hides the horizon)");
+  c->add_option("--motion-blur", a->o.scene.motion_blur_px, "Linear motion blur over the exposure, pixels")
+      ->capture_default_str();
   c->add_option("--jpeg-quality", a->o.jpeg_quality, "Write the frames as JPEG of this quality (0 = PNG)")
       ->capture_default_str();
   c->add_flag("--sky", a->sky,

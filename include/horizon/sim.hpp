@@ -19,6 +19,18 @@
 
 namespace horizon {
 
+// Clutter on the skyline: a ring of it standing on the ground around the camera, at a horizontal
+// distance, whose top at each azimuth is a height above the ground. It hides the sky (and the
+// ground beyond it) wherever it rises above the line of sight, so the visible sky-ground
+// boundary is the clutter's top, not the true horizon, when the camera is low.
+enum class Skyline : uint8_t {
+  kNone,
+  kTrees,      // crowns 8–25 m high, ragged, with clearings; 300 m away
+  kBuildings,  // flat-topped blocks 6–40 m high and 10–40 m wide, with gaps; 400 m away
+  kHills,      // a smooth ridge 30–150 m high, 3 km away and hazy
+};
+const char* skyline_name(Skyline skyline);  // "none", "trees", "buildings", "hills"
+
 struct SceneParams {
   double altitude_m = 50.0;       // camera height above the ground plane
   double visibility_m = 15000.0;  // meteorological visibility (haze); <= 0 for none
@@ -27,7 +39,11 @@ struct SceneParams {
   double brightness = 1.0;        // global exposure factor (low light < 1)
   bool overcast = false;          // grey sky without blue
   int supersample = 2;            // rays per pixel side (anti-aliasing)
-  uint64_t seed = 1;              // texture, clouds and noise
+  Skyline skyline = Skyline::kNone;
+  // A linear motion blur of this length in pixels over the exposure, its direction drawn from
+  // the seed; the truth (mask, line) is the scene at mid-exposure. 0 = none.
+  double motion_blur_px = 0;
+  uint64_t seed = 1;  // texture, clouds and noise
   void validate() const;
 };
 

@@ -23,6 +23,20 @@ void SceneParams::validate() const {
   if (!(noise_sigma >= 0)) throw Error("scene: noise_sigma must be >= 0");
   if (!(brightness > 0)) throw Error("scene: brightness must be > 0");
   if (supersample < 1 || supersample > 8) throw Error("scene: supersample must be in [1, 8]");
+  if (!(motion_blur_px >= 0 && motion_blur_px <= 200)) throw Error("scene: motion_blur_px must be in [0, 200]");
+  if (skyline != Skyline::kNone && skyline != Skyline::kTrees && skyline != Skyline::kBuildings &&
+      skyline != Skyline::kHills)
+    throw Error("scene: unknown skyline code " + std::to_string(int(skyline)));
+}
+
+const char* skyline_name(Skyline k) {
+  switch (k) {
+    case Skyline::kNone: return "none";
+    case Skyline::kTrees: return "trees";
+    case Skyline::kBuildings: return "buildings";
+    case Skyline::kHills: return "hills";
+  }
+  return "unknown";
 }
 
 void SimOptions::validate() const {
@@ -108,8 +122,67 @@ SceneColours scene_colours(const SceneParams& sc) {
           sc.visibility_m > 0 ? 3.912 / sc.visibility_m : 0.0};
 }
 
+// The clutter ring's distance, metres.
+double clutter_distance_m(Skyline k) {
+  return k == Skyline::kHills ? 3000.0 : (k == Skyline::kBuildings ? 400.0 : 300.0);
+}
+
+// The clutter's top at the world azimuth `az` (radians), metres above the ground. Noise is taken
+// on the ring itself (x = D·cos az, y = D·sin az), so the profile is continuous all around.
+double clutter_height_m(double az, const SceneParams& sc) {
+  const double D = clutter_distance_m(sc.skyline);
+  const double x = D * std::cos(az), y = D * std::sin(az);
+  switch (sc.skyline) {
+    case Skyline::kTrees: {
+      if (value_noise(x / 120.0, y / 120.0, sc.seed + 71) < 0.22) return 0.0;  // a clearing
+      // Crowns every ~6 m along the ring, each 8–25 m tall and 3–6 m in radius, rounded on top.
+      const double s = (az + kPi) * D, spacing = 6.0;
+      const int64_t i0 = int64_t(std::floor(s / spacing));
+      double top = 0.0;
+      for (int64_t i = i0 - 1; i <= i0 + 1; ++i) {
+        const double c = (double(i) + 0.5 + 0.6 * (hash01(i, 1, sc.seed + 73) - 0.5)) * spacing;
+        const double r = 3.0 + 3.0 * hash01(i, 2, sc.seed + 73), h = 8.0 + 17.0 * hash01(i, 3, sc.seed + 73);
+        const double u = (s - c) / r;
+        if (std::fabs(u) < 1.0) top = std::max(top, h - 0.35 * r * u * u * 4.0);
+      }
+      return top;
+    }
+    case Skyline::kBuildings: {
+      const double w = 10.0 + 30.0 * hash01(int64_t(std::floor((az + kPi) * D / 40.0)), 3, sc.seed + 79);
+      const int64_t block = int64_t(std::floor((az + kPi) * D / w));
+      if (hash01(block, 5, sc.seed + 83) < 0.2) return 0.0;  // a gap
+      return 6.0 + 34.0 * hash01(block, 7, sc.seed + 89);
+    }
+    case Skyline::kHills: return 30.0 + 120.0 * fbm(x / 900.0, y / 900.0, sc.seed + 97, 3);
+    case Skyline::kNone: break;
+  }
+  return 0.0;
+}
+
+// Whether the ray d (NED) meets the clutter before the ground or the sky; its colour if so.
+bool clutter_along(const cv::Vec3d& d, const SceneParams& sc, const SceneColours& k, Rgb* colour) {
+  if (sc.skyline == Skyline::kNone) return false;
+  const double D = clutter_distance_m(sc.skyline), horiz = std::hypot(d[0], d[1]);
+  if (horiz < 1e-9) return false;
+  if (d[2] > 1e-9 && sc.altitude_m / d[2] * horiz < D) return false;  // the ground is nearer
+  const double az = std::atan2(d[1], d[0]);
+  const double z = sc.altitude_m - D * d[2] / horiz;  // height of the ray above the ground at D
+  const double top = clutter_height_m(az, sc);
+  if (z >= top) return false;
+  if (colour) {
+    const double n = fbm(D * az / 3.0, z / 3.0, sc.seed + 101, 3);
+    Rgb c = sc.skyline == Skyline::kTrees       ? Rgb{0.10 + 0.06 * n, 0.22 + 0.10 * n, 0.12 + 0.05 * n}
+            : sc.skyline == Skyline::kBuildings ? Rgb{0.35 + 0.25 * n, 0.37 + 0.25 * n, 0.40 + 0.25 * n}
+                                                : Rgb{0.22 + 0.08 * n, 0.38 + 0.10 * n, 0.33 + 0.08 * n};
+    *colour = mix(k.horizon, c, std::exp(-k.beta * D));
+  }
+  return true;
+}
+
 // The colour seen along the unit world ray d (NED) from `ne` at the scene's altitude.
 Rgb ray_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const SceneColours& k) {
+  Rgb clutter;
+  if (clutter_along(d, sc, k, &clutter)) return clutter;
   if (d[2] > 1e-6) {  // below the horizon: the ground plane at altitude, faded by the haze
     const double t = sc.altitude_m / d[2];
     const Rgb g = ground_colour(ne.x + t * d[0], ne.y + t * d[1], sc.seed);
@@ -126,6 +199,19 @@ Rgb ray_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const 
     c = mix(c, k.cloud, a * 0.85);
   }
   return c;
+}
+
+// A linear motion blur of `length_px` along the image direction `angle_rad`: the exposure
+// integrates the scene along the motion (a normalised anti-aliased line kernel).
+void motion_blur(cv::Mat& img, double length_px, double angle_rad) {
+  const int size = 2 * int(std::ceil(0.5 * length_px)) + 1;
+  cv::Mat kernel = cv::Mat::zeros(size * 8, size * 8, CV_32F);  // drawn at 8× and reduced
+  const cv::Point2d c(0.5 * kernel.cols, 0.5 * kernel.rows),
+      h(4.0 * length_px * std::cos(angle_rad), 4.0 * length_px * std::sin(angle_rad));
+  cv::line(kernel, c - h, c + h, cv::Scalar(1.0), 8, cv::LINE_AA);
+  cv::resize(kernel, kernel, {size, size}, 0, 0, cv::INTER_AREA);
+  kernel /= std::max(1e-9, cv::sum(kernel)[0]);
+  cv::filter2D(img, img, -1, kernel, {-1, -1}, 0, cv::BORDER_REFLECT);
 }
 
 // Ideal (undistorted) coordinates of every sub-sample (S × S per pixel), then of every pixel centre.
@@ -180,9 +266,13 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
     }
   }
   for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x, ++k) out.sky_mask.at<uint8_t>(y, x) = ray_world(sub[k])[2] < 0 ? 255 : 0;
+    for (int x = 0; x < W; ++x, ++k) {
+      const cv::Vec3d d = ray_world(sub[k]);
+      out.sky_mask.at<uint8_t>(y, x) = d[2] < 0 && !clutter_along(d, sc, colours, nullptr) ? 255 : 0;
+    }
 
   img.convertTo(img, CV_32FC3, 255.0);
+  if (sc.motion_blur_px > 0) motion_blur(img, sc.motion_blur_px, kPi * hash01(int64_t(sc.seed), 11, 113));
   if (sc.noise_sigma > 0) {
     cv::Mat noise(H, W, CV_32FC3);
     cv::RNG rng(sc.seed * 7919 + 17);
