@@ -39,6 +39,7 @@ add_library(horizon
   src/ghld/sky_grow.cpp
   src/ghld/line_extract.cpp
   src/ghld/lsd.cpp
+  src/ghld/confidence.cpp
   src/ghld/detector.cpp
   src/hsv/dehaze.cpp
   src/hsv/segment.cpp

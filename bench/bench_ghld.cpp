@@ -6,6 +6,7 @@
 // (alloc_counter.hpp).
 #include "alloc_counter.hpp"
 #include "ghld/cascade.hpp"
+#include "ghld/confidence.hpp"
 #include "ghld/line_extract.hpp"
 #include "ghld/segment.hpp"
 #include "ghld/sky_grow.hpp"
@@ -159,8 +160,8 @@ void BM_Detect(benchmark::State& st, Path path, Input input) {
 
 // The default pipeline's stages one by one, on the rendered or the dev frame at the benchmark
 // size: colour conversion, the downscale to the 160 px processing size, segmentation (III-B),
-// cascade filter (III-C), sky growing, line extraction (III-D) and the edge refinement on the
-// input frame.
+// cascade filter (III-C), sky growing, line extraction (III-D), the edge refinement on the
+// input frame and the confidence.
 void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   cv::setNumThreads(1);
   const cv::Size s = kSizes[st.range(0)];
@@ -206,6 +207,13 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
     once = [&] { ghld::extract_horizon_line(mask, p.line, lws, nullptr, lr); };
   else if (stage == "edge_refine")
     once = [&] { refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews, er); };
+  else if (stage == "confidence")  // the evidence behind the line and the calibrated model
+    once = [&] {
+      LineEvidence ev;
+      ev.smoothness = ghld::smoothness_factor(work, mask);
+      ghld::measure_line_geometry(line_in, boundary_in, s, ev);
+      benchmark::DoNotOptimize(ghld::confidence_from_evidence(ev, p.confidence));
+    };
   st.counters["allocs_per_call"] = allocations_per_call(once);
   for (auto _ : st) {
     once();
@@ -330,6 +338,7 @@ HORIZON_STAGE(BM_Stage, cascade);
 HORIZON_STAGE(BM_Stage, grow);
 HORIZON_STAGE(BM_Stage, line);
 HORIZON_STAGE(BM_Stage, edge_refine);
+HORIZON_STAGE(BM_Stage, confidence);
 HORIZON_STAGE(BM_HsvStage, downscale);
 HORIZON_STAGE(BM_HsvStage, segment);
 HORIZON_STAGE(BM_HsvStage, canny);

@@ -37,11 +37,17 @@ horizon::Preset parse_preset(const std::string& s) {
 }
 
 horizon::PipelineOptions pipeline_options(const std::string& method, const std::string& preset, double hfov_deg,
-                                          const std::string& camera_file, bool dehaze) {
+                                          const std::string& camera_file, bool dehaze,
+                                          std::optional<double> min_confidence) {
   horizon::PipelineOptions o;
   o.detector.method = parse_method(method);
   o.detector.preset = parse_preset(preset);
   o.detector.dehaze = dehaze;
+  if (min_confidence) {
+    if (!(*min_confidence >= 0 && *min_confidence <= 1))
+      throw horizon::Error("min_confidence " + std::to_string(*min_confidence) + ": expected a value in [0, 1]");
+    o.detector.min_confidence = *min_confidence;
+  }
   o.hfov_deg = hfov_deg;
   if (!camera_file.empty()) o.camera = horizon::CameraModel::from_yaml(camera_file);
   return o;
@@ -56,6 +62,17 @@ py::dict result_dict(const horizon::FrameResult& r) {
   d["line"] = py::make_tuple(r.detection.line.a, r.detection.line.b, r.detection.line.c);
   d["reason"] = r.detection.reason;
   d["reason_code"] = horizon::reason_name(r.detection.reason_code);
+  // The line under min_confidence, with its attitude; None when there is none.
+  if (r.detection.candidate) {
+    py::dict c;
+    c["line"] = d["line"];
+    c["roll_deg"] = r.attitude.roll_deg;
+    c["pitch_deg"] = r.attitude.pitch_deg;
+    c["confidence"] = r.detection.confidence;
+    d["candidate"] = c;
+  } else {
+    d["candidate"] = py::none();
+  }
   d["ms"] = r.ms;
   return d;
 }
@@ -68,11 +85,11 @@ PYBIND11_MODULE(horizon, m) {
 
   py::class_<horizon::Pipeline>(m, "Pipeline", "One frame from pixels to roll and pitch. One instance per thread.")
       .def(py::init([](const std::string& method, const std::string& preset, double hfov_deg, const std::string& camera,
-                       bool dehaze) {
-             return horizon::Pipeline(pipeline_options(method, preset, hfov_deg, camera, dehaze));
+                       bool dehaze, std::optional<double> min_confidence) {
+             return horizon::Pipeline(pipeline_options(method, preset, hfov_deg, camera, dehaze, min_confidence));
            }),
            py::arg("method") = "ghld", py::arg("preset") = "default", py::arg("hfov_deg") = 73.3,
-           py::arg("camera") = "", py::arg("dehaze") = false)
+           py::arg("camera") = "", py::arg("dehaze") = false, py::arg("min_confidence") = py::none())
       .def(
           "process",
           [](horizon::Pipeline& p, const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& image) {

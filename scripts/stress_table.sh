@@ -3,7 +3,12 @@
 # simulate`, and how the default detector does on each (100 frames, 480×300 sensor, seeds that
 # nothing was tuned on):
 #   scripts/stress_table.sh [BUILD_DIR] [FRAMES]
-# Prints a Markdown table. Abstained = frames reported with has_horizon = 0.
+# Prints a Markdown table. Abstained = frames reported with has_horizon = 0. Roll RMSE is against
+# the renderer's attitude, over the lines reported (has_horizon = 1) and over every line found
+# (candidates too), on frames with a true horizon. On a skyline (trees,
+# buildings, hills, rendered from 2 m up) the line is the clutter's top: roll follows the
+# skyline, pitch is biased by the clutter's height, so such lines fail the pass test (which
+# compares with the true horizon) and a ragged one should be a candidate, not a horizon.
 set -euo pipefail
 B=${1:-build}
 N=${2:-100}
@@ -16,22 +21,33 @@ set_row() {  # label, seed, simulate options...
   rm -rf "$dir"
   "$H" simulate "$dir" --frames "$N" --seed "$seed" "$@" > /dev/null
   "$H" eval "$dir" --camera "$dir/camera.yaml" -q --out "$dir/eval" > /dev/null
-  python3 - "$label" "$dir/eval/eval.json" <<'PY'
-import json, sys
+  python3 - "$label" "$dir/eval/eval.json" "$dir/truth.csv" <<'PY'
+import csv, json, sys
 j = json.load(open(sys.argv[2]))
 s, c = j["summary"], j["summary"]["confusion"]
 n = s["frames"]
 f = lambda v, fmt: "–" if v is None else fmt.format(v)
 abstained = c["fn"] + c["tn"]
+truth = {r["filename"]: float(r["roll_deg"]) for r in csv.DictReader(open(sys.argv[3])) if r["has_horizon"] == "1"}
+def roll_rmse(keep):
+    e = [((f["roll_deg"] - truth[f["filename"]] + 180) % 360 - 180) ** 2 for f in j["frames"]
+         if f["roll_deg"] is not None and f["filename"] in truth and keep(f)]
+    return f((sum(e) / len(e)) ** 0.5 if e else None, '{:.2f}°')
+roll = roll_rmse(lambda fr: fr["predicted_has"]) + " / " + roll_rmse(lambda fr: True)
 print(f"| {sys.argv[1]} | {f(None if c['tp'] + c['fn'] == 0 else s['pass_rate'] * 100, '{:.1f} %')} | "
-      f"{f(s['mean_angle_deg'], '{:.3f}°')} | {s['confident_wrong']} | {abstained} / {n} | "
+      f"{f(s['mean_angle_deg'], '{:.3f}°')} | {roll} | "
+      f"{s['confident_wrong']} | {abstained} / {n} | "
       f"{f(s['reliability']['aurc'], '{:.3f}')} | {f(s['ms_median'], '{:.2f} ms')} |")
 PY
 }
-echo "| set | pass | mean angle error | confident wrong | abstained | AURC | median time |"
-echo "|---|---|---|---|---|---|---|"
+echo "| set | pass | mean angle error | roll RMSE (reported / every line) | confident wrong | abstained | AURC | median time |"
+echo "|---|---|---|---|---|---|---|---|"
 set_row "random views (reference)" 30
 set_row "OSD + letterbox, JPEG 75" 31 --osd --letterbox --jpeg-quality 75
 set_row "thin sky (2–10 %)" 32 --thin-sky
 set_row "no horizon (ground / sky only)" 33 --no-horizon
 set_row "JPEG 40" 34 --jpeg-quality 40
+set_row "motion blur 6 px" 35 --motion-blur 6
+set_row "skyline: trees" 36 --skyline trees
+set_row "skyline: buildings" 37 --skyline buildings
+set_row "skyline: hills" 38 --skyline hills

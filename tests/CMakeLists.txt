@@ -22,6 +22,7 @@ set(HORIZON_TESTS
   test_io
   test_sim
   test_active_area
+  test_confidence
 )
 foreach(t ${HORIZON_TESTS})
   add_executable(${t} ${t}.cpp)

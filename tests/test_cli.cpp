@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -85,6 +86,37 @@ TEST(Cli, JsonlOutput) {
   EXPECT_EQ(j["has_horizon"], 1);
   EXPECT_TRUE(j["roll_deg"].is_number());
   EXPECT_FALSE(std::getline(f, line));
+}
+
+TEST(Cli, ALineUnderMinConfidenceIsACandidateInTheOutput) {
+  test::TempDir d("candidate");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 1 --max-roll 30", d.path).status, 0);
+  const std::string img = (d.path / "sim" / "images" / "frame_000000.png").string();
+  const auto out = d.path / "rows.jsonl";
+  ASSERT_EQ(run("detect " + img + " --min-confidence 1 --out " + out.string(), d.path).status, 0);
+  std::ifstream f(out);
+  std::string line;
+  ASSERT_TRUE(std::getline(f, line));
+  const auto j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["has_horizon"], 0);
+  EXPECT_TRUE(j["roll_deg"].is_null());
+  EXPECT_TRUE(j["x1"].is_null());
+  EXPECT_EQ(j["reason_code"], "low_confidence");
+  EXPECT_TRUE(j["candidate_roll_deg"].is_number()) << line;
+  EXPECT_TRUE(j["candidate_x1"].is_number()) << line;
+  EXPECT_LT(j["candidate_confidence"].get<double>(), 1.0);
+  // At the default threshold the same frame is a horizon and the candidate columns are empty.
+  const Result r = run("detect " + img + " --out - -q", d.path);
+  const auto rows = parse_csv(r.out);
+  ASSERT_EQ(rows.size(), 2u);
+  const auto& head = rows[0];
+  const size_t c = size_t(std::find(head.begin(), head.end(), "candidate_roll_deg") - head.begin());
+  ASSERT_LT(c, head.size());
+  EXPECT_EQ(rows[1][2], "1");
+  EXPECT_EQ(rows[1][c], "");
+  const Result bad = run("detect " + img + " --min-confidence 2", d.path);
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("--min-confidence"), std::string::npos) << bad.err;
 }
 
 TEST(Cli, ABadFrameIsReportedAndTheBatchGoesOn) {

@@ -74,13 +74,14 @@ TEST(Metrics, Percentiles) {
 
 TEST(Metrics, ReliabilityBinsAndRiskCoverage) {
   // Five frames with a line: the two least confident fail (one of them has no true horizon);
-  // one frame abstains and does not count.
+  // one frame has no line and does not count.
   auto frame = [](double conf, bool truth, bool pass, bool predicted = true) {
     FrameEval f;
     f.truth_has = truth;
-    f.predicted_has = predicted;
+    f.predicted_has = f.has_line = predicted;
     f.confidence = conf;
-    f.err.pass = pass;
+    f.line_err.pass = pass;
+    if (predicted) f.err = f.line_err;
     return f;
   };
   const std::vector<FrameEval> frames{frame(0.95, true, true),   frame(0.72, true, true),
@@ -102,4 +103,11 @@ TEST(Metrics, ReliabilityBinsAndRiskCoverage) {
   // Failures at the top of the confidence are what a worse AURC says.
   const Reliability worse = reliability({frame(0.95, true, false), frame(0.72, true, true), frame(0.55, true, true)});
   EXPECT_GT(worse.aurc, reliability({frame(0.95, true, true), frame(0.72, true, true), frame(0.55, true, false)}).aurc);
+  // A candidate under min_confidence is a line with a confidence: it counts.
+  FrameEval candidate = frame(0.25, true, true, false);
+  candidate.has_line = true;
+  const Reliability with_candidate = reliability({frame(0.95, true, true), candidate});
+  EXPECT_EQ(with_candidate.bins[2].frames, 1);
+  EXPECT_EQ(with_candidate.bins[2].passed, 1);
+  EXPECT_EQ(with_candidate.risk_coverage.size(), 2u);
 }

@@ -52,7 +52,15 @@ std::vector<std::string> tail_values(const Frame& f, const FrameResult* r, const
   v.push_back(att ? format_number(r->attitude_paper.roll_deg, 3) : "");
   v.push_back(att ? format_number(r->attitude_paper.pitch_deg, 3) : "");
   v.push_back(r ? r->detection.reason : "");
+  v.push_back(r && !r->detection.has_horizon ? reason_name(r->detection.reason_code) : "");
   v.push_back(error);
+  // The candidate under --min-confidence: its line, attitude and confidence.
+  const bool cand = r && r->detection.candidate;
+  for (double x : {r ? r->p1.x : 0.0, r ? r->p1.y : 0.0, r ? r->p2.x : 0.0, r ? r->p2.y : 0.0})
+    v.push_back(cand ? format_number(x, 2) : "");
+  v.push_back(cand ? format_number(r->attitude.roll_deg, 3) : "");
+  v.push_back(cand ? format_number(r->attitude.pitch_deg, 3) : "");
+  v.push_back(cand ? format_number(r->detection.confidence, 3) : "");
   return v;
 }
 
@@ -253,7 +261,9 @@ int run_detect(const DetectArgs& a) {
   Sequence seq = make_sequence(a);
   std::vector<std::string> cols = contract_columns();
   if (filtering) cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated"});
-  cols.insert(cols.end(), {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "error"});
+  cols.insert(cols.end(), {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "reason_code", "error",
+                           "candidate_x1", "candidate_y1", "candidate_x2", "candidate_y2", "candidate_roll_deg",
+                           "candidate_pitch_deg", "candidate_confidence"});
   RowWriter writer(a.out, cols);
   FrameSource source(a.inputs, a.fps);
   Progress progress(a.common.quiet, "detect");

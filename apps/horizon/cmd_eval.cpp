@@ -5,6 +5,7 @@
 
 #include "horizon/eval.hpp"
 #include "horizon/frame_source.hpp"
+#include "horizon/ghld.hpp"
 #include "horizon/image.hpp"
 #include "horizon/overlay.hpp"
 #include "horizon/sim.hpp"
@@ -95,6 +96,12 @@ nlohmann::json summary_json(const EvalArgs& a, const EvalSummary& s) {
   j["method"] = method_name(a.common.method);
   j["preset"] = preset_name(a.common.preset);
   j["dehaze"] = a.common.dehaze;
+  j["min_confidence"] = a.common.min_confidence;
+  if (a.common.method == Method::kGhld) {  // the model behind the confidence
+    const auto m =
+        (a.common.preset == Preset::kPaper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned()).confidence;
+    j["confidence_model"] = {{"calibrated", m.calibrated}, {"bias", m.bias}, {"weights", m.weights}};
+  }
   j["summary"] = {{"frames", s.frames},
                   {"pass_rate", num(s.pass_rate)},
                   {"mean_angle_deg", num(s.mean_angle_deg)},
@@ -150,6 +157,12 @@ void attitude_against_truth(const EvalArgs& a, const std::vector<FrameEval>& fra
   }
 }
 
+nlohmann::json evidence_json(const LineEvidence& e) {
+  return {{"sky_score", e.sky_score}, {"support", e.support},           {"smoothness", e.smoothness},
+          {"sharpness", e.sharpness}, {"sky_fraction", e.sky_fraction}, {"residual", e.residual},
+          {"span", e.span},           {"thin_sky", e.thin_sky},         {"against_prior", e.against_prior}};
+}
+
 nlohmann::json per_frame_json(const std::vector<FrameEval>& frames) {
   nlohmann::json per = nlohmann::json::array();
   for (const auto& f : frames) {
@@ -162,6 +175,12 @@ nlohmann::json per_frame_json(const std::vector<FrameEval>& frames) {
                    {"pass", f.err.pass},
                    {"iou", num(f.iou)},
                    {"confidence", f.confidence},
+                   {"candidate", f.result.detection.candidate},
+                   {"line_pass", f.truth_has && f.line_err.pass},
+                   {"line_angle_deg", num(f.line_err.angle_deg)},
+                   {"roll_deg", f.has_line ? num(f.result.attitude.roll_deg) : nullptr},  // of the line
+                   {"pitch_deg", f.has_line ? num(f.result.attitude.pitch_deg) : nullptr},
+                   {"evidence", evidence_json(f.result.detection.evidence)},
                    {"ms", f.ms},
                    {"reason", f.reason},
                    {"error", f.error}});

@@ -19,6 +19,9 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
       "--process-max-side", a.process_max_side,
       "Downscale frames whose longer side exceeds this before detection (0 = preset, -1 = full resolution)");
   app->add_flag("--dehaze", a.dehaze, "Run the Retinex + dark-channel dehazing front end before the method");
+  app->add_option("--min-confidence", a.min_confidence,
+                  "Report a horizon only when its confidence reaches this (0-1); weaker lines are candidates. "
+                  "Default: the preset's (0.3 for ghld default; 0 for the paper preset, hsv and --dehaze)");
   app->add_flag("--quiet,-q", a.quiet, "No progress on stderr");
 }
 
@@ -46,6 +49,7 @@ PipelineOptions make_pipeline_options(const CommonArgs& a) {
   o.detector.preset = a.preset;
   o.detector.process_max_side = a.process_max_side;
   o.detector.dehaze = a.dehaze;
+  o.detector.min_confidence = a.min_confidence;
   o.hfov_deg = a.hfov_deg;
   o.attitude_model = a.attitude_model;
   if (!a.camera_file.empty()) {
@@ -54,6 +58,8 @@ PipelineOptions make_pipeline_options(const CommonArgs& a) {
   }
   if (!std::isfinite(a.hfov_deg) || a.hfov_deg <= 0 || a.hfov_deg >= 180)
     throw Error("--hfov " + std::to_string(a.hfov_deg) + ": expected a field of view in (0, 180) degrees");
+  if (a.min_confidence != kPresetMinConfidence && !(a.min_confidence >= 0 && a.min_confidence <= 1))
+    throw Error("--min-confidence " + std::to_string(a.min_confidence) + ": expected a value in [0, 1]");
   o.validate();
   return o;
 }

@@ -21,6 +21,7 @@ struct CommonArgs {
   int process_max_side = 0;
   bool quiet = false;
   bool dehaze = false;
+  double min_confidence = kPresetMinConfidence;
 };
 
 // An option whose value is one of the library's names for an enum (method_name, filter_name, ...):

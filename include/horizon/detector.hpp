@@ -14,6 +14,9 @@
 
 namespace horizon {
 
+// DetectorOptions::min_confidence: the preset's own threshold (GhldParams::min_confidence; 0 for HSV).
+inline constexpr double kPresetMinConfidence = -1.0;
+
 enum class Method : uint8_t {
   kGhld,  // graph-based horizon line detection (seed 000, Section III)
   kHsv,   // HSV dynamic threshold → adaptive bilateral Canny → PPHT (seed 001, Section 2)
@@ -32,6 +35,13 @@ struct DetectorOptions {
   // 480×300 and 240×150). 0 = the preset's own choice; < 0 = full resolution.
   int process_max_side = 0;
   bool dehaze = false;  // run the Retinex + dark-channel front end (seed 001, 2.1) first
+  // has_horizon only for a line whose confidence reaches this; a line under it is kept as a
+  // candidate (Detection in types.hpp). In [0, 1], 0 keeping every line; < 0 (the default) the
+  // preset's own: 0.3 for GHLD's default preset, whose confidence is calibrated
+  // (docs/confidence.md), 0 for the paper preset, for HSV and behind the dehazing front end,
+  // whose confidences are not.
+  double min_confidence = kPresetMinConfidence;
+  void validate() const;  // throws horizon::Error
 };
 
 class Detector {
@@ -51,8 +61,18 @@ class Detector {
   // The same into a caller's Detection, reusing its vectors and its sky_mask buffer (OpenCV's
   // output convention: a sky_mask header the caller kept is overwritten by the next frame).
   // GHLD then allocates nothing per frame at a steady frame size.
-  virtual void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) = 0;
+  void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out);
   virtual std::string name() const = 0;
+
+  double min_confidence() const { return min_confidence_; }
+  void set_min_confidence(double min_confidence);  // in [0, 1]; throws horizon::Error
+
+ protected:
+  // The detector's best line with its confidence, before min_confidence is applied.
+  virtual void detect_line(const cv::Mat& bgr8, const Line* prior, Detection& out) = 0;
+
+ private:
+  double min_confidence_ = 0.0;
 };
 
 // Throws horizon::Error for options out of range.

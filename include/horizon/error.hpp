@@ -32,6 +32,7 @@ enum class Reason : uint8_t {
   kAllSky,             // HSV 2.2: the sky mask covers the whole frame
   kNoStraightEdge,     // HSV 2.3: no PPHT segment along the sky mask
   kLineOutsideImage,   // the fitted line does not cross the image
+  kLowConfidence,      // a candidate line under DetectorOptions::min_confidence
   kSunBelowHorizon,    // heading: night, no skylight pattern
   kTooFewPixels,       // heading: too few valid, polarized pixels
 };

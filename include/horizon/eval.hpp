@@ -42,17 +42,19 @@ double mask_iou(const cv::Mat& predicted, const cv::Mat& truth);  // both CV_8U,
 struct FrameEval {
   std::string filename;
   bool truth_has = true, predicted_has = false;
-  LineErrors err;
+  bool has_line = false;  // a line was found: predicted_has, or a candidate under min_confidence
+  LineErrors err;         // of the reported horizon (predicted_has)
+  LineErrors line_err;    // of the line, reported or candidate (pass = false without a true horizon)
   double iou = kNaN;
-  double confidence = 0;
+  double confidence = 0;  // of the line, reported or candidate
   double ms = 0;
   std::string error;   // decoding error, if any
   std::string reason;  // why no horizon
   FrameResult result;
 };
 
-// How far the confidence can be trusted, over the frames that report a line (a line on a frame
-// without a horizon never passes):
+// How far the confidence can be trusted, over the frames with a line, reported or a candidate
+// under min_confidence (a line on a frame without a horizon never passes):
 //   bins           per confidence bin [k/n, (k+1)/n): how many frames and how many pass;
 //   risk_coverage  the frames sorted by confidence, most confident first; point k is (coverage
 //                  k/n, risk = the fraction of the first k that fail) — the curve a threshold on

@@ -9,6 +9,7 @@
 
 #include "horizon/detector.hpp"
 
+#include <array>
 #include <memory>
 #include <string>
 
@@ -35,6 +36,13 @@ struct CascadeParams {
   // components, so a large dark ground with many border pixels pulls a small bright sky's score
   // under Thr_score (a low horizon, nose up); among the plausible candidates it is 1.
   bool score_over_survivors = false;
+  // Beyond the paper (tuned preset): when no component survives the size and intensity filters
+  // at Thr_size, the cascade runs once more with Thr_size = this fraction of the image, so that
+  // a sliver of sky along an edge or in a corner (nose down, low altitude) is still found. The
+  // paper's Thr_size rejects small bright patches on the ground; the second pass only runs
+  // where no sky-sized component exists, and its result is marked (CascadeResult::thin_sky) so
+  // that the confidence weighs it. 0 = the paper's single pass.
+  double thin_sky_fraction = 0.0;
   void validate() const;
 };
 
@@ -75,13 +83,36 @@ struct LineParams {
   void validate() const;
 };
 
+// Beyond the paper: the confidence of a line from its evidence (LineEvidence in types.hpp).
+//   raw (calibrated = false): sky_score · support · smoothness · sharpness, halved when the line
+//       disagrees with the prior;
+//   calibrated: the probability that the line passes (angle error < 5°, |Δρ| < 5 % of the
+//       height), a logistic model p = 1 / (1 + exp(−z)), z = bias + Σ weights[i] · x[i] over
+//       x = [log sky_score, log support, log smoothness, log sharpness,
+//            log(2 · min(sky_fraction, 1 − sky_fraction)), log residual, log span,
+//            thin_sky, against_prior]
+//       (factors clamped to [0.01, 1] before the log, the residual to [0.001, 1]). The weights
+//       come from scripts/calibrate_confidence.py on the dev set and rendered views
+//       (docs/confidence.md says how they were fitted and checked).
+inline constexpr size_t kConfidenceFeatures = 9;
+struct ConfidenceParams {
+  bool calibrated = false;
+  double bias = 0.0;
+  std::array<double, kConfidenceFeatures> weights{};
+  void validate() const;
+};
+
 struct GhldParams {
   SegmentParams segment;
   CascadeParams cascade;
   SkyGrowParams grow;  // beyond the paper
   LineParams line;
   refine::EdgeRefineParams edges;  // beyond the paper
+  ConfidenceParams confidence;     // beyond the paper
   int process_max_side = 480;      // IV-A: frames were downsampled to 480×300 for real time
+  // Beyond the paper: has_horizon only at this confidence (Detector::min_confidence). The paper
+  // reports every line it finds: 0.
+  double min_confidence = 0.0;
 
   // The parameters exactly as published (III-B, III-C, Algorithm 1).
   static GhldParams paper();
@@ -91,8 +122,8 @@ struct GhldParams {
   void validate() const;  // throws horizon::Error
 };
 
-// Confidence = score (3) of the sky component × the fraction of its boundary within 2 px of the
-// line × a smoothness factor (sky smoother than ground) × a sharpness factor (edge width).
+// Confidence: from the line's evidence by GhldParams::confidence (the paper preset: the raw
+// product; the tuned preset: the calibrated probability that the line passes).
 class GhldDetector final : public Detector {
  public:
   explicit GhldDetector(GhldParams params);  // validates; throws horizon::Error
@@ -100,9 +131,11 @@ class GhldDetector final : public Detector {
   GhldDetector(GhldDetector&&) noexcept;
   GhldDetector& operator=(GhldDetector&&) noexcept;
   using Detector::detect;
-  void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) override;
   std::string name() const override { return "ghld"; }
   const GhldParams& params() const;
+
+ protected:
+  void detect_line(const cv::Mat& bgr8, const Line* prior, Detection& out) override;
 
  private:
   struct Impl;

@@ -72,8 +72,10 @@ class HsvDetector final : public Detector {
   explicit HsvDetector(HsvParams params);  // validates; throws horizon::Error
   ~HsvDetector() override;
   using Detector::detect;
-  void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) override;
   std::string name() const override { return "hsv"; }
+
+ protected:
+  void detect_line(const cv::Mat& bgr8, const Line* prior, Detection& out) override;
 
  private:
   struct Impl;
@@ -119,8 +121,10 @@ class DehazedDetector final : public Detector {
   DehazedDetector(std::unique_ptr<Detector> inner, DehazeParams params);  // validates
   ~DehazedDetector() override;
   using Detector::detect;
-  void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) override;
   std::string name() const override { return inner_->name() + "+dehaze"; }
+
+ protected:
+  void detect_line(const cv::Mat& bgr8, const Line* prior, Detection& out) override;
 
  private:
   struct Workspace;

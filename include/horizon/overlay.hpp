@@ -1,5 +1,6 @@
-// Overlays for a person: the detected line, the boundary points it was fitted to, the segments
-// that voted for it, roll, pitch and confidence, drawn on the frame.
+// Overlays for a person: the detected line (green; a candidate under min_confidence in orange),
+// the boundary points it was fitted to, the segments that voted for it, roll, pitch and
+// confidence (or the reason there is no horizon), drawn on the frame.
 #pragma once
 
 #include "horizon/pipeline.hpp"

@@ -32,6 +32,8 @@ struct PipelineOptions {
   void validate() const;  // throws horizon::Error
 };
 
+// has_attitude follows detection.has_horizon. For a candidate line (detection.candidate) the
+// attitudes and p1, p2 describe the candidate, and has_attitude stays false.
 struct FrameResult {
   Detection detection;
   bool has_attitude = false;

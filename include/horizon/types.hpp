@@ -40,13 +40,34 @@ struct Line {
 // border is x ∈ [0, width−1], y ∈ [0, height−1]). Returns false when it misses the image.
 bool clip_to_image(const Line& line, cv::Size size, cv::Point2d& p1, cv::Point2d& p2);
 
+// The measurements behind a line, from which its confidence is computed. Factors are in
+// [0, 1], 1 the strongest; a detector that does not measure a factor leaves it at 1.
+struct LineEvidence {
+  double sky_score = 1;        // cascade score (3) of the sky component
+  double support = 1;          // share of the sky boundary within a few pixels of the line
+  double smoothness = 1;       // 1 when the sky side is far smoother than the ground side
+  double sharpness = 1;        // 1 for a sharp sky-ground transition across the line, 0 for none
+  double sky_fraction = 0.5;   // share of the active area on the sky side of the line
+  double residual = 0;         // median distance of the boundary to the line / image height
+  double span = 1;             // extent of the boundary along the line / the line's chord
+  bool thin_sky = false;       // the sky was found by the cascade's thin-sky pass
+  bool against_prior = false;  // the line disagrees with the prior it was given
+};
+
 // What a detector returns for one frame. It knows nothing of cameras or time.
+//
+// has_horizon = true only when the detector stands behind the line: its confidence reaches the
+// detector's min_confidence. A line under it is kept as a candidate: has_horizon = false,
+// candidate = true, reason_code = kLowConfidence, and `line`, `confidence`, `evidence` and the
+// diagnostics describe it. Without any line, candidate = false and `line` is meaningless.
 struct Detection {
   bool has_horizon = false;
+  bool candidate = false;              // a line was found but is under min_confidence
   Line line;                           // input pixels, sky on the positive side
   double confidence = 0.0;             // in [0, 1]; see the detector's documentation for its meaning
   Reason reason_code = Reason::kNone;  // why there is no horizon (kNone when has_horizon)
   std::string reason;                  // the same for a person, with the figures behind it
+  LineEvidence evidence;               // what the confidence was computed from
 
   // Diagnostics for overlays, evaluation and the paper's attitude model.
   cv::Rect active_area_px;               // the part of the frame inside constant bars (empty: all of it)

@@ -29,6 +29,19 @@ def test_a_featureless_frame_has_no_horizon_and_says_why():
     assert r["reason"] and r["reason_code"] != "none"
 
 
+def test_a_line_under_min_confidence_is_a_candidate():
+    frame = example.synthetic_frame(10.0)
+    assert horizon.Pipeline().process(frame)["candidate"] is None
+    r = horizon.Pipeline(min_confidence=1.0).process(frame)
+    assert not r["has_horizon"]
+    assert r["reason_code"] == "low_confidence"
+    c = r["candidate"]
+    assert abs(c["roll_deg"] - 10.0) < 0.5
+    assert c["confidence"] < 1.0
+    with pytest.raises(ValueError, match="min_confidence"):
+        horizon.Pipeline(min_confidence=1.5)
+
+
 def test_bad_input_raises_value_error_naming_it():
     with pytest.raises(ValueError, match="H × W × 3"):
         horizon.Pipeline().process(np.zeros((10, 10), np.uint8))

@@ -17,6 +17,7 @@ const char* reason_name(Reason r) {
     case Reason::kAllSky: return "all_sky";
     case Reason::kNoStraightEdge: return "no_straight_edge";
     case Reason::kLineOutsideImage: return "line_outside_image";
+    case Reason::kLowConfidence: return "low_confidence";
     case Reason::kSunBelowHorizon: return "sun_below_horizon";
     case Reason::kTooFewPixels: return "too_few_pixels";
   }

@@ -51,6 +51,35 @@ double blue_sky_fraction(const cv::Mat& bgr8, const cv::Mat& truth) {
   return n ? double(blue) / double(n) : 0.0;
 }
 
+namespace {
+// The sky-mask IoU against masks/sky/ (NaN without a mask).
+double frame_iou(const fs::path& root, const LineLabel& lab, const cv::Mat& img, const Detection& d) {
+  const fs::path mask_path = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
+  if (d.sky_mask.empty() || !fs::exists(mask_path)) return kNaN;
+  cv::Mat truth = cv::imread(mask_path.string(), cv::IMREAD_GRAYSCALE);
+  if (truth.empty() || truth.size() != img.size()) return kNaN;
+  // The mask covers the active area (the whole frame without bars); outside it, no sky.
+  const cv::Rect area = d.active_area_px.empty() ? cv::Rect(0, 0, img.cols, img.rows) : d.active_area_px;
+  cv::Mat pred = cv::Mat::zeros(img.size(), CV_8U);
+  cv::Mat inside = pred(area);
+  cv::resize(d.sky_mask, inside, area.size(), 0, 0, cv::INTER_NEAREST);
+  return mask_iou(pred, truth > 127);
+}
+
+// The metrics of one processed frame: the line's errors (reported or candidate) and the IoU.
+void score_frame(const fs::path& root, const LineLabel& lab, const cv::Mat& img, FrameEval& fe) {
+  const Detection& d = fe.result.detection;
+  fe.predicted_has = d.has_horizon;
+  fe.reason = d.reason;
+  fe.has_line = d.has_horizon || d.candidate;
+  fe.confidence = fe.has_line ? d.confidence : 0.0;
+  fe.ms = fe.result.ms;
+  if (lab.has_horizon && fe.has_line) fe.line_err = line_errors(d.line, lab.line(img.size()), img.size());
+  if (d.has_horizon) fe.err = fe.line_err;
+  fe.iou = frame_iou(root, lab, img, d);
+}
+}  // namespace
+
 std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
   const fs::path root(o.dataset);
   if (!fs::is_directory(root))
@@ -80,26 +109,7 @@ std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
       }
       fe.result = pipe.process(img);
     } catch (const Error& e) { fe.error = e.what(); }
-    if (fe.error.empty()) {
-      const Detection& d = fe.result.detection;
-      fe.predicted_has = d.has_horizon;
-      fe.reason = d.reason;
-      fe.confidence = d.has_horizon ? d.confidence : 0.0;
-      fe.ms = fe.result.ms;
-      if (lab.has_horizon && d.has_horizon) fe.err = line_errors(d.line, lab.line(img.size()), img.size());
-      const fs::path mask_path = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
-      if (!d.sky_mask.empty() && fs::exists(mask_path)) {
-        cv::Mat truth = cv::imread(mask_path.string(), cv::IMREAD_GRAYSCALE);
-        if (!truth.empty() && truth.size() == img.size()) {
-          // The mask covers the active area (the whole frame without bars); outside it, no sky.
-          const cv::Rect area = d.active_area_px.empty() ? cv::Rect(0, 0, img.cols, img.rows) : d.active_area_px;
-          cv::Mat pred = cv::Mat::zeros(img.size(), CV_8U);
-          cv::Mat inside = pred(area);
-          cv::resize(d.sky_mask, inside, area.size(), 0, 0, cv::INTER_NEAREST);
-          fe.iou = mask_iou(pred, truth > 127);
-        }
-      }
-    }
+    if (fe.error.empty()) score_frame(root, lab, img, fe);
     out.push_back(std::move(fe));
     if (o.progress) o.progress(++done, int(labels.size()));
   }
@@ -157,8 +167,8 @@ Reliability reliability(const std::vector<FrameEval>& frames, int n_bins) {
   for (int k = 0; k < n_bins; ++k) r.bins.push_back({double(k) / n_bins, double(k + 1) / n_bins, 0, 0});
   std::vector<std::pair<double, bool>> lines;  // (confidence, passes)
   for (const auto& f : frames) {
-    if (!f.predicted_has) continue;
-    const bool pass = f.truth_has && f.err.pass;
+    if (!f.has_line) continue;
+    const bool pass = f.truth_has && f.line_err.pass;
     lines.emplace_back(f.confidence, pass);
     ReliabilityBin& b = r.bins[size_t(std::clamp(int(f.confidence * n_bins), 0, n_bins - 1))];
     ++b.frames;

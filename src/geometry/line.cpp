@@ -2,6 +2,7 @@
 #include "horizon/types.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -42,11 +43,12 @@ bool Line::valid() const {
 bool clip_to_image(const Line& l, cv::Size size, cv::Point2d& p1, cv::Point2d& p2) {
   if (!l.valid() || size.width <= 0 || size.height <= 0) return false;
   const double xmax = size.width - 1, ymax = size.height - 1;
-  std::vector<cv::Point2d> hits;
+  std::array<cv::Point2d, 4> hits;  // at most one per border; no allocation
+  size_t n_hits = 0;
   auto add = [&](cv::Point2d p) {
-    for (auto& h : hits)
-      if (std::hypot(h.x - p.x, h.y - p.y) < 1e-9) return;
-    hits.push_back(p);
+    for (size_t i = 0; i < n_hits; ++i)
+      if (std::hypot(hits[i].x - p.x, hits[i].y - p.y) < 1e-9) return;
+    hits[n_hits++] = p;
   };
   const double eps = 1e-9;
   if (std::fabs(l.b) > eps) {  // x = 0 and x = xmax
@@ -61,11 +63,11 @@ bool clip_to_image(const Line& l, cv::Size size, cv::Point2d& p1, cv::Point2d& p
       if (x >= -eps && x <= xmax + eps) add({std::clamp(x, 0.0, xmax), y});
     }
   }
-  if (hits.size() < 2) return false;
+  if (n_hits < 2) return false;
   // The two hits farthest apart (a line through a corner yields duplicates).
   double best = -1;
-  for (size_t i = 0; i < hits.size(); ++i)
-    for (size_t j = i + 1; j < hits.size(); ++j) {
+  for (size_t i = 0; i < n_hits; ++i)
+    for (size_t j = i + 1; j < n_hits; ++j) {
       const double d = std::hypot(hits[i].x - hits[j].x, hits[i].y - hits[j].y);
       if (d > best) {
         best = d;

@@ -10,6 +10,8 @@ namespace horizon::ghld {
 void CascadeParams::validate() const {
   if (!(size_fraction >= 0 && size_fraction <= 1)) throw Error("GHLD cascade: size_fraction must be in [0, 1]");
   if (!(thr_score >= 0 && thr_score <= 1)) throw Error("GHLD cascade: thr_score must be in [0, 1]");
+  if (!(thin_sky_fraction >= 0 && thin_sky_fraction <= size_fraction))
+    throw Error("GHLD cascade: thin_sky_fraction must be in [0, size_fraction]");
 }
 
 namespace {
@@ -118,26 +120,40 @@ void run_filters(const CascadeParams& p, double min_size, CascadeWorkspace& ws, 
        "no bright border component reaches the score threshold (score filter)");
 }
 
-}  // namespace
-
-void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& p, CascadeWorkspace& ws,
-                    CascadeResult& out) {
+// Scoring and filters at one size threshold; true when a sky component was found.
+bool run_pass(const CascadeParams& p, double min_size, CascadeWorkspace& ws, CascadeResult& out) {
   out.found = false;
   out.sky = ComponentStats{};
   out.reason_code = Reason::kNone;
   out.reason.clear();
-  const int W = gray8.cols, H = gray8.rows;
-  const long long total_i = accumulate_runs(seg, gray8, ws);
-  out.image_mean = double(total_i) / double(std::max(1, W * H));
-  component_stats(ws, out);
-  const double min_size = p.size_fraction * double(W) * double(H);
   score_components(p, min_size, out);
   run_filters(p, min_size, ws, out);
-  if (ws.cand.empty()) return;
+  if (ws.cand.empty()) return false;
   const ComponentStats* best =
       *std::max_element(ws.cand.begin(), ws.cand.end(), [](auto* a, auto* b) { return a->score < b->score; });
   out.found = true;
   out.sky = *best;
+  return true;
+}
+
+}  // namespace
+
+void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& p, CascadeWorkspace& ws,
+                    CascadeResult& out) {
+  out.thin_sky = false;
+  const int W = gray8.cols, H = gray8.rows;
+  const long long total_i = accumulate_runs(seg, gray8, ws);
+  out.image_mean = double(total_i) / double(std::max(1, W * H));
+  component_stats(ws, out);
+  if (!run_pass(p, p.size_fraction * double(W) * double(H), ws, out) && p.thin_sky_fraction > 0) {
+    const Reason code = out.reason_code;
+    ws.first_reason.swap(out.reason);
+    out.thin_sky = run_pass(p, p.thin_sky_fraction * double(W) * double(H), ws, out);
+    if (!out.thin_sky) {  // the paper's pass says why
+      out.reason_code = code;
+      out.reason.swap(ws.first_reason);
+    }
+  }
 }
 
 CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params) {

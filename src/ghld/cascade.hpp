@@ -6,7 +6,8 @@
 // the maxima taken over all components of the frame. Filters, in the paper's order:
 //   boundary (B_num > 0) → size (≥ size_fraction · image) → intensity (> the image's mean)
 //   → score (≥ Thr_score); the highest score among the survivors is the sky component.
-// No survivor means no horizon in this frame.
+// No survivor means no horizon in this frame, unless the second pass at a smaller Thr_size
+// (CascadeParams::thin_sky_fraction) finds one.
 #pragma once
 
 #include "horizon/ghld.hpp"
@@ -37,6 +38,7 @@ struct CascadeResult {
   std::string reason;
   std::vector<ComponentStats> components;  // all of them, for diagnostics
   double image_mean = 0;
+  bool thin_sky = false;  // found by the second pass at CascadeParams::thin_sky_fraction
 };
 
 // Per-component accumulators and candidate lists, reused across frames.
@@ -47,6 +49,7 @@ struct CascadeWorkspace {
   };
   std::vector<Acc> acc;
   std::vector<const ComponentStats*> cand, next;
+  std::string first_reason;  // the first pass's reason while the thin-sky pass runs
 };
 
 // Fills `out` (its vectors keep their capacity: at a steady frame size nothing is allocated).

@@ -4,6 +4,7 @@
 
 #include "geometry/line_fit.hpp"
 #include "ghld/cascade.hpp"
+#include "ghld/confidence.hpp"
 #include "ghld/line_extract.hpp"
 #include "ghld/segment.hpp"
 #include "ghld/sky_grow.hpp"
@@ -20,41 +21,13 @@ namespace horizon::ghld {
 
 namespace {
 
-// 1 when the sky side is at most two thirds as textured as the ground side, falling to 0 when
-// they are alike (mean absolute neighbour difference of the grey image inside vs. outside the
-// mask). Integer sums without a branch on the mask, so that the loop vectorises.
-double smoothness_factor(const cv::Mat& gray8, const cv::Mat& sky_mask) {
-  int64_t all = 0, in = 0, n_in = 0;
-  for (int y = 0; y + 1 < gray8.rows; ++y) {
-    const uint8_t* g = gray8.ptr<uint8_t>(y);
-    const uint8_t* gd = gray8.ptr<uint8_t>(y + 1);
-    const uint8_t* m = sky_mask.ptr<uint8_t>(y);
-    int64_t row_all = 0, row_in = 0, row_n_in = 0;
-    const int n = gray8.cols - 1;
-    for (int x = 0; x < n; ++x) {
-      const int32_t d = std::abs(int32_t(g[x + 1]) - int32_t(g[x])) + std::abs(int32_t(gd[x]) - int32_t(g[x]));
-      const int64_t inside = -int64_t(m[x] != 0);  // all ones inside the mask
-      row_all += d;
-      row_in += d & inside;
-      row_n_in -= inside;
-    }
-    all += row_all;
-    in += row_in;
-    n_in += row_n_in;
-  }
-  const int64_t n_all = int64_t(std::max(gray8.rows - 1, 0)) * std::max(gray8.cols - 1, 0);
-  const int64_t out = all - in, n_out = n_all - n_in;
-  if (n_in == 0 || n_out == 0) return 0.0;
-  const double t_sky = double(in) / double(n_in), t_ground = double(out) / double(n_out);
-  if (t_ground <= 1e-9) return 0.0;  // nothing to tell them apart
-  return std::clamp(3.0 * (1.0 - t_sky / t_ground), 0.0, 1.0);
-}
-
 // Everything but the buffers back to "no horizon".
 void reset_detection(Detection& det) {
   det.has_horizon = false;
+  det.candidate = false;
   det.line = Line{};
   det.confidence = 0.0;
+  det.evidence = LineEvidence{};
   det.reason_code = Reason::kNone;
   det.reason.clear();
   det.mask_scale = 1.0;
@@ -79,6 +52,13 @@ GhldParams GhldParams::tuned() {
   p.cascade.score_over_survivors = true;  // beyond the paper: see cascade.hpp
   p.grow.enabled = true;                  // beyond the paper: see sky_grow.hpp
   p.edges.enabled = true;                 // beyond the paper: see edge_refine.hpp
+  p.cascade.thin_sky_fraction = 0.02;     // beyond the paper: see CascadeParams
+  // Beyond the paper: the calibrated confidence (ConfidenceParams), fitted by
+  // scripts/calibrate_confidence.py; the features' order is that of the comment there.
+  p.confidence.calibrated = true;
+  p.min_confidence = 0.3;  // docs/confidence.md: no passing dev line lost, no-horizon views abstained
+  p.confidence.bias = -2.8635;
+  p.confidence.weights = {-0.0123, 1.5467, 0.0116, 1.9112, 0.4108, -1.5563, 0.5027, 0.0000, -0.6931};
   // Coarse to fine: segment at 160 px and place the line on the input frame's own edges. The
   // segmentation only has to find the sky component; the line's accuracy comes from the edge
   // refinement at input resolution (docs/results.md compares the processing sizes).
@@ -92,6 +72,8 @@ void GhldParams::validate() const {
   grow.validate();
   edges.validate();
   line.validate();
+  confidence.validate();
+  if (!(min_confidence >= 0 && min_confidence <= 1)) throw Error("GHLD parameters: min_confidence must be in [0, 1]");
   if (process_max_side < 0) throw Error("GHLD parameters: process_max_side must be >= 0 (0 = full resolution)");
 }
 
@@ -114,10 +96,12 @@ struct GhldDetector::Impl {
   void detect(const cv::Mat& bgr8, const Line* prior, Detection& det);
   bool find_sky(const cv::Mat& work, const ProcessingScale& scale, Detection& det);
   double place_line(const cv::Mat& bgr8, const ProcessingScale& scale, Detection& det);
+  void score_line(const cv::Mat& work, cv::Size input, double sharpness, const Line* prior, Detection& det);
 };
 
 GhldDetector::GhldDetector(GhldParams params) : impl_(std::make_unique<Impl>()) {
   params.validate();
+  set_min_confidence(params.min_confidence);
   impl_->params = std::move(params);
 }
 GhldDetector::~GhldDetector() = default;
@@ -125,7 +109,7 @@ GhldDetector::GhldDetector(GhldDetector&&) noexcept = default;
 GhldDetector& GhldDetector::operator=(GhldDetector&&) noexcept = default;
 const GhldParams& GhldDetector::params() const { return impl_->params; }
 
-void GhldDetector::detect_into(const cv::Mat& bgr8, const Line* prior, Detection& det) {
+void GhldDetector::detect_line(const cv::Mat& bgr8, const Line* prior, Detection& det) {
   impl_->detect(bgr8, prior, det);
 }
 
@@ -158,7 +142,8 @@ double GhldDetector::Impl::place_line(const cv::Mat& bgr8, const ProcessingScale
       det.line = edge.line;
       det.boundary_px = edge.points;
     }
-    sharpness = refine::sharpness_factor(edge, params.edges, bgr8.size());
+    // No edge with contrast under the line: nothing in the image marks a horizon there.
+    sharpness = edge.found ? refine::sharpness_factor(edge, params.edges, bgr8.size()) : 0.0;
   }
   if (det.boundary_px.empty())
     for (auto& p : line.inliers) det.boundary_px.push_back(scale.to_input(p));
@@ -189,14 +174,25 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
     return;
   }
   det.has_horizon = true;
-  const double sharpness = place_line(bgr8, scale, det);
-  // Confidence: how sky-like the component is (its score (3), ≥ Thr_score), times how much of
-  // its boundary the line explains (a ragged tree line or a wrong component explains little),
-  // times how much smoother it is than the rest (sky is smooth; a bright field is not), times
-  // how sharp the edge is (a hazy transition leaves the true horizon's position uncertain).
-  det.confidence =
-      std::clamp(det.sky_score * line.support * smoothness_factor(work, det.sky_mask) * sharpness, 0.0, 1.0);
-  if (prior && prior->valid() && !agrees_with_prior(det.line, *prior, bgr8.size())) det.confidence *= 0.5;
+  score_line(work, bgr8.size(), place_line(bgr8, scale, det), prior, det);
+}
+
+// The evidence behind the line and the confidence from it: how sky-like the component is (its
+// score (3)), how much of its boundary the line explains (a ragged tree line or a wrong
+// component explains little), how much smoother it is than the rest (sky is smooth; a bright
+// field is not), how sharp the edge is (a hazy transition leaves the position uncertain), and
+// where the line lies in the frame and against its points.
+void GhldDetector::Impl::score_line(const cv::Mat& work, cv::Size input, double sharpness, const Line* prior,
+                                    Detection& det) {
+  LineEvidence& ev = det.evidence;
+  ev.sky_score = det.sky_score;
+  ev.support = line.support;
+  ev.smoothness = smoothness_factor(work, det.sky_mask);
+  ev.sharpness = sharpness;
+  ev.thin_sky = cascade.thin_sky;
+  ev.against_prior = prior && prior->valid() && !agrees_with_prior(det.line, *prior, input);
+  measure_line_geometry(det.line, det.boundary_px, input, ev);
+  det.confidence = confidence_from_evidence(ev, params.confidence);
 }
 
 }  // namespace horizon::ghld

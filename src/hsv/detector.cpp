@@ -80,7 +80,7 @@ HsvDetector::HsvDetector(HsvParams p) : impl_(std::make_unique<Impl>()) {
 }
 HsvDetector::~HsvDetector() = default;
 
-void HsvDetector::detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) {
+void HsvDetector::detect_line(const cv::Mat& bgr8, const Line* prior, Detection& out) {
   out = Detection{};
   impl_->detect(bgr8, prior, out);
 }
@@ -169,10 +169,12 @@ struct DehazedDetector::Workspace {
 DehazedDetector::DehazedDetector(std::unique_ptr<Detector> inner, DehazeParams p)
     : inner_(std::move(inner)), params_(std::move(p)), ws_(std::make_unique<Workspace>()) {
   params_.validate();
+  set_min_confidence(inner_->min_confidence());  // applied once, here
+  inner_->set_min_confidence(0.0);
 }
 DehazedDetector::~DehazedDetector() = default;
 
-void DehazedDetector::detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) {
+void DehazedDetector::detect_line(const cv::Mat& bgr8, const Line* prior, Detection& out) {
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("dehaze: expected an 8-bit 3-channel image");
   if (!too_small_reason(bgr8.size()).empty()) return inner_->detect_into(bgr8, prior, out);
   inner_->detect_into(dehaze(bgr8, params_, ws_->dehaze), prior, out);

@@ -18,13 +18,17 @@ cv::Mat draw_overlay(const cv::Mat& bgr, const FrameResult& r, const std::string
   for (auto& s : d.segments_px)
     cv::line(out, {int(s[0]), int(s[1])}, {int(s[2]), int(s[3])}, {255, 0, 255}, thick, cv::LINE_AA);
   char text[160];
-  if (d.has_horizon && r.has_attitude) {
+  const bool horizon = d.has_horizon && r.has_attitude;
+  if (horizon || d.candidate) {  // a candidate under min_confidence in orange
+    const cv::Scalar colour = horizon ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 140, 255);
     cv::line(out, cv::Point(int(std::lround(r.p1.x)), int(std::lround(r.p1.y))),
-             cv::Point(int(std::lround(r.p2.x)), int(std::lround(r.p2.y))), {0, 255, 0}, thick, cv::LINE_AA);
+             cv::Point(int(std::lround(r.p2.x)), int(std::lround(r.p2.y))), colour, thick, cv::LINE_AA);
     // A tick toward the sky.
     const cv::Point2d mid = 0.5 * (r.p1 + r.p2);
     const cv::Point2d tip = mid + 20 * scale * cv::Point2d(d.line.a, d.line.b);
-    cv::arrowedLine(out, cv::Point(int(mid.x), int(mid.y)), cv::Point(int(tip.x), int(tip.y)), {0, 255, 0}, thick);
+    cv::arrowedLine(out, cv::Point(int(mid.x), int(mid.y)), cv::Point(int(tip.x), int(tip.y)), colour, thick);
+  }
+  if (horizon) {
     std::snprintf(text, sizeof text, "roll %.1f  pitch %.1f  conf %.2f", r.attitude.roll_deg, r.attitude.pitch_deg,
                   d.confidence);
   } else {

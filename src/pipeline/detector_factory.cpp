@@ -3,6 +3,8 @@
 #include "horizon/ghld.hpp"
 #include "horizon/hsv.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace horizon {
@@ -23,6 +25,33 @@ const char* preset_name(Preset p) {
   return "unknown";
 }
 
+void DetectorOptions::validate() const {
+  if (method != Method::kGhld && method != Method::kHsv)
+    throw Error("detector: unknown method code " + std::to_string(int(method)) + " (expected ghld or hsv)");
+  if (preset != Preset::kDefault && preset != Preset::kPaper)
+    throw Error("detector: unknown preset code " + std::to_string(int(preset)) + " (expected default or paper)");
+  if (!(min_confidence <= 1) || (min_confidence < 0 && min_confidence != kPresetMinConfidence))
+    throw Error("detector: min_confidence " + std::to_string(min_confidence) +
+                " is outside [0, 1] (or -1 for the preset's own)");
+}
+
+void Detector::set_min_confidence(double c) {
+  if (!(c >= 0 && c <= 1)) throw Error("detector: min_confidence " + std::to_string(c) + " is outside [0, 1]");
+  min_confidence_ = c;
+}
+
+void Detector::detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) {
+  detect_line(bgr8, prior, out);
+  out.candidate = false;
+  if (!out.has_horizon || out.confidence >= min_confidence_) return;
+  out.has_horizon = false;
+  out.candidate = true;
+  out.reason_code = Reason::kLowConfidence;
+  char why[64];
+  std::snprintf(why, sizeof why, "low confidence %.2f < %.2f", out.confidence, min_confidence_);
+  out.reason = why;  // reuses the string's capacity
+}
+
 namespace {
 // The preset's processing size unless the options override it (< 0: full resolution).
 int processing_side(const DetectorOptions& o, int preset_side) {
@@ -32,10 +61,7 @@ int processing_side(const DetectorOptions& o, int preset_side) {
 }  // namespace
 
 std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
-  if (o.method != Method::kGhld && o.method != Method::kHsv)
-    throw Error("detector: unknown method code " + std::to_string(int(o.method)) + " (expected ghld or hsv)");
-  if (o.preset != Preset::kDefault && o.preset != Preset::kPaper)
-    throw Error("detector: unknown preset code " + std::to_string(int(o.preset)) + " (expected default or paper)");
+  o.validate();
   const bool paper = o.preset == Preset::kPaper;
   std::unique_ptr<Detector> d;
   if (o.method == Method::kHsv) {
@@ -45,9 +71,16 @@ std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
   } else {
     auto p = paper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned();
     p.process_max_side = processing_side(o, p.process_max_side);
+    if (o.dehaze) {
+      // The confidence model was fitted on frames as cameras give them; a dehazed frame's
+      // evidence has another distribution, so the raw product is given and every line reported.
+      p.confidence.calibrated = false;
+      p.min_confidence = 0.0;
+    }
     d = std::make_unique<ghld::GhldDetector>(p);
   }
   if (o.dehaze) d = std::make_unique<hsv::DehazedDetector>(std::move(d), hsv::DehazeParams{});
+  if (o.min_confidence >= 0) d->set_min_confidence(o.min_confidence);
   return d;
 }
 

@@ -73,19 +73,22 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   Line prior;
   if (predicted) prior = line_from_attitude(*predicted, cam);
   detect_in_active_area(bgr8, predicted && prior.valid() ? &prior : nullptr, r.detection);
-  const Detection& d = r.detection;
-  if (d.has_horizon && clip_to_image(d.line, bgr8.size(), r.p1, r.p2)) {
+  Detection& d = r.detection;
+  const bool has_line = d.has_horizon || d.candidate;
+  if (has_line && clip_to_image(d.line, bgr8.size(), r.p1, r.p2)) {
     // Lens distortion is removed from the boundary points before the line is fitted.
     const Line ideal = undistort_line(d.line, d.boundary_px, cam);
     r.attitude_pinhole = attitude_from_line(ideal, cam);
     r.attitude_paper = rectify_paper(attitude_paper_model(d.line, d.sky_centroid_px, bgr8.size(), cam.vfov_deg()),
                                      mounting_angles_xyz(cam.R_body_cam));
     r.attitude = options_.attitude_model == AttitudeModel::kPaper ? r.attitude_paper : r.attitude_pinhole;
-    r.has_attitude = true;
+    r.has_attitude = d.has_horizon;
   } else if (d.has_horizon) {
-    r.detection.has_horizon = false;  // a line that misses the image is no horizon
-    r.detection.reason_code = Reason::kLineOutsideImage;
-    r.detection.reason = "the fitted line does not cross the image";
+    d.has_horizon = false;  // a line that misses the image is no horizon
+    d.reason_code = Reason::kLineOutsideImage;
+    d.reason = "the fitted line does not cross the image";
+  } else {
+    d.candidate = false;  // nor a candidate
   }
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -173,8 +173,9 @@ void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::P
   const BandFitParams band{p.iterations, p.band_fraction * longer, p.min_band_fraction * longer, 8, 0};
   Line fitted = line;
   out.found = fit_line_in_shrinking_band(moved, band, ws.band_fit, fitted, out.points);
-  // The refit's sky side is the normal's: toward the sky from any of its points.
-  if (out.found) out.line = fitted.oriented_toward(out.points[0] + 10.0 * n);
+  // The refit keeps the input line's sky side: its normal on the same side as the input normal.
+  // (A point off the refit line, pushed along the input normal, can land on either side of it.)
+  if (out.found) out.line = fitted.a * n.x + fitted.b * n.y >= 0 ? fitted : fitted.flipped();
 }
 
 EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,

@@ -1,0 +1,197 @@
+#!/usr/bin/env python3
+"""Fit the GHLD confidence model (ConfidenceParams in include/horizon/ghld.hpp).
+
+    scripts/calibrate_confidence.py [--build build] [--dev DIR] [--out out/calibration] [--frames N]
+                                    [--reuse-renders]
+
+Renders the training views with `horizon simulate` (seeds 101-105, none of them used by
+scripts/stress_table.sh), runs `horizon eval` on them and on the dev set, and fits a logistic
+model of "the line passes" (angle error < 5 deg, |drho| < 5 % of H) on the evidence of every line,
+reported or candidate. Prints:
+  * the weights, as the C++ lines of GhldParams::tuned();
+  * a flight-disjoint check: fitted on dev flights a/b/c + renders, scored on d/da/e, and back;
+  * per set and threshold: lines kept, passing lines lost, failing lines kept;
+  * the largest difference between this script's probability and the C++ one under the model
+    the build carries (eval.json "confidence_model"), which checks that the features agree.
+Standard library only: Newton's method on the L2-penalised log-likelihood.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+
+# The training views: (name, seed, simulate options).
+TRAIN_SETS = [
+    ("random", 101, []),
+    ("osd_letterbox_jpeg75", 102, ["--osd", "--letterbox", "--jpeg-quality", "75"]),
+    ("thin_sky", 103, ["--thin-sky"]),
+    ("no_horizon", 104, ["--no-horizon"]),
+    ("jpeg40", 105, ["--jpeg-quality", "40"]),
+]
+# Not fitted on: skylines (trees, buildings, hills). Their lines are the clutter's top, right in
+# roll and biased in pitch by the clutter's height, so whether one "passes" against the true
+# horizon says how tall the clutter is, which nothing in one frame measures.
+AGAINST_PRIOR_WEIGHT = -math.log(2.0)  # fixed: eval has no prior; disagreeing halves the odds
+L2 = 1.0
+THRESHOLDS = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+
+
+def features(e):
+    """The model's inputs, as confidence_features() in src/ghld/confidence.cpp computes them."""
+    lg = lambda f: math.log(min(max(f, 0.01), 1.0))
+    sf = e["sky_fraction"]
+    return [lg(e["sky_score"]), lg(e["support"]), lg(e["smoothness"]), lg(e["sharpness"]),
+            lg(2.0 * min(sf, 1.0 - sf)), math.log(min(max(e["residual"], 1e-3), 1.0)), lg(e["span"]),
+            1.0 if e["thin_sky"] else 0.0, 1.0 if e["against_prior"] else 0.0]
+
+
+FITTED = 7  # the first 7 features are fitted; thin_sky is held at 0 and against_prior fixed
+
+
+def sigmoid(z):
+    return 1.0 / (1.0 + math.exp(-max(-40.0, min(40.0, z))))
+
+
+def predict(bias, weights, x):
+    return sigmoid(bias + sum(w * v for w, v in zip(weights, x)))
+
+
+def solve(a, b):
+    """Gaussian elimination with partial pivoting."""
+    n = len(b)
+    m = [row[:] + [b[i]] for i, row in enumerate(a)]
+    for c in range(n):
+        p = max(range(c, n), key=lambda r: abs(m[r][c]))
+        m[c], m[p] = m[p], m[c]
+        for r in range(c + 1, n):
+            f = m[r][c] / m[c][c]
+            for k in range(c, n + 1):
+                m[r][k] -= f * m[c][k]
+    x = [0.0] * n
+    for r in reversed(range(n)):
+        x[r] = (m[r][n] - sum(m[r][k] * x[k] for k in range(r + 1, n))) / m[r][r]
+    return x
+
+
+def fit(samples):
+    """samples: (features, passed). Returns (bias, weights) with the fixed weights in place."""
+    d = FITTED + 1
+    beta = [0.0] * d
+    for _ in range(100):
+        g = [0.0] * d
+        h = [[0.0] * d for _ in range(d)]
+        for x, y in samples:
+            a = [1.0] + x[:FITTED]
+            p = sigmoid(sum(b * v for b, v in zip(beta, a)) + AGAINST_PRIOR_WEIGHT * x[FITTED + 1])
+            for i in range(d):
+                g[i] += (p - y) * a[i]
+                for j in range(d):
+                    h[i][j] += p * (1 - p) * a[i] * a[j]
+        for i in range(1, d):
+            g[i] += L2 * beta[i]
+            h[i][i] += L2
+        step = solve(h, g)
+        beta = [b - s for b, s in zip(beta, step)]
+        if max(abs(s) for s in step) < 1e-10:
+            break
+    return beta[0], beta[1:] + [0.0, AGAINST_PRIOR_WEIGHT]
+
+
+def run(cmd):
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+
+
+def evaluate(horizon, dataset, out, camera=None):
+    cmd = [horizon, "eval", dataset, "-q", "--out", out]
+    if camera:
+        cmd += ["--camera", camera]
+    run(cmd)
+    return json.load(open(os.path.join(out, "eval.json")))
+
+
+def lines_of(j):
+    """(filename, features, passed, C++ confidence) of every frame with a line."""
+    return [(f["filename"], features(f["evidence"]), 1.0 if f["line_pass"] else 0.0, f["confidence"])
+            for f in j["frames"] if f["predicted_has"] or f["candidate"]]
+
+
+def flight(filename):
+    return filename.split("-")[0].rstrip("0123456789")
+
+
+def table(sets, bias, weights):
+    print("| set | lines | " + " | ".join(f"≥ {t:.1f}: kept / pass lost / fail kept" for t in THRESHOLDS) + " |")
+    print("|---|---|" + "---|" * len(THRESHOLDS))
+    for name, lines in sets:
+        cells = []
+        for t in THRESHOLDS:
+            kept = [(y, predict(bias, weights, x) >= t) for _, x, y, _ in lines]
+            cells.append(f"{sum(k for _, k in kept)} / {sum(1 for y, k in kept if y and not k)} / "
+                         f"{sum(1 for y, k in kept if k and not y)}")
+        print(f"| {name} | {len(lines)} | " + " | ".join(cells) + " |")
+
+
+def reliability(name, lines, bias, weights):
+    bins = [[0, 0] for _ in range(5)]
+    for _, x, y, _ in lines:
+        b = bins[min(4, int(predict(bias, weights, x) * 5))]
+        b[0] += 1
+        b[1] += int(y)
+    cells = [f"{100 * p / n:.0f} % of {n}" if n else "–" for n, p in bins]
+    print(f"| {name} | " + " | ".join(cells) + " |")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--dev", default="../shared/data/horizon-uav-dev")
+    ap.add_argument("--out", default="out/calibration")
+    ap.add_argument("--frames", type=int, default=200)
+    ap.add_argument("--reuse-renders", action="store_true", help="keep views already rendered in --out")
+    a = ap.parse_args()
+    horizon = os.path.join(a.build, "horizon")
+    if not os.path.isdir(a.dev):
+        sys.exit(f"calibrate_confidence: {a.dev}: the dev set is not there")
+    os.makedirs(a.out, exist_ok=True)
+    sets, model = [], None
+    dev = evaluate(horizon, a.dev, os.path.join(a.out, "dev"))
+    model = dev.get("confidence_model")
+    sets.append(("dev", lines_of(dev)))
+    for name, seed, opts in TRAIN_SETS:
+        d = os.path.join(a.out, name)
+        if not (a.reuse_renders and os.path.exists(os.path.join(d, "truth.csv"))):
+            run([horizon, "simulate", d, "--frames", str(a.frames), "--seed", str(seed)] + opts)
+        sets.append((name, lines_of(evaluate(horizon, d, os.path.join(d, "eval"), os.path.join(d, "camera.yaml")))))
+
+    samples = [(x, y) for _, lines in sets for _, x, y, _ in lines]
+    bias, weights = fit(samples)
+    print("Fitted on the dev set and every training view:\n")
+    print(f"  p.confidence.calibrated = true;\n  p.confidence.bias = {bias:.4f};")
+    print("  p.confidence.weights = {" + ", ".join(f"{w:.4f}" for w in weights) + "};\n")
+    table(sets, bias, weights)
+
+    print("\nReliability of the fitted model (fraction of lines that pass, by confidence):\n")
+    print("| set | 0-0.2 | 0.2-0.4 | 0.4-0.6 | 0.6-0.8 | 0.8-1 |\n|---|---|---|---|---|---|")
+    for name, lines in sets:
+        reliability(name, lines, bias, weights)
+
+    dev_lines = sets[0][1]
+    renders = [(x, y) for _, lines in sets[1:] for _, x, y, _ in lines]
+    for train, test in (({"a", "b", "c"}, {"d", "da", "e"}), ({"d", "da", "e"}, {"a", "b", "c"})):
+        tr = [(x, y) for f, x, y, _ in dev_lines if flight(f) in train] + renders
+        b, w = fit(tr)
+        held = [l for l in dev_lines if flight(l[0]) in test]
+        print(f"\nFlight-disjoint: fitted on flights {'/'.join(sorted(train))} + renders, "
+              f"scored on {'/'.join(sorted(test))}:\n")
+        table([("dev " + "/".join(sorted(test)), held)], b, w)
+
+    if model and model.get("calibrated"):
+        worst = max((abs(predict(model["bias"], model["weights"], x) - c) for _, lines in sets for _, x, _, c in lines),
+                    default=0.0)
+        print(f"\nThe build's model against this script's features: max |Δp| = {worst:.2e}")
+
+
+if __name__ == "__main__":
+    main()
