@@ -222,6 +222,27 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " (processing " + std::to_string(work.cols) +
               "x" + std::to_string(work.rows) + ")");
 }
+// The pipeline's active area on a frame with bars: the search, and the check that keeps a found
+// area for the next frames of a video. The benchmark size is the sensor's image, pillarboxed with
+// black bars of a tenth of its width on each side.
+void BM_ActiveArea(benchmark::State& st, bool check) {
+  cv::setNumThreads(1);
+  const cv::Size s = kSizes[st.range(0)];
+  const cv::Mat f = input_frame(Input::rendered, s, st);
+  if (f.empty()) return;
+  const int bar = std::max(2, s.width / 10);
+  cv::Mat frame;
+  cv::copyMakeBorder(f, frame, 0, 0, bar, bar, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
+  const cv::Rect area = find_active_area(frame);
+  if (!active_area_holds(frame, area)) st.SkipWithError("the found area does not hold");
+  for (auto _ : st) {
+    if (check)
+      benchmark::DoNotOptimize(active_area_holds(frame, area));
+    else
+      benchmark::DoNotOptimize(find_active_area(frame));
+  }
+  st.SetLabel(std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " (bars " + std::to_string(bar) + " px)");
+}
 void BM_Dehaze(benchmark::State& st, Input input) {
   cv::setNumThreads(1);
   const cv::Size s = kSizes[st.range(0)];
@@ -339,6 +360,8 @@ HORIZON_STAGE(BM_Stage, grow);
 HORIZON_STAGE(BM_Stage, line);
 HORIZON_STAGE(BM_Stage, edge_refine);
 HORIZON_STAGE(BM_Stage, confidence);
+BENCHMARK_CAPTURE(BM_ActiveArea, search, false)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ActiveArea, check, true)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 HORIZON_STAGE(BM_HsvStage, downscale);
 HORIZON_STAGE(BM_HsvStage, segment);
 HORIZON_STAGE(BM_HsvStage, canny);

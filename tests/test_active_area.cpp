@@ -75,3 +75,46 @@ TEST(ActiveArea, PipelineReportsTheFullFrameAndIgnoresTheBarEdge) {
     EXPECT_LE(p.x, left + 400);
   }
 }
+
+TEST(ActiveArea, AFoundAreaHoldsUntilTheBarsChange) {
+  const cv::Mat img = rendered({400, 300}, {-8, 3});
+  const cv::Mat pillar = padded(img, 0, 0, 40, 40, {0, 0, 0});  // 480 × 300
+  const cv::Rect a = find_active_area(pillar);
+  ASSERT_EQ(a, cv::Rect(40, 0, 400, 300));
+  EXPECT_TRUE(active_area_holds(pillar, a));
+  // The same size without bars, with wider bars, with narrower bars: search again.
+  EXPECT_FALSE(active_area_holds(rendered({480, 300}, {-8, 3}), a));
+  cv::Mat narrow_img;
+  cv::resize(img, narrow_img, {380, 300});
+  EXPECT_FALSE(active_area_holds(padded(narrow_img, 0, 0, 50, 50, {0, 0, 0}), a));
+  cv::Mat wide_img;
+  cv::resize(img, wide_img, {420, 300});
+  EXPECT_FALSE(active_area_holds(padded(wide_img, 0, 0, 30, 30, {0, 0, 0}), a));
+  // Bars of another colour leave the same area; letterbox bars appearing do not.
+  EXPECT_TRUE(active_area_holds(padded(img, 0, 0, 40, 40, {90, 90, 90}), a));
+  cv::Mat boxed = pillar.clone();
+  boxed.rowRange(0, 12).setTo(cv::Scalar(0, 0, 0));
+  boxed.rowRange(288, 300).setTo(cv::Scalar(0, 0, 0));
+  EXPECT_FALSE(active_area_holds(boxed, a));
+  // A whole frame holds while its edges do not start a pair of bars.
+  const cv::Mat whole = rendered({480, 300}, {5, 1});
+  EXPECT_TRUE(active_area_holds(whole, cv::Rect(0, 0, 480, 300)));
+  EXPECT_FALSE(active_area_holds(pillar, cv::Rect(0, 0, 480, 300)));
+}
+
+TEST(ActiveArea, APipelineFollowsBarsThatChangeWithinASequence) {
+  const cv::Mat img = rendered({400, 300}, {12, -1});
+  cv::Mat small;
+  cv::resize(img, small, {480, 270});
+  const cv::Mat pillar = padded(img, 0, 0, 40, 40, {0, 0, 0});       // 480 × 300
+  const cv::Mat letter = padded(small, 15, 15, 0, 0, {20, 20, 20});  // 480 × 300
+  const cv::Mat whole = rendered({480, 300}, {12, -1});
+  Pipeline pipe(PipelineOptions{});
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(pipe.process(pillar).detection.active_area_px, cv::Rect(40, 0, 400, 300));
+  EXPECT_EQ(pipe.process(letter).detection.active_area_px, cv::Rect(0, 15, 480, 270));
+  EXPECT_EQ(pipe.process(whole).detection.active_area_px, cv::Rect());  // the whole frame
+  EXPECT_EQ(pipe.process(pillar).detection.active_area_px, cv::Rect(40, 0, 400, 300));
+  PipelineOptions bad;
+  bad.active_area_recheck_frames = 0;
+  EXPECT_THROW(Pipeline{bad}, Error);
+}

@@ -77,9 +77,7 @@ TEST(Confidence, ReportedLinesPassAndConfidenceRisesWithPassing) {
   }
   ASSERT_GT(reported, 50);
   EXPECT_LE(reported_fail, 1) << "of " << reported << " reported lines";
-  if (low > 0) {
-    EXPECT_LT(double(low_pass) / low, 1.0 - double(reported_fail) / reported);
-  }
+  if (low > 0) { EXPECT_LT(double(low_pass) / low, 1.0 - double(reported_fail) / reported); }
   const Reliability r = reliability(frames);
   ASSERT_FALSE(r.risk_coverage.empty());
   EXPECT_LT(r.aurc, 0.05);

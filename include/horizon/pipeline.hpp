@@ -29,6 +29,10 @@ struct PipelineOptions {
   // Detect inside the active area (letterbox and pillarbox bars left out, image/active_area.hpp)
   // and report the line and the attitude in the full frame, with the full frame's camera model.
   bool active_area = true;
+  // The bars of a video stay put: the area found on one frame is kept for the next frames of the
+  // same size while a check of a few lines per side confirms it, and searched for again after
+  // this many frames or as soon as the check fails. 1 = searched on every frame.
+  int active_area_recheck_frames = 30;
   void validate() const;  // throws horizon::Error
 };
 
@@ -57,10 +61,14 @@ class Pipeline {
   const PipelineOptions& options() const { return options_; }
 
  private:
+  cv::Rect active_area_of(const cv::Mat& bgr8);
   void detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d);
   PipelineOptions options_;
   std::unique_ptr<Detector> detector_;
   std::map<std::pair<int, int>, CameraModel> cameras_;
+  cv::Rect area_;  // the active area last found, in frames of area_frame_
+  cv::Size area_frame_;
+  int area_age_ = 0;  // frames since it was searched for (0: none yet)
 };
 
 }  // namespace horizon

@@ -85,7 +85,33 @@ void active_span(const cv::Mat& bgr8, bool rows, const ActiveAreaParams& p, int&
   hi = count - b;
 }
 
+// Line `line` of the axis (a row when `rows`) as a bar line of `colour`: constant but for glyphs.
+bool bar_line(const cv::Mat& bgr8, bool rows, int line, int colour, const ActiveAreaParams& p) {
+  const int n = rows ? bgr8.cols : bgr8.rows;
+  const size_t stride = rows ? 3 : bgr8.step;
+  const uint8_t* first = rows ? bgr8.ptr<uint8_t>(line) : bgr8.ptr<uint8_t>(0) + size_t(line) * 3;
+  int c = 0;
+  return constant_line(first, n, stride, p.tolerance, p.glyph_fraction, c) && std::abs(c - colour) <= p.tolerance;
+}
+
+// active_area_holds along one axis, for the span [lo, hi) of `count` lines.
+bool span_holds(const cv::Mat& bgr8, bool rows, int lo, int hi, const ActiveAreaParams& p) {
+  const int count = rows ? bgr8.rows : bgr8.cols;
+  int c0 = 0, c1 = 0;
+  const bool edges =
+      bar_edge(bgr8, rows, true, p, c0) && bar_edge(bgr8, rows, false, p, c1) && std::abs(c0 - c1) <= p.tolerance;
+  if (lo == 0 && hi == count) return !edges;
+  if (!edges || lo < 1 || hi > count - 1 || hi <= lo) return false;
+  return bar_line(bgr8, rows, lo - 1, c0, p) && bar_line(bgr8, rows, hi, c1, p) && !bar_line(bgr8, rows, lo, c0, p) &&
+         !bar_line(bgr8, rows, hi - 1, c1, p);
+}
+
 }  // namespace
+
+bool active_area_holds(const cv::Mat& bgr8, const cv::Rect& a, const ActiveAreaParams& p) {
+  if (bgr8.empty() || bgr8.type() != CV_8UC3 || (a & cv::Rect(0, 0, bgr8.cols, bgr8.rows)) != a) return false;
+  return span_holds(bgr8, false, a.x, a.x + a.width, p) && span_holds(bgr8, true, a.y, a.y + a.height, p);
+}
 
 cv::Rect find_active_area(const cv::Mat& bgr8, const ActiveAreaParams& p) {
   if (bgr8.empty() || bgr8.type() != CV_8UC3) return {0, 0, bgr8.cols, bgr8.rows};

@@ -18,6 +18,15 @@ struct ActiveAreaParams {
 };
 
 // The active area of an 8-bit BGR frame, in its pixels: the whole frame when it has no bars.
+// It follows each bar inward over up to max_bar_fraction of the axis: on a frame with bars
+// this reads a large part of the frame.
 cv::Rect find_active_area(const cv::Mat& bgr8, const ActiveAreaParams& params = {});
+
+// Whether `area`, found by find_active_area on an earlier frame of the same size, still fits
+// `bgr8`, reading a few lines per side: each bar still starts at its edge and still reaches the
+// area (the line next to the area is of the bar's colour), and has not grown (the area's own
+// first line is not); on an axis without bars, the edges still do not start a pair of bars.
+// A false answer means: search again.
+bool active_area_holds(const cv::Mat& bgr8, const cv::Rect& area, const ActiveAreaParams& params = {});
 
 }  // namespace horizon

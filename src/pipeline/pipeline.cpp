@@ -13,6 +13,8 @@ void PipelineOptions::validate() const {
   if (camera) camera->validate("camera model");
   if (!std::isfinite(hfov_deg) || hfov_deg <= 0 || hfov_deg >= 180)
     throw Error("horizontal field of view " + std::to_string(hfov_deg) + ": expected (0, 180) degrees");
+  if (active_area_recheck_frames < 1)
+    throw Error("active_area_recheck_frames " + std::to_string(active_area_recheck_frames) + ": expected >= 1");
 }
 
 Pipeline::Pipeline(PipelineOptions o) : options_(std::move(o)) {
@@ -42,11 +44,25 @@ void to_full_frame(const cv::Rect& a, Detection& d) {
 }
 }  // namespace
 
-// Bars are looked for on every frame: a frame without them costs one line per edge, and a
-// folder may mix sources whose bars differ.
+// The active area of this frame: the last one while it holds (a folder may mix sources whose
+// bars differ, so every frame is checked), else searched for.
+cv::Rect Pipeline::active_area_of(const cv::Mat& bgr8) {
+  const cv::Rect full(0, 0, bgr8.cols, bgr8.rows);
+  if (!options_.active_area || bgr8.empty() || bgr8.type() != CV_8UC3) return full;
+  if (area_age_ > 0 && area_age_ < options_.active_area_recheck_frames && area_frame_ == bgr8.size() &&
+      active_area_holds(bgr8, area_)) {
+    ++area_age_;
+    return area_;
+  }
+  area_ = find_active_area(bgr8);
+  area_frame_ = bgr8.size();
+  area_age_ = 1;
+  return area_;
+}
+
 void Pipeline::detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d) {
   const cv::Rect full(0, 0, bgr8.cols, bgr8.rows);
-  const cv::Rect a = options_.active_area && !bgr8.empty() && bgr8.type() == CV_8UC3 ? find_active_area(bgr8) : full;
+  const cv::Rect a = active_area_of(bgr8);
   if (a == full) {
     detector_->detect_into(bgr8, prior, d);
     d.active_area_px = cv::Rect();
