@@ -43,11 +43,7 @@ horizon::PipelineOptions pipeline_options(const std::string& method, const std::
   o.detector.method = parse_method(method);
   o.detector.preset = parse_preset(preset);
   o.detector.dehaze = dehaze;
-  if (min_confidence) {
-    if (!(*min_confidence >= 0 && *min_confidence <= 1))
-      throw horizon::Error("min_confidence " + std::to_string(*min_confidence) + ": expected a value in [0, 1]");
-    o.detector.min_confidence = *min_confidence;
-  }
+  if (min_confidence) o.detector.min_confidence = *min_confidence;  // checked by the library
   o.hfov_deg = hfov_deg;
   if (!camera_file.empty()) o.camera = horizon::CameraModel::from_yaml(camera_file);
   return o;

@@ -155,7 +155,7 @@ def main():
     if not os.path.isdir(a.dev):
         sys.exit(f"calibrate_confidence: {a.dev}: the dev set is not there")
     os.makedirs(a.out, exist_ok=True)
-    sets, model = [], None
+    sets = []
     dev = evaluate(horizon, a.dev, os.path.join(a.out, "dev"))
     model = dev.get("confidence_model")
     sets.append(("dev", lines_of(dev)))

@@ -55,12 +55,14 @@ std::vector<std::string> tail_values(const Frame& f, const FrameResult* r, const
   v.push_back(r && !r->detection.has_horizon ? reason_name(r->detection.reason_code) : "");
   v.push_back(error);
   // The candidate under --min-confidence: its line, attitude and confidence.
-  const bool cand = r && r->detection.candidate;
-  for (double x : {r ? r->p1.x : 0.0, r ? r->p1.y : 0.0, r ? r->p2.x : 0.0, r ? r->p2.y : 0.0})
-    v.push_back(cand ? format_number(x, 2) : "");
-  v.push_back(cand ? format_number(r->attitude.roll_deg, 3) : "");
-  v.push_back(cand ? format_number(r->attitude.pitch_deg, 3) : "");
-  v.push_back(cand ? format_number(r->detection.confidence, 3) : "");
+  if (!r || !r->detection.candidate) {
+    v.insert(v.end(), 7, "");
+    return v;
+  }
+  for (double x : {r->p1.x, r->p1.y, r->p2.x, r->p2.y}) v.push_back(format_number(x, 2));
+  v.push_back(format_number(r->attitude.roll_deg, 3));
+  v.push_back(format_number(r->attitude.pitch_deg, 3));
+  v.push_back(format_number(r->detection.confidence, 3));
   return v;
 }
 
