@@ -30,6 +30,9 @@ TRAIN_SETS = [
     ("no_horizon", 104, ["--no-horizon"]),
     ("jpeg40", 105, ["--jpeg-quality", "40"]),
 ]
+# Not fitted on: thermal views (`--thermal`). With them the shared weights keep more of the
+# visible no-horizon lines, so the model stays that of visible light and thermal lines are
+# scored by it (docs/confidence.md).
 # Not fitted on: skylines (trees, buildings, hills). Their lines are the clutter's top, right in
 # roll and biased in pitch by the clutter's height, so whether one "passes" against the true
 # horizon says how tall the clutter is, which nothing in one frame measures.
@@ -44,10 +47,10 @@ def features(e):
     sf = e["sky_fraction"]
     return [lg(e["sky_score"]), lg(e["support"]), lg(e["smoothness"]), lg(e["sharpness"]),
             lg(2.0 * min(sf, 1.0 - sf)), math.log(min(max(e["residual"], 1e-3), 1.0)), lg(e["span"]),
-            1.0 if e["thin_sky"] else 0.0, 1.0 if e["against_prior"] else 0.0]
+            1.0 if e["sky_darker"] else 0.0, 1.0 if e["thin_sky"] else 0.0, 1.0 if e["against_prior"] else 0.0]
 
 
-FITTED = 7  # the first 7 features are fitted; thin_sky is held at 0 and against_prior fixed
+FITTED = 8  # the first 8 features are fitted; thin_sky is held at 0 and against_prior fixed
 
 
 def sigmoid(z):

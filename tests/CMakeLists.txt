@@ -23,6 +23,7 @@ set(HORIZON_TESTS
   test_sim
   test_active_area
   test_confidence
+  test_thermal
 )
 foreach(t ${HORIZON_TESTS})
   add_executable(${t} ${t}.cpp)

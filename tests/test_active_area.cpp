@@ -59,6 +59,7 @@ TEST(ActiveArea, PipelineReportsTheFullFrameAndIgnoresTheBarEdge) {
   cam.size = frame.size();
   cam.cx += left;
   o.camera = cam;
+  o.altitude_m = SceneParams{}.altitude_m;  // the renderer's Earth is round
   Pipeline pipe(o);
   const FrameResult r = pipe.process(frame);
   ASSERT_TRUE(r.has_attitude) << r.detection.reason;
@@ -66,7 +67,7 @@ TEST(ActiveArea, PipelineReportsTheFullFrameAndIgnoresTheBarEdge) {
   EXPECT_NEAR(r.attitude.roll_deg, truth.roll_deg, 0.1);
   EXPECT_NEAR(r.attitude.pitch_deg, truth.pitch_deg, 0.1);
   // The line is in the full frame's pixels: the true horizon under the padded camera.
-  const Line expected = line_from_attitude(truth, cam);
+  const Line expected = dipped_line_from_attitude(truth, cam, horizon_dip_deg(*o.altitude_m));
   EXPECT_LT(std::fabs(r.detection.line.signed_distance({left + 200.0, 150.0}) -
                       expected.signed_distance({left + 200.0, 150.0})),
             1.0);

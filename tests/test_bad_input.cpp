@@ -36,8 +36,22 @@ TEST(BadInput, ImageConversions) {
     EXPECT_EQ(c.type(), CV_8UC3);
     EXPECT_EQ(c.size(), bgr.size());
   }
-  cv::Mat back = to_bgr8(deep);
-  EXPECT_LE(cv::norm(back, bgr, cv::NORM_INF), 1.0);
+  // A radiometric frame spans a few hundred counts: the stretch spreads it over the grey levels
+  // and keeps its order (a fixed 1/257 would leave it within two grey levels).
+  cv::Mat radiometric;
+  bgr.convertTo(radiometric, CV_16UC3, 2.0, 7000.0);
+  const cv::Mat back = to_bgr8(radiometric);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(back.reshape(1), &lo, &hi);
+  EXPECT_LE(lo, 5);
+  EXPECT_GE(hi, 250);
+  cv::Mat a, b;
+  bgr.reshape(1).convertTo(a, CV_64F);
+  back.reshape(1).convertTo(b, CV_64F);
+  cv::Scalar ma, sa, mb, sb;
+  cv::meanStdDev(a, ma, sa);
+  cv::meanStdDev(b, mb, sb);
+  EXPECT_GT(cv::mean((a - ma[0]).mul(b - mb[0]))[0] / (sa[0] * sb[0]), 0.98);  // same order
   EXPECT_NE(message_of([] { to_bgr8(cv::Mat(), "frame 7"); }).find("frame 7"), std::string::npos);
 }
 

@@ -12,10 +12,12 @@ struct SimRun {
   AttitudeErrorStats pinhole, paper;
   int missed = 0;
 };
+// altitude_known: the pipeline is told the scene's altitude (the dip correction).
 SimRun run_frames(const CameraModel& render_cam, const CameraModel& detect_cam, int frames, uint64_t seed,
-                  SceneParams scene) {
+                  SceneParams scene, bool altitude_known = true) {
   PipelineOptions o;
   o.camera = detect_cam;
+  if (altitude_known) o.altitude_m = scene.altitude_m;
   Pipeline pipe(o);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -62,6 +64,24 @@ TEST(PipelineSim, NoHazeNoBias) {
   // the edge refinement takes it back (without it the bias here is about −0.1°, 0.55 px).
   EXPECT_LE(std::fabs(r.pinhole.pitch_bias), 0.04) << "pitch bias " << r.pinhole.pitch_bias;
   EXPECT_LE(r.pinhole.pitch_rmse, 0.06) << "pitch RMSE " << r.pinhole.pitch_rmse;
+}
+
+// Over a spherical Earth the visible horizon lies the dip below the horizontal: the pitch from
+// the line reads high by it unless the altitude is given.
+TEST(PipelineSim, TheDipIsCorrectedWhenTheAltitudeIsKnown) {
+  const CameraModel cam = test::test_camera();
+  for (double altitude_m : {1000.0, 3000.0}) {
+    SceneParams clear;
+    clear.visibility_m = 0;
+    clear.altitude_m = altitude_m;
+    const double dip = horizon_dip_deg(altitude_m);
+    const SimRun blind = run_frames(cam, cam, 10, 7, clear, false);
+    const SimRun told = run_frames(cam, cam, 10, 7, clear, true);
+    ASSERT_EQ(told.missed, 0);
+    EXPECT_NEAR(blind.pinhole.pitch_bias, dip, 0.2) << altitude_m << " m";
+    EXPECT_LE(std::fabs(told.pinhole.pitch_bias), 0.15) << altitude_m << " m, dip " << dip;
+    EXPECT_LE(told.pinhole.roll_rmse, 0.3);
+  }
 }
 
 TEST(PipelineSim, LensDistortionIsRemovedBeforeTheFit) {

@@ -66,7 +66,7 @@ TEST(Sim, LetterboxPadsTo16By9AndTheCameraFileDescribesThePaddedFrame) {
     const cv::Mat img = cv::imread((d.path / "images" / t.filename).string());
     ASSERT_EQ(img.size(), cam.size);
     // The true horizon of the padded frame is the attitude's line under the padded camera.
-    const Line expected = line_from_attitude(t.attitude, cam);
+    const Line expected = dipped_line_from_attitude(t.attitude, cam, horizon_dip_deg(o.scene.altitude_m));
     if (!t.has_horizon) continue;
     const LineErrors e = line_errors(t.horizon, expected, cam.size);
     EXPECT_LT(e.angle_deg, 1e-6);

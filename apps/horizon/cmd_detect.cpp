@@ -57,12 +57,13 @@ std::vector<std::string> tail_values(const Frame& f, const FrameResult* r, const
   // The candidate under --min-confidence: its line, attitude and confidence.
   if (!r || !r->detection.candidate) {
     v.insert(v.end(), 7, "");
-    return v;
+  } else {
+    for (double x : {r->p1.x, r->p1.y, r->p2.x, r->p2.y}) v.push_back(format_number(x, 2));
+    v.push_back(format_number(r->attitude.roll_deg, 3));
+    v.push_back(format_number(r->attitude.pitch_deg, 3));
+    v.push_back(format_number(r->detection.confidence, 3));
   }
-  for (double x : {r->p1.x, r->p1.y, r->p2.x, r->p2.y}) v.push_back(format_number(x, 2));
-  v.push_back(format_number(r->attitude.roll_deg, 3));
-  v.push_back(format_number(r->attitude.pitch_deg, 3));
-  v.push_back(format_number(r->detection.confidence, 3));
+  v.push_back(r ? format_number(r->dip_deg, 4) : "");  // the dip correction applied to the attitude
   return v;
 }
 
@@ -178,6 +179,7 @@ struct Sequence {
   std::unique_ptr<Tracker> tracker;
   std::string source;
 
+  bool altitude_from_log = false;  // the dip correction follows the log's altitude (no --altitude)
   const ImuLog& altitude() const { return !telemetry.altitude.empty() ? telemetry : imu; }
   void start_if_new(const std::string& frame_source) {  // one track per input sequence
     if (tracker && frame_source == source) return;
@@ -196,6 +198,7 @@ Sequence make_sequence(const DetectArgs& a) {
   q.params.validate();
   if (!a.imu_file.empty()) q.imu = read_imu_csv(a.imu_file);
   if (!a.telemetry_file.empty()) q.telemetry = read_telemetry_csv(a.telemetry_file);
+  q.altitude_from_log = !a.common.altitude_m && !q.altitude().altitude.empty();
   return q;
 }
 
@@ -209,6 +212,10 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
   if (error.empty()) {
     try {
       const std::optional<Attitude> pred = seq ? seq->tracker->predict(f.t_s) : std::nullopt;
+      if (seq && seq->altitude_from_log) {  // the log's altitude, where it has one
+        const double alt = seq->altitude().altitude_at(f.t_s);
+        pipe.set_altitude_m(alt >= 0 ? std::optional<double>(alt) : std::nullopt);
+      }
       r = std::make_unique<FrameResult>(pipe.process(f.bgr, pred ? &*pred : nullptr));
     } catch (const Error& e) { error = f.source + " frame " + std::to_string(f.index) + ": " + e.what(); }
   }
@@ -265,7 +272,7 @@ int run_detect(const DetectArgs& a) {
   if (filtering) cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated"});
   cols.insert(cols.end(), {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "reason_code", "error",
                            "candidate_x1", "candidate_y1", "candidate_x2", "candidate_y2", "candidate_roll_deg",
-                           "candidate_pitch_deg", "candidate_confidence"});
+                           "candidate_pitch_deg", "candidate_confidence", "dip_deg"});
   RowWriter writer(a.out, cols);
   FrameSource source(a.inputs, a.fps);
   Progress progress(a.common.quiet, "detect");

@@ -158,9 +158,16 @@ void attitude_against_truth(const EvalArgs& a, const std::vector<FrameEval>& fra
 }
 
 nlohmann::json evidence_json(const LineEvidence& e) {
-  return {{"sky_score", e.sky_score}, {"support", e.support},           {"smoothness", e.smoothness},
-          {"sharpness", e.sharpness}, {"sky_fraction", e.sky_fraction}, {"residual", e.residual},
-          {"span", e.span},           {"thin_sky", e.thin_sky},         {"against_prior", e.against_prior}};
+  return {{"sky_score", e.sky_score},
+          {"support", e.support},
+          {"smoothness", e.smoothness},
+          {"sharpness", e.sharpness},
+          {"sky_fraction", e.sky_fraction},
+          {"residual", e.residual},
+          {"span", e.span},
+          {"thin_sky", e.thin_sky},
+          {"sky_darker", e.sky_darker},
+          {"against_prior", e.against_prior}};
 }
 
 nlohmann::json per_frame_json(const std::vector<FrameEval>& frames) {
@@ -176,6 +183,7 @@ nlohmann::json per_frame_json(const std::vector<FrameEval>& frames) {
                    {"iou", num(f.iou)},
                    {"confidence", f.confidence},
                    {"candidate", f.result.detection.candidate},
+                   {"sky_darker", f.result.detection.sky_darker},
                    {"line_pass", f.truth_has && f.line_err.pass},
                    {"line_angle_deg", num(f.line_err.angle_deg)},
                    {"roll_deg", f.has_line ? num(f.result.attitude.roll_deg) : nullptr},  // of the line

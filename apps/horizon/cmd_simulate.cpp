@@ -91,7 +91,7 @@ Runner add_simulate(CLI::App& app) {
   c->add_option("--hfov", a->o.hfov_deg, "Horizontal field of view, degrees")->capture_default_str();
   c->add_option("--max-roll", a->o.max_roll_deg, "Roll uniform in ±this, degrees")->capture_default_str();
   c->add_option("--max-pitch", a->o.max_pitch_deg, "Pitch uniform in ±this, degrees")->capture_default_str();
-  c->add_option("--altitude", a->o.scene.altitude_m, "Altitude above the ground plane, m (2 with --skyline)")
+  c->add_option("--altitude", a->o.scene.altitude_m, "Altitude above the ground, m (2 with --skyline)")
       ->capture_default_str()
       ->each([a](const std::string&) { a->altitude_given = true; });
   c->add_option("--visibility", a->o.scene.visibility_m, "Visibility (haze), m; 0 = none")->capture_default_str();
@@ -105,6 +105,15 @@ Runner add_simulate(CLI::App& app) {
   c->add_flag("--osd", a->o.osd, "Draw an FPV on-screen display (text, crosshair, gauges) over each frame");
   add_enum_option(c, "--skyline", a->o.scene.skyline, {Skyline::kTrees, Skyline::kBuildings, Skyline::kHills},
                   skyline_name, "Clutter on the skyline: trees, buildings or hills (its top hides the horizon)");
+  c->add_flag("--thermal", a->o.scene.thermal,
+              "A thermal (LWIR) camera: cold sky over warm land or sea, 16-bit radiometric PNG frames");
+  add_enum_option(c, "--surface", a->o.scene.surface, {Surface::kLand, Surface::kSea}, surface_name,
+                  "What lies under the horizon: land or sea");
+  c->add_flag_function(
+      "--flat-earth", [a](int64_t) { a->o.scene.earth_radius_m = 0; },
+      "An infinite flat ground instead of the spherical Earth (no dip of the horizon)");
+  c->add_option("--refraction", a->o.scene.refraction_k, "Atmospheric refraction coefficient k (0 = none)")
+      ->capture_default_str();
   c->add_option("--motion-blur", a->o.scene.motion_blur_px, "Linear motion blur over the exposure, pixels")
       ->capture_default_str();
   c->add_option("--jpeg-quality", a->o.jpeg_quality, "Write the frames as JPEG of this quality (0 = PNG)")

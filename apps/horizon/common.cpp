@@ -22,6 +22,20 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
   app->add_option("--min-confidence", a.min_confidence,
                   "Report a horizon only when its confidence reaches this (0-1); weaker lines are candidates. "
                   "Default: the preset's (0.3 for ghld default; 0 for the paper preset, hsv and --dehaze)");
+  app->add_option_function<std::string>(
+         "--sky-polarity",
+         [&a](const std::string& v) {
+           for (SkyPolarity p : {SkyPolarity::kAuto, SkyPolarity::kBright, SkyPolarity::kDark})
+             if (v == sky_polarity_name(p)) a.sky_polarity = p;
+         },
+         "Which side of the horizon is the sky: auto (per frame), bright (visible light) or dark (thermal). "
+         "Default: auto for ghld default; bright for the paper preset and hsv")
+      ->check(CLI::IsMember({"auto", "bright", "dark"}));
+  app->add_option_function<double>(
+      "--altitude", [&a](double m) { a.altitude_m = m; },
+      "Camera height above the sea or ground at the horizon, m: the attitude corrects the horizon's dip");
+  app->add_option("--refraction", a.refraction_k, "Refraction coefficient k of the dip correction")
+      ->capture_default_str();
   app->add_flag("--quiet,-q", a.quiet, "No progress on stderr");
 }
 
@@ -50,6 +64,9 @@ PipelineOptions make_pipeline_options(const CommonArgs& a) {
   o.detector.process_max_side = a.process_max_side;
   o.detector.dehaze = a.dehaze;
   o.detector.min_confidence = a.min_confidence;
+  o.detector.sky_polarity = a.sky_polarity;
+  o.altitude_m = a.altitude_m;
+  o.refraction_k = a.refraction_k;
   o.hfov_deg = a.hfov_deg;
   o.attitude_model = a.attitude_model;
   if (!a.camera_file.empty()) {

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct CommonArgs {
   bool quiet = false;
   bool dehaze = false;
   double min_confidence = kPresetMinConfidence;
+  std::optional<SkyPolarity> sky_polarity;  // unset: the preset's own
+  std::optional<double> altitude_m;         // the dip correction's height; unset: none
+  double refraction_k = kStandardRefraction;
 };
 
 // An option whose value is one of the library's names for an enum (method_name, filter_name, ...):

@@ -25,6 +25,25 @@ Line line_from_attitude(const Attitude& attitude, const CameraModel& camera);
 // Up direction in camera axes for a body attitude.
 cv::Vec3d up_in_camera(const Attitude& attitude, const CameraModel& camera);
 
+// The Earth's curvature. From a height h over a sphere of radius R the visible horizon lies below
+// the horizontal by the dip δ = acos(R' / (R' + h)). Refraction bends the grazing light along the
+// Earth; with the coefficient k (the Earth's radius over the light path's radius of curvature,
+// 0.13 in a standard atmosphere) it travels as if straight over a sphere of radius R' = R / (1 − k).
+// δ ≈ 0.32° at 100 m, 1.0° at 1000 m, 1.8° at 3000 m (k = 0); with k = 0.13, about 7 % less.
+inline constexpr double kEarthRadiusM = 6371000.0;
+inline constexpr double kStandardRefraction = 0.13;
+// 0 for altitude_m <= 0. Throws horizon::Error for a non-finite altitude or k outside [0, 1).
+double horizon_dip_deg(double altitude_m, double refraction_k = kStandardRefraction,
+                       double earth_radius_m = kEarthRadiusM);
+// The dipped horizon is a cone of directions δ below the horizontal. Near the optical axis's
+// azimuth its image is the line whose plane has the normal u' = cos δ·u + sin δ·ŵ, with u the true
+// up and ŵ the optical axis made horizontal (unit, camera axes): the horizontal plane tilted by δ
+// about the level axis across the view, exact along the view's azimuth.
+Line dipped_line_from_attitude(const Attitude& attitude, const CameraModel& camera, double dip_deg);
+// The inverse: the attitude behind a visible horizon line seen from the height of dip_deg
+// (attitude_from_line when dip_deg = 0).
+Attitude attitude_from_dipped_line(const Line& undistorted_line, const CameraModel& camera, double dip_deg);
+
 // Fit the horizon to boundary points after removing lens distortion: the line through the
 // undistorted points, with the sky side taken from `line_raw` (what the detector found in raw
 // pixels). Returns line_raw unchanged when the camera has no distortion.

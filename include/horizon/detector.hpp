@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace horizon {
@@ -25,8 +26,18 @@ enum class Preset : uint8_t {
   kDefault,  // the papers' stages with our refinements (README "Beyond the paper")
   kPaper,    // the parameters as published
 };
-const char* method_name(Method method);  // "ghld", "hsv"
-const char* preset_name(Preset preset);  // "default", "paper"
+// Which side of the horizon is the sky. Seed 000's cascade (III-C) keeps a component brighter
+// than the frame's mean: daylight in visible light. In thermal infrared the clear sky is cold and
+// the ground or sea warm, so the sky is the darker side.
+enum class SkyPolarity : uint8_t {
+  kAuto,    // decided per frame (GHLD: ghld.hpp, GhldParams::sky_polarity)
+  kBright,  // the sky is the brighter side (visible light by day)
+  kDark,    // the sky is the darker side (thermal infrared, white-hot)
+};
+
+const char* method_name(Method method);               // "ghld", "hsv"
+const char* preset_name(Preset preset);               // "default", "paper"
+const char* sky_polarity_name(SkyPolarity polarity);  // "auto", "bright", "dark"
 
 struct DetectorOptions {
   Method method = Method::kGhld;
@@ -41,6 +52,9 @@ struct DetectorOptions {
   // (docs/confidence.md), 0 for the paper preset, for HSV and behind the dehazing front end,
   // whose confidences are not.
   double min_confidence = kPresetMinConfidence;
+  // Unset: the preset's own (GHLD's default preset kAuto; its paper preset and HSV kBright, as
+  // published). HSV's dynamic threshold takes the bright side and accepts only kBright.
+  std::optional<SkyPolarity> sky_polarity;
   void validate() const;  // throws horizon::Error
 };
 

@@ -90,11 +90,11 @@ struct LineParams {
 //       height), a logistic model p = 1 / (1 + exp(−z)), z = bias + Σ weights[i] · x[i] over
 //       x = [log sky_score, log support, log smoothness, log sharpness,
 //            log(2 · min(sky_fraction, 1 − sky_fraction)), log residual, log span,
-//            thin_sky, against_prior]
+//            sky_darker, thin_sky, against_prior]
 //       (factors clamped to [0.01, 1] before the log, the residual to [0.001, 1]). The weights
 //       come from scripts/calibrate_confidence.py on the dev set and rendered views
 //       (docs/confidence.md says how they were fitted and checked).
-inline constexpr size_t kConfidenceFeatures = 9;
+inline constexpr size_t kConfidenceFeatures = 10;
 struct ConfidenceParams {
   bool calibrated = false;
   double bias = 0.0;
@@ -110,6 +110,13 @@ struct GhldParams {
   refine::EdgeRefineParams edges;  // beyond the paper
   ConfidenceParams confidence;     // beyond the paper
   int process_max_side = 480;      // IV-A: frames were downsampled to 480×300 for real time
+  // Beyond the paper: which side is the sky. The paper's cascade keeps the brighter side
+  // (kBright). kAuto runs the cascade for both sides over the same segmentation (it is symmetric
+  // in the grey levels) and takes the darker candidate only when it lies above the brighter one
+  // in the frame and is the smoother of the two, as a cold sky over warm ground or sea does in
+  // thermal infrared, or when it is the only one in a grey (thermal or monochrome) frame;
+  // otherwise the brighter (cascade.hpp, dark_candidate_is_sky).
+  SkyPolarity sky_polarity = SkyPolarity::kBright;
   // Beyond the paper: has_horizon only at this confidence (Detector::min_confidence). The paper
   // reports every line it finds: 0.
   double min_confidence = 0.0;

@@ -8,7 +8,8 @@
 namespace horizon {
 
 // Any image OpenCV can hold (grey, BGR, BGRA; 8-bit, 16-bit or float) as 8-bit BGR.
-// 16-bit is scaled by 1/257; float is taken as [0, 1]. Throws horizon::Error naming `what`
+// 16-bit (thermal and machine-vision cameras) is stretched between its 0.5 % and 99.5 %
+// percentiles, as a thermal camera's automatic gain does; float is taken as [0, 1]. Throws horizon::Error naming `what`
 // for an empty image or an unsupported type.
 cv::Mat to_bgr8(const cv::Mat& image, const std::string& what = "image");
 

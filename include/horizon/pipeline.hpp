@@ -33,7 +33,12 @@ struct PipelineOptions {
   // same size while a check of a few lines per side confirms it, and searched for again after
   // this many frames or as soon as the check fails. 1 = searched on every frame.
   int active_area_recheck_frames = 30;
-  void validate() const;  // throws horizon::Error
+  // The camera's height above the sea or the ground under the horizon, m. When known, the
+  // attitude corrects the horizon's dip below the horizontal (horizon_dip_deg in attitude.hpp),
+  // which is 0.32° at 100 m and 1.8° at 3000 m. Unset: no correction (dip_deg = 0).
+  std::optional<double> altitude_m;
+  double refraction_k = kStandardRefraction;  // of horizon_dip_deg, in [0, 1)
+  void validate() const;                      // throws horizon::Error
 };
 
 // has_attitude follows detection.has_horizon. For a candidate line (detection.candidate) the
@@ -45,6 +50,7 @@ struct FrameResult {
   Attitude attitude_pinhole;
   Attitude attitude_paper;  // eqs. (4)–(6) with the paper's rectification (7)–(8)
   cv::Point2d p1, p2;       // where the line crosses the image border (input pixels)
+  double dip_deg = 0;       // the horizon's dip the attitude was corrected for (0: none)
   double ms = 0;            // detection + attitude, decoding excluded
 };
 
@@ -58,6 +64,9 @@ class Pipeline {
   void process_into(const cv::Mat& bgr8, const Attitude* predicted, FrameResult& out);
   // The camera model for a frame of this size (the calibrated one scaled, or from hfov).
   const CameraModel& camera_for(cv::Size size);
+  // The altitude for the next frames (telemetry), as PipelineOptions::altitude_m; throws
+  // horizon::Error for a non-finite value.
+  void set_altitude_m(std::optional<double> altitude_m);
   const PipelineOptions& options() const { return options_; }
 
  private:

@@ -1,12 +1,16 @@
-// A synthetic forward camera with exact truth: sky gradient, clouds, textured flat ground at an
-// altitude, aerial haze and sensor noise. Used by the tests, the demo and `horizon simulate`.
+// A synthetic forward camera with exact truth: sky gradient, clouds, textured ground or sea at an
+// altitude over a spherical Earth, aerial haze and sensor noise, in visible light or thermal
+// infrared. Used by the tests, the demo and `horizon simulate`.
 //
-// The ground is an infinite flat plane (no Earth curvature), so the true horizon is the vanishing
-// line of the horizontal plane: exactly line_from_attitude(). Aerial haze (Koschmieder,
-// extinction β = 3.912 / visibility) fades the far ground into the horizon colour, so the visible
-// sky-ground edge lies slightly below the true horizon; that offset is part of what is measured.
+// The Earth is a sphere (SceneParams::earth_radius_m, refraction folded into its effective radius,
+// attitude.hpp), so the visible horizon lies the dip below the horizontal: the truth line is
+// dipped_line_from_attitude() (the flat plane, earth_radius_m = 0, gives line_from_attitude()).
+// Aerial haze (Koschmieder, extinction β = 3.912 / visibility) fades the far ground into the
+// horizon colour, so the visible sky-ground edge lies slightly below the true horizon; that offset
+// is part of what is measured.
 #pragma once
 
+#include "horizon/attitude.hpp"
 #include "horizon/camera.hpp"
 #include "horizon/polar.hpp"
 #include "horizon/types.hpp"
@@ -31,6 +35,13 @@ enum class Skyline : uint8_t {
 };
 const char* skyline_name(Skyline skyline);  // "none", "trees", "buildings", "hills"
 
+// What lies under the horizon.
+enum class Surface : uint8_t {
+  kLand,  // fields and forest
+  kSea,   // open water with waves: it mirrors the sky (Fresnel), most at grazing angles
+};
+const char* surface_name(Surface surface);  // "land", "sea"
+
 struct SceneParams {
   double altitude_m = 50.0;       // camera height above the ground plane
   double visibility_m = 15000.0;  // meteorological visibility (haze); <= 0 for none
@@ -43,14 +54,26 @@ struct SceneParams {
   // A linear motion blur of this length in pixels over the exposure, its direction drawn from
   // the seed; the truth (mask, line) is the scene at mid-exposure. 0 = none.
   double motion_blur_px = 0;
+  Surface surface = Surface::kLand;
+  // The Earth's radius (0 = an infinite flat plane) and the refraction coefficient k of
+  // horizon_dip_deg(): rays travel straight over a sphere of radius R / (1 − k).
+  double earth_radius_m = kEarthRadiusM;
+  double refraction_k = kStandardRefraction;
+  // A thermal (LWIR, white-hot) camera instead of a visible one: the apparent temperature of the
+  // scene (a clear sky cold at the zenith and near the air's temperature at the horizon, warm land
+  // or sea, the sea's emissivity falling at grazing angles where it mirrors the sky, and the
+  // air's own emission along the path), as 16-bit radiometric counts with noise and column
+  // fixed-pattern noise. noise_sigma is then in counts (about 25 mK each).
+  bool thermal = false;
   uint64_t seed = 1;  // texture, clouds and noise
   void validate() const;
 };
 
 struct RenderedFrame {
-  cv::Mat bgr;               // CV_8UC3
-  cv::Mat sky_mask;          // CV_8U, 255 where the pixel's ray points above the true horizon
-  Line horizon;              // true horizon in ideal pixels (sky on the positive side); invalid if none
+  cv::Mat bgr;               // CV_8UC3 (thermal: raw16 through to_bgr8's stretch)
+  cv::Mat raw16;             // CV_16U radiometric counts of a thermal frame; empty for visible light
+  cv::Mat sky_mask;          // CV_8U, 255 where the pixel's ray meets neither the Earth nor clutter
+  Line horizon;              // visible horizon in ideal pixels (sky on the positive side); invalid if none
   bool has_horizon = false;  // the true horizon crosses the image
 };
 

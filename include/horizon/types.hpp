@@ -51,6 +51,7 @@ struct LineEvidence {
   double residual = 0;         // median distance of the boundary to the line / image height
   double span = 1;             // extent of the boundary along the line / the line's chord
   bool thin_sky = false;       // the sky was found by the cascade's thin-sky pass
+  bool sky_darker = false;     // the sky was taken as the darker side (Detection::sky_darker)
   bool against_prior = false;  // the line disagrees with the prior it was given
 };
 
@@ -76,6 +77,7 @@ struct Detection {
   std::vector<cv::Point2d> boundary_px;  // sky-ground boundary, raw (distorted) input pixels
   std::vector<cv::Vec4f> segments_px;    // line segments that voted for the line (input px)
   double sky_score = 0.0;                // cascade score (3) of the chosen component
+  bool sky_darker = false;               // the sky was taken as the darker side (SkyPolarity)
   cv::Point2d sky_centroid_px{0, 0};     // centroid of the sky component, input pixels
 };
 

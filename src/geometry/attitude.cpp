@@ -33,20 +33,59 @@ cv::Vec3d up_in_camera(const Attitude& att, const CameraModel& cam) {
   return cam.R_body_cam.t() * up_b;
 }
 
-Attitude attitude_from_line(const Line& l, const CameraModel& cam) {
-  const cv::Vec3d up_b = cam.R_body_cam * up_in_camera(l, cam);
+namespace {
+Attitude attitude_from_up(const cv::Vec3d& up_cam, const CameraModel& cam) {
+  const cv::Vec3d up_b = cam.R_body_cam * up_cam;
   Attitude a;
   a.pitch_deg = std::asin(std::clamp(up_b[0], -1.0, 1.0)) * kDegPerRad;
   a.roll_deg = wrap_deg_180(std::atan2(-up_b[1], -up_b[2]) * kDegPerRad);
   return a;
 }
 
-Line line_from_attitude(const Attitude& att, const CameraModel& cam) {
-  const cv::Vec3d u = up_in_camera(att, cam);
+Line line_from_up(const cv::Vec3d& u, const CameraModel& cam) {
   const cv::Vec3d l = cam.K().inv().t() * u;  // l ∝ K⁻ᵀ·u; a positive scale keeps the sky side
   const double n = std::hypot(l[0], l[1]);
   if (!(n > 1e-12)) return {0, 0, 0};  // horizon at infinity (looking straight up or down)
   return {l[0] / n, l[1] / n, l[2] / n};
+}
+
+// The optical axis (0, 0, 1) made perpendicular to `up` (unit); zero when it is along up.
+cv::Vec3d level_view(const cv::Vec3d& up) {
+  const cv::Vec3d w = cv::Vec3d(0, 0, 1) - up[2] * up;
+  const double n = cv::norm(w);
+  return n > 1e-9 ? w / n : cv::Vec3d(0, 0, 0);
+}
+}  // namespace
+
+Attitude attitude_from_line(const Line& l, const CameraModel& cam) {
+  return attitude_from_up(up_in_camera(l, cam), cam);
+}
+
+double horizon_dip_deg(double altitude_m, double k, double R) {
+  if (!std::isfinite(altitude_m)) throw Error("horizon dip: the altitude must be finite");
+  if (!(k >= 0 && k < 1)) throw Error("horizon dip: the refraction coefficient must be in [0, 1)");
+  if (!(R > 0)) throw Error("horizon dip: the Earth's radius must be > 0");
+  if (altitude_m <= 0) return 0.0;
+  const double Re = R / (1.0 - k);
+  // acos(Re / (Re + h)) = atan(sqrt(2·Re·h + h²) / Re), the latter exact for small h.
+  return std::atan(std::sqrt(2.0 * Re * altitude_m + altitude_m * altitude_m) / Re) * kDegPerRad;
+}
+
+Line dipped_line_from_attitude(const Attitude& att, const CameraModel& cam, double dip_deg) {
+  const cv::Vec3d u = up_in_camera(att, cam);
+  const double d = dip_deg * kRadPerDeg;
+  return line_from_up(std::cos(d) * u + std::sin(d) * level_view(u), cam);
+}
+
+Attitude attitude_from_dipped_line(const Line& l, const CameraModel& cam, double dip_deg) {
+  const cv::Vec3d u = up_in_camera(l, cam);  // the apparent up, u' = cos δ·u + sin δ·ŵ
+  const double d = dip_deg * kRadPerDeg;
+  // ŵ' (the view made perpendicular to u') = −sin δ·u + cos δ·ŵ, so u = cos δ·u' − sin δ·ŵ'.
+  return attitude_from_up(std::cos(d) * u - std::sin(d) * level_view(u), cam);
+}
+
+Line line_from_attitude(const Attitude& att, const CameraModel& cam) {
+  return line_from_up(up_in_camera(att, cam), cam);
 }
 
 Line undistort_line(const Line& line_raw, const std::vector<cv::Point2d>& boundary_raw, const CameraModel& cam) {

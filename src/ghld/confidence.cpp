@@ -93,6 +93,7 @@ std::array<double, kConfidenceFeatures> confidence_features(const LineEvidence& 
           lg(2.0 * std::min(ev.sky_fraction, 1.0 - ev.sky_fraction)),
           std::log(std::clamp(ev.residual, 1e-3, 1.0)),
           lg(ev.span),
+          ev.sky_darker ? 1.0 : 0.0,
           ev.thin_sky ? 1.0 : 0.0,
           ev.against_prior ? 1.0 : 0.0};
 }

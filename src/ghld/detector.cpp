@@ -35,6 +35,7 @@ void reset_detection(Detection& det) {
   det.segments_px.clear();
   det.sky_score = 0.0;
   det.sky_centroid_px = {0, 0};
+  det.sky_darker = false;
 }
 
 void no_horizon(Detection& det, Reason code, const std::string& why) {
@@ -58,11 +59,12 @@ GhldParams GhldParams::tuned() {
   p.confidence.calibrated = true;
   p.min_confidence = 0.3;  // docs/confidence.md: no passing dev line lost, no-horizon views abstained
   p.confidence.bias = -2.8635;
-  p.confidence.weights = {-0.0123, 1.5467, 0.0116, 1.9112, 0.4108, -1.5563, 0.5027, 0.0000, -0.6931};
+  p.confidence.weights = {-0.0123, 1.5467, 0.0116, 1.9112, 0.4108, -1.5563, 0.5027, 0.0000, 0.0000, -0.6931};
   // Coarse to fine: segment at 160 px and place the line on the input frame's own edges. The
   // segmentation only has to find the sky component; the line's accuracy comes from the edge
   // refinement at input resolution (docs/results.md compares the processing sizes).
   p.process_max_side = 160;
+  p.sky_polarity = SkyPolarity::kAuto;  // beyond the paper: see GhldParams::sky_polarity
   return p;
 }
 
@@ -73,6 +75,8 @@ void GhldParams::validate() const {
   edges.validate();
   line.validate();
   confidence.validate();
+  if (sky_polarity != SkyPolarity::kAuto && sky_polarity != SkyPolarity::kBright && sky_polarity != SkyPolarity::kDark)
+    throw Error("GHLD parameters: unknown sky_polarity code " + std::to_string(int(sky_polarity)));
   if (!(min_confidence >= 0 && min_confidence <= 1)) throw Error("GHLD parameters: min_confidence must be in [0, 1]");
   if (process_max_side < 0) throw Error("GHLD parameters: process_max_side must be >= 0 (0 = full resolution)");
 }
@@ -87,6 +91,9 @@ struct GhldDetector::Impl {
   refine::EdgeRefineWorkspace edge_ws;
   Segmentation seg;
   CascadeResult cascade;
+  CascadeWorkspace cascade_ws_dark;  // the darker side's candidate (SkyPolarity::kAuto)
+  CascadeResult cascade_dark;
+  cv::Mat negative;  // the processing image's negative: the sky taken as the darker side
   LineResult line;
   refine::EdgeRefineResult edge;
   cv::Mat gray, small;
@@ -94,7 +101,8 @@ struct GhldDetector::Impl {
   std::vector<cv::Point2d> boundary_in;
 
   void detect(const cv::Mat& bgr8, const Line* prior, Detection& det);
-  bool find_sky(const cv::Mat& work, const ProcessingScale& scale, Detection& det);
+  bool find_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, Detection& det);
+  const cv::Mat& choose_polarity(const cv::Mat& bgr8, const cv::Mat& work, Detection& det);
   double place_line(const cv::Mat& bgr8, const ProcessingScale& scale, Detection& det);
   void score_line(const cv::Mat& work, cv::Size input, double sharpness, const Line* prior, Detection& det);
 };
@@ -113,16 +121,49 @@ void GhldDetector::detect_line(const cv::Mat& bgr8, const Line* prior, Detection
   impl_->detect(bgr8, prior, det);
 }
 
-// Stages 1–2 (III-B, III-C) and the sky growing: the sky mask at the processing resolution.
-bool GhldDetector::Impl::find_sky(const cv::Mat& work, const ProcessingScale& scale, Detection& det) {
-  seg = segment_graph(work, params.segment, seg_ws);
+// Stage 2 (III-C) for the sky polarity: on the grey image (the sky brighter), on its negative
+// (darker), or on both and the candidate dark_candidate_is_sky() picks. The segmentation is
+// symmetric in the grey levels, so both share it. Returns the image the sky is brighter in.
+const cv::Mat& GhldDetector::Impl::choose_polarity(const cv::Mat& bgr8, const cv::Mat& work, Detection& det) {
+  const SkyPolarity pol = params.sky_polarity;
   cascade_filter(seg, work, params.cascade, cascade_ws, cascade);
+  cascade_dark.found = false;
+  if (pol == SkyPolarity::kBright) return work;
+  cv::subtract(cv::Scalar(255), work, negative);
+  cascade_filter(seg, negative, params.cascade, cascade_ws_dark, cascade_dark);
+  // kAuto: a colour frame's sky is dark only beside a bright candidate it beats (a view of the
+  // ground alone has a dark candidate and no bright one); a grey frame's may be dark alone.
+  bool dark = cascade_dark.found;
+  if (pol == SkyPolarity::kDark)
+    dark = dark || !cascade.found;
+  else if (dark && cascade.found)
+    dark = dark_candidate_is_sky(seg, work, cascade.sky, cascade_dark.sky, is_grey_frame(bgr8));
+  else if (dark)
+    dark = is_grey_frame(bgr8);
+  if (!dark) return work;
+  std::swap(cascade, cascade_dark);  // cascade: the sky's; cascade_dark: the warm ground's, if any
+  det.sky_darker = true;
+  return negative;
+}
+
+// Stages 1–2 (III-B, III-C) and the sky growing: the sky mask at the processing resolution.
+bool GhldDetector::Impl::find_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                                  Detection& det) {
+  seg = segment_graph(work, params.segment, seg_ws);
+  const cv::Mat& sky_bright = choose_polarity(bgr8, work, det);
   if (!cascade.found) {
     no_horizon(det, cascade.reason_code, cascade.reason);
     det.sky_mask.release();
     return false;
   }
-  grow_sky(seg, work, cascade, params.grow, grow_ws, det.sky_mask);
+  if (det.sky_darker && cascade_dark.found) {
+    // A cold sky brightens towards the horizon as its path through the air lengthens, so its
+    // darkest component stops short of the horizon; the sky is what the warm ground is not.
+    det.sky_mask.create(seg.labels.size(), CV_8U);
+    cv::compare(seg.labels, cv::Scalar(cascade_dark.sky.label), det.sky_mask, cv::CMP_NE);
+  } else {
+    grow_sky(seg, sky_bright, cascade, params.grow, grow_ws, det.sky_mask);
+  }
   det.mask_scale = scale.sx;
   det.sky_score = cascade.sky.score;
   det.sky_centroid_px = scale.to_input(cascade.sky.centroid);
@@ -137,7 +178,8 @@ double GhldDetector::Impl::place_line(const cv::Mat& bgr8, const ProcessingScale
   if (params.edges.enabled) {
     boundary_in.clear();
     for (auto& p : line.boundary) boundary_in.push_back(scale.to_input(p));
-    refine::refine_on_edges(gray, det.line, boundary_in, params.edges, edge_ws, edge);
+    refine::refine_on_edges(gray, det.line, boundary_in, params.edges, edge_ws, edge,
+                            det.sky_darker ? refine::EdgeSide::kGround : refine::EdgeSide::kSky);
     if (edge.found) {
       det.line = edge.line;
       det.boundary_px = edge.points;
@@ -163,7 +205,7 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
   cv::cvtColor(bgr8, gray, cv::COLOR_BGR2GRAY);
   const cv::Mat& work = to_processing_size(gray, params.process_max_side, small, resize_scratch);
   const ProcessingScale scale(bgr8.size(), work.size());
-  if (!find_sky(work, scale, det)) return;
+  if (!find_sky(bgr8, work, scale, det)) return;
 
   // Stage 3 (III-D), with the prior in processing pixels.
   std::optional<Line> prior_p;
@@ -190,6 +232,7 @@ void GhldDetector::Impl::score_line(const cv::Mat& work, cv::Size input, double 
   ev.smoothness = smoothness_factor(work, det.sky_mask);
   ev.sharpness = sharpness;
   ev.thin_sky = cascade.thin_sky;
+  ev.sky_darker = det.sky_darker;
   ev.against_prior = prior && prior->valid() && !agrees_with_prior(det.line, *prior, input);
   measure_line_geometry(det.line, det.boundary_px, input, ev);
   det.confidence = confidence_from_evidence(ev, params.confidence);

@@ -25,6 +25,15 @@ const char* preset_name(Preset p) {
   return "unknown";
 }
 
+const char* sky_polarity_name(SkyPolarity p) {
+  switch (p) {
+    case SkyPolarity::kAuto: return "auto";
+    case SkyPolarity::kBright: return "bright";
+    case SkyPolarity::kDark: return "dark";
+  }
+  return "unknown";
+}
+
 void DetectorOptions::validate() const {
   if (method != Method::kGhld && method != Method::kHsv)
     throw Error("detector: unknown method code " + std::to_string(int(method)) + " (expected ghld or hsv)");
@@ -33,6 +42,13 @@ void DetectorOptions::validate() const {
   if (!(min_confidence <= 1) || (min_confidence < 0 && min_confidence != kPresetMinConfidence))
     throw Error("detector: min_confidence " + std::to_string(min_confidence) +
                 " is outside [0, 1] (or -1 for the preset's own)");
+  if (sky_polarity && *sky_polarity != SkyPolarity::kAuto && *sky_polarity != SkyPolarity::kBright &&
+      *sky_polarity != SkyPolarity::kDark)
+    throw Error("detector: unknown sky polarity code " + std::to_string(int(*sky_polarity)) +
+                " (expected auto, bright or dark)");
+  if (method == Method::kHsv && sky_polarity && *sky_polarity != SkyPolarity::kBright)
+    throw Error(std::string("detector: the hsv method takes the sky as the bright side; sky polarity ") +
+                sky_polarity_name(*sky_polarity) + " needs --method ghld");
 }
 
 void Detector::set_min_confidence(double c) {
@@ -71,6 +87,7 @@ std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
   } else {
     auto p = paper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned();
     p.process_max_side = processing_side(o, p.process_max_side);
+    if (o.sky_polarity) p.sky_polarity = *o.sky_polarity;
     if (o.dehaze) {
       // The confidence model was fitted on frames as cameras give them; a dehazed frame's
       // evidence has another distribution, so the raw product is given and every line reported.

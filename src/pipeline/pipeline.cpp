@@ -13,6 +13,10 @@ void PipelineOptions::validate() const {
   if (camera) camera->validate("camera model");
   if (!std::isfinite(hfov_deg) || hfov_deg <= 0 || hfov_deg >= 180)
     throw Error("horizontal field of view " + std::to_string(hfov_deg) + ": expected (0, 180) degrees");
+  if (altitude_m && !std::isfinite(*altitude_m))
+    throw Error("altitude " + std::to_string(*altitude_m) + " m: expected a finite height");
+  if (!(refraction_k >= 0 && refraction_k < 1))
+    throw Error("refraction coefficient " + std::to_string(refraction_k) + ": expected [0, 1)");
   if (active_area_recheck_frames < 1)
     throw Error("active_area_recheck_frames " + std::to_string(active_area_recheck_frames) + ": expected >= 1");
 }
@@ -20,6 +24,12 @@ void PipelineOptions::validate() const {
 Pipeline::Pipeline(PipelineOptions o) : options_(std::move(o)) {
   options_.validate();
   detector_ = make_detector(options_.detector);
+}
+
+void Pipeline::set_altitude_m(std::optional<double> altitude_m) {
+  if (altitude_m && !std::isfinite(*altitude_m))
+    throw Error("altitude " + std::to_string(*altitude_m) + " m: expected a finite height");
+  options_.altitude_m = altitude_m;
 }
 
 const CameraModel& Pipeline::camera_for(cv::Size s) {
@@ -85,18 +95,20 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   r.has_attitude = false;
   r.attitude = r.attitude_pinhole = r.attitude_paper = Attitude{};
   r.p1 = r.p2 = cv::Point2d(0, 0);
+  r.dip_deg = options_.altitude_m ? horizon_dip_deg(*options_.altitude_m, options_.refraction_k) : 0.0;
   const CameraModel& cam = camera_for(bgr8.size());  // may throw on a mismatched camera file
   Line prior;
-  if (predicted) prior = line_from_attitude(*predicted, cam);
+  if (predicted) prior = dipped_line_from_attitude(*predicted, cam, r.dip_deg);
   detect_in_active_area(bgr8, predicted && prior.valid() ? &prior : nullptr, r.detection);
   Detection& d = r.detection;
   const bool has_line = d.has_horizon || d.candidate;
   if (has_line && clip_to_image(d.line, bgr8.size(), r.p1, r.p2)) {
     // Lens distortion is removed from the boundary points before the line is fitted.
     const Line ideal = undistort_line(d.line, d.boundary_px, cam);
-    r.attitude_pinhole = attitude_from_line(ideal, cam);
+    r.attitude_pinhole = attitude_from_dipped_line(ideal, cam, r.dip_deg);
     r.attitude_paper = rectify_paper(attitude_paper_model(d.line, d.sky_centroid_px, bgr8.size(), cam.vfov_deg()),
                                      mounting_angles_xyz(cam.R_body_cam));
+    r.attitude_paper.pitch_deg -= r.dip_deg;  // the line sits the dip low: the nose reads that much high
     r.attitude = options_.attitude_model == AttitudeModel::kPaper ? r.attitude_paper : r.attitude_pinhole;
     r.has_attitude = d.has_horizon;
   } else if (d.has_horizon) {

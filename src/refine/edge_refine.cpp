@@ -107,7 +107,7 @@ double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv
 }
 
 void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
-                     const EdgeRefineParams& p, EdgeRefineWorkspace& ws, EdgeRefineResult& out) {
+                     const EdgeRefineParams& p, EdgeRefineWorkspace& ws, EdgeRefineResult& out, EdgeSide from) {
   out.found = false;
   out.line = line;
   out.points.clear();
@@ -142,6 +142,9 @@ void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::P
         prof[size_t(k)] = sample(g, q.x + t * n.x, q.y + t * n.y);
       }
     }
+    // From the ground: the same search over the reversed profile (k = 0 deepest in the ground).
+    const bool reversed = from == EdgeSide::kGround;
+    if (reversed) std::reverse(prof.begin(), prof.end());
     const int m = std::max(1, int(0.4 * n_steps));
     tmp.assign(prof.begin(), prof.begin() + m);
     const double sky = median_of(tmp);
@@ -161,7 +164,8 @@ void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::P
     };
     const double k0 = crossing(thr, 1);
     if (k0 < 0) continue;
-    const double t = R - k0 * (2 * R / n_steps) - p.footprint_offset_px;
+    const double t_scan = R - k0 * (2 * R / n_steps) - p.footprint_offset_px;
+    const double t = reversed ? -t_scan : t_scan;
     moved.emplace_back(q.x + t * n.x, q.y + t * n.y);
     const double k1 = crossing(thr_end, int(std::floor(k0)) + 1);
     widths.push_back(k1 < 0 ? 2 * R : (k1 - k0) * (2 * R / n_steps));
@@ -182,7 +186,7 @@ EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::
                                  const EdgeRefineParams& p) {
   EdgeRefineWorkspace ws;
   EdgeRefineResult out;
-  refine_on_edges(g, line, boundary, p, ws, out);
+  refine_on_edges(g, line, boundary, p, ws, out, EdgeSide::kSky);
   return out;
 }
 

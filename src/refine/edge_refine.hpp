@@ -44,10 +44,17 @@ struct EdgeRefineWorkspace {  // reused across frames
   BandFitWorkspace band_fit;
 };
 
+// Which end of the profile the departure is measured from.
+enum class EdgeSide : uint8_t {
+  kSky,     // the sky's level (daylight: aerial haze fades the ground into the sky, not the sky)
+  kGround,  // the ground's (a cold thermal sky, whose radiance rises all the way to the horizon)
+};
+
 // `gray8`: the input frame's grey image; `line`, `boundary`: in the same pixels. Fills `out`
 // (its points keep their capacity).
 void refine_on_edges(const cv::Mat& gray8, const Line& line, const std::vector<cv::Point2d>& boundary,
-                     const EdgeRefineParams& params, EdgeRefineWorkspace& ws, EdgeRefineResult& out);
+                     const EdgeRefineParams& params, EdgeRefineWorkspace& ws, EdgeRefineResult& out,
+                     EdgeSide from = EdgeSide::kSky);
 EdgeRefineResult refine_on_edges(const cv::Mat& gray8, const Line& line, const std::vector<cv::Point2d>& boundary,
                                  const EdgeRefineParams& params);
 

@@ -1,6 +1,7 @@
 #include "horizon/angles.hpp"
 #include "horizon/attitude.hpp"
 #include "horizon/csv.hpp"
+#include "horizon/image.hpp"
 #include "horizon/sim.hpp"
 
 #include <opencv2/calib3d.hpp>
@@ -24,9 +25,21 @@ void SceneParams::validate() const {
   if (!(brightness > 0)) throw Error("scene: brightness must be > 0");
   if (supersample < 1 || supersample > 8) throw Error("scene: supersample must be in [1, 8]");
   if (!(motion_blur_px >= 0 && motion_blur_px <= 200)) throw Error("scene: motion_blur_px must be in [0, 200]");
+  if (!(earth_radius_m >= 0) || !std::isfinite(earth_radius_m)) throw Error("scene: earth_radius_m must be >= 0");
+  if (!(refraction_k >= 0 && refraction_k < 1)) throw Error("scene: refraction_k must be in [0, 1)");
+  if (surface != Surface::kLand && surface != Surface::kSea)
+    throw Error("scene: unknown surface code " + std::to_string(int(surface)));
   if (skyline != Skyline::kNone && skyline != Skyline::kTrees && skyline != Skyline::kBuildings &&
       skyline != Skyline::kHills)
     throw Error("scene: unknown skyline code " + std::to_string(int(skyline)));
+}
+
+const char* surface_name(Surface s) {
+  switch (s) {
+    case Surface::kLand: return "land";
+    case Surface::kSea: return "sea";
+  }
+  return "unknown";
 }
 
 const char* skyline_name(Skyline k) {
@@ -46,6 +59,8 @@ void SimOptions::validate() const {
   if (!(max_pitch_deg >= 0 && max_pitch_deg <= 90)) throw Error("simulate: max pitch must be in [0, 90]");
   if (!(fps > 0)) throw Error("simulate: fps must be > 0");
   if (jpeg_quality < 0 || jpeg_quality > 100) throw Error("simulation: JPEG quality must be in [0, 100]");
+  if (jpeg_quality > 0 && scene.thermal)
+    throw Error("simulation: thermal frames are 16-bit and written as PNG (no JPEG quality)");
   scene.validate();
 }
 
@@ -179,17 +194,23 @@ bool clutter_along(const cv::Vec3d& d, const SceneParams& sc, const SceneColours
   return true;
 }
 
-// The colour seen along the unit world ray d (NED) from `ne` at the scene's altitude.
-Rgb ray_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const SceneColours& k) {
-  Rgb clutter;
-  if (clutter_along(d, sc, k, &clutter)) return clutter;
-  if (d[2] > 1e-6) {  // below the horizon: the ground plane at altitude, faded by the haze
-    const double t = sc.altitude_m / d[2];
-    const Rgb g = ground_colour(ne.x + t * d[0], ne.y + t * d[1], sc.seed);
-    return mix(k.horizon, g, std::exp(-k.beta * t));
-  }
-  // Sky: gradient with elevation, clouds on a layer 1500 m up.
-  const double elev = std::asin(std::min(1.0, -d[2]));
+// The Earth along the unit world ray d (NED) from the scene's altitude: the range to it, metres,
+// or −1 when the ray passes above it. A sphere of the effective radius R / (1 − k) whose centre
+// lies (R' + h) below the camera (c = (0, 0, R' + h)): |t·d − c| = R' at
+// t = d·c − sqrt((d·c)² − (2R'h + h²)). earth_radius_m = 0: the flat plane, t = h / d_z.
+double earth_range_m(const cv::Vec3d& d, const SceneParams& sc) {
+  const double h = sc.altitude_m;
+  if (sc.earth_radius_m <= 0) return d[2] > 1e-9 ? h / d[2] : -1.0;
+  if (d[2] <= 0) return -1.0;
+  const double R = sc.earth_radius_m / (1.0 - sc.refraction_k), b = d[2] * (R + h);
+  const double disc = b * b - (2.0 * R * h + h * h);
+  if (disc < 0) return -1.0;
+  return (2.0 * R * h + h * h) / (b + std::sqrt(disc));  // the smaller root, without cancellation
+}
+
+// Sky: gradient with elevation, clouds on a layer 1500 m up.
+Rgb sky_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const SceneColours& k) {
+  const double elev = std::asin(std::clamp(-d[2], -1.0, 1.0));
   Rgb c = mix(k.horizon, k.zenith, std::pow(std::max(0.0, elev) / (kPi / 2), 0.55));
   if (sc.cloud_cover > 0 && -d[2] > 0.015) {
     const double t = 1500.0 / -d[2];
@@ -199,6 +220,110 @@ Rgb ray_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const 
     c = mix(c, k.cloud, a * 0.85);
   }
   return c;
+}
+
+// The sea at a point: the incidence cosine on the local wave facet and the ray mirrored in it.
+// Facet slopes ~0.1 rad from waves of a few metres. A facet that would mirror the ray downwards
+// faces away and is hidden at grazing angles; the one seen there is its mirror image, which faces
+// the camera (so the far sea mirrors sky from above the horizon).
+struct SeaHit {
+  double cos_incidence;
+  cv::Vec3d reflected;
+};
+SeaHit sea_hit(const cv::Vec3d& d, double n_m, double e_m, uint64_t seed) {
+  const double sx = 0.35 * (fbm(n_m / 7.0, e_m / 11.0, seed + 131, 3) - 0.5);
+  const double sy = 0.35 * (fbm(n_m / 11.0, e_m / 7.0, seed + 137, 3) - 0.5);
+  cv::Vec3d n(-sx, -sy, -1.0);  // up (−z) tilted by the slopes
+  n /= cv::norm(n);
+  double dn = d.dot(n);  // < 0: the ray comes down onto the facet
+  cv::Vec3d r = d - 2.0 * dn * n;
+  if (r[2] > -1e-3) {
+    n = cv::Vec3d(sx, sy, -1.0) / cv::norm(cv::Vec3d(sx, sy, -1.0));
+    dn = d.dot(n);
+    r = d - 2.0 * dn * n;
+    r[2] = std::min(r[2], -1e-3);
+  }
+  return {std::clamp(-dn, 0.0, 1.0), r / cv::norm(r)};
+}
+
+// The colour seen along the unit world ray d (NED) from `ne` at the scene's altitude.
+Rgb ray_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const SceneColours& k) {
+  Rgb clutter;
+  if (clutter_along(d, sc, k, &clutter)) return clutter;
+  const double t = earth_range_m(d, sc);
+  if (t < 0) return sky_colour(d, ne, sc, k);
+  // The ground or the sea, faded by the haze along the range.
+  const double n = ne.x + t * d[0], e = ne.y + t * d[1];
+  Rgb g;
+  if (sc.surface == Surface::kSea) {
+    const SeaHit s = sea_hit(d, n, e, sc.seed);
+    const double fresnel = 0.02 + 0.98 * std::pow(1.0 - s.cos_incidence, 5.0);  // Schlick, water
+    g = mix(Rgb{0.17, 0.13, 0.05}, sky_colour(s.reflected, ne, sc, k), fresnel);
+  } else {
+    g = ground_colour(n, e, sc.seed);
+  }
+  return mix(k.horizon, g, std::exp(-k.beta * t));
+}
+
+// Thermal infrared (8–14 µm), in radiance relative to a black body at the air's temperature
+// (L ∝ T⁴ over this small range). Air at 288 K. A clear sky's emissivity in the 8–14 µm window
+// rises from 0.35 at the zenith (≈ 222 K) to 0.93 at the horizon (≈ 283 K) as the path through
+// the water vapour lengthens, most of the rise within ~10° of the horizon:
+// ε = 0.35 + 0.58·exp(−elevation / 8°). Clouds (279 K) are warmer than the clear sky above them.
+constexpr double kAirK = 288.15;
+inline double radiance(double T_k) { return std::pow(T_k / kAirK, 4.0); }
+
+double sky_radiance(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc) {
+  const double el_deg = std::asin(std::clamp(-d[2], 0.0, 1.0)) * kDegPerRad;
+  const double eps = 0.35 + 0.58 * std::exp(-el_deg / 8.0);
+  double L = eps;  // the air's emission along the path
+  if (sc.cloud_cover > 0 && -d[2] > 0.015) {
+    const double t = 1500.0 / -d[2];
+    const double cn = fbm((ne.x + t * d[0]) / 900.0, (ne.y + t * d[1]) / 900.0, sc.seed + 51, 5);
+    const double a = std::clamp((cn - (1.0 - sc.cloud_cover)) * 6.0, 0.0, 1.0) * std::exp(-2e-5 * t);
+    L += a * 0.85 * (radiance(kAirK - 9.0) - L);
+  }
+  return L;
+}
+
+// Land: a temperature per field (bare soil warmest, forest coolest) with texture.
+double land_radiance(double n, double e, uint64_t seed) {
+  static const double kFieldK[] = {3.0, 0.5, 8.0, 6.0, 2.0, 5.0, 0.0};  // above the air, as kPalette
+  const double w = 0.25 * (fbm(n / 300.0, e / 300.0, seed + 7, 2) - 0.5);
+  const int64_t cn = int64_t(std::floor(n / 70.0 + w)), ce = int64_t(std::floor(e / 50.0 - w));
+  const int idx = int(hash01(cn, ce, seed + 99) * 7.0) % 7;
+  const double tex =
+      2.5 * (fbm(n / 9.0, e / 9.0, seed + 3, 3) - 0.5) + 1.2 * (value_noise(n / 1.5, e / 1.5, seed + 5) - 0.5);
+  return radiance(kAirK + kFieldK[idx] + tex);
+}
+
+// The radiance along the unit world ray d: clutter, land or sea, or the sky, and the air's own
+// emission along the path (transmittance exp(−β·t), the haze's extinction in the infrared a fifth
+// of the visible's, with a floor for water vapour).
+double ray_radiance(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc) {
+  const double beta = 1.5e-5 + (sc.visibility_m > 0 ? 0.2 * 3.912 / sc.visibility_m : 0.0);
+  if (clutter_along(d, sc, SceneColours{}, nullptr)) {
+    const double D = clutter_distance_m(sc.skyline) / std::max(1e-6, std::hypot(d[0], d[1]));
+    const double dT = sc.skyline == Skyline::kBuildings ? 4.0 : (sc.skyline == Skyline::kTrees ? 0.5 : 2.0);
+    const double tau = std::exp(-beta * D);
+    return tau * radiance(kAirK + dT) + (1.0 - tau);
+  }
+  const double t = earth_range_m(d, sc);
+  if (t < 0) return sky_radiance(d, ne, sc);
+  const double n = ne.x + t * d[0], e = ne.y + t * d[1];
+  double L;
+  if (sc.surface == Surface::kSea) {
+    // Water's emissivity ≈ 0.98 up to ~50° from the normal, falling to 0 at grazing; the rest is
+    // the mirrored sky. The sea is 4 K warmer than the air (a night or a cold air mass).
+    const SeaHit s = sea_hit(d, n, e, sc.seed);
+    const double theta = std::acos(s.cos_incidence) / (kPi / 2), eps = 0.98 * (1.0 - std::pow(theta, 14.0));
+    L = eps * radiance(kAirK + 4.0 + 0.4 * (value_noise(n / 3.0, e / 3.0, sc.seed + 141) - 0.5)) +
+        (1.0 - eps) * sky_radiance(s.reflected, ne, sc);
+  } else {
+    L = land_radiance(n, e, sc.seed);
+  }
+  const double tau = std::exp(-beta * t);
+  return tau * L + (1.0 - tau);
 }
 
 // A linear motion blur of `length_px` along the image direction `angle_rad`: the exposure
@@ -231,6 +356,49 @@ std::vector<cv::Point2d> sample_points(const CameraModel& cam, int S) {
 
 }  // namespace
 
+namespace {
+// The rays of one frame in world axes (NED) for ideal pixel coordinates.
+struct RayMap {
+  cv::Matx33d R_wc, Kinv;
+  cv::Vec3d operator()(const cv::Point2d& p) const {
+    const cv::Vec3d dw = R_wc * (Kinv * cv::Vec3d(p.x, p.y, 1.0));
+    return dw / cv::norm(dw);
+  }
+};
+
+// The mean over each pixel's S × S sub-samples of f(ray), as an H × W image of `Channels` floats.
+template <int Channels, typename F>
+cv::Mat integrate_pixels(cv::Size size, int S, const std::vector<cv::Point2d>& sub, const RayMap& ray, F f) {
+  cv::Mat img(size, CV_32FC(Channels));
+  size_t k = 0;
+  for (int y = 0; y < size.height; ++y) {
+    float* row = img.ptr<float>(y);
+    for (int x = 0; x < size.width; ++x) {
+      cv::Vec<double, Channels> acc = cv::Vec<double, Channels>::all(0.0);
+      for (int s = 0; s < S * S; ++s, ++k) acc += f(ray(sub[k]));
+      for (int c = 0; c < Channels; ++c) row[x * Channels + c] = float(acc[c] / double(S * S));
+    }
+  }
+  return img;
+}
+
+// Thermal radiance to 16-bit counts: 8000 at the air's radiance, 3000 per unit of relative radiance
+// (≈ 40 counts per K), with temporal noise and a column pattern as a microbolometer has.
+cv::Mat thermal_counts(const cv::Mat& L, const SceneParams& sc) {
+  cv::Mat counts = 8000.0 + 3000.0 * (L - 1.0);
+  cv::RNG rng(sc.seed * 7919 + 17);
+  if (sc.noise_sigma > 0) {
+    cv::Mat noise(L.size(), CV_32F), column(1, L.cols, CV_32F);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, sc.noise_sigma);
+    rng.fill(column, cv::RNG::NORMAL, 0.0, 0.75 * sc.noise_sigma);
+    counts += noise + cv::repeat(column, L.rows, 1);
+  }
+  cv::Mat raw16;
+  counts.convertTo(raw16, CV_16U);  // saturating
+  return raw16;
+}
+}  // namespace
+
 RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double yaw_deg, cv::Point2d ne,
                              const SceneParams& sc) {
   sc.validate();
@@ -238,49 +406,42 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
   const int W = cam.size.width, H = cam.size.height, S = sc.supersample;
   const cv::Matx33d R_wb =
       rot_z(yaw_deg * kRadPerDeg) * rot_y(att.pitch_deg * kRadPerDeg) * rot_x(att.roll_deg * kRadPerDeg);
-  const cv::Matx33d R_wc = R_wb * cam.R_body_cam;
-  const cv::Matx33d Kinv = cam.K().inv();
+  const RayMap ray{R_wb * cam.R_body_cam, cam.K().inv()};
   const SceneColours colours = scene_colours(sc);
   const std::vector<cv::Point2d> sub = sample_points(cam, S);
-  auto ray_world = [&](const cv::Point2d& p) {
-    const cv::Vec3d dc = Kinv * cv::Vec3d(p.x, p.y, 1.0);
-    const cv::Vec3d dw = R_wc * dc;
-    return dw / cv::norm(dw);
-  };
 
   RenderedFrame out;
-  cv::Mat img(H, W, CV_32FC3);
+  cv::Mat img = sc.thermal ? integrate_pixels<1>(cam.size, S, sub, ray,
+                                                 [&](const cv::Vec3d& d) {
+                                                   return cv::Vec<double, 1>(ray_radiance(d, ne, sc) * sc.brightness);
+                                                 })
+                           : integrate_pixels<3>(cam.size, S, sub, ray, [&](const cv::Vec3d& d) {
+                               const Rgb c = ray_colour(d, ne, sc, colours);
+                               return cv::Vec3d(c.b, c.g, c.r) * (255.0 * sc.brightness);
+                             });
   out.sky_mask.create(H, W, CV_8U);
-  size_t k = 0;
-  for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) {
-      Rgb acc{0, 0, 0};
-      for (int s = 0; s < S * S; ++s, ++k) {
-        const Rgb c = ray_colour(ray_world(sub[k]), ne, sc, colours);
-        acc.b += c.b;
-        acc.g += c.g;
-        acc.r += c.r;
-      }
-      const double inv = sc.brightness / double(S * S);
-      img.at<cv::Vec3f>(y, x) = cv::Vec3f(float(acc.b * inv), float(acc.g * inv), float(acc.r * inv));
-    }
-  }
+  size_t k = size_t(W) * H * S * S;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x, ++k) {
-      const cv::Vec3d d = ray_world(sub[k]);
-      out.sky_mask.at<uint8_t>(y, x) = d[2] < 0 && !clutter_along(d, sc, colours, nullptr) ? 255 : 0;
+      const cv::Vec3d d = ray(sub[k]);
+      out.sky_mask.at<uint8_t>(y, x) = earth_range_m(d, sc) < 0 && !clutter_along(d, sc, colours, nullptr) ? 255 : 0;
     }
 
-  img.convertTo(img, CV_32FC3, 255.0);
   if (sc.motion_blur_px > 0) motion_blur(img, sc.motion_blur_px, kPi * hash01(int64_t(sc.seed), 11, 113));
-  if (sc.noise_sigma > 0) {
-    cv::Mat noise(H, W, CV_32FC3);
-    cv::RNG rng(sc.seed * 7919 + 17);
-    rng.fill(noise, cv::RNG::NORMAL, 0.0, sc.noise_sigma);
-    img += noise;
+  if (sc.thermal) {
+    out.raw16 = thermal_counts(img, sc);
+    out.bgr = to_bgr8(out.raw16, "thermal frame");
+  } else {
+    if (sc.noise_sigma > 0) {
+      cv::Mat noise(H, W, CV_32FC3);
+      cv::RNG rng(sc.seed * 7919 + 17);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, sc.noise_sigma);
+      img += noise;
+    }
+    img.convertTo(out.bgr, CV_8UC3);  // saturating
   }
-  img.convertTo(out.bgr, CV_8UC3);  // saturating
-  out.horizon = line_from_attitude(att, cam);
+  const double dip = sc.earth_radius_m > 0 ? horizon_dip_deg(sc.altitude_m, sc.refraction_k, sc.earth_radius_m) : 0.0;
+  out.horizon = dipped_line_from_attitude(att, cam, dip);
   cv::Point2d p1, p2;
   out.has_horizon = out.horizon.valid() && clip_to_image(out.horizon, cam.size, p1, p2);
   return out;
@@ -318,7 +479,7 @@ void write_frame(const fs::path& root, int index, const RenderedFrame& fr, SimTr
   if (jpeg_quality > 0)
     cv::imwrite((root / "images" / name).string(), fr.bgr, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality});
   else
-    cv::imwrite((root / "images" / name).string(), fr.bgr);
+    cv::imwrite((root / "images" / name).string(), fr.raw16.empty() ? fr.bgr : fr.raw16);
   cv::imwrite((root / "masks" / "sky" / mask_name).string(), fr.sky_mask);
   labels << name << ',' << (t.has_horizon ? 1 : 0) << ',';
   if (t.has_horizon) {
@@ -475,6 +636,7 @@ std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOpti
     RenderedFrame fr = render_forward(cam, t.attitude, t.yaw_deg, ne, sc);
     if (o.letterbox) pad_frame(fr, bars);
     if (o.osd) draw_osd(fr.bgr, {bars.left, bars.top, o.size.width, o.size.height}, sc.seed);
+    if (o.letterbox || o.osd) fr.raw16.release();  // a recorder's 8-bit frame, as a DVR writes it
     write_frame(root, i, fr, t, labels, o.jpeg_quality);
     rows.push_back(t);
   }

@@ -1,0 +1,128 @@
+// Thermal infrared and the sky's polarity; the Earth's curvature and the horizon's dip.
+#include "horizon/attitude.hpp"
+#include "horizon/detector.hpp"
+#include "horizon/image.hpp"
+#include "horizon/sim.hpp"
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace horizon;
+
+namespace {
+SceneParams thermal_scene(Surface surface, uint64_t seed) {
+  SceneParams s;
+  s.thermal = true;
+  s.surface = surface;
+  s.seed = seed;
+  return s;
+}
+
+double roll_error_deg(double a, double b) { return std::fabs(wrap_deg_180(a - b)); }
+}  // namespace
+
+TEST(Thermal, TheRenderedSkyIsColderThanTheGroundAndFramesAre16Bit) {
+  const CameraModel cam = test::test_camera();
+  for (Surface s : {Surface::kLand, Surface::kSea}) {
+    const RenderedFrame fr = render_forward(cam, {0, 0}, 0, {0, 0}, thermal_scene(s, 3));
+    ASSERT_EQ(fr.raw16.type(), CV_16U);
+    ASSERT_EQ(fr.bgr.type(), CV_8UC3);
+    const double sky = cv::mean(fr.raw16, fr.sky_mask)[0], ground = cv::mean(fr.raw16, ~fr.sky_mask)[0];
+    EXPECT_LT(sky + 200, ground) << surface_name(s);  // a few K colder, at ~40 counts per K
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(fr.raw16, &lo, &hi);
+    EXPECT_GT(lo, 4000);  // radiometric counts around 8000, far from the 16-bit range's ends
+    EXPECT_LT(hi, 12000);
+  }
+}
+
+// The default detector decides per frame that a thermal sky is the darker side, and its roll
+// is then right; taking the sky as the brighter side turns the attitude upside down.
+TEST(Thermal, AutoPolarityFindsTheColdSkyOverLandAndSea) {
+  const CameraModel cam = test::test_camera();
+  auto automatic = make_detector({});
+  DetectorOptions bright_opts;
+  bright_opts.sky_polarity = SkyPolarity::kBright;
+  auto bright = make_detector(bright_opts);
+  int right_auto = 0, right_bright = 0, n = 0;
+  for (Surface s : {Surface::kLand, Surface::kSea})
+    for (int i = 0; i < 6; ++i, ++n) {
+      const Attitude truth{-40.0 + 16.0 * i, -6.0 + 2.5 * i};
+      const RenderedFrame fr = render_forward(cam, truth, 30.0 * i, {0, 0}, thermal_scene(s, 20 + uint64_t(i)));
+      const Detection a = automatic->detect(fr.bgr), b = bright->detect(fr.bgr);
+      const auto right = [&](const Detection& d) {
+        return (d.has_horizon || d.candidate) &&
+               roll_error_deg(attitude_from_line(d.line, cam).roll_deg, truth.roll_deg) < 3.0;
+      };
+      right_auto += right(a);
+      right_bright += right(b);
+      if (a.has_horizon || a.candidate) EXPECT_TRUE(a.sky_darker) << surface_name(s) << " frame " << i;
+    }
+  EXPECT_GE(right_auto, n - 2) << right_auto << " of " << n;
+  EXPECT_LE(right_bright, 2) << right_bright << " of " << n;
+}
+
+TEST(Thermal, VisibleFramesKeepTheBrightSky) {
+  const CameraModel cam = test::test_camera();
+  auto det = make_detector({});
+  for (int i = 0; i < 6; ++i) {
+    const Attitude truth{-30.0 + 12.0 * i, -8.0 + 3.0 * i};
+    SceneParams sc;
+    sc.seed = 40 + uint64_t(i);
+    const Detection d = det->detect(render_forward(cam, truth, 0, {0, 0}, sc).bgr);
+    ASSERT_TRUE(d.has_horizon) << d.reason;
+    EXPECT_FALSE(d.sky_darker);
+  }
+  // Looking down at the fields: a dark candidate alone is no cold sky in a colour frame.
+  const Detection ground = det->detect(render_forward(cam, {0, -60}, 0, {0, 0}, test::clean_scene()).bgr);
+  EXPECT_FALSE(ground.has_horizon);
+}
+
+TEST(Thermal, HsvRefusesADarkSky) {
+  DetectorOptions o;
+  o.method = Method::kHsv;
+  o.sky_polarity = SkyPolarity::kDark;
+  EXPECT_THROW(make_detector(o), Error);
+  o.sky_polarity = SkyPolarity::kBright;
+  EXPECT_NO_THROW(make_detector(o));
+}
+
+TEST(Dip, MatchesTheGeometryAndRefractionLowersIt) {
+  EXPECT_NEAR(horizon_dip_deg(100, 0), 0.321, 0.002);
+  EXPECT_NEAR(horizon_dip_deg(1000, 0), 1.015, 0.003);
+  EXPECT_NEAR(horizon_dip_deg(3000, 0), 1.758, 0.004);
+  EXPECT_NEAR(horizon_dip_deg(1000) / horizon_dip_deg(1000, 0), std::sqrt(1 - kStandardRefraction), 0.002);
+  EXPECT_EQ(horizon_dip_deg(0), 0.0);
+  EXPECT_EQ(horizon_dip_deg(-5), 0.0);
+  EXPECT_THROW(horizon_dip_deg(NAN), Error);
+  EXPECT_THROW(horizon_dip_deg(100, 1.0), Error);
+}
+
+TEST(Dip, TheDippedLineInvertsExactly) {
+  CameraModel cam = test::test_camera();
+  cam.R_body_cam = cam.R_body_cam * rot_x(0.05) * rot_y(-0.03);  // a slightly misaligned mount
+  for (const Attitude a : {Attitude{0, 0}, Attitude{35, -10}, Attitude{-55, 15}}) {
+    const Line l = dipped_line_from_attitude(a, cam, 1.5);
+    const Attitude back = attitude_from_dipped_line(l, cam, 1.5);
+    EXPECT_NEAR(back.roll_deg, a.roll_deg, 1e-9);
+    EXPECT_NEAR(back.pitch_deg, a.pitch_deg, 1e-9);
+    // Seen without the correction, the nose reads high by about the dip.
+    EXPECT_NEAR(attitude_from_line(l, cam).pitch_deg - a.pitch_deg, 1.5, 0.3);
+  }
+}
+
+// The rendered sky mask is the round Earth's: its horizon is the dipped line.
+TEST(Dip, TheRendererSeesTheHorizonTheDipLow) {
+  const CameraModel cam = test::test_camera();
+  SceneParams sc = test::clean_scene();
+  sc.altitude_m = 3000;
+  const RenderedFrame fr = render_forward(cam, {0, 0}, 0, {0, 0}, sc);
+  const double dip = horizon_dip_deg(3000);
+  const double row_px = cam.cy + cam.fy * std::tan(dip * kRadPerDeg);  // along the optical axis
+  const int col = int(cam.cx);
+  EXPECT_EQ(fr.sky_mask.at<uint8_t>(int(std::floor(row_px - 1.0)), col), 255);
+  EXPECT_EQ(fr.sky_mask.at<uint8_t>(int(std::ceil(row_px + 1.0)), col), 0);
+  EXPECT_NEAR(-fr.horizon.c / fr.horizon.b - (-fr.horizon.a / fr.horizon.b) * -cam.cx, row_px, 0.5);
+}
