@@ -30,9 +30,14 @@ TRAIN_SETS = [
     ("no_horizon", 104, ["--no-horizon"]),
     ("jpeg40", 105, ["--jpeg-quality", "40"]),
 ]
-# Not fitted on: thermal views (`--thermal`). With them the shared weights keep more of the
-# visible no-horizon lines, so the model stays that of visible light and thermal lines are
-# scored by it (docs/confidence.md).
+# The thermal views (`--thermal`, seeds 106-108): the lines whose sky was taken as the darker side
+# get a model of their own (ConfidenceParams::dark), fitted on every such line. Fitted together
+# with daylight lines, the shared weights kept visible no-horizon lines.
+DARK_SETS = [
+    ("thermal_land", 106, ["--thermal"]),
+    ("thermal_sea", 107, ["--thermal", "--surface", "sea"]),
+    ("thermal_no_horizon", 108, ["--thermal", "--no-horizon"]),
+]
 # Not fitted on: skylines (trees, buildings, hills). Their lines are the clutter's top, right in
 # roll and biased in pitch by the clutter's height, so whether one "passes" against the true
 # horizon says how tall the clutter is, which nothing in one frame measures.
@@ -51,13 +56,23 @@ def features(e):
 
 
 FITTED = 8  # the first 8 features are fitted; thin_sky is held at 0 and against_prior fixed
+DARK_FITTED = 7  # the dark model's lines all have sky_darker = 1: that weight is the bias's
+SKY_DARKER = 7
 
 
 def sigmoid(z):
     return 1.0 / (1.0 + math.exp(-max(-40.0, min(40.0, z))))
 
 
-def predict(bias, weights, x):
+DARK_MODEL = None  # (bias, weights) of the lines of a dark sky, once fitted
+
+
+def predict(bias, weights, x, dark=None):
+    """The probability under (bias, weights), or under `dark` (default DARK_MODEL) for a line of a
+    dark sky, as confidence_from_evidence() does."""
+    dark = dark if dark is not None else DARK_MODEL
+    if x[SKY_DARKER] and dark:
+        bias, weights = dark
     return sigmoid(bias + sum(w * v for w, v in zip(weights, x)))
 
 
@@ -78,16 +93,16 @@ def solve(a, b):
     return x
 
 
-def fit(samples):
+def fit(samples, fitted=FITTED):
     """samples: (features, passed). Returns (bias, weights) with the fixed weights in place."""
-    d = FITTED + 1
+    d = fitted + 1
     beta = [0.0] * d
     for _ in range(100):
         g = [0.0] * d
         h = [[0.0] * d for _ in range(d)]
         for x, y in samples:
-            a = [1.0] + x[:FITTED]
-            p = sigmoid(sum(b * v for b, v in zip(beta, a)) + AGAINST_PRIOR_WEIGHT * x[FITTED + 1])
+            a = [1.0] + x[:fitted]
+            p = sigmoid(sum(b * v for b, v in zip(beta, a)) + AGAINST_PRIOR_WEIGHT * x[-1])
             for i in range(d):
                 g[i] += (p - y) * a[i]
                 for j in range(d):
@@ -99,7 +114,8 @@ def fit(samples):
         beta = [b - s for b, s in zip(beta, step)]
         if max(abs(s) for s in step) < 1e-10:
             break
-    return beta[0], beta[1:] + [0.0, AGAINST_PRIOR_WEIGHT]
+    weights = beta[1:] + [0.0] * (len(samples[0][0]) - 1 - fitted)
+    return beta[0], weights + [AGAINST_PRIOR_WEIGHT]
 
 
 def run(cmd):
@@ -114,9 +130,21 @@ def evaluate(horizon, dataset, out, camera=None):
     return json.load(open(os.path.join(out, "eval.json")))
 
 
-def lines_of(j):
-    """(filename, features, passed, C++ confidence) of every frame with a line."""
-    return [(f["filename"], features(f["evidence"]), 1.0 if f["line_pass"] else 0.0, f["confidence"])
+def lines_of(j, truth_csv=None):
+    """(filename, features, passed, C++ confidence) of every frame with a line. With the renderer's
+    truth, a line passes only with its sky on the right side too (roll within 5 deg): the line
+    labels have no side, and a thermal line read the wrong way up is the attitude upside down."""
+    roll = {}
+    if truth_csv and os.path.exists(truth_csv):
+        import csv
+        roll = {r["filename"]: float(r["roll_deg"]) for r in csv.DictReader(open(truth_csv))}
+    def passed(f):
+        if not f["line_pass"]:
+            return 0.0
+        if f["filename"] in roll and f["roll_deg"] is not None:
+            return 1.0 if abs((f["roll_deg"] - roll[f["filename"]] + 180) % 360 - 180) < 5 else 0.0
+        return 1.0
+    return [(f["filename"], features(f["evidence"]), passed(f), f["confidence"])
             for f in j["frames"] if f["predicted_has"] or f["candidate"]]
 
 
@@ -162,17 +190,24 @@ def main():
     dev = evaluate(horizon, a.dev, os.path.join(a.out, "dev"))
     model = dev.get("confidence_model")
     sets.append(("dev", lines_of(dev)))
-    for name, seed, opts in TRAIN_SETS:
+    for name, seed, opts in TRAIN_SETS + DARK_SETS:
         d = os.path.join(a.out, name)
         if not (a.reuse_renders and os.path.exists(os.path.join(d, "truth.csv"))):
             run([horizon, "simulate", d, "--frames", str(a.frames), "--seed", str(seed)] + opts)
-        sets.append((name, lines_of(evaluate(horizon, d, os.path.join(d, "eval"), os.path.join(d, "camera.yaml")))))
+        j = evaluate(horizon, d, os.path.join(d, "eval"), os.path.join(d, "camera.yaml"))
+        sets.append((name, lines_of(j, os.path.join(d, "truth.csv"))))
 
-    samples = [(x, y) for _, lines in sets for _, x, y, _ in lines]
+    samples = [(x, y) for _, lines in sets for _, x, y, _ in lines if not x[SKY_DARKER]]
     bias, weights = fit(samples)
-    print("Fitted on the dev set and every training view:\n")
+    dark_samples = [(x, y) for _, lines in sets for _, x, y, _ in lines if x[SKY_DARKER]]
+    dark_bias, dark_weights = fit(dark_samples, DARK_FITTED)
+    print("Fitted on the dev set and every training view (the dark model on lines of a dark sky):\n")
     print(f"  p.confidence.calibrated = true;\n  p.confidence.bias = {bias:.4f};")
-    print("  p.confidence.weights = {" + ", ".join(f"{w:.4f}" for w in weights) + "};\n")
+    print("  p.confidence.weights = {" + ", ".join(f"{w:.4f}" for w in weights) + "};")
+    print(f"  p.confidence.dark = ConfidenceModel{{{dark_bias:.4f}, {{" +
+          ", ".join(f"{w:.4f}" for w in dark_weights) + "}};\n")
+    global DARK_MODEL
+    DARK_MODEL = (dark_bias, dark_weights)
     table(sets, bias, weights)
 
     print("\nReliability of the fitted model (fraction of lines that pass, by confidence):\n")
@@ -181,7 +216,7 @@ def main():
         reliability(name, lines, bias, weights)
 
     dev_lines = sets[0][1]
-    renders = [(x, y) for _, lines in sets[1:] for _, x, y, _ in lines]
+    renders = [(x, y) for _, lines in sets[1:] for _, x, y, _ in lines if not x[SKY_DARKER]]
     for train, test in (({"a", "b", "c"}, {"d", "da", "e"}), ({"d", "da", "e"}, {"a", "b", "c"})):
         tr = [(x, y) for f, x, y, _ in dev_lines if flight(f) in train] + renders
         b, w = fit(tr)
@@ -191,8 +226,9 @@ def main():
         table([("dev " + "/".join(sorted(test)), held)], b, w)
 
     if model and model.get("calibrated"):
-        worst = max((abs(predict(model["bias"], model["weights"], x) - c) for _, lines in sets for _, x, _, c in lines),
-                    default=0.0)
+        built_dark = (model["dark"]["bias"], model["dark"]["weights"]) if "dark" in model else ()
+        worst = max((abs(predict(model["bias"], model["weights"], x, built_dark) - c)
+                     for _, lines in sets for _, x, _, c in lines), default=0.0)
         print(f"\nThe build's model against this script's features: max |Δp| = {worst:.2e}")
 
 

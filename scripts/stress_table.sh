@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The wild-footage stress sets (issue "In the wild I"), rendered with exact truth by `horizon
+# The wild-footage stress sets (issues "In the wild I" and "II"), rendered with exact truth by `horizon
 # simulate`, and how the default detector does on each (100 frames, 480×300 sensor, seeds that
 # nothing was tuned on):
 #   scripts/stress_table.sh [BUILD_DIR] [FRAMES]
@@ -51,3 +51,5 @@ set_row "motion blur 6 px" 35 --motion-blur 6
 set_row "skyline: trees" 36 --skyline trees
 set_row "skyline: buildings" 37 --skyline buildings
 set_row "skyline: hills" 38 --skyline hills
+set_row "thermal (LWIR), land" 39 --thermal
+set_row "thermal (LWIR), sea" 40 --thermal --surface sea

@@ -79,7 +79,7 @@ TEST(PipelineSim, TheDipIsCorrectedWhenTheAltitudeIsKnown) {
     const SimRun told = run_frames(cam, cam, 10, 7, clear, true);
     ASSERT_EQ(told.missed, 0);
     EXPECT_NEAR(blind.pinhole.pitch_bias, dip, 0.2) << altitude_m << " m";
-    EXPECT_LE(std::fabs(told.pinhole.pitch_bias), 0.15) << altitude_m << " m, dip " << dip;
+    EXPECT_LE(std::fabs(told.pinhole.pitch_bias), 0.05) << altitude_m << " m, dip " << dip;
     EXPECT_LE(told.pinhole.roll_rmse, 0.3);
   }
 }

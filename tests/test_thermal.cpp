@@ -100,17 +100,24 @@ TEST(Dip, MatchesTheGeometryAndRefractionLowersIt) {
   EXPECT_THROW(horizon_dip_deg(100, 1.0), Error);
 }
 
-TEST(Dip, TheDippedLineInvertsExactly) {
+TEST(Dip, TheDippedLineInverts) {
   CameraModel cam = test::test_camera();
   cam.R_body_cam = cam.R_body_cam * rot_x(0.05) * rot_y(-0.03);  // a slightly misaligned mount
-  for (const Attitude a : {Attitude{0, 0}, Attitude{35, -10}, Attitude{-55, 15}}) {
-    const Line l = dipped_line_from_attitude(a, cam, 1.5);
-    const Attitude back = attitude_from_dipped_line(l, cam, 1.5);
-    EXPECT_NEAR(back.roll_deg, a.roll_deg, 1e-9);
-    EXPECT_NEAR(back.pitch_deg, a.pitch_deg, 1e-9);
-    // Seen without the correction, the nose reads high by about the dip.
-    EXPECT_NEAR(attitude_from_line(l, cam).pitch_deg - a.pitch_deg, 1.5, 0.3);
+  CameraModel narrow = test::test_camera({480, 300}, 2.0);       // where chord and tangent agree
+  narrow.R_body_cam = cam.R_body_cam;
+  for (const Attitude a : {Attitude{0, 0}, Attitude{35, -0.5}, Attitude{-55, 0.4}}) {
+    const Line l = dipped_line_from_attitude(a, narrow, 1.5);
+    const Attitude back = attitude_from_dipped_line(l, narrow, 1.5);
+    EXPECT_NEAR(back.roll_deg, a.roll_deg, 1e-3);
+    EXPECT_NEAR(back.pitch_deg, a.pitch_deg, 1e-3);
+    // Seen without the correction, the nose reads high by the dip.
+    EXPECT_NEAR(attitude_from_line(l, narrow).pitch_deg - a.pitch_deg, 1.5, 0.05);
   }
+  // Across a wide frame the fitted line is a chord of the dipped horizon's curved image, lower
+  // than its tangent at the view's azimuth: read as a tangent, the nose would be high by ~9 %.
+  const Attitude level{0, 0};
+  const Line tangent = dipped_line_from_attitude(level, cam, 1.5);
+  EXPECT_LT(attitude_from_dipped_line(tangent, cam, 1.5).pitch_deg, -0.05);
 }
 
 // The rendered sky mask is the round Earth's: its horizon is the dipped line.

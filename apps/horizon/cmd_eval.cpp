@@ -101,6 +101,7 @@ nlohmann::json summary_json(const EvalArgs& a, const EvalSummary& s) {
     const auto m =
         (a.common.preset == Preset::kPaper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned()).confidence;
     j["confidence_model"] = {{"calibrated", m.calibrated}, {"bias", m.bias}, {"weights", m.weights}};
+    if (m.dark) j["confidence_model"]["dark"] = {{"bias", m.dark->bias}, {"weights", m.dark->weights}};
   }
   j["summary"] = {{"frames", s.frames},
                   {"pass_rate", num(s.pass_rate)},

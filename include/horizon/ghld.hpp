@@ -11,6 +11,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace horizon::ghld {
@@ -94,11 +95,19 @@ struct LineParams {
 //       (factors clamped to [0.01, 1] before the log, the residual to [0.001, 1]). The weights
 //       come from scripts/calibrate_confidence.py on the dev set and rendered views
 //       (docs/confidence.md says how they were fitted and checked).
+//   A line whose sky was taken as the darker side (a thermal camera) has its own model,
+//   `dark`, fitted on thermal views: a cold sky's radiance ramp makes its smoothness and
+//   sharpness mean something else than in daylight.
 inline constexpr size_t kConfidenceFeatures = 10;
+struct ConfidenceModel {
+  double bias = 0.0;
+  std::array<double, kConfidenceFeatures> weights{};
+};
 struct ConfidenceParams {
   bool calibrated = false;
   double bias = 0.0;
   std::array<double, kConfidenceFeatures> weights{};
+  std::optional<ConfidenceModel> dark;  // unset: the lines of a dark sky use bias and weights too
   void validate() const;
 };
 
@@ -112,10 +121,10 @@ struct GhldParams {
   int process_max_side = 480;      // IV-A: frames were downsampled to 480×300 for real time
   // Beyond the paper: which side is the sky. The paper's cascade keeps the brighter side
   // (kBright). kAuto runs the cascade for both sides over the same segmentation (it is symmetric
-  // in the grey levels) and takes the darker candidate only when it lies above the brighter one
-  // in the frame and is the smoother of the two, as a cold sky over warm ground or sea does in
-  // thermal infrared, or when it is the only one in a grey (thermal or monochrome) frame;
-  // otherwise the brighter (cascade.hpp, dark_candidate_is_sky).
+  // in the grey levels). A colour frame comes from a daylight camera and keeps the bright sky; in
+  // a grey frame (a thermal or monochrome camera, cascade.hpp is_grey_frame) the darker candidate
+  // is the sky when it lies above the brighter one, as a cold sky over warm ground or sea does in
+  // thermal infrared, or when it is the only one.
   SkyPolarity sky_polarity = SkyPolarity::kBright;
   // Beyond the paper: has_horizon only at this confidence (Detector::min_confidence). The paper
   // reports every line it finds: 0.

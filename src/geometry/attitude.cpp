@@ -77,11 +77,53 @@ Line dipped_line_from_attitude(const Attitude& att, const CameraModel& cam, doub
   return line_from_up(std::cos(d) * u + std::sin(d) * level_view(u), cam);
 }
 
-Attitude attitude_from_dipped_line(const Line& l, const CameraModel& cam, double dip_deg) {
+namespace {
+// The tangent model's inverse: ŵ' (the view made perpendicular to u') = −sin δ·u + cos δ·ŵ, so
+// u = cos δ·u' − sin δ·ŵ'.
+Attitude attitude_from_tangent(const Line& l, const CameraModel& cam, double dip_rad) {
   const cv::Vec3d u = up_in_camera(l, cam);  // the apparent up, u' = cos δ·u + sin δ·ŵ
+  return attitude_from_up(std::cos(dip_rad) * u - std::sin(dip_rad) * level_view(u), cam);
+}
+
+// The line a fit across the image gives for the dipped horizon of an attitude: the total least
+// squares line through the image of the cone of directions δ below the horizontal, where it
+// crosses the frame. Empty when too little of it is in view.
+std::optional<Line> cone_chord(const Attitude& att, const CameraModel& cam, double dip_rad) {
+  const cv::Matx33d R_wc = rot_y(att.pitch_deg * kRadPerDeg) * rot_x(att.roll_deg * kRadPerDeg) * cam.R_body_cam;
+  const cv::Vec3d f = R_wc * cv::Vec3d(0, 0, 1);
+  const double az0 = std::atan2(f[1], f[0]);
+  const cv::Matx33d K = cam.K(), R_cw = R_wc.t();
+  std::vector<cv::Point2d> pts;
+  for (int i = -170; i <= 170; ++i) {
+    const double az = az0 + i * (kPi / 360.0);
+    const cv::Vec3d dc =
+        R_cw * cv::Vec3d(std::cos(dip_rad) * std::cos(az), std::cos(dip_rad) * std::sin(az), std::sin(dip_rad));
+    if (dc[2] < 0.05) continue;
+    const cv::Vec3d p = K * (dc / dc[2]);
+    if (p[0] >= -0.5 && p[0] <= cam.size.width - 0.5 && p[1] >= -0.5 && p[1] <= cam.size.height - 0.5)
+      pts.emplace_back(p[0], p[1]);
+  }
+  if (pts.size() < 5) return std::nullopt;
+  return fit_line_tls(pts);
+}
+}  // namespace
+
+Attitude attitude_from_dipped_line(const Line& l, const CameraModel& cam, double dip_deg) {
   const double d = dip_deg * kRadPerDeg;
-  // ŵ' (the view made perpendicular to u') = −sin δ·u + cos δ·ŵ, so u = cos δ·u' − sin δ·ŵ'.
-  return attitude_from_up(std::cos(d) * u - std::sin(d) * level_view(u), cam);
+  Attitude att = attitude_from_tangent(l, cam, d);
+  if (d == 0 || cam.size.width <= 0) return att;
+  // A line fitted across the frame is a chord of the dipped horizon's image, which curves away
+  // from its tangent towards the frame's sides (by ≈ 9 % of the dip at 73° across): the chord
+  // of the attitude found is matched to the observed line, twice.
+  for (int it = 0; it < 2; ++it) {
+    const std::optional<Line> chord = cone_chord(att, cam, d);
+    if (!chord) break;
+    const Line tangent = dipped_line_from_attitude(att, cam, dip_deg);
+    const Line c = chord->a * tangent.a + chord->b * tangent.b >= 0 ? *chord : chord->flipped();
+    const Line corrected{l.a + tangent.a - c.a, l.b + tangent.b - c.b, l.c + tangent.c - c.c};
+    att = attitude_from_tangent(corrected, cam, d);
+  }
+  return att;
 }
 
 Line line_from_attitude(const Attitude& att, const CameraModel& cam) {

@@ -163,33 +163,6 @@ CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, cons
   return out;
 }
 
-bool dark_candidate_is_sky(const Segmentation& seg, const cv::Mat& gray8, const ComponentStats& bright,
-                           const ComponentStats& dark, bool grey_frame) {
-  if (dark.centroid.y >= bright.centroid.y) return false;
-  if (grey_frame) return true;
-  int64_t sum_b = 0, n_b = 0, sum_d = 0, n_d = 0;
-  for (int y = 1; y + 1 < gray8.rows; ++y) {
-    const uint8_t* gu = gray8.ptr<uint8_t>(y - 1);
-    const uint8_t* g = gray8.ptr<uint8_t>(y);
-    const uint8_t* gd = gray8.ptr<uint8_t>(y + 1);
-    const int* l = seg.labels.ptr<int>(y);
-    for (int x = 1; x + 1 < gray8.cols; ++x) {
-      if (l[x] != bright.label && l[x] != dark.label) continue;
-      const int d = std::abs(4 * int(g[x]) - int(g[x - 1]) - int(g[x + 1]) - int(gu[x]) - int(gd[x]));
-      if (l[x] == bright.label) {
-        sum_b += d;
-        ++n_b;
-      } else {
-        sum_d += d;
-        ++n_d;
-      }
-    }
-  }
-  if (n_d == 0) return false;
-  if (n_b == 0) return true;
-  return double(sum_d) / double(n_d) < double(sum_b) / double(n_b);
-}
-
 bool is_grey_frame(const cv::Mat& bgr8) {
   constexpr int kStride = 7;        // a sample of the pixels is enough for a frame-wide mean
   constexpr double kMaxChroma = 2;  // mean |B − G| + |G − R|, grey levels: JPEG and noise stay under it

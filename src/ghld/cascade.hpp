@@ -57,17 +57,9 @@ void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const Cascade
                     CascadeResult& out);
 CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params);
 
-// Beyond the paper (GhldParams::sky_polarity = kAuto): given the cascade's candidate on the grey
-// image (`bright`) and on its negative (`dark`), whether the dark one is the sky. The sky lies
-// above the ground in a camera that is not upside down. A colour frame comes from a visible-light
-// camera, whose sky is bright by day, so there the dark candidate must also be the smoother of the
-// two (the lower mean absolute 4-neighbour Laplacian, which a smooth gradient does not raise). A
-// grey frame may come from a thermal camera, whose sky is dark: there the dark candidate is taken
-// when it lies above.
-bool dark_candidate_is_sky(const Segmentation& seg, const cv::Mat& gray8, const ComponentStats& bright,
-                           const ComponentStats& dark, bool grey_frame);
-
-// Whether an 8-bit BGR frame has (almost) no colour: a thermal or monochrome camera.
+// Beyond the paper (GhldParams::sky_polarity = kAuto): whether an 8-bit BGR frame has (almost)
+// no colour, as a thermal or monochrome camera gives. A colour camera sees daylight, whose sky is
+// the bright side; a grey frame's sky may be the dark side.
 bool is_grey_frame(const cv::Mat& bgr8);
 
 }  // namespace horizon::ghld

@@ -10,6 +10,11 @@ void ConfidenceParams::validate() const {
   if (!std::isfinite(bias)) throw Error("GHLD confidence: the bias must be finite");
   for (double w : weights)
     if (!std::isfinite(w)) throw Error("GHLD confidence: every weight must be finite");
+  if (dark) {
+    if (!std::isfinite(dark->bias)) throw Error("GHLD confidence: the dark-sky bias must be finite");
+    for (double w : dark->weights)
+      if (!std::isfinite(w)) throw Error("GHLD confidence: every dark-sky weight must be finite");
+  }
 }
 
 // Integer sums without a branch on the mask, so that the loop vectorises.
@@ -104,8 +109,10 @@ double confidence_from_evidence(const LineEvidence& ev, const ConfidenceParams& 
     return std::clamp(ev.against_prior ? 0.5 * raw : raw, 0.0, 1.0);
   }
   const auto f = confidence_features(ev);
-  double z = p.bias;
-  for (size_t i = 0; i < f.size(); ++i) z += p.weights[i] * f[i];
+  const bool dark = ev.sky_darker && p.dark;
+  double z = dark ? p.dark->bias : p.bias;
+  const auto& w = dark ? p.dark->weights : p.weights;
+  for (size_t i = 0; i < f.size(); ++i) z += w[i] * f[i];
   return 1.0 / (1.0 + std::exp(-std::clamp(z, -40.0, 40.0)));
 }
 

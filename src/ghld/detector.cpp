@@ -60,6 +60,8 @@ GhldParams GhldParams::tuned() {
   p.min_confidence = 0.3;  // docs/confidence.md: no passing dev line lost, no-horizon views abstained
   p.confidence.bias = -2.8635;
   p.confidence.weights = {-0.0123, 1.5467, 0.0116, 1.9112, 0.4108, -1.5563, 0.5027, 0.0000, 0.0000, -0.6931};
+  p.confidence.dark =
+      ConfidenceModel{-1.2877, {0.3862, 2.3531, -0.0198, -0.1650, 1.4016, -0.6652, 2.9802, 0.0000, 0.0000, -0.6931}};
   // Coarse to fine: segment at 160 px and place the line on the input frame's own edges. The
   // segmentation only has to find the sky component; the line's accuracy comes from the edge
   // refinement at input resolution (docs/results.md compares the processing sizes).
@@ -131,15 +133,14 @@ const cv::Mat& GhldDetector::Impl::choose_polarity(const cv::Mat& bgr8, const cv
   if (pol == SkyPolarity::kBright) return work;
   cv::subtract(cv::Scalar(255), work, negative);
   cascade_filter(seg, negative, params.cascade, cascade_ws_dark, cascade_dark);
-  // kAuto: a colour frame's sky is dark only beside a bright candidate it beats (a view of the
-  // ground alone has a dark candidate and no bright one); a grey frame's may be dark alone.
+  // kAuto: the sky lies above the ground in a camera that is not upside down. In a grey frame the
+  // dark candidate is the sky when it lies above the bright one's centroid, or is the only one;
+  // a colour frame keeps the bright sky of daylight.
   bool dark = cascade_dark.found;
   if (pol == SkyPolarity::kDark)
     dark = dark || !cascade.found;
-  else if (dark && cascade.found)
-    dark = dark_candidate_is_sky(seg, work, cascade.sky, cascade_dark.sky, is_grey_frame(bgr8));
   else if (dark)
-    dark = is_grey_frame(bgr8);
+    dark = is_grey_frame(bgr8) && (!cascade.found || cascade_dark.sky.centroid.y < cascade.sky.centroid.y);
   if (!dark) return work;
   std::swap(cascade, cascade_dark);  // cascade: the sky's; cascade_dark: the warm ground's, if any
   det.sky_darker = true;
