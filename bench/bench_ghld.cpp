@@ -12,6 +12,7 @@
 #include "ghld/sky_grow.hpp"
 #include "horizon/ghld.hpp"
 #include "horizon/hsv.hpp"
+#include "horizon/pipeline.hpp"
 #include "horizon/polar.hpp"
 #include "horizon/sim.hpp"
 #include "horizon/tracker.hpp"
@@ -243,6 +244,27 @@ void BM_ActiveArea(benchmark::State& st, bool check) {
   }
   st.SetLabel(std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " (bars " + std::to_string(bar) + " px)");
 }
+// The whole Pipeline (active area, detection, attitude) on a rendered frame, with a pinhole
+// camera or with a lens model, whose frames are remapped to an ideal pinhole first.
+void BM_PipelineLens(benchmark::State& st, Lens lens) {
+  cv::setNumThreads(1);
+  const cv::Size s = kSizes[st.range(0)];
+  const CameraModel cam = simulated_camera(s, lens == Lens::kFisheye ? 150.0 : 73.3, lens);
+  SceneParams sc;
+  sc.seed = 5;
+  const cv::Mat frame = render_forward(cam, {12, 3}, 0, {0, 0}, sc).bgr;
+  PipelineOptions o;
+  o.camera = cam;
+  Pipeline pipe(o);
+  FrameResult r;
+  pipe.process_into(frame, nullptr, r);
+  if (!r.has_attitude) st.SkipWithError(("no horizon: " + r.detection.reason).c_str());
+  for (auto _ : st) {
+    pipe.process_into(frame, nullptr, r);
+    benchmark::DoNotOptimize(r.attitude);
+  }
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " " + lens_name(lens));
+}
 void BM_Dehaze(benchmark::State& st, Input input) {
   cv::setNumThreads(1);
   const cv::Size s = kSizes[st.range(0)];
@@ -362,6 +384,9 @@ HORIZON_STAGE(BM_Stage, edge_refine);
 HORIZON_STAGE(BM_Stage, confidence);
 BENCHMARK_CAPTURE(BM_ActiveArea, search, false)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ActiveArea, check, true)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineLens, pinhole, Lens::kPinhole)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineLens, wide, Lens::kWide)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineLens, fisheye, Lens::kFisheye)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 HORIZON_STAGE(BM_HsvStage, downscale);
 HORIZON_STAGE(BM_HsvStage, segment);
 HORIZON_STAGE(BM_HsvStage, canny);

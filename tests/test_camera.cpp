@@ -117,3 +117,55 @@ TEST(Camera, DistortionRoundTrip) {
     EXPECT_NEAR(back.y, p.y, 1e-3);
   }
 }
+
+TEST(Camera, FisheyeFromRosAndKalibr) {
+  test::TempDir d("fisheye");
+  const auto ros =
+      write(d.path / "ros.yaml",
+            "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [210, 0, 321, 0, 211, 239, 0, 0, "
+            "1]\ndistortion_model: equidistant\ndistortion_coefficients:\n  data: [0.02, -0.01, 0.003, "
+            "-0.0005]\n");
+  const CameraModel a = CameraModel::from_yaml(ros);
+  EXPECT_EQ(a.lens, LensModel::kEquidistant);
+  EXPECT_DOUBLE_EQ(a.dist[0], 0.02);
+  EXPECT_DOUBLE_EQ(a.dist[3], -0.0005);
+  EXPECT_TRUE(a.has_distortion());
+  const auto kalibr =
+      write(d.path / "kalibr.yaml",
+            "cam0:\n  camera_model: pinhole\n  intrinsics: [210, 211, 321, 239]\n  resolution: [640, 480]\n"
+            "  distortion_model: equidistant\n  distortion_coeffs: [0.02, -0.01, 0.003, -0.0005]\n");
+  const CameraModel b = CameraModel::from_yaml(kalibr);
+  EXPECT_EQ(b.lens, LensModel::kEquidistant);
+  EXPECT_DOUBLE_EQ(b.dist[2], 0.003);
+  // Written back (what simulate writes) and read again.
+  a.write_camera_info((d.path / "back.yaml").string());
+  const CameraModel c = CameraModel::from_yaml((d.path / "back.yaml").string());
+  EXPECT_EQ(c.lens, LensModel::kEquidistant);
+  EXPECT_DOUBLE_EQ(c.dist[1], -0.01);
+  // A model we do not support is refused, naming the ones we do.
+  const auto other = write(d.path / "other.yaml",
+                           "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [210, 0, 321, 0, 211, 239, 0, "
+                           "0, 1]\ndistortion_model: fov\ndistortion_coefficients:\n  data: [0.9]\n");
+  try {
+    CameraModel::from_yaml(other);
+    FAIL() << "the fov model accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("equidistant"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plumb_bob"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Camera, FisheyeProjectionRoundTripAndFieldOfView) {
+  const CameraModel c = CameraModel::fisheye_from_hfov({480, 300}, 150);
+  EXPECT_NEAR(c.hfov_deg(), 150.0, 1e-6);
+  // r = f·θ: a ray 60° off the axis lands f·π/3 from the centre.
+  const cv::Point2d ideal(c.cx + c.fx * std::tan(60 * kRadPerDeg), c.cy);
+  EXPECT_NEAR(c.distort_point(ideal).x - c.cx, c.fx * kPi / 3, 1e-9);
+  CameraModel k = c;
+  k.dist = {0.03, -0.01, 0.002, 0, 0};
+  for (cv::Point2d p : {cv::Point2d(10, 150), cv::Point2d(240, 150), cv::Point2d(400, 40), cv::Point2d(100, 290)}) {
+    const cv::Point2d back = k.distort_point(k.undistort_points({p})[0]);
+    EXPECT_NEAR(back.x, p.x, 1e-6);
+    EXPECT_NEAR(back.y, p.y, 1e-6);
+  }
+}

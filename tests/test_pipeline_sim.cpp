@@ -1,8 +1,12 @@
 // End to end on rendered frames with exact truth: roll within ±60°, pitch within ±18°.
 #include "horizon/eval.hpp"
 #include "horizon/pipeline.hpp"
+#include "horizon/sim.hpp"
 #include "test_util.hpp"
 
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
 #include <random>
 
 using namespace horizon;
@@ -81,6 +85,39 @@ TEST(PipelineSim, TheDipIsCorrectedWhenTheAltitudeIsKnown) {
     EXPECT_NEAR(blind.pinhole.pitch_bias, dip, 0.2) << altitude_m << " m";
     EXPECT_LE(std::fabs(told.pinhole.pitch_bias), 0.05) << altitude_m << " m, dip " << dip;
     EXPECT_LE(told.pinhole.roll_rmse, 0.3);
+  }
+}
+
+// A 150° fisheye and a strong barrel lens: detection runs on the frame remapped to a pinhole, so
+// a horizon curving towards a corner is fitted straight; the line's curve is given in the frame.
+TEST(PipelineSim, FisheyeAndWideLensesAreRectifiedBeforeDetection) {
+  for (Lens lens : {Lens::kFisheye, Lens::kWide}) {
+    const CameraModel cam = simulated_camera({480, 300}, lens == Lens::kFisheye ? 150 : 90, lens);
+    SceneParams clear;
+    clear.visibility_m = 0;
+    const SimRun r = run_frames(cam, cam, 12, 9, clear);
+    EXPECT_LE(r.missed, 1) << lens_name(lens);
+    EXPECT_LE(r.pinhole.roll_rmse, 0.3) << lens_name(lens);
+    EXPECT_LE(r.pinhole.roll_max, 1.0) << lens_name(lens);
+    EXPECT_LE(std::fabs(r.pinhole.pitch_bias), 0.3) << lens_name(lens);
+  }
+  // The curve: from border to border, on the rendered sky mask's edge.
+  const CameraModel cam = simulated_camera({480, 300}, 150, Lens::kFisheye);
+  SceneParams clear = test::clean_scene();
+  const RenderedFrame fr = render_forward(cam, {20, -5}, 0, {0, 0}, clear);
+  PipelineOptions o;
+  o.camera = cam;
+  Pipeline pipe(o);
+  const FrameResult res = pipe.process(fr.bgr);
+  ASSERT_TRUE(res.has_attitude) << res.detection.reason;
+  ASSERT_GE(res.horizon_px.size(), 10u);
+  cv::Mat edge;
+  cv::Mat dist_to_edge;
+  cv::Canny(fr.sky_mask, edge, 50, 150);
+  cv::distanceTransform(~edge, dist_to_edge, cv::DIST_L2, 3);
+  for (const auto& p : res.horizon_px) {
+    const cv::Point q(std::clamp(int(std::lround(p.x)), 0, 479), std::clamp(int(std::lround(p.y)), 0, 299));
+    EXPECT_LT(dist_to_edge.at<float>(q), 3.0f) << p;
   }
 }
 

@@ -105,6 +105,8 @@ Runner add_simulate(CLI::App& app) {
   c->add_flag("--osd", a->o.osd, "Draw an FPV on-screen display (text, crosshair, gauges) over each frame");
   add_enum_option(c, "--skyline", a->o.scene.skyline, {Skyline::kTrees, Skyline::kBuildings, Skyline::kHills},
                   skyline_name, "Clutter on the skyline: trees, buildings or hills (its top hides the horizon)");
+  add_enum_option(c, "--lens", a->o.lens, {Lens::kPinhole, Lens::kWide, Lens::kFisheye}, lens_name,
+                  "pinhole, wide (plumb_bob k1 = -0.3, k2 = 0.1) or fisheye (equidistant over --hfov)");
   c->add_flag("--thermal", a->o.scene.thermal,
               "A thermal (LWIR) camera: cold sky over warm land or sea, 16-bit radiometric PNG frames");
   add_enum_option(c, "--surface", a->o.scene.surface, {Surface::kLand, Surface::kSea}, surface_name,

@@ -1,5 +1,6 @@
-// The camera model shared by every detection method: intrinsics K, plumb-bob distortion,
-// the image size they belong to, and the camera-to-body rotation from calibration.
+// The camera model shared by every detection method: intrinsics K, the lens (plumb-bob
+// distortion, or an equidistant fisheye), the image size they belong to, and the camera-to-body
+// rotation from calibration.
 #pragma once
 
 #include "horizon/types.hpp"
@@ -11,10 +12,23 @@
 
 namespace horizon {
 
+// How a ray at angle θ from the optical axis reaches the image.
+enum class LensModel : uint8_t {
+  // OpenCV's / ROS plumb_bob (Kalibr radtan): the pinhole r = tan θ with radial k1 k2 k3 and
+  // tangential p1 p2 distortion.
+  kPlumbBob,
+  // OpenCV's cv::fisheye (ROS equidistant, Kalibr pinhole-equi): r = θ_d = θ(1 + k1θ² + k2θ⁴ +
+  // k3θ⁶ + k4θ⁸), in units of the focal length; fields of view to 180° and beyond.
+  kEquidistant,
+};
+const char* lens_model_name(LensModel lens);  // "plumb_bob", "equidistant"
+
 struct CameraModel {
-  cv::Size size{0, 0};                        // image size the intrinsics belong to, pixels
-  double fx = 0, fy = 0, cx = 0, cy = 0;      // pinhole intrinsics, pixels (cx, cy: pixel-centre origin)
-  std::array<double, 5> dist{0, 0, 0, 0, 0};  // plumb_bob k1 k2 p1 p2 k3
+  cv::Size size{0, 0};                    // image size the intrinsics belong to, pixels
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // intrinsics, pixels (cx, cy: pixel-centre origin)
+  LensModel lens = LensModel::kPlumbBob;
+  // plumb_bob: k1 k2 p1 p2 k3; equidistant: k1 k2 k3 k4 and 0.
+  std::array<double, 5> dist{0, 0, 0, 0, 0};
   // Rotation taking camera-axis vectors (x right, y down, z forward) to body FRD axes.
   // Default: the camera looks along body x, its x along body y, its y along body z.
   cv::Matx33d R_body_cam = nominal_R_body_cam();
@@ -24,14 +38,18 @@ struct CameraModel {
 
   // Principal point at the image centre, focal length from the horizontal field of view.
   static CameraModel from_hfov(cv::Size size, double hfov_deg);
-  // ROS camera_info YAML or Kalibr camchain YAML (first camera, cam0), detected by content.
+  // An equidistant fisheye (k = 0) whose image width spans hfov_deg (any value in (0, 360)).
+  static CameraModel fisheye_from_hfov(cv::Size size, double hfov_deg);
+  // ROS camera_info YAML (plumb_bob, rational_polynomial with k4..k6 = 0, equidistant) or Kalibr
+  // camchain YAML (first camera, cam0: pinhole with radtan or equidistant), detected by content.
+  // Other models are refused with an error naming the supported ones.
   static CameraModel from_yaml(const std::string& path);
 
   // The same camera at another resolution (K scales with the image; distortion does not).
   CameraModel scaled_to(cv::Size new_size) const;
 
   cv::Matx33d K() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
-  bool has_distortion() const;
+  bool has_distortion() const;  // the image is not the pinhole's (always so for a fisheye)
   double vfov_deg() const;
   double hfov_deg() const;
 

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace horizon {
 
@@ -37,6 +38,13 @@ struct PipelineOptions {
   // attitude corrects the horizon's dip below the horizontal (horizon_dip_deg in attitude.hpp),
   // which is 0.32° at 100 m and 1.8° at 3000 m. Unset: no correction (dip_deg = 0).
   std::optional<double> altitude_m;
+  // A camera with lens distortion (plumb_bob, or any fisheye): detect on the frame remapped to an
+  // ideal pinhole (a map built once per frame size), where the horizon is a straight line, so
+  // that segmentation, RANSAC and the line fit see it straight. The pinhole keeps the frame's size
+  // and principal point, its focal length chosen so that the frame's edges stay in view (at most
+  // ±60° from the axis). false: detect on the raw frame and remove the distortion from the line's
+  // boundary points afterwards.
+  bool rectify = true;
   double refraction_k = kStandardRefraction;  // of horizon_dip_deg, in [0, 1)
   void validate() const;                      // throws horizon::Error
 };
@@ -51,7 +59,11 @@ struct FrameResult {
   Attitude attitude_paper;  // eqs. (4)–(6) with the paper's rectification (7)–(8)
   cv::Point2d p1, p2;       // where the line crosses the image border (input pixels)
   double dip_deg = 0;       // the horizon's dip the attitude was corrected for (0: none)
-  double ms = 0;            // detection + attitude, decoding excluded
+  // Under lens distortion (PipelineOptions::rectify) the horizon is a curve in the frame: points
+  // along it from border to border, input pixels (Detection::line is the straight chord through
+  // them). Empty otherwise.
+  std::vector<cv::Point2d> horizon_px;
+  double ms = 0;  // detection + attitude, decoding excluded
 };
 
 class Pipeline {
@@ -70,12 +82,20 @@ class Pipeline {
   const PipelineOptions& options() const { return options_; }
 
  private:
+  // The ideal pinhole a distorted camera's frames are remapped to, and the map (per frame size).
+  struct Rectification {
+    CameraModel ideal;
+    cv::Mat map_x, map_y;  // where each ideal pixel lies in the input frame (cv::remap's fixed-point maps)
+  };
+  const Rectification& rectification_for(const CameraModel& camera);
   cv::Rect active_area_of(const cv::Mat& bgr8);
   void detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d);
   PipelineOptions options_;
   std::unique_ptr<Detector> detector_;
   std::map<std::pair<int, int>, CameraModel> cameras_;
-  cv::Rect area_;  // the active area last found, in frames of area_frame_
+  std::map<std::pair<int, int>, Rectification> rectifications_;
+  cv::Mat rectified_;  // the frame remapped to the ideal pinhole
+  cv::Rect area_;      // the active area last found, in frames of area_frame_
   cv::Size area_frame_;
   int area_age_ = 0;  // frames since it was searched for (0: none yet)
 };

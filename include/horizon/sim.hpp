@@ -92,6 +92,16 @@ struct SimTruth {
   Line horizon;
 };
 
+// The lens of a rendered set.
+enum class Lens : uint8_t {
+  kPinhole,  // no distortion; hfov_deg is the field of view
+  kWide,     // plumb_bob with k1 = −0.3, k2 = 0.1 (strong barrel) on the pinhole of hfov_deg
+  kFisheye,  // equidistant (cv::fisheye, k = 0) whose width spans hfov_deg
+};
+const char* lens_name(Lens lens);  // "pinhole", "wide", "fisheye"
+// The camera a set is rendered with: size, field of view and lens.
+CameraModel simulated_camera(cv::Size size, double hfov_deg, Lens lens);
+
 // Which views a rendered set holds.
 enum class Views : uint8_t {
   kRandom,     // roll and pitch uniform in ±max_roll_deg, ±max_pitch_deg
@@ -104,6 +114,7 @@ struct SimOptions {
   uint64_t seed = 1;
   cv::Size size{480, 300};  // the sensor's image; letterbox pads it
   double hfov_deg = 73.3;
+  Lens lens = Lens::kPinhole;
   double max_roll_deg = 60, max_pitch_deg = 18;  // random attitudes uniform in ±these
   double fps = 30;
   SceneParams scene;

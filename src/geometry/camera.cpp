@@ -29,7 +29,46 @@ CameraModel CameraModel::from_hfov(cv::Size size, double hfov_deg) {
   return c;
 }
 
+const char* lens_model_name(LensModel l) {
+  switch (l) {
+    case LensModel::kPlumbBob: return "plumb_bob";
+    case LensModel::kEquidistant: return "equidistant";
+  }
+  return "unknown";
+}
+
+CameraModel CameraModel::fisheye_from_hfov(cv::Size size, double hfov_deg) {
+  if (!std::isfinite(hfov_deg) || hfov_deg <= 0 || hfov_deg >= 360)
+    throw Error("fisheye camera from a field of view: " + std::to_string(hfov_deg) + " deg must be in (0, 360)");
+  CameraModel c = from_hfov(size, 90.0);
+  c.lens = LensModel::kEquidistant;
+  c.fx = c.fy = 0.5 * size.width / (0.5 * deg_to_rad(hfov_deg));
+  return c;
+}
+
 namespace {
+
+constexpr const char* kSupportedModels =
+    "supported: ROS plumb_bob, rational_polynomial (k4..k6 = 0) and equidistant; Kalibr pinhole with radtan or "
+    "equidistant";
+
+// θ_d(θ) of the equidistant model and its inverse by Newton's method (θ_d is monotonic over the
+// calibrated range).
+double equidistant_theta_d(double t, const std::array<double, 5>& k) {
+  const double t2 = t * t;
+  return t * (1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
+}
+double equidistant_theta(double theta_d, const std::array<double, 5>& k) {
+  double t = theta_d;
+  for (int i = 0; i < 20; ++i) {
+    const double t2 = t * t;
+    const double d = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])));
+    const double step = (equidistant_theta_d(t, k) - theta_d) / (std::fabs(d) > 1e-9 ? d : 1e-9);
+    t -= step;
+    if (std::fabs(step) < 1e-12) break;
+  }
+  return t;
+}
 
 std::vector<double> read_numbers(const YAML::Node& n, const std::string& path, const std::string& key) {
   std::vector<double> v;
@@ -64,9 +103,16 @@ void read_ros_camera_info(const YAML::Node& root, const std::string& path, Camer
   c.cy = K[5];
   if (!root["distortion_coefficients"]) return;
   const std::string model = root["distortion_model"] ? root["distortion_model"].as<std::string>() : "plumb_bob";
-  if (model != "plumb_bob" && model != "rational_polynomial")
-    throw Error(path + ": distortion_model '" + model + "' is not supported (expected plumb_bob)");
+  if (model != "plumb_bob" && model != "rational_polynomial" && model != "equidistant")
+    throw Error(path + ": distortion_model '" + model + "' is not supported (" + kSupportedModels + ")");
   const auto d = read_numbers(root["distortion_coefficients"], path, "distortion_coefficients");
+  if (model == "equidistant") {  // D = [k1, k2, k3, k4], as cv::fisheye takes them
+    if (d.size() != 4)
+      throw Error(path + ": equidistant needs 4 distortion coefficients, found " + std::to_string(d.size()));
+    c.lens = LensModel::kEquidistant;
+    for (size_t i = 0; i < 4; ++i) c.dist[i] = d[i];
+    return;
+  }
   if (model == "rational_polynomial")
     for (size_t i = 5; i < d.size(); ++i)
       if (d[i] != 0) throw Error(path + ": rational_polynomial with k4..k6 ≠ 0 is not supported (expected plumb_bob)");
@@ -81,7 +127,7 @@ void read_kalibr_camchain(const YAML::Node& root, const std::string& path, Camer
     throw Error(path + ": neither ROS camera_info (camera_matrix) nor Kalibr camchain (cam0.intrinsics)");
   const std::string model = cam["camera_model"] ? cam["camera_model"].as<std::string>() : "pinhole";
   if (model != "pinhole")
-    throw Error(path + ": Kalibr camera_model '" + model + "' is not supported (expected pinhole)");
+    throw Error(path + ": Kalibr camera_model '" + model + "' is not supported (" + kSupportedModels + ")");
   const auto in = read_numbers(cam["intrinsics"], path, "intrinsics");
   if (in.size() != 4) throw Error(path + ": Kalibr intrinsics must be [fu, fv, pu, pv]");
   c.fx = in[0];
@@ -94,8 +140,14 @@ void read_kalibr_camchain(const YAML::Node& root, const std::string& path, Camer
   c.size = {int(res[0]), int(res[1])};
   if (cam["distortion_coeffs"]) {
     const std::string dm = cam["distortion_model"] ? cam["distortion_model"].as<std::string>() : "radtan";
-    if (dm != "radtan") throw Error(path + ": Kalibr distortion_model '" + dm + "' is not supported (expected radtan)");
+    if (dm != "radtan" && dm != "equidistant" && dm != "equi")
+      throw Error(path + ": Kalibr distortion_model '" + dm + "' is not supported (" + kSupportedModels + ")");
     const auto d = read_numbers(cam["distortion_coeffs"], path, "distortion_coeffs");
+    if (dm != "radtan") {  // pinhole-equi: k1..k4
+      if (d.size() != 4)
+        throw Error(path + ": Kalibr equidistant needs 4 distortion_coeffs, found " + std::to_string(d.size()));
+      c.lens = LensModel::kEquidistant;
+    }
     for (size_t i = 0; i < std::min<size_t>(4, d.size()); ++i) c.dist[i] = d[i];
   }
   if (cam["T_cam_imu"]) {
@@ -147,12 +199,19 @@ CameraModel CameraModel::scaled_to(cv::Size s) const {
 }
 
 bool CameraModel::has_distortion() const {
+  if (lens == LensModel::kEquidistant) return true;
   for (double d : dist)
     if (d != 0) return true;
   return false;
 }
-double CameraModel::vfov_deg() const { return rad_to_deg(2 * std::atan(0.5 * size.height / fy)); }
-double CameraModel::hfov_deg() const { return rad_to_deg(2 * std::atan(0.5 * size.width / fx)); }
+double CameraModel::vfov_deg() const {
+  if (lens == LensModel::kEquidistant) return rad_to_deg(2 * equidistant_theta(0.5 * size.height / fy, dist));
+  return rad_to_deg(2 * std::atan(0.5 * size.height / fy));
+}
+double CameraModel::hfov_deg() const {
+  if (lens == LensModel::kEquidistant) return rad_to_deg(2 * equidistant_theta(0.5 * size.width / fx, dist));
+  return rad_to_deg(2 * std::atan(0.5 * size.width / fx));
+}
 
 void CameraModel::validate(const std::string& what) const {
   auto fail = [&](const std::string& m) { throw Error(what + ": " + m); };
@@ -173,6 +232,16 @@ void CameraModel::validate(const std::string& what) const {
 std::vector<cv::Point2d> CameraModel::undistort_points(const std::vector<cv::Point2d>& raw) const {
   if (!has_distortion() || raw.empty()) return raw;
   std::vector<cv::Point2d> out;
+  if (lens == LensModel::kEquidistant) {  // θ from θ_d, then the pinhole's tan θ (θ < 90°)
+    out.reserve(raw.size());
+    for (const auto& p : raw) {
+      const double xd = (p.x - cx) / fx, yd = (p.y - cy) / fy, rd = std::hypot(xd, yd);
+      const double t = std::min(equidistant_theta(rd, dist), 0.4999 * kPi * 0.999);
+      const double s = rd > 1e-12 ? std::tan(t) / rd : 1.0;
+      out.emplace_back(fx * xd * s + cx, fy * yd * s + cy);
+    }
+    return out;
+  }
   cv::Mat Km(K()), D(1, 5, CV_64F, const_cast<double*>(dist.data()));
   cv::undistortPoints(raw, out, Km, D, cv::noArray(), Km,
                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 1e-6));
@@ -181,6 +250,11 @@ std::vector<cv::Point2d> CameraModel::undistort_points(const std::vector<cv::Poi
 
 cv::Point2d CameraModel::distort_point(cv::Point2d p) const {
   const double x = (p.x - cx) / fx, y = (p.y - cy) / fy;
+  if (lens == LensModel::kEquidistant) {
+    const double r = std::hypot(x, y);
+    const double s = r > 1e-12 ? equidistant_theta_d(std::atan(r), dist) / r : 1.0;
+    return {fx * x * s + cx, fy * y * s + cy};
+  }
   const double r2 = x * x + y * y;
   const double k1 = dist[0], k2 = dist[1], p1 = dist[2], p2 = dist[3], k3 = dist[4];
   const double radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
@@ -195,8 +269,11 @@ void CameraModel::write_camera_info(const std::string& path, const std::string& 
   f.precision(12);
   f << "image_width: " << size.width << "\nimage_height: " << size.height << "\ncamera_name: " << name
     << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << fx << ", 0, " << cx << ", 0, " << fy << ", " << cy
-    << ", 0, 0, 1]\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [" << dist[0]
-    << ", " << dist[1] << ", " << dist[2] << ", " << dist[3] << ", " << dist[4] << "]\n";
+    << ", 0, 0, 1]\ndistortion_model: " << lens_model_name(lens)
+    << "\ndistortion_coefficients:\n  rows: 1\n  cols: " << (lens == LensModel::kEquidistant ? 4 : 5) << "\n  data: ["
+    << dist[0] << ", " << dist[1] << ", " << dist[2] << ", " << dist[3];
+  if (lens != LensModel::kEquidistant) f << ", " << dist[4];
+  f << "]\n";
 }
 
 }  // namespace horizon

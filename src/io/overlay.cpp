@@ -21,8 +21,14 @@ cv::Mat draw_overlay(const cv::Mat& bgr, const FrameResult& r, const std::string
   const bool horizon = d.has_horizon && r.has_attitude;
   if (horizon || d.candidate) {  // a candidate under min_confidence in orange
     const cv::Scalar colour = horizon ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 140, 255);
-    cv::line(out, cv::Point(int(std::lround(r.p1.x)), int(std::lround(r.p1.y))),
-             cv::Point(int(std::lround(r.p2.x)), int(std::lround(r.p2.y))), colour, thick, cv::LINE_AA);
+    if (r.horizon_px.size() >= 2) {  // the curve a distorting lens makes of it
+      std::vector<cv::Point> curve;
+      for (const auto& p : r.horizon_px) curve.emplace_back(int(std::lround(p.x)), int(std::lround(p.y)));
+      cv::polylines(out, curve, false, colour, thick, cv::LINE_AA);
+    } else {
+      cv::line(out, cv::Point(int(std::lround(r.p1.x)), int(std::lround(r.p1.y))),
+               cv::Point(int(std::lround(r.p2.x)), int(std::lround(r.p2.y))), colour, thick, cv::LINE_AA);
+    }
     // A tick toward the sky.
     const cv::Point2d mid = 0.5 * (r.p1 + r.p2);
     const cv::Point2d tip = mid + 20 * scale * cv::Point2d(d.line.a, d.line.b);

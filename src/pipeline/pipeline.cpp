@@ -1,6 +1,9 @@
 #include "horizon/pipeline.hpp"
 
+#include "geometry/line_fit.hpp"
 #include "image/active_area.hpp"
+
+#include <opencv2/imgproc.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -43,6 +46,55 @@ const CameraModel& Pipeline::camera_for(cv::Size s) {
 }
 
 namespace {
+// An ideal pixel of `ideal` (a pinhole) as the raw pixel of `cam` seeing the same ray.
+cv::Point2d ideal_to_raw(const CameraModel& ideal, const CameraModel& cam, cv::Point2d p) {
+  const double xn = (p.x - ideal.cx) / ideal.fx, yn = (p.y - ideal.cy) / ideal.fy;
+  return cam.distort_point({cam.fx * xn + cam.cx, cam.fy * yn + cam.cy});
+}
+
+// The pinhole of a distorted camera's rectified frames: the same size, principal point and
+// mounting, square pixels, and the focal length that keeps the midpoints of the frame's edges in
+// view, up to ±60° from the axis (a fisheye's rim would leave its centre too few pixels).
+CameraModel ideal_pinhole(const CameraModel& cam) {
+  const double W = cam.size.width, H = cam.size.height;
+  const auto e = cam.undistort_points({{-0.5, cam.cy}, {W - 0.5, cam.cy}, {cam.cx, -0.5}, {cam.cx, H - 0.5}});
+  const double kMaxTan = std::tan(60.0 * kRadPerDeg);
+  const double nx = std::min(kMaxTan, std::max(std::fabs(e[0].x - cam.cx), std::fabs(e[1].x - cam.cx)) / cam.fx);
+  const double ny = std::min(kMaxTan, std::max(std::fabs(e[2].y - cam.cy), std::fabs(e[3].y - cam.cy)) / cam.fy);
+  CameraModel ideal = cam;
+  ideal.lens = LensModel::kPlumbBob;
+  ideal.dist = {0, 0, 0, 0, 0};
+  ideal.fx = ideal.fy = std::min(std::max(cam.cx + 0.5, W - 0.5 - cam.cx) / std::max(nx, 1e-3),
+                                 std::max(cam.cy + 0.5, H - 0.5 - cam.cy) / std::max(ny, 1e-3));
+  return ideal;
+}
+
+// A detection on the rectified frame (ideal pixels) moved to the input frame: its points, and the
+// line as the curve it is there (FrameResult::horizon_px) with its chord and border crossings.
+void rectified_to_raw(const CameraModel& ideal, const CameraModel& cam, FrameResult& r) {
+  Detection& d = r.detection;
+  const auto raw = [&](cv::Point2d p) { return ideal_to_raw(ideal, cam, p); };
+  const cv::Point2d a = r.p1, b = r.p2, sky = 0.5 * (a + b) + 4.0 * cv::Point2d(d.line.a, d.line.b);
+  r.horizon_px.clear();
+  constexpr int kSamples = 64;
+  for (int i = 0; i <= kSamples; ++i) {
+    const cv::Point2d q = raw(a + (b - a) * (double(i) / kSamples));
+    if (q.x >= -0.5 && q.y >= -0.5 && q.x <= cam.size.width - 0.5 && q.y <= cam.size.height - 0.5)
+      r.horizon_px.push_back(q);
+  }
+  if (r.horizon_px.size() < 2) r.horizon_px = {raw(a), raw(b)};
+  if (const auto chord = fit_line_tls(r.horizon_px))
+    d.line = chord->signed_distance(raw(sky)) >= 0 ? *chord : chord->flipped();
+  r.p1 = r.horizon_px.front();
+  r.p2 = r.horizon_px.back();
+  for (auto& p : d.boundary_px) p = raw(p);
+  for (auto& s : d.segments_px) {
+    const cv::Point2d u = raw({s[0], s[1]}), v = raw({s[2], s[3]});
+    s = cv::Vec4f(float(u.x), float(u.y), float(v.x), float(v.y));
+  }
+  d.sky_centroid_px = raw(d.sky_centroid_px);
+}
+
 // The detection made in the active area `a`, moved to the full frame's pixels.
 void to_full_frame(const cv::Rect& a, Detection& d) {
   const double x0 = a.x, y0 = a.y;
@@ -53,6 +105,24 @@ void to_full_frame(const cv::Rect& a, Detection& d) {
   d.sky_centroid_px += cv::Point2d(x0, y0);
 }
 }  // namespace
+
+const Pipeline::Rectification& Pipeline::rectification_for(const CameraModel& cam) {
+  const auto key = std::make_pair(cam.size.width, cam.size.height);
+  auto it = rectifications_.find(key);
+  if (it != rectifications_.end()) return it->second;
+  Rectification rc;
+  rc.ideal = ideal_pinhole(cam);
+  rc.map_x.create(cam.size, CV_32F);
+  rc.map_y.create(cam.size, CV_32F);
+  for (int y = 0; y < cam.size.height; ++y)
+    for (int x = 0; x < cam.size.width; ++x) {
+      const cv::Point2d q = ideal_to_raw(rc.ideal, cam, {double(x), double(y)});
+      rc.map_x.at<float>(y, x) = float(q.x);
+      rc.map_y.at<float>(y, x) = float(q.y);
+    }
+  cv::convertMaps(rc.map_x.clone(), rc.map_y.clone(), rc.map_x, rc.map_y, CV_16SC2);  // fixed point: faster remap
+  return rectifications_.emplace(key, std::move(rc)).first->second;
+}
 
 // The active area of this frame: the last one while it holds (a folder may mix sources whose
 // bars differ, so every frame is checked), else searched for.
@@ -95,22 +165,29 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   r.has_attitude = false;
   r.attitude = r.attitude_pinhole = r.attitude_paper = Attitude{};
   r.p1 = r.p2 = cv::Point2d(0, 0);
+  r.horizon_px.clear();
   r.dip_deg = options_.altitude_m ? horizon_dip_deg(*options_.altitude_m, options_.refraction_k) : 0.0;
   const CameraModel& cam = camera_for(bgr8.size());  // may throw on a mismatched camera file
+  // Under distortion, detection runs on the frame remapped to an ideal pinhole.
+  const Rectification* rect = options_.rectify && cam.has_distortion() ? &rectification_for(cam) : nullptr;
+  const CameraModel& det_cam = rect ? rect->ideal : cam;
+  if (rect) cv::remap(bgr8, rectified_, rect->map_x, rect->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  const cv::Mat& frame = rect ? rectified_ : bgr8;
   Line prior;
-  if (predicted) prior = dipped_line_from_attitude(*predicted, cam, r.dip_deg);
-  detect_in_active_area(bgr8, predicted && prior.valid() ? &prior : nullptr, r.detection);
+  if (predicted) prior = dipped_line_from_attitude(*predicted, det_cam, r.dip_deg);
+  detect_in_active_area(frame, predicted && prior.valid() ? &prior : nullptr, r.detection);
   Detection& d = r.detection;
   const bool has_line = d.has_horizon || d.candidate;
-  if (has_line && clip_to_image(d.line, bgr8.size(), r.p1, r.p2)) {
-    // Lens distortion is removed from the boundary points before the line is fitted.
-    const Line ideal = undistort_line(d.line, d.boundary_px, cam);
-    r.attitude_pinhole = attitude_from_dipped_line(ideal, cam, r.dip_deg);
-    r.attitude_paper = rectify_paper(attitude_paper_model(d.line, d.sky_centroid_px, bgr8.size(), cam.vfov_deg()),
+  if (has_line && clip_to_image(d.line, frame.size(), r.p1, r.p2)) {
+    // Without rectification lens distortion is removed from the boundary points before the fit.
+    const Line ideal = rect ? d.line : undistort_line(d.line, d.boundary_px, cam);
+    r.attitude_pinhole = attitude_from_dipped_line(ideal, det_cam, r.dip_deg);
+    r.attitude_paper = rectify_paper(attitude_paper_model(d.line, d.sky_centroid_px, frame.size(), det_cam.vfov_deg()),
                                      mounting_angles_xyz(cam.R_body_cam));
     r.attitude_paper.pitch_deg -= r.dip_deg;  // the line sits the dip low: the nose reads that much high
     r.attitude = options_.attitude_model == AttitudeModel::kPaper ? r.attitude_paper : r.attitude_pinhole;
     r.has_attitude = d.has_horizon;
+    if (rect) rectified_to_raw(rect->ideal, cam, r);
   } else if (d.has_horizon) {
     d.has_horizon = false;  // a line that misses the image is no horizon
     d.reason_code = Reason::kLineOutsideImage;

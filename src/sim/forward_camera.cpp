@@ -34,6 +34,22 @@ void SceneParams::validate() const {
     throw Error("scene: unknown skyline code " + std::to_string(int(skyline)));
 }
 
+const char* lens_name(Lens l) {
+  switch (l) {
+    case Lens::kPinhole: return "pinhole";
+    case Lens::kWide: return "wide";
+    case Lens::kFisheye: return "fisheye";
+  }
+  return "unknown";
+}
+
+CameraModel simulated_camera(cv::Size size, double hfov_deg, Lens lens) {
+  if (lens == Lens::kFisheye) return CameraModel::fisheye_from_hfov(size, hfov_deg);
+  CameraModel cam = CameraModel::from_hfov(size, hfov_deg);
+  if (lens == Lens::kWide) cam.dist = {-0.3, 0.1, 0, 0, 0};
+  return cam;
+}
+
 const char* surface_name(Surface s) {
   switch (s) {
     case Surface::kLand: return "land";
@@ -612,7 +628,7 @@ std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOpti
   const fs::path root(out_dir);
   fs::create_directories(root / "images");
   fs::create_directories(root / "masks" / "sky");
-  const CameraModel cam = CameraModel::from_hfov(o.size, o.hfov_deg);
+  const CameraModel cam = simulated_camera(o.size, o.hfov_deg, o.lens);
   const Bars bars = o.letterbox ? letterbox_bars(o.size, o.seed) : Bars{};
   const CameraModel frame_cam = o.letterbox ? padded_camera(cam, bars) : cam;
   frame_cam.write_camera_info((root / "camera.yaml").string());
@@ -799,7 +815,7 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
   const fs::path root(out_dir);
   fs::create_directories(root / "images");
   fs::create_directories(root / "masks" / "sky");
-  const CameraModel cam = CameraModel::from_hfov(so.size, so.hfov_deg);
+  const CameraModel cam = simulated_camera(so.size, so.hfov_deg, so.lens);
   cam.write_camera_info((root / "camera.yaml").string());
   std::vector<cv::Point2d> ne;
   std::vector<FlightImu> imu;
