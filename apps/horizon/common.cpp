@@ -36,6 +36,8 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
       "Camera height above the sea or ground at the horizon, m: the attitude corrects the horizon's dip");
   app->add_option("--refraction", a.refraction_k, "Refraction coefficient k of the dip correction")
       ->capture_default_str();
+  app->add_flag("--no-rectify", a.no_rectify,
+                "With lens distortion, detect on the raw frame (not on the frame remapped to a pinhole)");
   app->add_flag("--quiet,-q", a.quiet, "No progress on stderr");
 }
 
@@ -67,6 +69,7 @@ PipelineOptions make_pipeline_options(const CommonArgs& a) {
   o.detector.sky_polarity = a.sky_polarity;
   o.altitude_m = a.altitude_m;
   o.refraction_k = a.refraction_k;
+  o.rectify = !a.no_rectify;
   o.hfov_deg = a.hfov_deg;
   o.attitude_model = a.attitude_model;
   if (!a.camera_file.empty()) {

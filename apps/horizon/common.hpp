@@ -26,6 +26,7 @@ struct CommonArgs {
   std::optional<SkyPolarity> sky_polarity;  // unset: the preset's own
   std::optional<double> altitude_m;         // the dip correction's height; unset: none
   double refraction_k = kStandardRefraction;
+  bool no_rectify = false;  // PipelineOptions::rectify = false
 };
 
 // An option whose value is one of the library's names for an enum (method_name, filter_name, ...):

@@ -47,6 +47,19 @@ struct CascadeParams {
   void validate() const;
 };
 
+// Beyond the paper: an exposure gain for dark frames. The segmentation's thresholds (1), (2) and
+// the edge refinement's contrast are in grey levels, so an underexposed frame (dusk, night, a
+// fixed exposure) shrinks every difference and merges the sky with the ground. A frame whose
+// grey level at the `percentile` lies under `dark_level` is scaled so that it reaches `target`,
+// as a camera's automatic gain would. dark_level = 0: never (the paper).
+struct ExposureParams {
+  double dark_level = 0.0;   // grey levels
+  double target = 200.0;     // grey levels
+  double percentile = 0.99;  // of the frame's grey levels
+  double max_gain = 8.0;
+  void validate() const;
+};
+
 // Beyond the paper: the sky component absorbs its bright, smooth neighbours (sky_grow.hpp).
 struct SkyGrowParams {
   bool enabled = false;
@@ -112,6 +125,7 @@ struct ConfidenceParams {
 };
 
 struct GhldParams {
+  ExposureParams exposure;  // beyond the paper
   SegmentParams segment;
   CascadeParams cascade;
   SkyGrowParams grow;  // beyond the paper

@@ -49,6 +49,7 @@ struct SceneParams {
   double noise_sigma = 2.0;       // sensor noise, grey levels (8-bit)
   double brightness = 1.0;        // global exposure factor (low light < 1)
   bool overcast = false;          // grey sky without blue
+  bool dusk = false;              // the sun just set: an orange-to-blue sky over a ground in twilight
   int supersample = 2;            // rays per pixel side (anti-aliasing)
   Skyline skyline = Skyline::kNone;
   // A linear motion blur of this length in pixels over the exposure, its direction drawn from

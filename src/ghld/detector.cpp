@@ -38,6 +38,28 @@ void reset_detection(Detection& det) {
   det.sky_darker = false;
 }
 
+// ExposureParams: the grey image scaled up when it is dark (the histogram's percentile).
+void normalise_exposure(cv::Mat& gray, const ExposureParams& p) {
+  if (p.dark_level <= 0 || gray.empty()) return;
+  int hist[256] = {0};
+  for (int y = 0; y < gray.rows; y += 2) {
+    const uint8_t* g = gray.ptr<uint8_t>(y);
+    for (int x = 0; x < gray.cols; x += 2) ++hist[g[x]];
+  }
+  int64_t n = 0;
+  for (int v : hist) n += v;
+  const double want = p.percentile * double(n);
+  int level = 255;
+  int64_t acc = 0;
+  for (int v = 0; v < 256; ++v)
+    if ((acc += hist[v]) >= want) {
+      level = v;
+      break;
+    }
+  if (level >= p.dark_level) return;
+  gray.convertTo(gray, -1, std::min(p.max_gain, p.target / std::max(level, 1)));  // saturating
+}
+
 void no_horizon(Detection& det, Reason code, const std::string& why) {
   det.reason_code = code;
   det.reason = why;
@@ -67,10 +89,19 @@ GhldParams GhldParams::tuned() {
   // refinement at input resolution (docs/results.md compares the processing sizes).
   p.process_max_side = 160;
   p.sky_polarity = SkyPolarity::kAuto;  // beyond the paper: see GhldParams::sky_polarity
+  p.exposure.dark_level = 100;          // beyond the paper: see ExposureParams
   return p;
 }
 
+void ExposureParams::validate() const {
+  if (!(dark_level >= 0 && dark_level <= 255)) throw Error("GHLD exposure: dark_level must be in [0, 255]");
+  if (!(target > 0 && target <= 255)) throw Error("GHLD exposure: target must be in (0, 255]");
+  if (!(percentile > 0 && percentile <= 1)) throw Error("GHLD exposure: percentile must be in (0, 1]");
+  if (!(max_gain >= 1 && max_gain <= 64)) throw Error("GHLD exposure: max_gain must be in [1, 64]");
+}
+
 void GhldParams::validate() const {
+  exposure.validate();
   segment.validate();
   cascade.validate();
   grow.validate();
@@ -204,6 +235,7 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
     return;
   }
   cv::cvtColor(bgr8, gray, cv::COLOR_BGR2GRAY);
+  normalise_exposure(gray, params.exposure);
   const cv::Mat& work = to_processing_size(gray, params.process_max_side, small, resize_scratch);
   const ProcessingScale scale(bgr8.size(), work.size());
   if (!find_sky(bgr8, work, scale, det)) return;

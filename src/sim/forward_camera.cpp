@@ -143,14 +143,18 @@ Rgb ground_colour(double n, double e, uint64_t seed) {
 // at the horizon and blue at the zenith.
 struct SceneColours {
   Rgb zenith, horizon, cloud;
-  double beta;  // Koschmieder extinction 3.912 / visibility (1/m), 0 without haze
+  double beta;          // Koschmieder extinction 3.912 / visibility (1/m), 0 without haze
+  double ground_light;  // the ground's illumination relative to daylight
 };
 
+// Dusk: the sun below the horizon lights the sky's lower part orange, its upper part a deep
+// blue, clouds from below, and leaves the ground in a twilight a tenth of the day's.
 SceneColours scene_colours(const SceneParams& sc) {
+  const double beta = sc.visibility_m > 0 ? 3.912 / sc.visibility_m : 0.0;
+  if (sc.dusk) return {Rgb{0.30, 0.16, 0.10}, Rgb{0.30, 0.52, 0.80}, Rgb{0.32, 0.36, 0.55}, beta, 0.12};
   return {sc.overcast ? Rgb{0.70, 0.70, 0.70} : Rgb{0.92, 0.66, 0.42},
           sc.overcast ? Rgb{0.84, 0.84, 0.84} : Rgb{0.97, 0.91, 0.86},
-          sc.overcast ? Rgb{0.86, 0.86, 0.86} : Rgb{0.96, 0.96, 0.96},
-          sc.visibility_m > 0 ? 3.912 / sc.visibility_m : 0.0};
+          sc.overcast ? Rgb{0.86, 0.86, 0.86} : Rgb{0.96, 0.96, 0.96}, beta, 1.0};
 }
 
 // The clutter ring's distance, metres.
@@ -277,6 +281,7 @@ Rgb ray_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const 
     g = mix(Rgb{0.17, 0.13, 0.05}, sky_colour(s.reflected, ne, sc, k), fresnel);
   } else {
     g = ground_colour(n, e, sc.seed);
+    g = {g.b * k.ground_light, g.g * k.ground_light, g.r * k.ground_light};
   }
   return mix(k.horizon, g, std::exp(-k.beta * t));
 }
