@@ -34,6 +34,7 @@ add_library(horizon
   src/image/processing.cpp
   src/image/active_area.cpp
   src/refine/edge_refine.cpp
+  src/refine/haze_horizon.cpp
   src/ghld/segment.cpp
   src/ghld/cascade.cpp
   src/ghld/sky_grow.cpp

@@ -38,6 +38,9 @@ DARK_SETS = [
     ("thermal_sea", 107, ["--thermal", "--surface", "sea"]),
     ("thermal_no_horizon", 108, ["--thermal", "--no-horizon"]),
 ]
+# Not fitted on: thick haze (`--visibility 1200`, `3000`). With it the fit's weights change
+# sign between the dev flights (the flight-disjoint check loses passing dev lines), so a hazy
+# line keeps the low confidence of its wide transition.
 # Not fitted on: skylines (trees, buildings, hills). Their lines are the clutter's top, right in
 # roll and biased in pitch by the clutter's height, so whether one "passes" against the true
 # horizon says how tall the clutter is, which nothing in one frame measures.

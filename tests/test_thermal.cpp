@@ -1,6 +1,7 @@
 // Thermal infrared and the sky's polarity; the Earth's curvature and the horizon's dip.
 #include "horizon/attitude.hpp"
 #include "horizon/detector.hpp"
+#include "horizon/ghld.hpp"
 #include "horizon/image.hpp"
 #include "horizon/sim.hpp"
 #include "test_util.hpp"
@@ -132,4 +133,65 @@ TEST(Dip, TheRendererSeesTheHorizonTheDipLow) {
   EXPECT_EQ(fr.sky_mask.at<uint8_t>(int(std::floor(row_px - 1.0)), col), 255);
   EXPECT_EQ(fr.sky_mask.at<uint8_t>(int(std::ceil(row_px + 1.0)), col), 0);
   EXPECT_NEAR(-fr.horizon.c / fr.horizon.b - (-fr.horizon.a / fr.horizon.b) * -cam.cx, row_px, 0.5);
+}
+
+namespace {
+// Mean |offset| of the detected line from the true one at the frame's centre column, pixels,
+// over views of a scene; misses count as `miss_px`.
+double mean_offset_px(ghld::GhldParams params, SceneParams sc, int views, double miss_px) {
+  const CameraModel cam = test::test_camera();
+  params.min_confidence = 0;
+  ghld::GhldDetector det(params);
+  double sum = 0;
+  for (int i = 0; i < views; ++i) {
+    sc.seed = 60 + uint64_t(i);
+    const Attitude truth{-20.0 + 8.0 * i, -4.0 + 1.5 * i};
+    const RenderedFrame fr = render_forward(cam, truth, 20.0 * i, {0, 0}, sc);
+    const Detection d = det.detect(fr.bgr);
+    const cv::Point2d c(cam.cx, cam.cy);
+    sum +=
+        (d.has_horizon || d.candidate) ? std::fabs(d.line.signed_distance(c) - fr.horizon.signed_distance(c)) : miss_px;
+  }
+  return sum / views;
+}
+}  // namespace
+
+// In thick haze the edge lies where the ground's contrast returns, tens of pixels below the
+// horizon; the Koschmieder fit of the haze's profile moves the line up to the horizon.
+TEST(Haze, TheHazeProfileMovesTheLineUpToTheHorizon) {
+  SceneParams haze;
+  haze.visibility_m = 1200;
+  ghld::GhldParams without = ghld::GhldParams::tuned();
+  without.haze.enabled = false;
+  const double before = mean_offset_px(without, haze, 8, 100),
+               after = mean_offset_px(ghld::GhldParams::tuned(), haze, 8, 100);
+  EXPECT_LT(after, 0.6 * before) << "mean offset " << before << " px without the haze fit, " << after << " with it";
+  // Clear air: a sharp edge stays where it is.
+  SceneParams clear = test::clean_scene();
+  EXPECT_LT(mean_offset_px(ghld::GhldParams::tuned(), clear, 6, 100), 1.0);
+}
+
+// An underexposed frame: every grey-level difference shrinks and the sky merges with the ground,
+// unless the frame is scaled up first (ExposureParams).
+TEST(Exposure, DarkFramesAreScaledBeforeSegmentation) {
+  const CameraModel cam = test::test_camera();
+  ghld::GhldParams fixed = ghld::GhldParams::tuned();
+  fixed.exposure.dark_level = 0;
+  ghld::GhldDetector gained(ghld::GhldParams::tuned()), plain(fixed);
+  int found_gained = 0, found_plain = 0;
+  for (int i = 0; i < 8; ++i) {
+    SceneParams sc;
+    sc.brightness = 0.2;
+    sc.noise_sigma = 2;
+    sc.seed = 80 + uint64_t(i);
+    const Attitude truth{-30.0 + 8.0 * i, -5.0 + 1.5 * i};
+    const cv::Mat img = render_forward(cam, truth, 0, {0, 0}, sc).bgr;
+    const auto right = [&](const Detection& d) {
+      return d.has_horizon && roll_error_deg(attitude_from_line(d.line, cam).roll_deg, truth.roll_deg) < 1.0;
+    };
+    found_gained += right(gained.detect(img));
+    found_plain += right(plain.detect(img));
+  }
+  EXPECT_GE(found_gained, 7);
+  EXPECT_LT(found_plain, found_gained);
 }

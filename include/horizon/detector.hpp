@@ -119,5 +119,18 @@ struct EdgeRefineParams {
   void validate() const;  // throws horizon::Error
 };
 
+// Beyond the papers: the horizon inside aerial haze, from the shape of the haze (Koschmieder's
+// law along the line's normal; src/refine/haze_horizon.hpp). Applied where the edge's transition
+// is wider than a few pixels.
+struct HazeHorizonParams {
+  bool enabled = false;
+  double sky_fraction = 0.10;        // profile length into the sky, × the image height
+  double ground_fraction = 0.35;     // and into the ground
+  double max_shift_fraction = 0.12;  // the horizon is searched this far (× height) toward the sky
+  double min_kappa_px = 4.0;         // thinner haze: the edge is the horizon
+  double min_r2 = 0.97;              // the model must explain the profile this well
+  void validate() const;             // throws horizon::Error
+};
+
 }  // namespace refine
 }  // namespace horizon

@@ -131,6 +131,7 @@ struct GhldParams {
   SkyGrowParams grow;  // beyond the paper
   LineParams line;
   refine::EdgeRefineParams edges;  // beyond the paper
+  refine::HazeHorizonParams haze;  // beyond the paper
   ConfidenceParams confidence;     // beyond the paper
   int process_max_side = 480;      // IV-A: frames were downsampled to 480×300 for real time
   // Beyond the paper: which side is the sky. The paper's cascade keeps the brighter side

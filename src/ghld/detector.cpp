@@ -10,6 +10,7 @@
 #include "ghld/sky_grow.hpp"
 #include "image/processing.hpp"
 #include "refine/edge_refine.hpp"
+#include "refine/haze_horizon.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -20,6 +21,10 @@
 namespace horizon::ghld {
 
 namespace {
+
+// Transitions wider than this fraction of the height are looked at for haze
+// (refine/haze_horizon.hpp): 15 px at 480 × 300; sharper edges are left as they are.
+constexpr double kHazeTransitionFraction = 0.05;
 
 // Everything but the buffers back to "no horizon".
 void reset_detection(Detection& det) {
@@ -75,6 +80,7 @@ GhldParams GhldParams::tuned() {
   p.cascade.score_over_survivors = true;  // beyond the paper: see cascade.hpp
   p.grow.enabled = true;                  // beyond the paper: see sky_grow.hpp
   p.edges.enabled = true;                 // beyond the paper: see edge_refine.hpp
+  p.haze.enabled = true;                  // beyond the paper: see refine/haze_horizon.hpp
   p.cascade.thin_sky_fraction = 0.02;     // beyond the paper: see CascadeParams
   // Beyond the paper: the calibrated confidence (ConfidenceParams), fitted by
   // scripts/calibrate_confidence.py; the features' order is that of the comment there.
@@ -106,6 +112,7 @@ void GhldParams::validate() const {
   cascade.validate();
   grow.validate();
   edges.validate();
+  haze.validate();
   line.validate();
   confidence.validate();
   if (sky_polarity != SkyPolarity::kAuto && sky_polarity != SkyPolarity::kBright && sky_polarity != SkyPolarity::kDark)
@@ -129,6 +136,7 @@ struct GhldDetector::Impl {
   cv::Mat negative;  // the processing image's negative: the sky taken as the darker side
   LineResult line;
   refine::EdgeRefineResult edge;
+  refine::HazeHorizonWorkspace haze_ws;
   cv::Mat gray, small;
   DownscaleScratch resize_scratch;
   std::vector<cv::Point2d> boundary_in;
@@ -162,7 +170,7 @@ const cv::Mat& GhldDetector::Impl::choose_polarity(const cv::Mat& bgr8, const cv
   cascade_filter(seg, work, params.cascade, cascade_ws, cascade);
   cascade_dark.found = false;
   if (pol == SkyPolarity::kBright) return work;
-  cv::subtract(cv::Scalar(255), work, negative);
+  cv::bitwise_not(work, negative);  // 255 − g for 8 bits, without a temporary
   cascade_filter(seg, negative, params.cascade, cascade_ws_dark, cascade_dark);
   // kAuto: the sky lies above the ground in a camera that is not upside down. In a grey frame the
   // dark candidate is the sky when it lies above the bright one's centroid, or is the only one;
@@ -215,6 +223,9 @@ double GhldDetector::Impl::place_line(const cv::Mat& bgr8, const ProcessingScale
     if (edge.found) {
       det.line = edge.line;
       det.boundary_px = edge.points;
+      // A wide transition: the edge may lie in the haze below the horizon.
+      if (!det.sky_darker && edge.transition_px > kHazeTransitionFraction * bgr8.rows)
+        refine::place_in_haze(gray, det.line, params.haze, haze_ws);
     }
     // No edge with contrast under the line: nothing in the image marks a horizon there.
     sharpness = edge.found ? refine::sharpness_factor(edge, params.edges, bgr8.size()) : 0.0;

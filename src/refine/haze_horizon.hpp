@@ -1,0 +1,42 @@
+// Beyond the papers: the horizon inside aerial haze, from the shape of the haze.
+//
+// Koschmieder's law: ground at range t is seen as L_h + (G − L_h)·exp(−β·t), L_h the horizon's
+// (air-light) luminance. From a height h, the ground s pixels below the horizon (focal length f)
+// lies at t ≈ h·f / s, so the grey level along the horizon's normal is
+//     I(s) = a + b·exp(−κ / s)   (s > 0, ground),   κ = β·h·f (pixels),
+// and continues into the sky as a + c·(−s) (the sky's own gradient). In thick haze the ground's
+// contrast only returns tens of pixels below the horizon, so an edge found where the profile
+// leaves the sky level lies that far too low. Here the mean profile across the line (every
+// column of the line averaged, so the fields' texture averages out) is fitted by this model over
+// a grid of horizon offsets s0 and scales κ, with a, b, c by least squares, and the line moves
+// to the best s0. The move is kept only where the model explains the profile and the haze is
+// real (κ above a few pixels); a sharp edge fits κ ≈ 0 and stays where it is.
+#pragma once
+
+#include "horizon/detector.hpp"
+#include "horizon/types.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace horizon::refine {
+
+struct HazeHorizonResult {
+  bool moved = false;
+  double shift_px = 0;  // toward the sky
+  double kappa_px = 0;
+  double r2 = 0;
+};
+
+struct HazeHorizonWorkspace {  // reused across frames
+  std::vector<double> sum, count, profile, exp_k;
+  std::vector<double> prefix;  // running sums of the sky side's terms, 5 per sample
+};
+
+// `gray8`: the input frame's grey image; `line`: the horizon found (sky positive). Returns the
+// fit; `line` is moved toward the sky when the result says so.
+HazeHorizonResult place_in_haze(const cv::Mat& gray8, Line& line, const HazeHorizonParams& params,
+                                HazeHorizonWorkspace& ws);
+
+}  // namespace horizon::refine
