@@ -93,6 +93,9 @@ std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
       // evidence has another distribution, so the raw product is given and every line reported.
       p.confidence.calibrated = false;
       p.min_confidence = 0.0;
+      // Retinex has already stretched the frame's lightness; a gain on its output amplifies its
+      // halos and noise.
+      p.exposure.dark_level = 0.0;
     }
     d = std::make_unique<ghld::GhldDetector>(p);
   }
