@@ -31,8 +31,12 @@ int run_demo(const DemoArgs& a) {
   const cv::Size size(480, 300);
   const CameraModel cam = CameraModel::from_hfov(size, a.common.hfov_deg);
   cam.write_camera_info((fs::path(a.out_dir) / "camera.yaml").string());
+  SceneParams scene;
   PipelineOptions po = make_pipeline_options(a.common);
   po.camera = cam;
+  // The flight's height, as a vehicle's telemetry gives it: the dip of the round Earth's horizon
+  // is corrected (--altitude overrides it).
+  if (!po.altitude_m) po.altitude_m = scene.altitude_m;
   Pipeline pipe(po);
 
   FlightOptions fo;
@@ -49,7 +53,6 @@ int run_demo(const DemoArgs& a) {
   cv::VideoWriter vw(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fo.fps, size);
   Progress progress(a.common.quiet, "demo");
 
-  SceneParams scene;
   std::vector<AttitudeSample> samples;
   std::vector<double> ms;
   int detected = 0;
