@@ -228,15 +228,25 @@ double earth_range_m(const cv::Vec3d& d, const SceneParams& sc) {
   return (2.0 * R * h + h * h) / (b + std::sqrt(disc));  // the smaller root, without cancellation
 }
 
+// The cloud layer 1500 m up along the ray d: its cover (0–1, before any fading) and the range
+// to it, metres; cover 0 where the ray is too low to meet it.
+struct CloudHit {
+  double cover = 0, range_m = 0;
+};
+CloudHit cloud_along(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc) {
+  if (!(sc.cloud_cover > 0 && -d[2] > 0.015)) return {};
+  const double t = 1500.0 / -d[2];
+  const double cn = fbm((ne.x + t * d[0]) / 900.0, (ne.y + t * d[1]) / 900.0, sc.seed + 51, 5);
+  return {std::clamp((cn - (1.0 - sc.cloud_cover)) * 6.0, 0.0, 1.0), t};
+}
+
 // Sky: gradient with elevation, clouds on a layer 1500 m up.
 Rgb sky_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const SceneColours& k) {
   const double elev = std::asin(std::clamp(-d[2], -1.0, 1.0));
   Rgb c = mix(k.horizon, k.zenith, std::pow(std::max(0.0, elev) / (kPi / 2), 0.55));
-  if (sc.cloud_cover > 0 && -d[2] > 0.015) {
-    const double t = 1500.0 / -d[2];
-    const double cn = fbm((ne.x + t * d[0]) / 900.0, (ne.y + t * d[1]) / 900.0, sc.seed + 51, 5);
-    double a = std::clamp((cn - (1.0 - sc.cloud_cover)) * 6.0, 0.0, 1.0);
-    a *= std::exp(-k.beta * 0.2 * t);  // far clouds fade into the haze
+  const CloudHit cloud = cloud_along(d, ne, sc);
+  if (cloud.cover > 0) {
+    const double a = cloud.cover * std::exp(-k.beta * 0.2 * cloud.range_m);  // far clouds fade into the haze
     c = mix(c, k.cloud, a * 0.85);
   }
   return c;
@@ -298,10 +308,9 @@ double sky_radiance(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc) {
   const double el_deg = std::asin(std::clamp(-d[2], 0.0, 1.0)) * kDegPerRad;
   const double eps = 0.35 + 0.58 * std::exp(-el_deg / 8.0);
   double L = eps;  // the air's emission along the path
-  if (sc.cloud_cover > 0 && -d[2] > 0.015) {
-    const double t = 1500.0 / -d[2];
-    const double cn = fbm((ne.x + t * d[0]) / 900.0, (ne.y + t * d[1]) / 900.0, sc.seed + 51, 5);
-    const double a = std::clamp((cn - (1.0 - sc.cloud_cover)) * 6.0, 0.0, 1.0) * std::exp(-2e-5 * t);
+  const CloudHit cloud = cloud_along(d, ne, sc);
+  if (cloud.cover > 0) {
+    const double a = cloud.cover * std::exp(-2e-5 * cloud.range_m);
     L += a * 0.85 * (radiance(kAirK - 9.0) - L);
   }
   return L;
