@@ -42,7 +42,7 @@ add_library(horizon
   src/ghld/lsd.cpp
   src/ghld/confidence.cpp
   src/ghld/detector.cpp
-  src/hsv/dehaze.cpp
+  src/image/dehaze.cpp
   src/hsv/segment.cpp
   src/hsv/edges.cpp
   src/hsv/detector.cpp

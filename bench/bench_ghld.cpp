@@ -16,10 +16,10 @@
 #include "horizon/polar.hpp"
 #include "horizon/sim.hpp"
 #include "horizon/tracker.hpp"
-#include "hsv/dehaze.hpp"
 #include "hsv/edges.hpp"
 #include "hsv/segment.hpp"
 #include "image/active_area.hpp"
+#include "image/dehaze.hpp"
 #include "image/processing.hpp"
 #include "refine/edge_refine.hpp"
 
@@ -37,10 +37,11 @@
 using namespace horizon;
 
 namespace {
-cv::Mat frame(cv::Size size) {
+cv::Mat frame(cv::Size size, double visibility_m = SceneParams{}.visibility_m) {
   const CameraModel cam = CameraModel::from_hfov(size, 73.3);
   SceneParams sc;
   sc.supersample = 1;
+  sc.visibility_m = visibility_m;
   return render_forward(cam, {12, 3}, 40, {0, 0}, sc).bgr;
 }
 const cv::Size kSizes[] = {{240, 150}, {480, 300}, {480, 480}, {1920, 1200}};
@@ -61,12 +62,13 @@ cv::Mat dev_frame(cv::Size size) {
   return out;
 }
 
-enum class Input { rendered, dev };
+// `haze`: the rendered view in thick haze (visibility 1200 m), which takes GHLD's dehazed pass.
+enum class Input { rendered, dev, haze };
 
 // The benchmark frame at size s: rendered, or the dev frame resized (empty when ../shared is
 // absent: the benchmark then reports an error instead of a time).
 cv::Mat input_frame(Input input, cv::Size s, benchmark::State& st) {
-  cv::Mat f = input == Input::dev ? dev_frame(s) : frame(s);
+  cv::Mat f = input == Input::dev ? dev_frame(s) : frame(s, input == Input::haze ? 1200.0 : SceneParams{}.visibility_m);
   if (f.empty()) st.SkipWithError("../shared/data/horizon-uav-dev is absent");
   return f;
 }
@@ -156,7 +158,8 @@ void BM_Detect(benchmark::State& st, Path path, Input input) {
     det.detect_into(f, nullptr, out);
     benchmark::DoNotOptimize(out.line);
   }
-  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height));
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) +
+              (out.evidence.haze_placed ? " placed in haze" : ""));
 }
 
 // The default pipeline's stages one by one, on the rendered or the dev frame at the benchmark
@@ -364,6 +367,7 @@ BENCHMARK_CAPTURE(BM_SegmentSpeedup, rendered, Input::rendered)->DenseRange(0, 2
 BENCHMARK_CAPTURE(BM_SegmentSpeedup, dev, Input::dev)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default, Path::fine, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_dev, Path::fine, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, default_haze, Path::fine, Input::haze)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, full_resolution, Path::full_resolution, Input::rendered)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);

@@ -4,7 +4,7 @@
     scripts/calibrate_confidence.py [--build build] [--dev DIR] [--out out/calibration] [--frames N]
                                     [--reuse-renders]
 
-Renders the training views with `horizon simulate` (seeds 101-105, none of them used by
+Renders the training views with `horizon simulate` (seeds 101-111, none of them used by
 scripts/stress_table.sh), runs `horizon eval` on them and on the dev set, and fits a logistic
 model of "the line passes" (angle error < 5 deg, |drho| < 5 % of H) on the evidence of every line,
 reported or candidate. Prints:
@@ -38,9 +38,13 @@ DARK_SETS = [
     ("thermal_sea", 107, ["--thermal", "--surface", "sea"]),
     ("thermal_no_horizon", 108, ["--thermal", "--no-horizon"]),
 ]
-# Not fitted on: thick haze (`--visibility 1200`, `3000`). With it the fit's weights change
-# sign between the dev flights (the flight-disjoint check loses passing dev lines), so a hazy
-# line keeps the low confidence of its wide transition.
+# The hazy views (seeds 109-111): the lines the haze's shape placed (evidence "haze_placed") get a
+# model of their own (ConfidenceParams::haze), fitted on every such line, the dev set's too.
+HAZE_SETS = [
+    ("haze_1200", 109, ["--visibility", "1200"]),
+    ("haze_2500", 110, ["--visibility", "2500"]),
+    ("haze_no_horizon", 111, ["--visibility", "1200", "--no-horizon"]),
+]
 # Not fitted on: skylines (trees, buildings, hills). Their lines are the clutter's top, right in
 # roll and biased in pitch by the clutter's height, so whether one "passes" against the true
 # horizon says how tall the clutter is, which nothing in one frame measures.
@@ -49,13 +53,21 @@ L2 = 1.0
 THRESHOLDS = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
 
 
+class Features(list):
+    """The model's inputs, and which model takes them: `haze` for a line placed in haze (a dark
+    sky's lines are told by their sky_darker feature)."""
+    haze = False
+
+
 def features(e):
     """The model's inputs, as confidence_features() in src/ghld/confidence.cpp computes them."""
     lg = lambda f: math.log(min(max(f, 0.01), 1.0))
     sf = e["sky_fraction"]
-    return [lg(e["sky_score"]), lg(e["support"]), lg(e["smoothness"]), lg(e["sharpness"]),
+    x = Features([lg(e["sky_score"]), lg(e["support"]), lg(e["smoothness"]), lg(e["sharpness"]),
             lg(2.0 * min(sf, 1.0 - sf)), math.log(min(max(e["residual"], 1e-3), 1.0)), lg(e["span"]),
-            1.0 if e["sky_darker"] else 0.0, 1.0 if e["thin_sky"] else 0.0, 1.0 if e["against_prior"] else 0.0]
+            1.0 if e["sky_darker"] else 0.0, 1.0 if e["thin_sky"] else 0.0, 1.0 if e["against_prior"] else 0.0])
+    x.haze = bool(e.get("haze_placed")) and not e["sky_darker"]
+    return x
 
 
 FITTED = 8  # the first 8 features are fitted; thin_sky is held at 0 and against_prior fixed
@@ -68,14 +80,19 @@ def sigmoid(z):
 
 
 DARK_MODEL = None  # (bias, weights) of the lines of a dark sky, once fitted
+HAZE_MODEL = None  # and of the lines placed in haze
 
 
-def predict(bias, weights, x, dark=None):
+def predict(bias, weights, x, dark=None, haze=None):
     """The probability under (bias, weights), or under `dark` (default DARK_MODEL) for a line of a
-    dark sky, as confidence_from_evidence() does."""
+    dark sky, or `haze` (default HAZE_MODEL) for a line placed in haze, as
+    confidence_from_evidence() does."""
     dark = dark if dark is not None else DARK_MODEL
+    haze = haze if haze is not None else HAZE_MODEL
     if x[SKY_DARKER] and dark:
         bias, weights = dark
+    elif getattr(x, "haze", False) and haze:
+        bias, weights = haze
     return sigmoid(bias + sum(w * v for w, v in zip(weights, x)))
 
 
@@ -193,24 +210,31 @@ def main():
     dev = evaluate(horizon, a.dev, os.path.join(a.out, "dev"))
     model = dev.get("confidence_model")
     sets.append(("dev", lines_of(dev)))
-    for name, seed, opts in TRAIN_SETS + DARK_SETS:
+    for name, seed, opts in TRAIN_SETS + DARK_SETS + HAZE_SETS:
         d = os.path.join(a.out, name)
         if not (a.reuse_renders and os.path.exists(os.path.join(d, "truth.csv"))):
             run([horizon, "simulate", d, "--frames", str(a.frames), "--seed", str(seed)] + opts)
         j = evaluate(horizon, d, os.path.join(d, "eval"), os.path.join(d, "camera.yaml"))
         sets.append((name, lines_of(j, os.path.join(d, "truth.csv"))))
 
-    samples = [(x, y) for _, lines in sets for _, x, y, _ in lines if not x[SKY_DARKER]]
+    samples = [(x, y) for _, lines in sets for _, x, y, _ in lines if not x[SKY_DARKER] and not x.haze]
     bias, weights = fit(samples)
     dark_samples = [(x, y) for _, lines in sets for _, x, y, _ in lines if x[SKY_DARKER]]
     dark_bias, dark_weights = fit(dark_samples, DARK_FITTED)
-    print("Fitted on the dev set and every training view (the dark model on lines of a dark sky):\n")
+    haze_samples = [(x, y) for _, lines in sets for _, x, y, _ in lines if x.haze]
+    haze_bias, haze_weights = fit(haze_samples)
+    print("Fitted on the dev set and every training view (the dark model on lines of a dark sky, the "
+          "haze model on lines placed in haze):\n")
     print(f"  p.confidence.calibrated = true;\n  p.confidence.bias = {bias:.4f};")
     print("  p.confidence.weights = {" + ", ".join(f"{w:.4f}" for w in weights) + "};")
     print(f"  p.confidence.dark = ConfidenceModel{{{dark_bias:.4f}, {{" +
-          ", ".join(f"{w:.4f}" for w in dark_weights) + "}};\n")
-    global DARK_MODEL
+          ", ".join(f"{w:.4f}" for w in dark_weights) + "}};")
+    print(f"  p.confidence.haze = ConfidenceModel{{{haze_bias:.4f}, {{" +
+          ", ".join(f"{w:.4f}" for w in haze_weights) + "}};\n")
+    print(f"  ({len(samples)} daylight lines, {len(dark_samples)} of a dark sky, {len(haze_samples)} placed in haze)\n")
+    global DARK_MODEL, HAZE_MODEL
     DARK_MODEL = (dark_bias, dark_weights)
+    HAZE_MODEL = (haze_bias, haze_weights)
     table(sets, bias, weights)
 
     print("\nReliability of the fitted model (fraction of lines that pass, by confidence):\n")
@@ -219,7 +243,7 @@ def main():
         reliability(name, lines, bias, weights)
 
     dev_lines = sets[0][1]
-    renders = [(x, y) for _, lines in sets[1:] for _, x, y, _ in lines if not x[SKY_DARKER]]
+    renders = [(x, y) for _, lines in sets[1:] for _, x, y, _ in lines if not x[SKY_DARKER] and not x.haze]
     for train, test in (({"a", "b", "c"}, {"d", "da", "e"}), ({"d", "da", "e"}, {"a", "b", "c"})):
         tr = [(x, y) for f, x, y, _ in dev_lines if flight(f) in train] + renders
         b, w = fit(tr)
@@ -230,7 +254,8 @@ def main():
 
     if model and model.get("calibrated"):
         built_dark = (model["dark"]["bias"], model["dark"]["weights"]) if "dark" in model else ()
-        worst = max((abs(predict(model["bias"], model["weights"], x, built_dark) - c)
+        built_haze = (model["haze"]["bias"], model["haze"]["weights"]) if "haze" in model else ()
+        worst = max((abs(predict(model["bias"], model["weights"], x, built_dark, built_haze) - c)
                      for _, lines in sets for _, x, _, c in lines), default=0.0)
         print(f"\nThe build's model against this script's features: max |Δp| = {worst:.2e}")
 

@@ -1,5 +1,5 @@
 // Retinex + dark-channel dehazing (seed 001, 2.1) on rendered scenes.
-#include "hsv/dehaze.hpp"
+#include "image/dehaze.hpp"
 #include "test_util.hpp"
 
 #include <opencv2/imgproc.hpp>

@@ -171,6 +171,48 @@ TEST(Haze, TheHazeProfileMovesTheLineUpToTheHorizon) {
   EXPECT_LT(mean_offset_px(ghld::GhldParams::tuned(), clear, 6, 100), 1.0);
 }
 
+// Thick haze: the sky component is found on the dehazed frame and the line placed by the haze's
+// profile, and the haze model's confidence lets it be reported. Clear frames never take that
+// pass, so their lines stay as they were.
+TEST(Haze, ThickHazeIsReportedThroughTheDehazedPass) {
+  const CameraModel cam = test::test_camera();
+  ghld::GhldParams off = ghld::GhldParams::tuned();
+  off.auto_dehaze = false;
+  ghld::GhldDetector with(ghld::GhldParams::tuned()), without(off);
+  auto right = [&](const Detection& d, const RenderedFrame& fr, double roll_deg) {
+    const cv::Point2d c(cam.cx, cam.cy);
+    return d.has_horizon && roll_error_deg(attitude_from_line(d.line, cam).roll_deg, roll_deg) < 2.0 &&
+           std::fabs(d.line.signed_distance(c) - fr.horizon.signed_distance(c)) < 0.05 * cam.size.height;
+  };
+  int right_with = 0, wrong_with = 0, right_without = 0, placed = 0;
+  for (int i = 0; i < 10; ++i) {
+    SceneParams sc;
+    sc.visibility_m = 1200;
+    sc.seed = 300 + uint64_t(i);
+    const Attitude truth{-30.0 + 6.0 * i, -4.0 + 1.0 * i};
+    const RenderedFrame fr = render_forward(cam, truth, 36.0 * i, {0, 0}, sc);
+    const Detection d = with.detect(fr.bgr);
+    right_with += right(d, fr, truth.roll_deg);
+    wrong_with += d.has_horizon && !right(d, fr, truth.roll_deg);
+    placed += d.evidence.haze_placed;
+    right_without += right(without.detect(fr.bgr), fr, truth.roll_deg);
+  }
+  EXPECT_GE(right_with, 7) << placed << " placed in haze";
+  EXPECT_LE(wrong_with, 1);
+  EXPECT_GE(placed, 7);
+  EXPECT_LT(right_without, right_with) << right_without << " right without the dehazed pass";
+  for (int i = 0; i < 4; ++i) {
+    SceneParams clear = test::clean_scene();
+    clear.seed = 320 + uint64_t(i);
+    const cv::Mat img = render_forward(cam, {-20.0 + 12.0 * i, 3.0 - 2.0 * i}, 0, {0, 0}, clear).bgr;
+    const Detection a = with.detect(img), b = without.detect(img);
+    EXPECT_FALSE(a.evidence.haze_placed);
+    EXPECT_EQ(a.has_horizon, b.has_horizon);
+    EXPECT_DOUBLE_EQ(a.line.c, b.line.c);
+    EXPECT_DOUBLE_EQ(a.confidence, b.confidence);
+  }
+}
+
 // An underexposed frame: every grey-level difference shrinks and the sky merges with the ground,
 // unless the frame is scaled up first (ExposureParams).
 TEST(Exposure, DarkFramesAreScaledBeforeSegmentation) {

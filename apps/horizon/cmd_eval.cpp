@@ -102,6 +102,7 @@ nlohmann::json summary_json(const EvalArgs& a, const EvalSummary& s) {
         (a.common.preset == Preset::kPaper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned()).confidence;
     j["confidence_model"] = {{"calibrated", m.calibrated}, {"bias", m.bias}, {"weights", m.weights}};
     if (m.dark) j["confidence_model"]["dark"] = {{"bias", m.dark->bias}, {"weights", m.dark->weights}};
+    if (m.haze) j["confidence_model"]["haze"] = {{"bias", m.haze->bias}, {"weights", m.haze->weights}};
   }
   j["summary"] = {{"frames", s.frames},
                   {"pass_rate", num(s.pass_rate)},
@@ -168,7 +169,8 @@ nlohmann::json evidence_json(const LineEvidence& e) {
           {"span", e.span},
           {"thin_sky", e.thin_sky},
           {"sky_darker", e.sky_darker},
-          {"against_prior", e.against_prior}};
+          {"against_prior", e.against_prior},
+          {"haze_placed", e.haze_placed}};
 }
 
 nlohmann::json per_frame_json(const std::vector<FrameEval>& frames) {

@@ -18,7 +18,9 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
   app->add_option(
       "--process-max-side", a.process_max_side,
       "Downscale frames whose longer side exceeds this before detection (0 = preset, -1 = full resolution)");
-  app->add_flag("--dehaze", a.dehaze, "Run the Retinex + dark-channel dehazing front end before the method");
+  app->add_flag("--dehaze", a.dehaze,
+                "Run the Retinex + dark-channel dehazing front end before the method on every frame "
+                "(ghld default: only hazy frames take a dehazed pass, by itself)");
   app->add_option("--min-confidence", a.min_confidence,
                   "Report a horizon only when its confidence reaches this (0-1); weaker lines are candidates. "
                   "Default: the preset's (0.3 for ghld default; 0 for the paper preset, hsv and --dehaze)");

@@ -45,7 +45,10 @@ struct DetectorOptions {
   // Frames whose longer side exceeds this are downscaled before detection (the paper works at
   // 480×300 and 240×150). 0 = the preset's own choice; < 0 = full resolution.
   int process_max_side = 0;
-  bool dehaze = false;  // run the Retinex + dark-channel front end (seed 001, 2.1) first
+  // Run the Retinex + dark-channel front end (seed 001, 2.1) before the method on every frame.
+  // GHLD's default preset needs no such switch: a hazy frame takes a dehazed pass by itself
+  // (GhldParams::auto_dehaze).
+  bool dehaze = false;
   // has_horizon only for a line whose confidence reaches this; a line under it is kept as a
   // candidate (Detection in types.hpp). In [0, 1], 0 keeping every line; < 0 (the default) the
   // preset's own: 0.3 for GHLD's default preset, whose confidence is calibrated
@@ -74,7 +77,8 @@ class Detector {
   }
   // The same into a caller's Detection, reusing its vectors and its sky_mask buffer (OpenCV's
   // output convention: a sky_mask header the caller kept is overwritten by the next frame).
-  // GHLD then allocates nothing per frame at a steady frame size.
+  // GHLD then allocates nothing per frame at a steady frame size, except on a hazy frame that
+  // takes the dehazed pass (GhldParams::auto_dehaze), whose front end allocates its output.
   void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out);
   virtual std::string name() const = 0;
 

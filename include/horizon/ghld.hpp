@@ -111,6 +111,9 @@ struct LineParams {
 //   A line whose sky was taken as the darker side (a thermal camera) has its own model,
 //   `dark`, fitted on thermal views: a cold sky's radiance ramp makes its smoothness and
 //   sharpness mean something else than in daylight.
+//   A line placed by the haze's shape (LineEvidence::haze_placed) has its own model, `haze`,
+//   fitted on hazy views: its sharpness is the fit's (the 1σ of the horizon's place, not the
+//   width of an edge), and thick haze leaves every other feature weaker than in clear air.
 inline constexpr size_t kConfidenceFeatures = 10;
 struct ConfidenceModel {
   double bias = 0.0;
@@ -121,6 +124,7 @@ struct ConfidenceParams {
   double bias = 0.0;
   std::array<double, kConfidenceFeatures> weights{};
   std::optional<ConfidenceModel> dark;  // unset: the lines of a dark sky use bias and weights too
+  std::optional<ConfidenceModel> haze;  // unset: the lines placed in haze use bias and weights too
   void validate() const;
 };
 
@@ -132,8 +136,13 @@ struct GhldParams {
   LineParams line;
   refine::EdgeRefineParams edges;  // beyond the paper
   refine::HazeHorizonParams haze;  // beyond the paper
-  ConfidenceParams confidence;     // beyond the paper
-  int process_max_side = 480;      // IV-A: frames were downsampled to 480×300 for real time
+  // Beyond the paper: a frame whose line shows a wide transition under a bright sky, or a colour
+  // frame without a sky, is run again behind seed 001's dehazing front end (2.1), and that
+  // pass's line is placed by `haze` in the input's own grey levels; the more confident line of
+  // the two passes is kept. Clear frames never pay for it.
+  bool auto_dehaze = false;
+  ConfidenceParams confidence;  // beyond the paper
+  int process_max_side = 480;   // IV-A: frames were downsampled to 480×300 for real time
   // Beyond the paper: which side is the sky. The paper's cascade keeps the brighter side
   // (kBright). kAuto runs the cascade for both sides over the same segmentation (it is symmetric
   // in the grey levels). A colour frame comes from a daylight camera and keeps the bright sky; in

@@ -53,6 +53,7 @@ struct LineEvidence {
   bool thin_sky = false;       // the sky was found by the cascade's thin-sky pass
   bool sky_darker = false;     // the sky was taken as the darker side (Detection::sky_darker)
   bool against_prior = false;  // the line disagrees with the prior it was given
+  bool haze_placed = false;    // placed by the haze's shape (GHLD: refine/haze_horizon.hpp)
 };
 
 // What a detector returns for one frame. It knows nothing of cameras or time.

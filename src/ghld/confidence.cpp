@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
 
 namespace horizon::ghld {
 
@@ -10,10 +11,12 @@ void ConfidenceParams::validate() const {
   if (!std::isfinite(bias)) throw Error("GHLD confidence: the bias must be finite");
   for (double w : weights)
     if (!std::isfinite(w)) throw Error("GHLD confidence: every weight must be finite");
-  if (dark) {
-    if (!std::isfinite(dark->bias)) throw Error("GHLD confidence: the dark-sky bias must be finite");
-    for (double w : dark->weights)
-      if (!std::isfinite(w)) throw Error("GHLD confidence: every dark-sky weight must be finite");
+  for (const auto* m : {&dark, &haze}) {
+    if (!*m) continue;
+    const char* which = m == &dark ? "dark-sky" : "haze";
+    if (!std::isfinite((*m)->bias)) throw Error(std::string("GHLD confidence: the ") + which + " bias must be finite");
+    for (double w : (*m)->weights)
+      if (!std::isfinite(w)) throw Error(std::string("GHLD confidence: every ") + which + " weight must be finite");
   }
 }
 
@@ -109,9 +112,9 @@ double confidence_from_evidence(const LineEvidence& ev, const ConfidenceParams& 
     return std::clamp(ev.against_prior ? 0.5 * raw : raw, 0.0, 1.0);
   }
   const auto f = confidence_features(ev);
-  const bool dark = ev.sky_darker && p.dark;
-  double z = dark ? p.dark->bias : p.bias;
-  const auto& w = dark ? p.dark->weights : p.weights;
+  const ConfidenceModel* own = ev.sky_darker && p.dark ? &*p.dark : ev.haze_placed && p.haze ? &*p.haze : nullptr;
+  double z = own ? own->bias : p.bias;
+  const auto& w = own ? own->weights : p.weights;
   for (size_t i = 0; i < f.size(); ++i) z += w[i] * f[i];
   return 1.0 / (1.0 + std::exp(-std::clamp(z, -40.0, 40.0)));
 }

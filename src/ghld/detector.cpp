@@ -8,6 +8,7 @@
 #include "ghld/line_extract.hpp"
 #include "ghld/segment.hpp"
 #include "ghld/sky_grow.hpp"
+#include "image/dehaze.hpp"
 #include "image/processing.hpp"
 #include "refine/edge_refine.hpp"
 #include "refine/haze_horizon.hpp"
@@ -81,6 +82,7 @@ GhldParams GhldParams::tuned() {
   p.grow.enabled = true;                  // beyond the paper: see sky_grow.hpp
   p.edges.enabled = true;                 // beyond the paper: see edge_refine.hpp
   p.haze.enabled = true;                  // beyond the paper: see refine/haze_horizon.hpp
+  p.auto_dehaze = true;                   // beyond the paper: see GhldParams::auto_dehaze
   p.cascade.thin_sky_fraction = 0.02;     // beyond the paper: see CascadeParams
   // Beyond the paper: the calibrated confidence (ConfidenceParams), fitted by
   // scripts/calibrate_confidence.py; the features' order is that of the comment there.
@@ -90,6 +92,8 @@ GhldParams GhldParams::tuned() {
   p.confidence.weights = {-0.0123, 1.5467, 0.0116, 1.9112, 0.4108, -1.5563, 0.5027, 0.0000, 0.0000, -0.6931};
   p.confidence.dark =
       ConfidenceModel{-1.2877, {0.3862, 2.3531, -0.0198, -0.1650, 1.4016, -0.6652, 2.9802, 0.0000, 0.0000, -0.6931}};
+  p.confidence.haze =
+      ConfidenceModel{4.9598, {-0.1183, 3.2758, 0.9152, 0.0785, 0.8263, 0.1457, 1.1619, 0.0000, 0.0000, -0.6931}};
   // Coarse to fine: segment at 160 px and place the line on the input frame's own edges. The
   // segmentation only has to find the sky component; the line's accuracy comes from the edge
   // refinement at input resolution (docs/results.md compares the processing sizes).
@@ -140,8 +144,18 @@ struct GhldDetector::Impl {
   cv::Mat gray, small;
   DownscaleScratch resize_scratch;
   std::vector<cv::Point2d> boundary_in;
+  bool dehazed_pass = false;  // the pass runs on the dehazed frame (GhldParams::auto_dehaze)
+  bool hazy = false;          // the pass's line had a wide transition under a bright sky
+  bool haze_placed = false;   // and the haze's shape placed it
+  double haze_sigma_px = 0;   // the 1σ of that place
+  cv::Mat haze_gray;          // the grey image the haze fit reads: the input's, never the dehazed
+  cv::Mat gray_input;         // the input's grey image while the dehazed pass runs
+  hsv::DehazeWorkspace dehaze_ws;
+  Detection dehazed_det;  // the dehazed pass's result
 
   void detect(const cv::Mat& bgr8, const Line* prior, Detection& det);
+  void run_pass(const cv::Mat& bgr8, const Line* prior, Detection& det);
+  void dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* prior, Detection& det);
   bool find_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, Detection& det);
   const cv::Mat& choose_polarity(const cv::Mat& bgr8, const cv::Mat& work, Detection& det);
   double place_line(const cv::Mat& bgr8, const ProcessingScale& scale, Detection& det);
@@ -223,12 +237,21 @@ double GhldDetector::Impl::place_line(const cv::Mat& bgr8, const ProcessingScale
     if (edge.found) {
       det.line = edge.line;
       det.boundary_px = edge.points;
-      // A wide transition: the edge may lie in the haze below the horizon.
-      if (!det.sky_darker && edge.transition_px > kHazeTransitionFraction * bgr8.rows)
-        refine::place_in_haze(gray, det.line, params.haze, haze_ws);
     }
-    // No edge with contrast under the line: nothing in the image marks a horizon there.
+    // A wide transition: the edge may lie in the haze below the horizon. On the dehazed frame
+    // the haze's shape places the line whether or not an edge was found, either way.
+    hazy = !det.sky_darker && edge.found && edge.transition_px > kHazeTransitionFraction * bgr8.rows;
+    if (hazy || (dehazed_pass && !det.sky_darker)) {
+      const auto fit = refine::place_in_haze(haze_gray, det.line, params.haze, haze_ws, dehazed_pass);
+      haze_placed = fit.moved;
+      haze_sigma_px = fit.sigma_px;
+    }
+    // No edge with contrast under the line: nothing in the image marks a horizon there. For the
+    // haze model, a line placed in haze is as sharp as its place is certain: 2σ taken as the
+    // transition's width (the other confidences keep the edge's).
     sharpness = edge.found ? refine::sharpness_factor(edge, params.edges, bgr8.size()) : 0.0;
+    if (haze_placed && params.confidence.calibrated && params.confidence.haze)
+      sharpness = std::clamp(1.0 - 2.0 * haze_sigma_px / (params.edges.width_tolerance * bgr8.rows), 0.0, 1.0);
   }
   if (det.boundary_px.empty())
     for (auto& p : line.inliers) det.boundary_px.push_back(scale.to_input(p));
@@ -247,6 +270,37 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
   }
   cv::cvtColor(bgr8, gray, cv::COLOR_BGR2GRAY);
   normalise_exposure(gray, params.exposure);
+  haze_gray = gray;
+  run_pass(bgr8, prior, det);
+  dehazed_pass_if_hazy(bgr8, prior, det);
+}
+
+// Haze (GhldParams::auto_dehaze): where the line's transition is wide, or a colour frame shows no
+// sky at all, the stages run again on the dehazed frame, and the haze's shape in the input's own
+// grey levels places that pass's line. The more confident of the two lines is kept. The dark
+// channel prior needs colour, so a grey frame without a sky is left as it is.
+void GhldDetector::Impl::dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* prior, Detection& det) {
+  if (!params.auto_dehaze) return;
+  if (!(hazy || (!det.has_horizon && !is_grey_frame(bgr8)))) return;
+  std::swap(gray, gray_input);
+  const cv::Mat dehazed = hsv::dehaze(bgr8, hsv::DehazeParams{}, dehaze_ws);
+  cv::cvtColor(dehazed, gray, cv::COLOR_BGR2GRAY);
+  haze_gray = gray_input;
+  reset_detection(dehazed_det);
+  dehazed_pass = true;
+  run_pass(dehazed, prior, dehazed_det);
+  dehazed_pass = false;
+  std::swap(gray, gray_input);
+  // Only the haze model was fitted on this pass's evidence, so only a line the haze placed can
+  // be scored against the first pass's.
+  if (dehazed_det.has_horizon && dehazed_det.evidence.haze_placed &&
+      (!det.has_horizon || dehazed_det.confidence > det.confidence))
+    std::swap(det, dehazed_det);
+}
+
+// One pass of the stages over `bgr8` (the grey image in `gray`).
+void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detection& det) {
+  hazy = haze_placed = false;
   const cv::Mat& work = to_processing_size(gray, params.process_max_side, small, resize_scratch);
   const ProcessingScale scale(bgr8.size(), work.size());
   if (!find_sky(bgr8, work, scale, det)) return;
@@ -278,6 +332,7 @@ void GhldDetector::Impl::score_line(const cv::Mat& work, cv::Size input, double 
   ev.thin_sky = cascade.thin_sky;
   ev.sky_darker = det.sky_darker;
   ev.against_prior = prior && prior->valid() && !agrees_with_prior(det.line, *prior, input);
+  ev.haze_placed = haze_placed;
   measure_line_geometry(det.line, det.boundary_px, input, ev);
   det.confidence = confidence_from_evidence(ev, params.confidence);
 }

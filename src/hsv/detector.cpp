@@ -1,8 +1,8 @@
 #include "horizon/hsv.hpp"
 
-#include "hsv/dehaze.hpp"
 #include "hsv/edges.hpp"
 #include "hsv/segment.hpp"
+#include "image/dehaze.hpp"
 #include "refine/edge_refine.hpp"
 
 #include "geometry/line_fit.hpp"

@@ -96,6 +96,7 @@ std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
       // Retinex has already stretched the frame's lightness; a gain on its output amplifies its
       // halos and noise.
       p.exposure.dark_level = 0.0;
+      p.auto_dehaze = false;  // every frame is dehazed already
     }
     d = std::make_unique<ghld::GhldDetector>(p);
   }

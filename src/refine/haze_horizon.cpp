@@ -101,9 +101,24 @@ double fit_sse(const std::vector<double>& prof, int i, const std::vector<double>
   return std::max(sse, 0.0);
 }
 
+// The 1σ of the horizon's place, in samples: half the run of offsets around the best whose SSE
+// (minimised over κ) stays within one residual variance of the best's (Δχ² = 1), the variance
+// SSE / (n − 5) for the five parameters (s0, κ, a, b, c).
+double place_sigma(const std::vector<double>& sse_at, double best_sse, double n) {
+  const double limit = best_sse + best_sse / std::max(1.0, n - 5.0);
+  size_t lo = sse_at.size(), hi = 0;
+  for (size_t i = 0; i < sse_at.size(); ++i)
+    if (sse_at[i] <= limit) {
+      lo = std::min(lo, i);
+      hi = std::max(hi, i);
+    }
+  return lo > hi ? 0.0 : 0.5 * double(hi - lo + 1);
+}
+
 }  // namespace
 
-HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonParams& p, HazeHorizonWorkspace& ws) {
+HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonParams& p, HazeHorizonWorkspace& ws,
+                                bool both_ways) {
   HazeHorizonResult out;
   if (!p.enabled || g.empty() || !line.valid()) return out;
   // At most ~120 samples across the profile, whatever the frame's size.
@@ -129,18 +144,23 @@ HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonP
   sky_prefix(ws.profile, ws.prefix);
   Fit best;
   const int max_shift = int(p.max_shift_fraction * g.rows / step);
+  const int max_down = both_ways ? max_shift : 2;
   ws.exp_k.resize(ws.profile.size() + size_t(max_shift) + 4);
+  ws.sse_at.assign(size_t(max_shift + max_down + 1), 1e300);  // the best over κ, per s0
   for (double kappa = 0.25; kappa <= 0.6 * n_ground; kappa *= 1.3) {
     ws.exp_k[0] = 0.0;
     for (size_t j = 1; j < ws.exp_k.size(); ++j) ws.exp_k[j] = std::exp(-kappa / double(j));
-    for (int s0 = -max_shift; s0 <= 2; ++s0) {
+    for (int s0 = -max_shift; s0 <= max_down; ++s0) {
       const double sse = fit_sse(ws.profile, n_sky + s0, ws.exp_k, ws.prefix, yy);
+      double& at = ws.sse_at[size_t(s0 + max_shift)];
+      at = std::min(at, sse);
       if (sse < best.sse) best = {sse, double(s0), kappa};
     }
   }
+  out.sigma_px = place_sigma(ws.sse_at, best.sse, n) * step;
   out.kappa_px = best.kappa * step;
   out.r2 = 1.0 - best.sse / sst;
-  if (out.kappa_px < p.min_kappa_px || out.r2 < p.min_r2 || best.s0 >= 0) return out;
+  if (out.kappa_px < p.min_kappa_px || out.r2 < p.min_r2 || (both_ways ? best.s0 == 0 : best.s0 >= 0)) return out;
   out.moved = true;
   out.shift_px = -best.s0 * step;
   line.c -= out.shift_px;  // toward the sky: the points p + shift·n are the new line

@@ -27,16 +27,17 @@ struct HazeHorizonResult {
   double shift_px = 0;  // toward the sky
   double kappa_px = 0;
   double r2 = 0;
+  double sigma_px = 0;  // 1σ of the horizon's place along the normal (Δχ² = 1 over the offsets)
 };
 
 struct HazeHorizonWorkspace {  // reused across frames
-  std::vector<double> sum, count, profile, exp_k;
+  std::vector<double> sum, count, profile, exp_k, sse_at;
   std::vector<double> prefix;  // running sums of the sky side's terms, 5 per sample
 };
 
 // `gray8`: the input frame's grey image; `line`: the horizon found (sky positive). Returns the
 // fit; `line` is moved toward the sky when the result says so.
 HazeHorizonResult place_in_haze(const cv::Mat& gray8, Line& line, const HazeHorizonParams& params,
-                                HazeHorizonWorkspace& ws);
+                                HazeHorizonWorkspace& ws, bool both_ways = false);
 
 }  // namespace horizon::refine

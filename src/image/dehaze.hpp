@@ -1,4 +1,5 @@
-// Retinex + dark-channel dehazing (Section 2.1 of seed 001), a front end for any method.
+// Retinex + dark-channel dehazing (Section 2.1 of seed 001), a front end for any method: the
+// HSV method's DehazedDetector (horizon/hsv.hpp) and GHLD's dehazed pass (GhldParams::auto_dehaze).
 //
 //   I = R·L (Retinex), in the log domain log R = log I − log L, with the illumination
 //       L = G_σ * I (a Gaussian of the input, per channel);

@@ -1,4 +1,4 @@
-#include "hsv/dehaze.hpp"
+#include "image/dehaze.hpp"
 
 #include "horizon/types.hpp"
 
