@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(horizon VERSION 0.1.0 LANGUAGES CXX)
+project(horizon VERSION 0.2.0 DESCRIPTION "Roll and pitch from the horizon line of a forward camera"
+        HOMEPAGE_URL "https://github.com/horizon-attitude/horizon" LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -8,14 +9,23 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Every library is position-independent, so that it links into shared objects (the Python
+# module, a user's plugin) as well as executables.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
-option(HORIZON_BUILD_TESTS "Build the unit tests" ON)
-option(HORIZON_BUILD_BENCH "Build the Google Benchmark suite" ON)
+# Tests and benchmarks only when Horizon is the top-level project, not under add_subdirectory.
+option(HORIZON_BUILD_TESTS "Build the unit tests and the examples" ${PROJECT_IS_TOP_LEVEL})
+option(HORIZON_BUILD_BENCH "Build the Google Benchmark suite" ${PROJECT_IS_TOP_LEVEL})
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# ERFA (the IAU's SOFA routines) has no CMake or pkg-config file: checked here, linked by name
+# so that the exported targets ask for -lerfa rather than this machine's path.
 find_library(ERFA_LIBRARY erfa REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-deprecated-enum-enum-conversion)
@@ -26,6 +36,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-deprecated-enum-enu
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs videoio)
 add_library(horizon
   src/common/error.cpp
+  src/common/version.cpp
   src/geometry/line.cpp
   src/geometry/line_fit.cpp
   src/geometry/camera.cpp
@@ -56,10 +67,14 @@ add_library(horizon
   src/polar/stokes.cpp
   src/polar/heading.cpp
 )
+# The version header, generated from the project's version.
+configure_file(include/horizon/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/horizon/version.hpp @ONLY)
 target_include_directories(horizon
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(horizon PUBLIC opencv_core opencv_imgproc opencv_calib3d PRIVATE yaml-cpp ${ERFA_LIBRARY})
+target_link_libraries(horizon PUBLIC opencv_core opencv_imgproc opencv_calib3d PRIVATE yaml-cpp erfa)
 
 # Tooling: frame sources and writers (imgcodecs, videoio), the renderer, dataset evaluation.
 add_library(horizon_io
@@ -86,8 +101,17 @@ add_library(horizon_eval
 target_include_directories(horizon_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(horizon_eval PUBLIC horizon PRIVATE horizon_io opencv_imgcodecs)
 
-# The Python module (python/): the pipeline and the tracker over numpy images. The libraries it
-# links are built position-independent for it.
+# The names a user links: horizon::horizon (the core), horizon::io (frame sources, writers),
+# horizon::sim (the renderer), horizon::eval (datasets and metrics); the same inside this tree.
+set_target_properties(horizon_io PROPERTIES EXPORT_NAME io)
+set_target_properties(horizon_sim PROPERTIES EXPORT_NAME sim)
+set_target_properties(horizon_eval PROPERTIES EXPORT_NAME eval)
+add_library(horizon::horizon ALIAS horizon)
+add_library(horizon::io ALIAS horizon_io)
+add_library(horizon::sim ALIAS horizon_sim)
+add_library(horizon::eval ALIAS horizon_eval)
+
+# The Python module (python/): the pipeline and the tracker over numpy images.
 option(HORIZON_BUILD_PYTHON "Build the Python module when pybind11 is installed" ON)
 if(HORIZON_BUILD_PYTHON)
   # Debian's interpreter, for which apt installs numpy and pytest, unless one is given.
@@ -98,12 +122,16 @@ if(HORIZON_BUILD_PYTHON)
   find_package(pybind11 CONFIG QUIET)
 endif()
 if(HORIZON_BUILD_PYTHON AND pybind11_FOUND AND Python3_FOUND)
-  set_target_properties(horizon PROPERTIES POSITION_INDEPENDENT_CODE ON)
   pybind11_add_module(horizon_python python/horizon_module.cpp)
   set_target_properties(horizon_python PROPERTIES OUTPUT_NAME horizon
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_link_libraries(horizon_python PRIVATE horizon)
   set(HORIZON_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
+  # Debian's own place for modules of a prefix: /usr/lib/python3/dist-packages for the .deb,
+  # /usr/local/lib/python3/dist-packages for `cmake --install` (both on Debian's sys.path).
+  set(HORIZON_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+      "Where cmake --install puts the Python module, relative to the prefix")
+  install(TARGETS horizon_python LIBRARY DESTINATION ${HORIZON_PYTHON_INSTALL_DIR} COMPONENT python)
 endif()
 
 # The command-line tool: one file per subcommand.
@@ -121,6 +149,44 @@ add_executable(horizon_cli
 set_target_properties(horizon_cli PROPERTIES OUTPUT_NAME horizon)
 target_link_libraries(horizon_cli PRIVATE horizon horizon_io horizon_sim horizon_eval CLI11::CLI11 nlohmann_json::nlohmann_json
                       Threads::Threads)
+
+# Installation: the libraries with their exported targets (horizonConfig.cmake, its version
+# file, horizonTargets.cmake), the headers, the CLI and a pkg-config file. The libraries are
+# static, so their private dependencies (yaml-cpp, ERFA, threads) travel with the targets as
+# link-only entries, and horizonConfig.cmake finds them again.
+install(TARGETS horizon horizon_io horizon_sim horizon_eval EXPORT horizonTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS horizon_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/horizon DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/horizon/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/horizon)
+set(HORIZON_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/horizon)
+install(EXPORT horizonTargets NAMESPACE horizon:: DESTINATION ${HORIZON_CMAKE_DIR})
+configure_package_config_file(cmake/horizonConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/horizonConfig.cmake
+                              INSTALL_DESTINATION ${HORIZON_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/horizonConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/horizonConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/horizonConfigVersion.cmake
+        DESTINATION ${HORIZON_CMAKE_DIR})
+# The .pc file finds the prefix from its own place, so that it holds for `cmake --install
+# --prefix` and for the .deb alike.
+file(RELATIVE_PATH HORIZON_PC_TO_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+configure_file(cmake/horizon.pc.in ${CMAKE_CURRENT_BINARY_DIR}/horizon.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/horizon.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+install(FILES LICENSE CHANGELOG.md README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# `cpack -G DEB` in the build folder: one package with the libraries, headers, CLI and module.
+set(CPACK_PACKAGE_NAME horizon)
+set(CPACK_PACKAGE_VENDOR "Horizon developers")
+set(CPACK_PACKAGE_CONTACT "Horizon developers <horizon@localhost>")
+set(CPACK_RESOURCE_FILE_LICENSE ${CMAKE_CURRENT_SOURCE_DIR}/LICENSE)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+# What the CLI runs on and what the headers and static libraries need to be linked.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libopencv-dev (>= 4.5), libyaml-cpp-dev, liberfa-dev")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+include(CPack)
 
 if(HORIZON_BUILD_TESTS)
   enable_testing()

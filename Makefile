@@ -16,8 +16,10 @@ configure: setup
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-# The main job on its built-in default: render a flight, detect, compare with the truth.
-demo: build
+# The main job on its built-in default: render a flight, detect, compare with the truth. Only
+# the CLI is built; `make test` and `make bench` build the tests and the benchmarks.
+demo: configure
+	cmake --build $(BUILD) --target horizon_cli -j $(JOBS)
 	./$(BUILD)/horizon demo
 
 # Layout (.clang-format) and function size / cognitive complexity (.clang-tidy) of the sources.

@@ -4,6 +4,7 @@
 #include "horizon/error.hpp"
 #include "horizon/pipeline.hpp"
 #include "horizon/tracker.hpp"
+#include "horizon/version.hpp"
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -77,6 +78,7 @@ py::dict result_dict(const horizon::FrameResult& r) {
 
 PYBIND11_MODULE(horizon, m) {
   m.doc() = "Roll and pitch from the horizon line of a forward-looking camera.";
+  m.attr("__version__") = HORIZON_VERSION;
   py::register_exception<horizon::Error>(m, "Error", PyExc_ValueError);
 
   py::class_<horizon::Pipeline>(m, "Pipeline", "One frame from pixels to roll and pitch. One instance per thread.")

@@ -4,7 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <poll.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -277,4 +280,64 @@ TEST(Cli, FilteredSequenceAddsRawAndGatedColumns) {
     }
   }
   EXPECT_GT(no_horizon, 0);
+}
+
+// Exit statuses as the README documents them, --version, and no silent CSV for an unknown
+// output extension.
+TEST(Cli, ExitStatusesVersionAndOutputFormats) {
+  test::TempDir d("status");
+  const Result v = run("--version", d.path);
+  EXPECT_EQ(v.status, 0);
+  EXPECT_EQ(v.out.rfind("horizon ", 0), 0u) << v.out;
+  EXPECT_NE(v.out.find('.'), std::string::npos) << v.out;
+  EXPECT_EQ(run("--help", d.path).status, 0);
+  EXPECT_EQ(run("detect --no-such-option x.png", d.path).status, 2);
+  EXPECT_EQ(run("detect", d.path).status, 2);                       // no input
+  EXPECT_EQ(run("detect x.png --threads", d.path).status, 2);       // a missing value
+  EXPECT_EQ(run("detect x.png --method magic", d.path).status, 2);  // not a choice
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 1", d.path).status, 0);
+  const std::string img = (d.path / "sim" / "images" / "frame_000000.png").string();
+  for (const char* ext : {".json", ".txt", ".cvs"}) {
+    const auto out = d.path / (std::string("rows") + ext);
+    const Result r = run("detect " + img + " --out " + out.string(), d.path);
+    EXPECT_EQ(r.status, 2) << ext;
+    EXPECT_NE(r.err.find("unknown output format"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << "nothing is written under an unknown format";
+  }
+  const auto upper = d.path / "ROWS.CSV";
+  EXPECT_EQ(run("detect " + img + " --out " + upper.string(), d.path).status, 0);
+  EXPECT_TRUE(std::filesystem::exists(upper));
+}
+
+// Rows on a pipe arrive as they are written, not when the process ends: the batch is held open
+// by a FIFO named like an image (its decoding waits for a writer), and the first frame's row
+// must reach the pipe meanwhile.
+TEST(Cli, RowsOnAPipeArriveAsTheyAreWritten) {
+  test::TempDir d("pipe");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 1", d.path).status, 0);
+  const auto fifo = d.path / "held.png";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const std::string cmd = std::string(HORIZON_CLI) + " detect " +
+                          (d.path / "sim" / "images" / "frame_000000.png").string() + " " + fifo.string() +
+                          " --threads 1 -q --out - 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string got;
+  pollfd pfd{fileno(p), POLLIN, 0};
+  // The header and the first row, within 10 s (the FIFO keeps the process from ending).
+  while (std::count(got.begin(), got.end(), '\n') < 2 && poll(&pfd, 1, 10000) > 0) {
+    char buf[4096];
+    const ssize_t k = read(pfd.fd, buf, sizeof buf);
+    if (k <= 0) break;
+    got.append(buf, size_t(k));
+  }
+  const std::string before_release = got;
+  { std::ofstream release(fifo); }  // a writer opens and closes the FIFO: its decoding fails, the batch ends
+  char rest[4096];
+  while (std::fgets(rest, sizeof rest, p)) got += rest;
+  pclose(p);
+  const auto rows = parse_csv(before_release);
+  ASSERT_GE(rows.size(), 2u) << "the first row did not arrive while the batch was open; all output: " << got;
+  EXPECT_EQ(rows[1][2], "1");
+  EXPECT_EQ(parse_csv(got).size(), 3u) << "the held frame gets its own row once the FIFO is released";
 }

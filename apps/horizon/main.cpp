@@ -2,12 +2,14 @@
 #include "commands.hpp"
 
 #include "horizon/types.hpp"
+#include "horizon/version.hpp"
 
 #include <cstdio>
 #include <map>
 
 int main(int argc, char** argv) {
   CLI::App app{"horizon: roll and pitch from the horizon line of a forward-looking camera"};
+  app.set_version_flag("--version", std::string("horizon ") + HORIZON_VERSION);
   app.require_subcommand(1);
   std::map<CLI::App*, horizon::cli::Runner> runners;
   auto add = [&](horizon::cli::Runner r) { runners[app.get_subcommands({}).back()] = std::move(r); };
@@ -19,9 +21,11 @@ int main(int argc, char** argv) {
   add(horizon::cli::add_compare(app));
   add(horizon::cli::add_heading(app));
   add(horizon::cli::add_sun(app));
+  // Exit status: 0 done, 1 some frames or inputs could not be read (each reported), 2 a bad
+  // command line, option value or camera file, 3 an unexpected error. --help and --version: 0.
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) { return app.exit(e); }
+  } catch (const CLI::ParseError& e) { return app.exit(e) == 0 ? 0 : 2; }
   try {
     for (auto* sub : app.get_subcommands()) return runners.at(sub)();
   } catch (const horizon::Error& e) {

@@ -18,7 +18,9 @@ const std::vector<std::string>& contract_columns();
 
 class RowWriter {
  public:
-  // path: *.csv, *.jsonl or "-" (CSV on stdout). Throws horizon::Error when it cannot write.
+  // path: *.csv, *.jsonl (any case) or "-" (CSV on stdout, flushed row by row so that a pipe
+  // gets each row as it is written). Throws horizon::Error for another extension or when it
+  // cannot write.
   RowWriter(const std::string& path, std::vector<std::string> columns);
   ~RowWriter();
   void write(const std::vector<std::string>& values);  // one value per column; "" = empty/null
@@ -29,6 +31,7 @@ class RowWriter {
   std::ofstream file_;
   std::ostream* out_ = nullptr;
   bool jsonl_ = false;
+  bool flush_rows_ = false;
 };
 
 // The contract's values for one frame (empty fields where they do not apply).

@@ -1,6 +1,7 @@
 #include "horizon/writer.hpp"
 #include "horizon/frame_source.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -50,11 +51,23 @@ std::vector<std::string> contract_values(const Frame& f, const FrameResult* r) {
   return v;
 }
 
+namespace {
+bool ends_with_nocase(const std::string& s, const std::string& suffix) {
+  if (s.size() < suffix.size()) return false;
+  for (size_t i = 0; i < suffix.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i]) return false;
+  return true;
+}
+}  // namespace
+
 RowWriter::RowWriter(const std::string& path, std::vector<std::string> columns) : columns_(std::move(columns)) {
   if (path == "-") {
     out_ = &std::cout;
+    flush_rows_ = true;
   } else {
-    jsonl_ = path.size() > 6 && path.substr(path.size() - 6) == ".jsonl";
+    jsonl_ = ends_with_nocase(path, ".jsonl");
+    if (!jsonl_ && !ends_with_nocase(path, ".csv"))
+      throw Error(path + ": unknown output format (expected FILE.csv, FILE.jsonl, or - for CSV on stdout)");
     file_.open(path);
     if (!file_) throw Error(path + ": cannot write the output file");
     out_ = &file_;
@@ -62,6 +75,7 @@ RowWriter::RowWriter(const std::string& path, std::vector<std::string> columns) 
   if (!jsonl_) {
     for (size_t i = 0; i < columns_.size(); ++i) *out_ << (i ? "," : "") << columns_[i];
     *out_ << '\n';
+    if (flush_rows_) out_->flush();
   }
 }
 
@@ -122,6 +136,7 @@ void RowWriter::write(const std::vector<std::string>& values) {
     for (size_t i = 0; i < values.size(); ++i) *out_ << (i ? "," : "") << csv_escape(values[i]);
     *out_ << '\n';
   }
+  if (flush_rows_) out_->flush();
 }
 
 }  // namespace horizon
