@@ -5,6 +5,7 @@ PKGS=(cmake g++ make pkg-config
       libopencv-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev liberfa-dev
       libgtest-dev libgmock-dev libbenchmark-dev
       pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
+      gstreamer1.0-plugins-base ffmpeg  # live-input tests: videotestsrc, a loopback UDP sender
       clang-format clang-tidy)  # CI's style and function-size checks
 missing=()
 for p in "${PKGS[@]}"; do

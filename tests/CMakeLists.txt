@@ -24,6 +24,7 @@ set(HORIZON_TESTS
   test_active_area
   test_confidence
   test_thermal
+  test_live
 )
 foreach(t ${HORIZON_TESTS})
   add_executable(${t} ${t}.cpp)
@@ -35,3 +36,4 @@ foreach(t ${HORIZON_TESTS})
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60)
 endforeach()
 add_dependencies(test_cli horizon_cli)
+add_dependencies(test_live horizon_cli)

@@ -202,10 +202,12 @@ TEST(Cli, ParallelDetectWritesTheSameRowsInFrameOrder) {
   EXPECT_NE(two.err.find("horizon detect: 10 frames in "), std::string::npos) << two.err;
   EXPECT_NE(two.err.find("2 workers)"), std::string::npos) << two.err;
   EXPECT_EQ(one.err.find("frames in "), std::string::npos) << "no timing unless asked";
-  auto strip_ms = [](const std::string& text) {  // the ms column differs run to run
+  auto strip_ms = [](const std::string& text) {  // the ms and latency_ms columns differ run to run
     auto rows = parse_csv(text);
-    for (auto& r : rows)
+    for (auto& r : rows) {
       if (r.size() > 10) r[10] = "";
+      if (!r.empty()) r.back() = "";  // latency_ms, the last column
+    }
     return rows;
   };
   const auto a = strip_ms(one.out), b = strip_ms(two.out);

@@ -31,6 +31,7 @@ struct DetectArgs {
   Filter filter = Filter::kNone;
   int threads = 0;  // 0 = every core
   bool timing = false;
+  bool realtime = false;  // the newest frame of a live input, frames dropped when behind
   std::string imu_file, telemetry_file;
   KalmanParams kalman;
   CommonArgs common;
@@ -64,6 +65,13 @@ std::vector<std::string> tail_values(const Frame& f, const FrameResult* r, const
     v.push_back(format_number(r->detection.confidence, 3));
   }
   v.push_back(r ? format_number(r->dip_deg, 4) : "");  // the dip correction applied to the attitude
+  // From the frame's capture (its decoding) to this row, written right after.
+  const bool captured = f.captured != std::chrono::steady_clock::time_point{};
+  v.push_back(
+      captured
+          ? format_number(
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - f.captured).count(), 3)
+          : "");
   return v;
 }
 
@@ -238,11 +246,11 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
   return v;
 }
 
-// Frames in order on this thread (a filter needs them so), decoding overlapped by a reader thread.
-int run_sequential(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, Sequence* seq,
-                   int& n) {
+// Frames in order on this thread (a filter needs them so), decoding overlapped by a reader thread;
+// with --realtime, the reader keeps only the newest frame (LatestFrames).
+template <typename Frames>
+int run_frames(const DetectArgs& a, Frames& frames, RowWriter& writer, Progress& progress, Sequence* seq, int& n) {
   Pipeline pipe(make_pipeline_options(a.common));
-  PrefetchedFrames frames(source);
   Frame f;
   int failed = 0;
   while (frames.next(f)) {
@@ -263,6 +271,27 @@ int run_sequential(const DetectArgs& a, FrameSource& source, RowWriter& writer, 
   return failed ? 1 : 0;
 }
 
+int run_sequential(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, Sequence* seq,
+                   int& n) {
+  if (!a.realtime) {
+    PrefetchedFrames frames(source);
+    return run_frames(a, frames, writer, progress, seq, n);
+  }
+  LatestFrames frames(source);
+  const int rc = run_frames(a, frames, writer, progress, seq, n);
+  if (!a.common.quiet && frames.dropped() > 0)
+    std::fprintf(stderr, "horizon detect: --realtime dropped %lld frames to keep up\n", (long long)frames.dropped());
+  return rc;
+}
+
+// A camera, stream or pipeline among the inputs: frames are taken in order as they come.
+bool any_live_input(const std::vector<std::string>& inputs) {
+  return std::any_of(inputs.begin(), inputs.end(), [](const std::string& in) {
+    const InputKind k = FrameSource::classify(in);
+    return k == InputKind::kCamera || k == InputKind::kStream || k == InputKind::kPipeline;
+  });
+}
+
 int run_detect(const DetectArgs& a) {
   make_pipeline_options(a.common);  // options and camera file checked before any output
   if (!a.overlay_dir.empty()) fs::create_directories(a.overlay_dir);
@@ -272,12 +301,12 @@ int run_detect(const DetectArgs& a) {
   if (filtering) cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated"});
   cols.insert(cols.end(), {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "reason_code", "error",
                            "candidate_x1", "candidate_y1", "candidate_x2", "candidate_y2", "candidate_roll_deg",
-                           "candidate_pitch_deg", "candidate_confidence", "dip_deg"});
+                           "candidate_pitch_deg", "candidate_confidence", "dip_deg", "latency_ms"});
   RowWriter writer(a.out, cols);
   FrameSource source(a.inputs, a.fps);
   Progress progress(a.common.quiet, "detect");
   const int threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
-  const bool parallel = !filtering && threads > 1;
+  const bool parallel = !filtering && threads > 1 && !a.realtime && !any_live_input(a.inputs);
   // --timing: the frame loop's own duration, from the first frame read to the last row written
   // (the process's start-up, mostly loading OpenCV's codec libraries, is not in it).
   const auto t_start = std::chrono::steady_clock::now();
@@ -297,12 +326,17 @@ int run_detect(const DetectArgs& a) {
 Runner add_detect(CLI::App& app) {
   auto args = std::make_shared<DetectArgs>();
   CLI::App* c = app.add_subcommand("detect", "Detect the horizon and attitude in images, folders or videos");
-  c->add_option("inputs", args->inputs, "Image files, folders (images in name order) or videos")->required();
+  c->add_option("inputs", args->inputs,
+                "Image files, folders (images in name order), videos, camera indices or /dev/video*, stream URLs "
+                "(rtsp://, udp://, http://) or GStreamer pipelines ending in appsink")
+      ->required();
   c->add_option("--out,-o", args->out, "Output: FILE.csv, FILE.jsonl or - for CSV on stdout")->capture_default_str();
   c->add_option("--overlay", args->overlay_dir, "Write an overlay image per frame into this folder");
   c->add_option("--fps", args->fps, "Frame rate for timestamps of folders (and to override a video's)");
   c->add_option("--threads", args->threads, "Worker threads without a filter (0 = every core)")->capture_default_str();
   c->add_flag("--timing", args->timing, "Print the frame loop's duration and frames per second on stderr");
+  c->add_flag("--realtime", args->realtime,
+              "Live input: always detect on the newest frame, dropping frames when the detector falls behind");
   add_enum_option(c, "--filter", args->filter, {Filter::kNone, Filter::kGaussian, Filter::kKalman}, filter_name,
                   "Temporal filter over the sequence");
   c->add_option("--imu", args->imu_file,

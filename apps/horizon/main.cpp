@@ -4,10 +4,15 @@
 #include "horizon/types.hpp"
 #include "horizon/version.hpp"
 
+#include <opencv2/core/utils/logger.hpp>
+
 #include <cstdio>
 #include <map>
 
 int main(int argc, char** argv) {
+  // OpenCV's backends warn on stderr about what every live source lacks (a position, a duration);
+  // the rows and our own messages say what matters.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   CLI::App app{"horizon: roll and pitch from the horizon line of a forward-looking camera"};
   app.set_version_flag("--version", std::string("horizon ") + HORIZON_VERSION);
   app.require_subcommand(1);

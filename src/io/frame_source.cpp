@@ -6,6 +6,7 @@
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -35,6 +36,41 @@ bool FrameSource::is_image_path(const std::string& p) {
   return std::find(v.begin(), v.end(), lower_ext(p)) != v.end();
 }
 
+const char* input_kind_name(InputKind k) {
+  switch (k) {
+    case InputKind::kFolder: return "folder";
+    case InputKind::kImage: return "image";
+    case InputKind::kVideoFile: return "video";
+    case InputKind::kCamera: return "camera";
+    case InputKind::kStream: return "stream";
+    case InputKind::kPipeline: return "pipeline";
+    case InputKind::kMissing: return "missing";
+  }
+  return "unknown";
+}
+
+namespace {
+bool all_digits(const std::string& s) {
+  return !s.empty() && s.size() <= 4 &&
+         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+}  // namespace
+
+InputKind FrameSource::classify(const std::string& in) {
+  std::error_code ec;
+  if (fs::is_directory(in, ec)) return InputKind::kFolder;
+  if (fs::exists(in, ec)) {
+    if (fs::is_character_file(in, ec)) return InputKind::kCamera;  // /dev/video0
+    if (is_image_path(in)) return InputKind::kImage;
+    if (!is_video_path(in) && fs::is_regular_file(in, ec) && cv::haveImageReader(in)) return InputKind::kImage;
+    return InputKind::kVideoFile;
+  }
+  if (all_digits(in)) return InputKind::kCamera;
+  if (in.find("://") != std::string::npos) return InputKind::kStream;
+  if (in.find('!') != std::string::npos) return InputKind::kPipeline;
+  return InputKind::kMissing;
+}
+
 std::vector<std::string> FrameSource::list_images(const std::string& folder) {
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(folder))
@@ -52,35 +88,65 @@ struct FrameSource::Impl {
   size_t file_i = 0;
   cv::VideoCapture video;
   bool is_video = false;
+  bool live = false;
+  std::chrono::steady_clock::time_point first_capture{};
   int index = 0;
   std::string open_error;
   bool lazy = false;
 
   void open(const std::string& src);
+  void open_video(const std::string& src, InputKind kind);
   void next_input();
   bool read_video_frame(const std::string& src, cv::Mat reuse, Frame& f);
 };
 
-// The current input as a folder, a video or one image file; open_error says why it cannot be read.
+// The current input by its kind (FrameSource::classify); open_error says why it cannot be read.
 void FrameSource::Impl::open(const std::string& src) {
   opened = true;
   files.clear();
   file_i = 0;
   index = 0;
-  is_video = false;
+  is_video = live = false;
   open_error.clear();
-  std::error_code ec;
-  if (fs::is_directory(src, ec)) {
-    files = list_images(src);
-    if (files.empty()) open_error = src + ": folder holds no images";
-  } else if (!fs::exists(src, ec)) {
-    open_error = src + ": no such file or folder";
-  } else if (is_video_path(src)) {
-    is_video = true;
-    if (!video.open(src, cv::CAP_FFMPEG) && !video.open(src)) open_error = src + ": cannot open the video";
-  } else {
-    files = {src};
+  const InputKind kind = FrameSource::classify(src);
+  switch (kind) {
+    case InputKind::kFolder:
+      files = list_images(src);
+      if (files.empty()) open_error = src + ": folder holds no images";
+      break;
+    case InputKind::kImage: files = {src}; break;
+    case InputKind::kMissing:
+      open_error = src + ": no such file or folder (nor a camera index, a URL or a GStreamer pipeline)";
+      break;
+    default: open_video(src, kind);
   }
+}
+
+// A video file, camera, stream or pipeline through the backend its form asks for.
+void FrameSource::Impl::open_video(const std::string& src, InputKind kind) {
+  is_video = true;
+  live = kind != InputKind::kVideoFile;
+  bool ok = false;
+  try {
+    switch (kind) {
+      case InputKind::kCamera:
+        ok = all_digits(src) ? video.open(std::stoi(src), cv::CAP_V4L2) || video.open(std::stoi(src))
+                             : video.open(src, cv::CAP_V4L2);
+        break;
+      case InputKind::kPipeline: ok = video.open(src, cv::CAP_GSTREAMER); break;
+      case InputKind::kStream: ok = video.open(src, cv::CAP_FFMPEG); break;
+      default: ok = video.open(src, cv::CAP_FFMPEG) || video.open(src);
+    }
+  } catch (const cv::Exception& e) { ok = false; }
+  if (ok && video.isOpened()) return;
+  static const char* what[] = {"",
+                               "",
+                               "the video (not an image, and OpenCV cannot open it as a video)",
+                               "the camera (V4L2)",
+                               "the stream (FFmpeg)",
+                               "the GStreamer pipeline (it must end in appsink)",
+                               ""};
+  open_error = src + ": cannot open " + what[int(kind)];
 }
 
 void FrameSource::Impl::next_input() {
@@ -93,20 +159,35 @@ void FrameSource::Impl::next_input() {
 }
 
 // The next frame of the open video into `f` (decoded into `reuse` when it has a buffer); false
-// at its end, with the video released.
+// at its end, with the video released. A live input that ends before its first frame gives one
+// frame that says so (OpenCV cannot tell a stream's end from a stall that outlasts its timeout,
+// so a live input that ends later ends as a file does).
 bool FrameSource::Impl::read_video_frame(const std::string& src, cv::Mat reuse, Frame& f) {
   cv::Mat img = std::move(reuse);
   bool ok = false;
   try {
     ok = video.read(img);
   } catch (const cv::Exception&) { ok = false; }
+  f.captured = std::chrono::steady_clock::now();
+  f.live = live;
   if (!ok || img.empty()) {
+    const bool report = live && index == 0;
     video.release();
-    return false;
+    if (!report) return false;
+    f.index = 0;
+    f.error = src + ": no frame arrived from the live input";
+    index = -1;
+    return true;
   }
+  if (index == 0) first_capture = f.captured;
   f.index = index++;
   const double ms = video.get(cv::CAP_PROP_POS_MSEC);
-  f.t_s = fps > 0 ? f.index / fps : (ms >= 0 ? ms / 1000.0 : -1);
+  if (fps > 0)
+    f.t_s = f.index / fps;
+  else if (live)
+    f.t_s = std::chrono::duration<double>(f.captured - first_capture).count();
+  else
+    f.t_s = ms >= 0 ? ms / 1000.0 : -1;
   try {
     f.bgr = to_bgr8(img, src);
   } catch (const Error& e) { f.error = e.what(); }
@@ -121,6 +202,7 @@ void Frame::decode() {
   try {
     bgr = read_image_bgr8(file);
   } catch (const Error& e) { error = e.what(); }
+  captured = std::chrono::steady_clock::now();
 }
 
 FrameSource::FrameSource(std::vector<std::string> inputs, double fps) : impl_(std::make_unique<Impl>()) {
@@ -212,6 +294,63 @@ bool PrefetchedFrames::next(Frame& f) {
   impl_->queue.pop_front();
   impl_->cv.notify_all();
   return true;
+}
+
+struct LatestFrames::Impl {
+  FrameSource& source;
+  std::mutex m;
+  std::condition_variable cv;
+  Frame newest;
+  bool fresh = false, done = false, stop = false;
+  int64_t dropped = 0;
+  std::thread reader;
+
+  explicit Impl(FrameSource& s) : source(s) {
+    reader = std::thread([this] {
+      Frame f;
+      while (true) {
+        {
+          std::lock_guard<std::mutex> lock(m);
+          if (stop) break;
+        }
+        const bool more = source.next(f);  // blocks until the live input delivers
+        std::lock_guard<std::mutex> lock(m);
+        if (!more) {
+          done = true;
+          cv.notify_all();
+          break;
+        }
+        if (fresh) ++dropped;  // the caller never took the previous one
+        std::swap(newest, f);
+        fresh = true;
+        cv.notify_all();
+      }
+    });
+  }
+  ~Impl() {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      stop = true;
+    }
+    if (reader.joinable()) reader.join();
+  }
+};
+
+LatestFrames::LatestFrames(FrameSource& source) : impl_(std::make_unique<Impl>(source)) {}
+LatestFrames::~LatestFrames() = default;
+
+bool LatestFrames::next(Frame& f) {
+  std::unique_lock<std::mutex> lock(impl_->m);
+  impl_->cv.wait(lock, [this] { return impl_->fresh || impl_->done; });
+  if (!impl_->fresh) return false;
+  std::swap(f, impl_->newest);
+  impl_->fresh = false;
+  return true;
+}
+
+int64_t LatestFrames::dropped() const {
+  std::lock_guard<std::mutex> lock(impl_->m);
+  return impl_->dropped;
 }
 
 cv::Mat read_image_bgr8(const std::string& path) {
