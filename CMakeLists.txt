@@ -83,6 +83,8 @@ add_library(horizon_io
   src/io/writer.cpp
   src/io/overlay.cpp
   src/io/sensor_log.cpp
+  src/io/mavlink.cpp
+  src/io/mavlink_link.cpp
 )
 target_include_directories(horizon_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(horizon_io PUBLIC horizon opencv_imgcodecs opencv_videoio PRIVATE Threads::Threads)
@@ -145,6 +147,7 @@ add_executable(horizon_cli
   apps/horizon/cmd_enhance.cpp
   apps/horizon/cmd_compare.cpp
   apps/horizon/cmd_heading.cpp
+  apps/horizon/mavlink_bridge.cpp
 )
 set_target_properties(horizon_cli PROPERTIES OUTPUT_NAME horizon)
 target_link_libraries(horizon_cli PRIVATE horizon horizon_io horizon_sim horizon_eval CLI11::CLI11 nlohmann_json::nlohmann_json

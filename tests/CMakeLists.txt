@@ -25,6 +25,7 @@ set(HORIZON_TESTS
   test_confidence
   test_thermal
   test_live
+  test_mavlink
 )
 foreach(t ${HORIZON_TESTS})
   add_executable(${t} ${t}.cpp)
@@ -37,3 +38,7 @@ foreach(t ${HORIZON_TESTS})
 endforeach()
 add_dependencies(test_cli horizon_cli)
 add_dependencies(test_live horizon_cli)
+
+# MAVLink against node-mavlink over loopback UDP (tests/mavlink/run_test.sh; 77 = skipped).
+add_test(NAME mavlink.node_mavlink COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mavlink/run_test.sh $<TARGET_FILE:horizon_cli>)
+set_tests_properties(mavlink.node_mavlink PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)

@@ -1,6 +1,7 @@
 // horizon detect INPUT... : one row per frame in the CSV contract.
 #include "commands.hpp"
 #include "common.hpp"
+#include "mavlink_bridge.hpp"
 
 #include "horizon/frame_source.hpp"
 #include "horizon/overlay.hpp"
@@ -34,6 +35,7 @@ struct DetectArgs {
   bool realtime = false;  // the newest frame of a live input, frames dropped when behind
   std::string imu_file, telemetry_file;
   KalmanParams kalman;
+  MavlinkArgs mavlink;
   CommonArgs common;
 };
 
@@ -188,12 +190,19 @@ struct Sequence {
   std::string source;
 
   bool altitude_from_log = false;  // the dip correction follows the log's altitude (no --altitude)
+  size_t imu_fed = 0;              // samples of `imu` the tracker has (more arrive over MAVLink)
   const ImuLog& altitude() const { return !telemetry.altitude.empty() ? telemetry : imu; }
   void start_if_new(const std::string& frame_source) {  // one track per input sequence
     if (tracker && frame_source == source) return;
     tracker = std::make_unique<Tracker>(params);
-    if (!imu.samples.empty()) tracker->add_imu(imu.samples);
+    imu_fed = 0;
+    feed_new_imu();
     source = frame_source;
+  }
+  void feed_new_imu() {
+    if (!tracker || imu_fed >= imu.samples.size()) return;
+    tracker->add_imu({imu.samples.begin() + long(imu_fed), imu.samples.end()});
+    imu_fed = imu.samples.size();
   }
 };
 
@@ -248,16 +257,41 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
 
 // Frames in order on this thread (a filter needs them so), decoding overlapped by a reader thread;
 // with --realtime, the reader keeps only the newest frame (LatestFrames).
+// --mavlink: before a frame, what the link brought (with gyro fusion, until the gyro covers the
+// frame); after its row, the row's attitude out.
+void link_before_frame(MavlinkBridge& link, Sequence* seq, const Frame& f) {
+  std::vector<ImuSample> fresh;
+  if (!seq) {
+    ImuLog ignored;  // without a filter nothing uses the gyro or the altitude
+    return link.poll(ignored, fresh, 0);
+  }
+  const bool fusing = seq->params.filter == Filter::kKalman;
+  if (fusing && f.t_s >= 0)
+    link.wait_for_gyro(f.t_s, seq->imu, fresh);
+  else
+    link.poll(seq->imu, fresh, 0);
+  if (fusing) seq->feed_new_imu();
+}
+
+void link_after_row(MavlinkBridge& link, const std::vector<std::string>& row) {
+  if (row[7].empty() || row[8].empty()) return link.heartbeat_if_due();  // roll_deg, pitch_deg
+  link.send_attitude(std::stod(row[7]), std::stod(row[8]));
+}
+
 template <typename Frames>
-int run_frames(const DetectArgs& a, Frames& frames, RowWriter& writer, Progress& progress, Sequence* seq, int& n) {
+int run_frames(const DetectArgs& a, Frames& frames, RowWriter& writer, Progress& progress, Sequence* seq, int& n,
+               MavlinkBridge* link) {
   Pipeline pipe(make_pipeline_options(a.common));
   Frame f;
   int failed = 0;
   while (frames.next(f)) {
     if (seq) seq->start_if_new(f.source);
+    if (link) link_before_frame(*link, seq, f);
     std::unique_ptr<FrameResult> r;
     std::string error;
-    writer.write(track_frame(pipe, seq, f, r, error));
+    const auto row = track_frame(pipe, seq, f, r, error);
+    writer.write(row);
+    if (link) link_after_row(*link, row);
     if (!error.empty()) {
       ++failed;
       std::fprintf(stderr, "horizon detect: %s\n", error.c_str());
@@ -272,13 +306,13 @@ int run_frames(const DetectArgs& a, Frames& frames, RowWriter& writer, Progress&
 }
 
 int run_sequential(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, Sequence* seq,
-                   int& n) {
+                   int& n, MavlinkBridge* link) {
   if (!a.realtime) {
     PrefetchedFrames frames(source);
-    return run_frames(a, frames, writer, progress, seq, n);
+    return run_frames(a, frames, writer, progress, seq, n, link);
   }
   LatestFrames frames(source);
-  const int rc = run_frames(a, frames, writer, progress, seq, n);
+  const int rc = run_frames(a, frames, writer, progress, seq, n, link);
   if (!a.common.quiet && frames.dropped() > 0)
     std::fprintf(stderr, "horizon detect: --realtime dropped %lld frames to keep up\n", (long long)frames.dropped());
   return rc;
@@ -306,13 +340,21 @@ int run_detect(const DetectArgs& a) {
   FrameSource source(a.inputs, a.fps);
   Progress progress(a.common.quiet, "detect");
   const int threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
-  const bool parallel = !filtering && threads > 1 && !a.realtime && !any_live_input(a.inputs);
+  std::unique_ptr<MavlinkBridge> link;
+  if (!a.mavlink.spec.empty()) {
+    link = std::make_unique<MavlinkBridge>(a.mavlink);  // bound before the first frame
+    if (!a.common.altitude_m) seq.altitude_from_log = true;
+  }
+  const bool parallel = !filtering && threads > 1 && !a.realtime && !link && !any_live_input(a.inputs);
   // --timing: the frame loop's own duration, from the first frame read to the last row written
   // (the process's start-up, mostly loading OpenCV's codec libraries, is not in it).
   const auto t_start = std::chrono::steady_clock::now();
   int n = 0;
   const int rc = parallel ? run_parallel(a, source, writer, progress, threads, n)
-                          : run_sequential(a, source, writer, progress, filtering ? &seq : nullptr, n);
+                          : run_sequential(a, source, writer, progress, filtering ? &seq : nullptr, n, link.get());
+  if (link && !a.common.quiet)
+    std::fprintf(stderr, "horizon detect: --mavlink read %lld gyro samples and %lld altitudes\n",
+                 (long long)link->gyro_samples(), (long long)link->altitudes());
   if (a.timing) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     const int workers = parallel ? threads : 1;
@@ -344,6 +386,16 @@ Runner add_detect(CLI::App& app) {
   c->add_option("--telemetry", args->telemetry_file,
                 "CSV with t_s and altitude_m: detections below 8 m are not trusted");
   add_kalman_options(c, args->kalman, "from horizon compare");
+  c->add_option("--mavlink", args->mavlink.spec,
+                "MAVLink v2 link: udp:HOST:PORT, udpin:HOST:PORT or serial:DEVICE:BAUD. Sends HEARTBEAT, ATTITUDE and "
+                "ATTITUDE_QUATERNION; reads HIGHRES_IMU/SCALED_IMU (gyro, with --filter kalman) and "
+                "GLOBAL_POSITION_INT/ALTITUDE (altitude, under a filter)");
+  c->add_option("--mavlink-sysid", args->mavlink.sysid, "Our MAVLink system ID")->capture_default_str();
+  c->add_option("--mavlink-compid", args->mavlink.compid, "Our MAVLink component ID (191: onboard computer)")
+      ->capture_default_str();
+  c->add_option("--mavlink-time-offset", args->mavlink.time_offset_s,
+                "Seconds added to the autopilot's time stamps to put them on the frames' clock")
+      ->capture_default_str();
   add_common_options(c, args->common);
   return [args] { return run_detect(*args); };
 }
