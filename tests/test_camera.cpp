@@ -84,6 +84,55 @@ TEST(Camera, KalibrCamchainWithRotation) {
   EXPECT_THROW(c.scaled_to({480, 480}), Error);  // another aspect ratio is a crop
 }
 
+namespace {
+// A Kalibr camchain whose T_cam_imu is R_cam_imu (translation zero).
+std::string camchain_with(const cv::Matx33d& R) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf, R"(cam0:
+  camera_model: pinhole
+  intrinsics: [400.0, 400.0, 239.5, 149.5]
+  distortion_model: radtan
+  distortion_coeffs: [0.0, 0.0, 0.0, 0.0]
+  resolution: [480, 300]
+  T_cam_imu:
+  - [%.12f, %.12f, %.12f, 0.0]
+  - [%.12f, %.12f, %.12f, 0.0]
+  - [%.12f, %.12f, %.12f, 0.0]
+  - [0.0, 0.0, 0.0, 1.0]
+)",
+                R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+  return buf;
+}
+}  // namespace
+
+// The same mounting calibrated against an FRD and an FLU IMU: auto tells them apart and gives one
+// R_body_cam; forcing the wrong frame is the 180° roll the issue warns of; a camera looking
+// straight down leaves auto nothing to tell them by.
+TEST(Camera, KalibrImuFrameFrdOrFluNeverASilentFlip) {
+  test::TempDir d("imuframe");
+  const cv::Matx33d R_body_cam = rot_y(5 * CV_PI / 180) * CameraModel::nominal_R_body_cam();
+  const cv::Matx33d R_flu_frd(1, 0, 0, 0, -1, 0, 0, 0, -1);
+  const auto frd = write(d.path / "frd.yaml", camchain_with(R_body_cam.t()));
+  const auto flu = write(d.path / "flu.yaml", camchain_with((R_flu_frd * R_body_cam).t()));
+  const CameraModel a = CameraModel::from_yaml(frd), b = CameraModel::from_yaml(flu);
+  EXPECT_EQ(a.imu_frame, ImuFrame::kFrd);
+  EXPECT_EQ(b.imu_frame, ImuFrame::kFlu);
+  EXPECT_LT(cv::norm(a.R_body_cam - R_body_cam), 1e-9);
+  EXPECT_LT(cv::norm(b.R_body_cam - R_body_cam), 1e-9);
+  EXPECT_NEAR(mounting_angles_xyz(b.R_body_cam).pitch_deg, 5.0, 1e-6);
+  const CameraModel forced = CameraModel::from_yaml(flu, ImuFrame::kFrd);
+  EXPECT_NEAR(std::fabs(mounting_angles_xyz(forced.R_body_cam).roll_deg), 180.0, 1e-6);
+  EXPECT_LT(cv::norm(CameraModel::from_yaml(flu, ImuFrame::kFlu).R_body_cam - R_body_cam), 1e-9);
+  // Looking straight down (the image's down axis along body −x): auto refuses, and names the option.
+  const cv::Matx33d down = rot_y(-90 * CV_PI / 180) * CameraModel::nominal_R_body_cam();
+  const auto nadir = write(d.path / "nadir.yaml", camchain_with(down.t()));
+  try {
+    CameraModel::from_yaml(nadir);
+    ADD_FAILURE() << "a nadir camera's IMU frame cannot be told";
+  } catch (const Error& e) { EXPECT_NE(std::string(e.what()).find("--imu-frame"), std::string::npos) << e.what(); }
+  EXPECT_NO_THROW(CameraModel::from_yaml(nadir, ImuFrame::kFrd));
+}
+
 TEST(Camera, BadFilesAndValuesAreClearErrors) {
   test::TempDir d("bad");
   EXPECT_THROW(CameraModel::from_yaml((d.path / "missing.yaml").string()), Error);

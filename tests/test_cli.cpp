@@ -3,6 +3,7 @@
 #include "test_util.hpp"
 
 #include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <poll.h>
 #include <sys/stat.h>
@@ -342,4 +343,20 @@ TEST(Cli, RowsOnAPipeArriveAsTheyAreWritten) {
   ASSERT_GE(rows.size(), 2u) << "the first row did not arrive while the batch was open; all output: " << got;
   EXPECT_EQ(rows[1][2], "1");
   EXPECT_EQ(parse_csv(got).size(), 3u) << "the held frame gets its own row once the FIFO is released";
+}
+
+// --overlay FILE.avi: one video, a frame per input frame at the input's size.
+TEST(Cli, OverlayVideoHasEveryFrame) {
+  test::TempDir d("ovvideo");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 5", d.path).status, 0);
+  const auto video = d.path / "overlay.avi";
+  const Result r = run("detect " + (d.path / "sim" / "images").string() + " --fps 10 --overlay " + video.string() +
+                           " -q --out " + (d.path / "rows.csv").string(),
+                       d.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  cv::VideoCapture cap(video.string());
+  ASSERT_TRUE(cap.isOpened());
+  int frames = 0;
+  for (cv::Mat f; cap.read(f); ++frames) EXPECT_EQ(f.size(), cv::Size(480, 300));
+  EXPECT_EQ(frames, 5);
 }

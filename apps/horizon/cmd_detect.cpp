@@ -11,6 +11,8 @@
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -37,6 +39,39 @@ struct DetectArgs {
   KalmanParams kalman;
   MavlinkArgs mavlink;
   CommonArgs common;
+};
+
+// --overlay FILE.mp4|.avi|.mkv: one video of every frame's overlay, in frame order, with the
+// frame number and time and a legend; any other path is a folder of images.
+bool overlay_is_video(const std::string& path) {
+  return !path.empty() && FrameSource::is_video_path(path) && !fs::is_directory(path);
+}
+
+class OverlayVideo {
+ public:
+  explicit OverlayVideo(std::string path, double fps) : path_(std::move(path)), fps_(fps > 0 ? fps : 30.0) {}
+  void write(const Frame& f, const FrameResult& r) {
+    char caption[96];
+    std::snprintf(caption, sizeof caption, "frame %d   t %.3f s", f.index, std::max(f.t_s, 0.0));
+    cv::Mat ov = draw_overlay(f.bgr, r, caption);
+    draw_legend(ov);
+    if (!writer_.isOpened()) {
+      size_ = ov.size();
+      const std::string ext = fs::path(path_).extension().string();
+      const int fourcc =
+          ext == ".avi" ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G') : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+      if (!writer_.open(path_, cv::CAP_FFMPEG, fourcc, fps_, size_))
+        throw Error(path_ + ": cannot write the overlay video (FFmpeg cannot open it for writing)");
+    }
+    if (ov.size() != size_) cv::resize(ov, ov, size_);  // a later input of another size
+    writer_.write(ov);
+  }
+
+ private:
+  std::string path_;
+  double fps_;
+  cv::Size size_;
+  cv::VideoWriter writer_;
 };
 
 void write_overlay(const DetectArgs& a, const Frame& f, const FrameResult& r) {
@@ -139,7 +174,7 @@ class ParallelBatches {
         std::fprintf(stderr, "horizon detect: %s\n", errors_[i].c_str());
       }
       writer.write(row_values(frames_[i], results_[i].get(), errors_[i]));
-      progress.update(++n, 0);
+      progress.update(++n);
     }
     return failed;
   }
@@ -280,7 +315,7 @@ void link_after_row(MavlinkBridge& link, const std::vector<std::string>& row) {
 
 template <typename Frames>
 int run_frames(const DetectArgs& a, Frames& frames, RowWriter& writer, Progress& progress, Sequence* seq, int& n,
-               MavlinkBridge* link) {
+               MavlinkBridge* link, OverlayVideo* video) {
   Pipeline pipe(make_pipeline_options(a.common));
   Frame f;
   int failed = 0;
@@ -296,8 +331,11 @@ int run_frames(const DetectArgs& a, Frames& frames, RowWriter& writer, Progress&
       ++failed;
       std::fprintf(stderr, "horizon detect: %s\n", error.c_str());
     }
-    if (r && !a.overlay_dir.empty()) write_overlay(a, f, *r);
-    progress.update(++n, 0);
+    if (r && video)
+      video->write(f, *r);
+    else if (r && !a.overlay_dir.empty())
+      write_overlay(a, f, *r);
+    progress.update(++n);
   }
   progress.finish();
   writer.flush();
@@ -306,13 +344,13 @@ int run_frames(const DetectArgs& a, Frames& frames, RowWriter& writer, Progress&
 }
 
 int run_sequential(const DetectArgs& a, FrameSource& source, RowWriter& writer, Progress& progress, Sequence* seq,
-                   int& n, MavlinkBridge* link) {
+                   int& n, MavlinkBridge* link, OverlayVideo* video) {
   if (!a.realtime) {
     PrefetchedFrames frames(source);
-    return run_frames(a, frames, writer, progress, seq, n, link);
+    return run_frames(a, frames, writer, progress, seq, n, link, video);
   }
   LatestFrames frames(source);
-  const int rc = run_frames(a, frames, writer, progress, seq, n, link);
+  const int rc = run_frames(a, frames, writer, progress, seq, n, link, video);
   if (!a.common.quiet && frames.dropped() > 0)
     std::fprintf(stderr, "horizon detect: --realtime dropped %lld frames to keep up\n", (long long)frames.dropped());
   return rc;
@@ -328,7 +366,11 @@ bool any_live_input(const std::vector<std::string>& inputs) {
 
 int run_detect(const DetectArgs& a) {
   make_pipeline_options(a.common);  // options and camera file checked before any output
-  if (!a.overlay_dir.empty()) fs::create_directories(a.overlay_dir);
+  std::unique_ptr<OverlayVideo> video;
+  if (overlay_is_video(a.overlay_dir))
+    video = std::make_unique<OverlayVideo>(a.overlay_dir, a.fps);
+  else if (!a.overlay_dir.empty())
+    fs::create_directories(a.overlay_dir);
   const bool filtering = a.filter != Filter::kNone || !a.imu_file.empty();
   Sequence seq = make_sequence(a);
   std::vector<std::string> cols = contract_columns();
@@ -339,19 +381,21 @@ int run_detect(const DetectArgs& a) {
   RowWriter writer(a.out, cols);
   FrameSource source(a.inputs, a.fps);
   Progress progress(a.common.quiet, "detect");
+  if (progress.enabled()) progress.set_total(FrameSource::count_frames(a.inputs));
   const int threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
   std::unique_ptr<MavlinkBridge> link;
   if (!a.mavlink.spec.empty()) {
     link = std::make_unique<MavlinkBridge>(a.mavlink);  // bound before the first frame
     if (!a.common.altitude_m) seq.altitude_from_log = true;
   }
-  const bool parallel = !filtering && threads > 1 && !a.realtime && !link && !any_live_input(a.inputs);
+  const bool parallel = !filtering && threads > 1 && !a.realtime && !link && !video && !any_live_input(a.inputs);
   // --timing: the frame loop's own duration, from the first frame read to the last row written
   // (the process's start-up, mostly loading OpenCV's codec libraries, is not in it).
   const auto t_start = std::chrono::steady_clock::now();
   int n = 0;
-  const int rc = parallel ? run_parallel(a, source, writer, progress, threads, n)
-                          : run_sequential(a, source, writer, progress, filtering ? &seq : nullptr, n, link.get());
+  const int rc =
+      parallel ? run_parallel(a, source, writer, progress, threads, n)
+               : run_sequential(a, source, writer, progress, filtering ? &seq : nullptr, n, link.get(), video.get());
   if (link && !a.common.quiet)
     std::fprintf(stderr, "horizon detect: --mavlink read %lld gyro samples and %lld altitudes\n",
                  (long long)link->gyro_samples(), (long long)link->altitudes());
@@ -373,7 +417,9 @@ Runner add_detect(CLI::App& app) {
                 "(rtsp://, udp://, http://) or GStreamer pipelines ending in appsink")
       ->required();
   c->add_option("--out,-o", args->out, "Output: FILE.csv, FILE.jsonl or - for CSV on stdout")->capture_default_str();
-  c->add_option("--overlay", args->overlay_dir, "Write an overlay image per frame into this folder");
+  c->add_option("--overlay", args->overlay_dir,
+                "Overlays: FILE.mp4|.avi|.mkv for one video (frame number, time, legend), or a folder for an image "
+                "per frame");
   c->add_option("--fps", args->fps, "Frame rate for timestamps of folders (and to override a video's)");
   c->add_option("--threads", args->threads, "Worker threads without a filter (0 = every core)")->capture_default_str();
   c->add_flag("--timing", args->timing, "Print the frame loop's duration and frames per second on stderr");

@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -11,6 +12,8 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
   add_enum_option(app, "--preset", a.preset, {Preset::kDefault, Preset::kPaper}, preset_name,
                   "Parameter set: default (tuned) or paper (as published)");
   app->add_option("--camera", a.camera_file, "ROS camera_info or Kalibr camchain YAML");
+  add_enum_option(app, "--imu-frame", a.imu_frame, {ImuFrame::kAuto, ImuFrame::kFrd, ImuFrame::kFlu}, imu_frame_name,
+                  "Axes of a Kalibr camchain's IMU (T_cam_imu): frd, flu (ROS), or auto (told from the mounting)");
   app->add_option("--hfov", a.hfov_deg, "Horizontal field of view in degrees when no --camera is given")
       ->capture_default_str();
   add_enum_option(app, "--attitude-model", a.attitude_model, {AttitudeModel::kPinhole, AttitudeModel::kPaper},
@@ -75,7 +78,7 @@ PipelineOptions make_pipeline_options(const CommonArgs& a) {
   o.hfov_deg = a.hfov_deg;
   o.attitude_model = a.attitude_model;
   if (!a.camera_file.empty()) {
-    o.camera = CameraModel::from_yaml(a.camera_file);
+    o.camera = CameraModel::from_yaml(a.camera_file, a.imu_frame);
     o.camera->validate(a.camera_file);
   }
   if (!std::isfinite(a.hfov_deg) || a.hfov_deg <= 0 || a.hfov_deg >= 180)
@@ -90,11 +93,25 @@ Progress::Progress(bool quiet, std::string label) : enabled_(!quiet && isatty(2)
 
 void Progress::update(int done, int total) {
   if (!enabled_) return;
-  if (total > 0)
-    std::fprintf(stderr, "\r%s %d/%d", label_.c_str(), done, total);
-  else
-    std::fprintf(stderr, "\r%s %d", label_.c_str(), done);
+  const auto now = std::chrono::steady_clock::now();
+  const int64_t all = total > 0 ? total : total_;
+  if (shown_ && now - last_ < std::chrono::milliseconds(100) && done != all) return;
+  last_ = now;
   shown_ = true;
+  const double s = std::chrono::duration<double>(now - start_).count();
+  const double rate = s > 0 ? done / s : 0.0;
+  if (all <= 0) {
+    std::fprintf(stderr, "\r%s %d frames, %.1f frames/s", label_.c_str(), done, rate);
+    return;
+  }
+  const double f = std::clamp(double(done) / double(all), 0.0, 1.0);
+  char bar[31];
+  const int filled = int(f * 30);
+  for (int i = 0; i < 30; ++i) bar[i] = i < filled ? '#' : '.';
+  bar[30] = '\0';
+  const int eta = rate > 0 ? int(double(all - done) / rate) : 0;
+  std::fprintf(stderr, "\r%s [%s] %d/%lld %3.0f %% %.1f frames/s ETA %d:%02d ", label_.c_str(), bar, done,
+               (long long)all, 100 * f, rate, eta / 60, eta % 60);
 }
 
 void Progress::finish() {

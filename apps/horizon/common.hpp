@@ -6,6 +6,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
+#include <cstdint>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -26,7 +28,8 @@ struct CommonArgs {
   std::optional<SkyPolarity> sky_polarity;  // unset: the preset's own
   std::optional<double> altitude_m;         // the dip correction's height; unset: none
   double refraction_k = kStandardRefraction;
-  bool no_rectify = false;  // PipelineOptions::rectify = false
+  bool no_rectify = false;               // PipelineOptions::rectify = false
+  ImuFrame imu_frame = ImuFrame::kAuto;  // a Kalibr camchain's IMU axes
 };
 
 // An option whose value is one of the library's names for an enum (method_name, filter_name, ...):
@@ -53,16 +56,22 @@ void add_kalman_options(CLI::App* app, KalmanParams& kalman, const std::string& 
 PipelineOptions make_pipeline_options(const CommonArgs& args);
 
 // Progress on stderr, only when stderr is a terminal and --quiet is not given.
+// A progress line on a terminal (stderr), redrawn at most 10 times a second: the frames done,
+// and with a known total a bar, the percentage, the rate and the time left.
 class Progress {
  public:
   Progress(bool quiet, std::string label);
-  void update(int done, int total);
+  bool enabled() const { return enabled_; }
+  void set_total(int64_t total) { total_ = total; }  // ≤ 0: unknown
+  void update(int done, int total = 0);
   void finish();
 
  private:
   bool enabled_;
   std::string label_;
   bool shown_ = false;
+  int64_t total_ = 0;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };
 
 }  // namespace horizon::cli

@@ -23,6 +23,17 @@ enum class LensModel : uint8_t {
 };
 const char* lens_model_name(LensModel lens);  // "plumb_bob", "equidistant"
 
+// The axes of the IMU frame a Kalibr camchain's T_cam_imu refers to. Horizon's body frame is FRD
+// (x forward, y right, z down); ROS and many IMU drivers use FLU (x forward, y left, z up), the
+// FRD axes turned 180° about x. Read as the wrong one, roll is off by 180°.
+enum class ImuFrame : uint8_t {
+  kAuto,  // told from the calibration: a forward camera's image-down axis points along +z in FRD
+          // and −z in FLU; a camera mounted so that this says nothing (|z| < 0.5) is an error
+  kFrd,
+  kFlu,
+};
+const char* imu_frame_name(ImuFrame frame);  // "auto", "frd", "flu"
+
 struct CameraModel {
   cv::Size size{0, 0};                    // image size the intrinsics belong to, pixels
   double fx = 0, fy = 0, cx = 0, cy = 0;  // intrinsics, pixels (cx, cy: pixel-centre origin)
@@ -33,6 +44,7 @@ struct CameraModel {
   // Default: the camera looks along body x, its x along body y, its y along body z.
   cv::Matx33d R_body_cam = nominal_R_body_cam();
   bool has_calibrated_rotation = false;  // true when R_body_cam came from a calibration file
+  ImuFrame imu_frame = ImuFrame::kAuto;  // a Kalibr file's IMU axes, as read (kFrd or kFlu)
 
   static cv::Matx33d nominal_R_body_cam();
 
@@ -42,8 +54,9 @@ struct CameraModel {
   static CameraModel fisheye_from_hfov(cv::Size size, double hfov_deg);
   // ROS camera_info YAML (plumb_bob, rational_polynomial with k4..k6 = 0, equidistant) or Kalibr
   // camchain YAML (first camera, cam0: pinhole with radtan or equidistant), detected by content.
-  // Other models are refused with an error naming the supported ones.
-  static CameraModel from_yaml(const std::string& path);
+  // Other models are refused with an error naming the supported ones. `imu_frame`: the axes of
+  // a Kalibr camchain's IMU (ImuFrame); the frame used is in CameraModel::imu_frame.
+  static CameraModel from_yaml(const std::string& path, ImuFrame imu_frame = ImuFrame::kAuto);
 
   // The same camera at another resolution (K scales with the image; distortion does not).
   CameraModel scaled_to(cv::Size new_size) const;

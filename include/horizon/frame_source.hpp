@@ -65,6 +65,9 @@ class FrameSource {
   // What `input` is: a folder, an image, a camera, a URL or a pipeline by its form, and any other
   // existing file a video (opening it then says whether OpenCV can read it).
   static InputKind classify(const std::string& input);
+  // How many frames the inputs hold (each video asked for its frame count), for a progress bar;
+  // −1 when one of them cannot say (a live input, a video without a count).
+  static int64_t count_frames(const std::vector<std::string>& inputs);
   // The image files of a folder in name order.
   static std::vector<std::string> list_images(const std::string& folder);
 

@@ -12,5 +12,7 @@
 namespace horizon {
 
 cv::Mat draw_overlay(const cv::Mat& bgr, const FrameResult& result, const std::string& caption = "");
+// The key to those colours, in the top-right corner of `overlay`.
+void draw_legend(cv::Mat& overlay);
 
 }  // namespace horizon

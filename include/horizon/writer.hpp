@@ -18,9 +18,9 @@ const std::vector<std::string>& contract_columns();
 
 class RowWriter {
  public:
-  // path: *.csv, *.jsonl (any case) or "-" (CSV on stdout, flushed row by row so that a pipe
-  // gets each row as it is written). Throws horizon::Error for another extension or when it
-  // cannot write.
+  // path: *.csv, *.jsonl (any case), "-" (CSV on stdout, flushed row by row so that a pipe
+  // gets each row as it is written) or an existing device or FIFO (CSV: /dev/null). Throws
+  // horizon::Error for another extension or when it cannot write.
   RowWriter(const std::string& path, std::vector<std::string> columns);
   ~RowWriter();
   void write(const std::vector<std::string>& values);  // one value per column; "" = empty/null

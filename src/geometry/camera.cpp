@@ -121,7 +121,18 @@ void read_ros_camera_info(const YAML::Node& root, const std::string& path, Camer
 
 // Kalibr camchain (cam0, or the camera at the top level): camera_model pinhole, intrinsics,
 // resolution, distortion_model radtan with distortion_coeffs, and T_cam_imu.
-void read_kalibr_camchain(const YAML::Node& root, const std::string& path, CameraModel& c) {
+// R_body_imu for the IMU's axes: identity for FRD, the 180° turn about x for FLU. kAuto reads them
+// from where the camera's image-down axis points in the IMU frame.
+ImuFrame resolve_imu_frame(const cv::Matx33d& R_imu_cam, ImuFrame asked, const std::string& path) {
+  if (asked != ImuFrame::kAuto) return asked;
+  const double down_z = (R_imu_cam * cv::Vec3d(0, 1, 0))[2];
+  if (down_z > 0.5) return ImuFrame::kFrd;
+  if (down_z < -0.5) return ImuFrame::kFlu;
+  throw Error(path + ": cannot tell whether T_cam_imu's IMU axes are FRD or FLU (the camera's image-down axis is " +
+              std::to_string(down_z) + " along the IMU's z); give the IMU frame (--imu-frame frd|flu)");
+}
+
+void read_kalibr_camchain(const YAML::Node& root, const std::string& path, CameraModel& c, ImuFrame imu_frame) {
   const YAML::Node cam = root["cam0"] ? root["cam0"] : root;
   if (!cam["intrinsics"])
     throw Error(path + ": neither ROS camera_info (camera_matrix) nor Kalibr camchain (cam0.intrinsics)");
@@ -153,16 +164,28 @@ void read_kalibr_camchain(const YAML::Node& root, const std::string& path, Camer
   if (cam["T_cam_imu"]) {
     const auto T = read_numbers(cam["T_cam_imu"], path, "T_cam_imu");
     if (T.size() != 16) throw Error(path + ": T_cam_imu must be a 4x4 matrix");
-    // p_cam = R_cam_imu·p_imu + t. The IMU frame is taken as body FRD.
+    // p_cam = R_cam_imu·p_imu + t; the body frame is FRD, the IMU's FRD or FLU.
     const cv::Matx33d R_cam_imu(T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]);
-    c.R_body_cam = R_cam_imu.t();
+    c.imu_frame = resolve_imu_frame(R_cam_imu.t(), imu_frame, path);
+    const cv::Matx33d R_body_imu =
+        c.imu_frame == ImuFrame::kFlu ? cv::Matx33d(1, 0, 0, 0, -1, 0, 0, 0, -1) : cv::Matx33d::eye();
+    c.R_body_cam = R_body_imu * R_cam_imu.t();
     c.has_calibrated_rotation = true;
   }
 }
 
 }  // namespace
 
-CameraModel CameraModel::from_yaml(const std::string& path) {
+const char* imu_frame_name(ImuFrame f) {
+  switch (f) {
+    case ImuFrame::kAuto: return "auto";
+    case ImuFrame::kFrd: return "frd";
+    case ImuFrame::kFlu: return "flu";
+  }
+  return "unknown";
+}
+
+CameraModel CameraModel::from_yaml(const std::string& path, ImuFrame imu_frame) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -174,7 +197,7 @@ CameraModel CameraModel::from_yaml(const std::string& path) {
     if (root["camera_matrix"])
       read_ros_camera_info(root, path, c);
     else
-      read_kalibr_camchain(root, path, c);
+      read_kalibr_camchain(root, path, c, imu_frame);
   } catch (const YAML::Exception& e) { throw Error(path + ": malformed camera file (" + std::string(e.what()) + ")"); }
   c.validate(path);
   return c;

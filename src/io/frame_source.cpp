@@ -71,6 +71,26 @@ InputKind FrameSource::classify(const std::string& in) {
   return InputKind::kMissing;
 }
 
+int64_t FrameSource::count_frames(const std::vector<std::string>& inputs) {
+  int64_t n = 0;
+  for (const auto& in : inputs) {
+    switch (classify(in)) {
+      case InputKind::kFolder: n += int64_t(list_images(in).size()); break;
+      case InputKind::kImage:
+      case InputKind::kMissing: n += 1; break;  // one frame, or one error row
+      case InputKind::kVideoFile: {
+        cv::VideoCapture v;
+        const double count = v.open(in, cv::CAP_FFMPEG) ? v.get(cv::CAP_PROP_FRAME_COUNT) : 0.0;
+        if (!(count > 0)) return -1;
+        n += int64_t(count);
+        break;
+      }
+      default: return -1;
+    }
+  }
+  return n;
+}
+
 std::vector<std::string> FrameSource::list_images(const std::string& folder) {
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(folder))

@@ -52,4 +52,25 @@ cv::Mat draw_overlay(const cv::Mat& bgr, const FrameResult& r, const std::string
   return out;
 }
 
+void draw_legend(cv::Mat& out) {
+  const double scale = std::max(1.0, std::max(out.cols, out.rows) / 480.0);
+  const double fs = 0.4 * scale;
+  const int thick = std::max(1, int(std::lround(scale))), row = int(16 * scale), w = int(112 * scale);
+  const std::pair<const char*, cv::Scalar> keys[] = {{"horizon", {0, 255, 0}},
+                                                     {"candidate", {0, 140, 255}},
+                                                     {"LSD segments", {255, 0, 255}},
+                                                     {"sky boundary", {0, 255, 255}}};
+  int y = int(8 * scale);
+  for (const auto& [name, colour] : keys) {
+    const int x = out.cols - w;
+    if (x < 0) return;
+    cv::line(out, {x, y + row / 2}, {x + int(14 * scale), y + row / 2}, colour, 2 * thick, cv::LINE_AA);
+    cv::putText(out, name, {x + int(20 * scale), y + int(row * 0.8)}, cv::FONT_HERSHEY_SIMPLEX, fs, {0, 0, 0},
+                thick + 2, cv::LINE_AA);
+    cv::putText(out, name, {x + int(20 * scale), y + int(row * 0.8)}, cv::FONT_HERSHEY_SIMPLEX, fs, {255, 255, 255},
+                thick, cv::LINE_AA);
+    y += row;
+  }
+}
+
 }  // namespace horizon

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 namespace horizon {
@@ -66,7 +67,9 @@ RowWriter::RowWriter(const std::string& path, std::vector<std::string> columns) 
     flush_rows_ = true;
   } else {
     jsonl_ = ends_with_nocase(path, ".jsonl");
-    if (!jsonl_ && !ends_with_nocase(path, ".csv"))
+    std::error_code ec;
+    const bool device = std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec);
+    if (!jsonl_ && !ends_with_nocase(path, ".csv") && !device)  // /dev/null, a FIFO: CSV
       throw Error(path + ": unknown output format (expected FILE.csv, FILE.jsonl, or - for CSV on stdout)");
     file_.open(path);
     if (!file_) throw Error(path + ": cannot write the output file");
