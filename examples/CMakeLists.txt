@@ -10,5 +10,9 @@ add_test(NAME example.track_sequence COMMAND track_sequence)
 if(TARGET horizon_python)
   add_test(NAME example.attitude_from_image.py COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/attitude_from_image.py)
   add_test(NAME python.pytest COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
-  set_tests_properties(example.attitude_from_image.py python.pytest PROPERTIES ENVIRONMENT "PYTHONPATH=${HORIZON_PYTHON_DIR}")
+  # The plotting example on a short rendered flight (needs python3-matplotlib).
+  add_test(NAME example.plot_flight.py COMMAND bash -c
+           "d=$(mktemp -d) && trap 'rm -rf $d' EXIT && $<TARGET_FILE:horizon_cli> simulate $d/flt --flight --frames 20 > /dev/null && ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/plot_flight.py $d/flt --out $d/flight.png && test -s $d/flight.png")
+  set_tests_properties(example.attitude_from_image.py python.pytest example.plot_flight.py PROPERTIES ENVIRONMENT
+                       "PYTHONPATH=${HORIZON_PYTHON_DIR}")
 endif()

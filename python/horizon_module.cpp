@@ -2,6 +2,7 @@
 // options are parsed from Python keywords into the library's typed options here, and every
 // horizon::Error becomes a ValueError with the library's message.
 #include "horizon/error.hpp"
+#include "horizon/image.hpp"
 #include "horizon/pipeline.hpp"
 #include "horizon/tracker.hpp"
 #include "horizon/version.hpp"
@@ -17,11 +18,21 @@ namespace py = pybind11;
 
 namespace {
 
-// An H × W × 3 uint8 BGR array as a cv::Mat header over the same memory (no copy).
-cv::Mat bgr_view(const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& a) {
+// An H × W × 3 BGR or H × W grey uint8 array as a cv::Mat header over the same memory (no copy
+// for a C-contiguous uint8 array; others are converted by numpy first). A grey image becomes BGR.
+cv::Mat bgr_view(const py::array& any, cv::Mat& grey_to_bgr) {
+  if (!py::isinstance<py::array_t<uint8_t>>(any))
+    throw horizon::Error("image: expected a uint8 array (H × W × 3 BGR or H × W grey), got dtype " +
+                         std::string(py::str(any.dtype())));
+  const auto a = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(any);
+  if (a.ndim() == 2) {
+    cv::Mat grey(int(a.shape(0)), int(a.shape(1)), CV_8UC1, const_cast<uint8_t*>(a.data()));
+    grey_to_bgr = horizon::to_bgr8(grey, "image");
+    return grey_to_bgr;
+  }
   if (a.ndim() != 3 || a.shape(2) != 3)
-    throw horizon::Error("image: expected an H × W × 3 uint8 BGR array, got " + std::to_string(a.ndim()) +
-                         " dimensions");
+    throw horizon::Error("image: expected an H × W × 3 uint8 BGR or H × W grey array, got shape with " +
+                         std::to_string(a.ndim()) + " dimensions");
   return cv::Mat(int(a.shape(0)), int(a.shape(1)), CV_8UC3, const_cast<uint8_t*>(a.data()));
 }
 
@@ -50,28 +61,38 @@ horizon::PipelineOptions pipeline_options(const std::string& method, const std::
   return o;
 }
 
-py::dict result_dict(const horizon::FrameResult& r) {
-  py::dict d;
-  d["has_horizon"] = r.detection.has_horizon && r.has_attitude;
-  d["roll_deg"] = r.has_attitude ? py::cast(r.attitude.roll_deg) : py::none();
-  d["pitch_deg"] = r.has_attitude ? py::cast(r.attitude.pitch_deg) : py::none();
-  d["confidence"] = r.detection.confidence;
-  d["line"] = py::make_tuple(r.detection.line.a, r.detection.line.b, r.detection.line.c);
-  d["reason"] = r.detection.reason;
-  d["reason_code"] = horizon::reason_name(r.detection.reason_code);
-  // The line under min_confidence, with its attitude; None when there is none.
+// What Pipeline.process returns: attributes, and r["name"] for the same.
+struct PyResult {
+  bool has_horizon = false;
+  std::optional<double> roll_deg, pitch_deg;  // None without an attitude
+  double confidence = 0;
+  std::array<double, 3> line{0, 0, 0};  // a, b, c of a·x + b·y + c = 0, sky positive
+  std::string reason, reason_code;
+  py::object candidate = py::none();  // the line under min_confidence, or None
+  double ms = 0;
+};
+
+PyResult to_result(const horizon::FrameResult& r) {
+  PyResult o;
+  o.has_horizon = r.detection.has_horizon && r.has_attitude;
+  if (r.has_attitude) {
+    o.roll_deg = r.attitude.roll_deg;
+    o.pitch_deg = r.attitude.pitch_deg;
+  }
+  o.confidence = r.detection.confidence;
+  o.line = {r.detection.line.a, r.detection.line.b, r.detection.line.c};
+  o.reason = r.detection.reason;
+  o.reason_code = horizon::reason_name(r.detection.reason_code);
   if (r.detection.candidate) {
     py::dict c;
-    c["line"] = d["line"];
+    c["line"] = py::make_tuple(o.line[0], o.line[1], o.line[2]);
     c["roll_deg"] = r.attitude.roll_deg;
     c["pitch_deg"] = r.attitude.pitch_deg;
     c["confidence"] = r.detection.confidence;
-    d["candidate"] = c;
-  } else {
-    d["candidate"] = py::none();
+    o.candidate = c;
   }
-  d["ms"] = r.ms;
-  return d;
+  o.ms = r.ms;
+  return o;
 }
 
 }  // namespace
@@ -80,6 +101,23 @@ PYBIND11_MODULE(horizon, m) {
   m.doc() = "Roll and pitch from the horizon line of a forward-looking camera.";
   m.attr("__version__") = HORIZON_VERSION;
   py::register_exception<horizon::Error>(m, "Error", PyExc_ValueError);
+
+  py::class_<PyResult>(m, "Result", "One frame's horizon and attitude (Pipeline.process).")
+      .def_readonly("has_horizon", &PyResult::has_horizon)
+      .def_readonly("roll_deg", &PyResult::roll_deg)
+      .def_readonly("pitch_deg", &PyResult::pitch_deg)
+      .def_readonly("confidence", &PyResult::confidence)
+      .def_property_readonly("line", [](const PyResult& r) { return py::make_tuple(r.line[0], r.line[1], r.line[2]); })
+      .def_readonly("reason", &PyResult::reason)
+      .def_readonly("reason_code", &PyResult::reason_code)
+      .def_readonly("candidate", &PyResult::candidate)
+      .def_readonly("ms", &PyResult::ms)
+      .def("__getitem__", [](py::object self, const std::string& key) { return self.attr(key.c_str()); })
+      .def("__repr__", [](const PyResult& r) {
+        return r.has_horizon ? "<horizon.Result roll " + std::to_string(*r.roll_deg) + " pitch " +
+                                   std::to_string(*r.pitch_deg) + " confidence " + std::to_string(r.confidence) + ">"
+                             : "<horizon.Result no horizon: " + r.reason + ">";
+      });
 
   py::class_<horizon::Pipeline>(m, "Pipeline", "One frame from pixels to roll and pitch. One instance per thread.")
       .def(py::init([](const std::string& method, const std::string& preset, double hfov_deg, const std::string& camera,
@@ -90,24 +128,49 @@ PYBIND11_MODULE(horizon, m) {
            py::arg("camera") = "", py::arg("dehaze") = false, py::arg("min_confidence") = py::none())
       .def(
           "process",
-          [](horizon::Pipeline& p, const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& image) {
-            const cv::Mat bgr = bgr_view(image);
+          [](horizon::Pipeline& p, const py::array& image) {
+            cv::Mat converted;
+            const cv::Mat bgr = bgr_view(image, converted);
             horizon::FrameResult r;
             {
               py::gil_scoped_release release;
               r = p.process(bgr);
             }
-            return result_dict(r);
+            return to_result(r);
           },
-          py::arg("bgr"), "Detect the horizon in an H × W × 3 uint8 BGR image; returns a dict.");
+          py::arg("image"),
+          "Detect the horizon in an H × W × 3 uint8 BGR or H × W grey image. Returns a Result: "
+          "has_horizon, roll_deg, pitch_deg, confidence, line (a, b, c), reason, reason_code, candidate, ms "
+          "(attributes, or r['roll_deg']).");
 
-  py::class_<horizon::Tracker>(m, "Tracker", "Attitude over time: gate and second-order Kalman filter.")
+  py::class_<horizon::Tracker>(m, "Tracker",
+                               "Attitude over time: gate and second-order Kalman filter, with a gyro fused in an EKF.")
       .def(py::init([]() { return std::make_unique<horizon::Tracker>(horizon::TrackerParams{}); }))
       .def(
+          "add_gyro",
+          [](horizon::Tracker& t, const std::vector<std::array<double, 4>>& samples) {
+            std::vector<horizon::ImuSample> v;
+            for (const auto& s : samples) v.push_back({s[0], s[1], s[2], s[3]});
+            t.add_imu(v);
+          },
+          py::arg("samples"), "Gyro samples (t_s, gx_rad_s, gy_rad_s, gz_rad_s), body rates, in time order.")
+      .def(
           "update",
-          [](horizon::Tracker& t, double t_s, std::optional<std::pair<double, double>> roll_pitch_deg) {
+          [](horizon::Tracker& t, double t_s, py::object measurement,
+             std::optional<std::vector<std::array<double, 4>>> gyro) {
+            if (gyro) {
+              std::vector<horizon::ImuSample> v;
+              for (const auto& s : *gyro) v.push_back({s[0], s[1], s[2], s[3]});
+              t.add_imu(v);
+            }
             std::optional<horizon::Attitude> z;
-            if (roll_pitch_deg) z = horizon::Attitude{roll_pitch_deg->first, roll_pitch_deg->second};
+            if (py::isinstance<PyResult>(measurement)) {
+              const auto& r = measurement.cast<const PyResult&>();
+              if (r.has_horizon) z = horizon::Attitude{*r.roll_deg, *r.pitch_deg};
+            } else if (!measurement.is_none()) {
+              const auto rp = measurement.cast<std::pair<double, double>>();
+              z = horizon::Attitude{rp.first, rp.second};
+            }
             const horizon::TrackerOutput o = t.update(t_s, z);
             py::dict d;
             d["has_attitude"] = o.has_attitude;
@@ -116,5 +179,7 @@ PYBIND11_MODULE(horizon, m) {
             d["gated"] = o.gated;
             return d;
           },
-          py::arg("t_s"), py::arg("roll_pitch_deg"), "One frame: (roll, pitch) in degrees, or None without a horizon.");
+          py::arg("t_s"), py::arg("measurement"), py::arg("gyro") = py::none(),
+          "One frame: a Pipeline Result, (roll, pitch) in degrees, or None without a horizon; `gyro`: samples "
+          "(t_s, gx, gy, gz) up to this frame, as add_gyro takes them.");
 }

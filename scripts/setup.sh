@@ -4,7 +4,7 @@ set -euo pipefail
 PKGS=(cmake g++ make pkg-config
       libopencv-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev liberfa-dev
       libgtest-dev libgmock-dev libbenchmark-dev
-      pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
+      pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib  # the Python module, its tests, its plot
       gstreamer1.0-plugins-base ffmpeg  # live-input tests: videotestsrc, a loopback UDP sender
       nodejs  # the MAVLink tests' independent peer (node-mavlink, from the npm registry)
       clang-format clang-tidy)  # CI's style and function-size checks

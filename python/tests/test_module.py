@@ -44,7 +44,9 @@ def test_a_line_under_min_confidence_is_a_candidate():
 
 def test_bad_input_raises_value_error_naming_it():
     with pytest.raises(ValueError, match="H × W × 3"):
-        horizon.Pipeline().process(np.zeros((10, 10), np.uint8))
+        horizon.Pipeline().process(np.zeros((10, 10, 4), np.uint8))
+    with pytest.raises(ValueError, match="uint8"):
+        horizon.Pipeline().process(np.zeros((120, 160, 3), np.float64))
     with pytest.raises(ValueError, match="method 'magic'"):
         horizon.Pipeline(method="magic")
 
@@ -54,3 +56,41 @@ def test_tracker_holds_through_a_short_gap():
     outs = [t.update(i / 30, None if 10 <= i < 12 else (5.0, -2.0)) for i in range(20)]
     assert all(o["has_attitude"] for o in outs[:10])
     assert abs(outs[-1]["roll_deg"] - 5.0) < 0.5
+
+
+def test_grey_arrays_and_attributes():
+    bgr = example.synthetic_frame(12.0)
+    grey = bgr.mean(axis=2).astype(np.uint8)
+    p = horizon.Pipeline()
+    a = p.process(np.repeat(grey[..., None], 3, axis=2))
+    b = p.process(grey)
+    assert a.has_horizon and b.has_horizon
+    assert b.roll_deg == pytest.approx(a.roll_deg, abs=1e-9)
+    assert b["pitch_deg"] == b.pitch_deg
+    assert len(b.line) == 3 and "roll" in repr(b)
+    # A view into a larger array (not C-contiguous) is converted, not refused.
+    wide = np.zeros((300, 960, 3), np.uint8)
+    wide[:, ::2] = bgr
+    assert p.process(wide[:, ::2]).roll_deg == pytest.approx(p.process(bgr).roll_deg, abs=1e-9)
+
+
+def test_tracker_takes_results_and_fuses_a_gyro_through_a_gap():
+    rate = np.radians(20.0)  # roll rate about body x during a gap without horizons
+
+    def run(with_gyro):
+        t = horizon.Tracker()
+        out = None
+        for i in range(40):  # measurements for 1 s, then a gap of 9 frames
+            ts = i / 30
+            meas = (0.0, 0.0) if i < 30 else None
+            gyro = None
+            if with_gyro:
+                gx = rate if i >= 30 else 0.0
+                gyro = [(ts - 1 / 30 + k / 300, gx, 0.0, 0.0) for k in range(1, 11)]
+            out = t.update(ts, meas, gyro=gyro)
+        return out["roll_deg"]
+
+    assert run(False) is None  # without a gyro a gap has no attitude
+    assert run(True) == pytest.approx(20.0 * 10 / 30, abs=1.5)
+    r = horizon.Pipeline().process(example.synthetic_frame(5.0))
+    assert horizon.Tracker().update(0.0, r)["roll_deg"] == pytest.approx(r.roll_deg, abs=1e-6)
