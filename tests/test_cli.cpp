@@ -3,6 +3,7 @@
 #include "test_util.hpp"
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <poll.h>
@@ -359,4 +360,24 @@ TEST(Cli, OverlayVideoHasEveryFrame) {
   int frames = 0;
   for (cv::Mat f; cap.read(f); ++frames) EXPECT_EQ(f.size(), cv::Size(480, 300));
   EXPECT_EQ(frames, 5);
+}
+
+// compare writes a plot only when asked, with its three panels at the documented size.
+TEST(Cli, ComparePlotsOnlyWhenAsked) {
+  test::TempDir d("compare");
+  const std::string flt = (d.path / "flt").string();
+  ASSERT_EQ(run("simulate " + flt + " --flight --frames 12", d.path).status, 0);
+  ASSERT_EQ(
+      run("detect " + flt + "/images --fps 30 --camera " + flt + "/camera.yaml -q --out " + flt + "/raw.csv", d.path)
+          .status,
+      0);
+  const std::string cmd = "cd " + d.path.string() + " && " + std::string(HORIZON_CLI) + " compare " + flt +
+                          "/raw.csv " + flt + "/truth.csv --fps 30 > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_FALSE(std::filesystem::exists(d.path / "compare.png")) << "no file unless --plot";
+  const auto png = d.path / "plot.png";
+  ASSERT_EQ(run("compare " + flt + "/raw.csv " + flt + "/truth.csv --fps 30 --plot " + png.string(), d.path).status, 0);
+  const cv::Mat img = cv::imread(png.string());
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.size(), cv::Size(1400, 1050));
 }

@@ -21,7 +21,7 @@ namespace horizon::cli {
 
 namespace {
 struct CompareArgs {
-  std::string pred, ref, plot = "compare.png";
+  std::string pred, ref, plot;  // no plot unless asked
   double fps = 0;
   KalmanParams kalman;
 };
@@ -62,58 +62,114 @@ void stats(const std::vector<double>& e, double& mean, double& var, int& n) {
   var /= n;
 }
 
+// One panel of the plot: its rectangle and the data range it maps.
+struct Panel {
+  cv::Rect r;
+  double t0 = 0, t1 = 1, lo = 0, hi = 1;
+  cv::Point at(double t, double v) const {
+    return {r.x + int((t - t0) / (t1 - t0) * r.width), r.y + r.height - int((v - lo) / (hi - lo) * r.height)};
+  }
+};
+
+// A round tick step (1, 2 or 5 × 10^k) giving about `n` ticks over `range`.
+double nice_step(double range, int n) {
+  const double raw = range / std::max(1, n), p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+// The frame, grid lines and labelled ticks of a panel, and its title.
+void draw_axes(cv::Mat& img, const Panel& p, const std::string& title, bool time_labels) {
+  const cv::Scalar ink(0, 0, 0), grid(225, 225, 225);
+  char buf[32];
+  const double vs = nice_step(p.hi - p.lo, 6);
+  for (double v = std::ceil(p.lo / vs) * vs; v <= p.hi + 1e-9; v += vs) {
+    const int y = p.at(p.t0, v).y;
+    cv::line(img, {p.r.x, y}, {p.r.x + p.r.width, y}, grid, 1);
+    std::snprintf(buf, sizeof buf, "%g", std::fabs(v) < 1e-9 ? 0.0 : v);
+    cv::putText(img, buf, {p.r.x - 52, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+  }
+  const double ts = nice_step(p.t1 - p.t0, 10);
+  for (double t = std::ceil(p.t0 / ts) * ts; t <= p.t1 + 1e-9; t += ts) {
+    const int x = p.at(t, p.lo).x;
+    cv::line(img, {x, p.r.y}, {x, p.r.y + p.r.height}, grid, 1);
+    if (!time_labels) continue;
+    std::snprintf(buf, sizeof buf, "%g", t);
+    cv::putText(img, buf, {x - 10, p.r.y + p.r.height + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+  }
+  cv::rectangle(img, p.r, ink, 1);
+  cv::putText(img, title, {p.r.x, p.r.y - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, cv::LINE_AA);
+}
+
+// A series as a line, or as dots (the raw detections, so that each frame shows).
+void draw_series(cv::Mat& img, const Panel& p, const std::vector<double>& t, const std::vector<double>& v,
+                 const cv::Scalar& c, bool dots) {
+  cv::Point prev(-1, -1);
+  for (size_t i = 0; i < v.size() && i < t.size(); ++i) {
+    if (!std::isfinite(v[i])) {
+      prev = {-1, -1};
+      continue;
+    }
+    const cv::Point q = p.at(t[i], std::clamp(v[i], p.lo, p.hi));
+    if (dots)
+      cv::circle(img, q, 3, c, cv::FILLED, cv::LINE_AA);
+    else if (prev.x >= 0)
+      cv::line(img, prev, q, c, 2, cv::LINE_AA);
+    prev = q;
+  }
+}
+
+// The range of the finite values of some series, widened a little.
+std::pair<double, double> value_range(std::initializer_list<const std::vector<double>*> all) {
+  double lo = 1e300, hi = -1e300;
+  for (const auto* v : all)
+    for (double x : *v)
+      if (std::isfinite(x)) {
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+  if (!(hi > lo)) return {lo > 1e299 ? -1 : lo - 1, lo > 1e299 ? 1 : lo + 1};
+  const double m = 0.05 * (hi - lo);
+  return {lo - m, hi + m};
+}
+
+std::vector<double> minus(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> d(a.size(), std::nan(""));
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i) d[i] = a[i] - b[i];
+  return d;
+}
+
+// Roll and pitch against the reference (raw detections as dots on top, the filters as lines),
+// and the filters' errors below.
 void plot(const Series& s, const std::string& path) {
-  const int W = 1400, H = 800, pad = 60;
+  const int W = 1400, H = 1050, left = 80, right = 30;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   const double t0 = s.t.front(), t1 = std::max(s.t.back(), t0 + 1e-3);
-  const cv::Scalar colours[3] = {{150, 150, 150}, {200, 80, 0}, {0, 0, 220}};
-  for (int panel = 0; panel < 2; ++panel) {
-    const std::vector<double>& ref = panel == 0 ? s.ref_roll : s.ref_pitch;
-    const std::vector<double>* series = panel == 0 ? s.roll : s.pitch;
-    double lo = 1e9, hi = -1e9;
-    for (double v : ref)
-      if (std::isfinite(v)) {
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-    for (int k = 0; k < 3; ++k)
-      for (double v : series[k])
-        if (std::isfinite(v)) {
-          lo = std::min(lo, v);
-          hi = std::max(hi, v);
-        }
-    if (hi <= lo) { hi = lo + 1; }
-    const int top = pad + panel * (H / 2), bottom = top + H / 2 - 2 * pad + 20;
-    auto P = [&](double t, double v) {
-      return cv::Point(pad + int((t - t0) / (t1 - t0) * (W - 2 * pad)),
-                       bottom - int((v - lo) / (hi - lo) * (bottom - top)));
-    };
-    cv::rectangle(img, {pad, top}, {W - pad, bottom}, {0, 0, 0}, 1);
-    char label[96];
-    std::snprintf(label, sizeof label, "%s (deg): %.1f .. %.1f   reference black, raw grey, Kalman blue, Gaussian red",
-                  panel == 0 ? "roll" : "pitch", lo, hi);
-    cv::putText(img, label, {pad, top - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
-    auto draw = [&](const std::vector<double>& v, const cv::Scalar& c, bool dots) {
-      cv::Point prev(-1, -1);
-      for (size_t i = 0; i < v.size(); ++i) {
-        if (!std::isfinite(v[i])) {
-          prev = {-1, -1};
-          continue;
-        }
-        const cv::Point q = P(s.t[i], v[i]);
-        if (dots)
-          cv::circle(img, q, 2, c, cv::FILLED);
-        else if (prev.x >= 0)
-          cv::line(img, prev, q, c, 2, cv::LINE_AA);
-        prev = q;
-      }
-    };
-    draw(series[0], colours[0], true);
-    draw(ref, {0, 0, 0}, false);
-    draw(series[1], colours[1], false);
-    draw(series[2], colours[2], false);
+  const cv::Scalar raw(0, 140, 255), kalman(200, 80, 0), gaussian(0, 0, 220), ink(0, 0, 0);
+  for (int k = 0; k < 2; ++k) {
+    const auto& ref = k == 0 ? s.ref_roll : s.ref_pitch;
+    const std::vector<double>* v = k == 0 ? s.roll : s.pitch;
+    const auto [lo, hi] = value_range({&ref, &v[0], &v[1], &v[2]});
+    const Panel p{{left, 40 + k * 340, W - left - right, 290}, t0, t1, lo, hi};
+    draw_axes(img, p,
+              std::string(k == 0 ? "roll" : "pitch") +
+                  " (deg): reference black, raw orange dots, "
+                  "Kalman blue, Gaussian red",
+              false);
+    draw_series(img, p, s.t, ref, ink, false);
+    draw_series(img, p, s.t, v[1], kalman, false);
+    draw_series(img, p, s.t, v[2], gaussian, false);
+    draw_series(img, p, s.t, v[0], raw, true);
   }
-  cv::putText(img, "time (s)", {W / 2, H - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
+  const auto er = minus(s.roll[1], s.ref_roll), ep = minus(s.pitch[1], s.ref_pitch), rr = minus(s.roll[0], s.ref_roll);
+  const auto [lo, hi] = value_range({&er, &ep, &rr});
+  const Panel p{{left, 40 + 2 * 340, W - left - right, 270}, t0, t1, lo, hi};
+  draw_axes(img, p, "error (deg): Kalman roll blue, Kalman pitch green, raw roll orange dots", true);
+  draw_series(img, p, s.t, er, kalman, false);
+  draw_series(img, p, s.t, ep, {0, 160, 0}, false);
+  draw_series(img, p, s.t, rr, raw, true);
+  cv::putText(img, "time (s)", {W / 2 - 30, H - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, cv::LINE_AA);
   if (!cv::imwrite(path, img)) throw Error(path + ": cannot write the plot");
 }
 
@@ -339,8 +395,10 @@ int run_compare(const CompareArgs& a) {
       "raw error sigma: roll %.4f°, pitch %.4f° (the Kalman measurement noise: --meas-sigma-roll/--meas-sigma-pitch)\n",
       raw_sigma[0], raw_sigma[1]);
   print_noise_choice(s, kp, raw_sigma);
-  plot(s, a.plot);
-  std::printf("plot: %s\n", a.plot.c_str());
+  if (!a.plot.empty()) {
+    plot(s, a.plot);
+    std::printf("plot: %s\n", a.plot.c_str());
+  }
   return 0;
 }
 }  // namespace
@@ -352,7 +410,7 @@ Runner add_compare(CLI::App& app) {
   c->add_option("pred", a->pred, "horizon detect output (CSV)")->required();
   c->add_option("reference", a->ref, "Reference attitude CSV with roll_deg,pitch_deg and frame or t_s (e.g. truth.csv)")
       ->required();
-  c->add_option("--plot", a->plot, "PNG plot of the three against the reference")->capture_default_str();
+  c->add_option("--plot", a->plot, "Write a PNG plot of the three against the reference, with their errors");
   c->add_option("--fps", a->fps, "Frame rate when the prediction has no t_s");
   add_kalman_options(c, a->kalman, "");
   return [a] { return run_compare(*a); };
