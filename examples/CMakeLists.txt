@@ -14,5 +14,5 @@ if(TARGET horizon_python)
   add_test(NAME example.plot_flight.py COMMAND bash -c
            "d=$(mktemp -d) && trap 'rm -rf $d' EXIT && $<TARGET_FILE:horizon_cli> simulate $d/flt --flight --frames 20 > /dev/null && ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/plot_flight.py $d/flt --out $d/flight.png && test -s $d/flight.png")
   set_tests_properties(example.attitude_from_image.py python.pytest example.plot_flight.py PROPERTIES ENVIRONMENT
-                       "PYTHONPATH=${HORIZON_PYTHON_DIR}")
+                       "PYTHONPATH=${HORIZON_PYTHON_DIR};HORIZON_CLI=$<TARGET_FILE:horizon_cli>")
 endif()

@@ -4,6 +4,7 @@
 #include "horizon/error.hpp"
 #include "horizon/image.hpp"
 #include "horizon/pipeline.hpp"
+#include "horizon/polar.hpp"
 #include "horizon/tracker.hpp"
 #include "horizon/version.hpp"
 
@@ -95,6 +96,41 @@ PyResult to_result(const horizon::FrameResult& r) {
   return o;
 }
 
+// The polarized-light heading of a sky mosaic (IMX250MZR layout), as `horizon heading` gives it.
+py::dict heading(const py::array& mosaic, const std::string& time_utc, double lat_deg, double lon_deg, double roll_deg,
+                 double pitch_deg, const std::string& camera, double hfov_deg) {
+  if (!py::isinstance<py::array_t<uint8_t>>(mosaic) || mosaic.ndim() != 2)
+    throw horizon::Error("mosaic: expected an H × W uint8 polarization mosaic");
+  const auto a = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(mosaic);
+  const cv::Mat m(int(a.shape(0)), int(a.shape(1)), CV_8UC1, const_cast<uint8_t*>(a.data()));
+  horizon::Observer obs;
+  obs.lat_deg = lat_deg;
+  obs.lon_deg = lon_deg;
+  obs.validate();
+  const horizon::UtcTime utc = horizon::parse_utc(time_utc);
+  horizon::HeadingResult h;
+  {
+    py::gil_scoped_release release;
+    const horizon::StokesImage st = horizon::stokes_from_mosaic(m);
+    // As `horizon heading` does: a camera file without a calibrated rotation points up.
+    horizon::CameraModel cam =
+        camera.empty() ? horizon::sky_camera_from_hfov(st.I.size(), hfov_deg) : horizon::CameraModel::from_yaml(camera);
+    if (!camera.empty() && !cam.has_calibrated_rotation) cam.R_body_cam = horizon::sky_R_body_cam();
+    h = horizon::estimate_heading(st, cam, horizon::sun_position_erfa(utc, obs), {roll_deg, pitch_deg});
+  }
+  py::dict d;
+  d["has_heading"] = h.has_heading;
+  d["heading_deg"] = h.has_heading ? py::cast(h.heading_deg) : py::none();
+  d["heading_uncompensated_deg"] = h.has_heading ? py::cast(h.heading_uncompensated_deg) : py::none();
+  d["residual_deg"] = h.residual_deg;
+  d["dop"] = h.dop;
+  d["pixels"] = h.pixels;
+  d["sun_azimuth_deg"] = h.sun.azimuth_deg;
+  d["sun_elevation_deg"] = h.sun.elevation_deg;
+  d["reason"] = h.reason;
+  return d;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(horizon, m) {
@@ -182,4 +218,9 @@ PYBIND11_MODULE(horizon, m) {
           py::arg("t_s"), py::arg("measurement"), py::arg("gyro") = py::none(),
           "One frame: a Pipeline Result, (roll, pitch) in degrees, or None without a horizon; `gyro`: samples "
           "(t_s, gx, gy, gz) up to this frame, as add_gyro takes them.");
+
+  m.def("heading", &heading, py::arg("mosaic"), py::arg("time_utc"), py::arg("lat_deg"), py::arg("lon_deg"),
+        py::arg("roll_deg") = 0.0, py::arg("pitch_deg") = 0.0, py::arg("camera") = "", py::arg("hfov_deg") = 90.0,
+        "Heading (deg from true north) from a sky-pointing polarization mosaic (IMX250MZR), the time (ISO UTC), "
+        "the place, and the roll and pitch for the tilt compensation; the sun by ERFA.");
 }

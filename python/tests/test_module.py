@@ -94,3 +94,30 @@ def test_tracker_takes_results_and_fuses_a_gyro_through_a_gap():
     assert run(True) == pytest.approx(20.0 * 10 / 30, abs=1.5)
     r = horizon.Pipeline().process(example.synthetic_frame(5.0))
     assert horizon.Tracker().update(0.0, r)["roll_deg"] == pytest.approx(r.roll_deg, abs=1e-6)
+
+
+def test_heading_of_a_rendered_sky_mosaic(tmp_path):
+    import csv
+    import os
+    import subprocess
+
+    import matplotlib.image
+
+    cli = os.environ.get("HORIZON_CLI")
+    if not cli:
+        pytest.skip("HORIZON_CLI (the horizon binary, to render a sky) is not set")
+    subprocess.run([cli, "simulate", str(tmp_path / "sky"), "--sky", "--mosaic", "--frames", "3"], check=True,
+                   stdout=subprocess.DEVNULL)
+    batch = list(csv.DictReader(open(tmp_path / "sky" / "batch.csv")))
+    truth = list(csv.DictReader(open(tmp_path / "sky" / "truth.csv")))
+    for b, t in zip(batch, truth):
+        mosaic = (matplotlib.image.imread(tmp_path / "sky" / b["mosaic"]) * 255 + 0.5).astype(np.uint8)
+        h = horizon.heading(mosaic, b["time_utc"], float(b["lat_deg"]), float(b["lon_deg"]),
+                            roll_deg=float(b["roll_deg"]), pitch_deg=float(b["pitch_deg"]),
+                            camera=str(tmp_path / "sky" / "camera.yaml"))
+        assert h["has_heading"], h["reason"]
+        err = (h["heading_deg"] - float(t["heading_deg"]) + 180) % 360 - 180
+        assert abs(err) < 1.0, (h, t)
+        assert abs(h["sun_elevation_deg"] - float(t["sun_elevation_deg"])) < 0.1
+    with pytest.raises(ValueError, match="mosaic"):
+        horizon.heading(np.zeros((8, 8, 3), np.uint8), "2026-06-21T10:00:00Z", 0.0, 0.0)
