@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # MAVLink against node-mavlink, an independent implementation, over UDP on the loopback address:
 #   tests/mavlink/run_test.sh HORIZON_CLI
-# 1. `horizon detect --mavlink udpin:127.0.0.1:PORT` on a rendered flight, with node-mavlink
+# 1. `horizon detect --mavlink udpin:127.0.0.1:PORT` on a rendered 300-frame flight, with node-mavlink
 #    (peer.cjs) sending the flight's gyro as HIGHRES_IMU and its altitude as GLOBAL_POSITION_INT;
 # 2. node-mavlink's decoding of our ATTITUDE, ATTITUDE_QUATERNION and HEARTBEAT checked against
 #    the rows we wrote;
@@ -17,7 +17,7 @@ command -v node > /dev/null || { echo "SKIP: node is not installed (Debian: node
   echo "SKIP: node-mavlink is not installed (scripts/setup.sh runs npm install in tests/mavlink)"; exit 77; }
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-"$H" simulate "$T/flt" --flight --frames 60 > /dev/null
+"$H" simulate "$T/flt" --flight --frames 300 > /dev/null
 COMMON=(detect "$T/flt/images" --fps 30 --filter kalman --camera "$T/flt/camera.yaml" -q)
 "$H" "${COMMON[@]}" --imu "$T/flt/imu.csv" -o "$T/csv.csv"
 "$H" "${COMMON[@]}" --altitude 50 -o "$T/nogyro.csv"
@@ -35,7 +35,7 @@ rows = lambda name: list(csv.DictReader(open(f"{T}/{name}")))
 mav, via_csv, nogyro = rows("mav.csv"), rows("csv.csv"), rows("nogyro.csv")
 got = json.load(open(f"{T}/got.json"))
 sent = [r for r in mav if r["roll_deg"]]
-assert len(mav) == 60 and len(sent) == len(got["attitude"]) > 50, (len(mav), len(sent), len(got["attitude"]))
+assert len(mav) == 300 and len(sent) == len(got["attitude"]) > 290, (len(mav), len(sent), len(got["attitude"]))
 worst = 0.0
 for r, a, q in zip(sent, got["attitude"], got["attitude_quaternion"]):
     for key, rad in (("roll_deg", a["roll"]), ("pitch_deg", a["pitch"])):
