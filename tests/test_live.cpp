@@ -109,12 +109,12 @@ TEST(Live, AGStreamerPipelineGivesEveryFrame) {
   test::TempDir d("gst");
   const fs::path out = d.path / "rows.csv";
   const int rc = sh("timeout 60 " + std::string(HORIZON_CLI) +
-                    " detect 'videotestsrc num-buffers=30 ! video/x-raw,width=320,height=200 ! videoconvert ! "
+                    " detect 'videotestsrc num-buffers=90 ! video/x-raw,width=320,height=200 ! videoconvert ! "
                     "appsink' -q --out " +
                     out.string());
   EXPECT_EQ(rc, 0);
   const auto rows = read_rows(out);
-  ASSERT_EQ(rows.size(), 30u);
+  ASSERT_EQ(rows.size(), 90u);
   for (size_t i = 0; i < rows.size(); ++i) {
     EXPECT_EQ(rows[i].at("frame"), std::to_string(i));
     EXPECT_TRUE(rows[i].at("error").empty()) << rows[i].at("error");
