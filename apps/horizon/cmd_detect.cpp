@@ -135,11 +135,15 @@ class ParallelBatches {
     for (int i = 0; i < threads; ++i) pipes_.push_back(std::make_unique<Pipeline>(make_pipeline_options(a.common)));
   }
 
-  // Reads the next batch; returns its size (0 at the end).
+  // Reads the next batch; returns its size (0 at the end). The first batches are small and
+  // double, so that the first rows come out at once (a pipe waits for them) while later ones
+  // amortise the workers' start.
   size_t fill(FrameSource& source) {
     constexpr size_t kBatchBytes = size_t(32) << 20;
     size_t count = 0;
-    while (count < (all_lazy_ ? frames_.size() : batch_) && source.next(frames_[count])) {
+    const size_t limit = std::min(all_lazy_ ? frames_.size() : batch_, ramp_);
+    ramp_ = std::min(2 * ramp_, frames_.size());
+    while (count < limit && source.next(frames_[count])) {
       const Frame& f = frames_[count++];
       if (!f.lazy) all_lazy_ = false;
       if (!f.bgr.empty()) {
@@ -195,7 +199,8 @@ class ParallelBatches {
   const DetectArgs& a_;
   int threads_;
   size_t batch_;
-  bool all_lazy_ = true;  // false from the first frame that arrives decoded (a video)
+  bool all_lazy_ = true;            // false from the first frame that arrives decoded (a video)
+  size_t ramp_ = size_t(threads_);  // the next batch's cap while the batches grow
   std::vector<Frame> frames_;
   std::vector<std::unique_ptr<Pipeline>> pipes_;
   std::vector<std::unique_ptr<FrameResult>> results_;
