@@ -14,9 +14,13 @@ PORT=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DG
 URL="udp://127.0.0.1:$PORT"
 timeout 120 "$B/horizon" detect "$URL?timeout=2000000" --realtime --camera "$T/flt/camera.yaml" -q -o "$T/rows.csv" &
 RECEIVER=$!
-sleep 0.8
+HEXPORT=$(printf '%04X' "$PORT")
+for _ in $(seq 200); do  # until the receiver has bound its port
+  grep -q ":$HEXPORT " /proc/net/udp && break
+  sleep 0.05
+done
 timeout 120 ffmpeg -loglevel error -re -framerate 30 -i "$T/flt/images/frame_%06d.png" \
-  -c:v libx264rgb -qp 0 -preset ultrafast -tune zerolatency -f mpegts "$URL?pkt_size=1316"
+  -c:v libx264rgb -qp 0 -g 1 -preset ultrafast -tune zerolatency -f mpegts "$URL?pkt_size=1316"
 wait "$RECEIVER" || true
 python3 - "$T/rows.csv" "$N" <<'PY'
 import csv, statistics, sys

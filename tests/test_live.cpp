@@ -69,6 +69,26 @@ std::vector<std::map<std::string, std::string>> read_rows(const fs::path& p) {
   return rows;
 }
 
+// Whether a socket is bound to UDP `port` (the receiver, once FFmpeg has opened it), read from
+// /proc/net/udp so that the check never holds the port itself.
+bool udp_port_held(int port) {
+  std::ifstream in("/proc/net/udp");
+  char hex[8];
+  std::snprintf(hex, sizeof hex, ":%04X ", port);
+  for (std::string line; std::getline(in, line);)
+    if (line.find(hex) != std::string::npos) return true;
+  return false;
+}
+
+// Waits (up to 20 s) for the receiver to bind its port, so that no packet is sent before.
+bool wait_for_receiver(int port) {
+  for (int i = 0; i < 400; ++i) {
+    if (udp_port_held(port)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
 bool have_ffmpeg() { return sh("command -v ffmpeg > /dev/null 2>&1") == 0; }
 }  // namespace
 
@@ -141,11 +161,11 @@ TEST(Live, AUdpLoopbackStreamGivesTheFilesAttitudes) {
     receiver_rc = sh("timeout 60 " + cli + " detect '" + url + "?timeout=2000000'" + cam + " -q -o " +
                      (d.path / "udp.csv").string() + " 2> " + (d.path / "udp.err").string());
   });
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ASSERT_TRUE(wait_for_receiver(port)) << "the receiver never bound " << url;
   const int sender_rc =
       sh("timeout 60 ffmpeg -loglevel error -re -framerate 30 -i " +
          (d.path / "flt" / "images" / "frame_%06d.png").string() +
-         " -c:v libx264rgb -qp 0 -preset ultrafast -tune zerolatency -f mpegts '" + url + "?pkt_size=1316'");
+         " -c:v libx264rgb -qp 0 -g 1 -preset ultrafast -tune zerolatency -f mpegts '" + url + "?pkt_size=1316'");
   receiver.join();
   ASSERT_EQ(sender_rc, 0);
   EXPECT_EQ(receiver_rc, 0);
@@ -174,10 +194,10 @@ TEST(Live, RealtimeKeepsTheNewestFrameAndReportsLatency) {
   std::thread receiver([&] {
     sh("timeout 60 " + cli + " detect '" + url + "?timeout=2000000' --realtime -q -o " + (d.path / "rt.csv").string());
   });
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ASSERT_TRUE(wait_for_receiver(port)) << "the receiver never bound " << url;
   sh("timeout 60 ffmpeg -loglevel error -re -framerate 30 -i " +
      (d.path / "flt" / "images" / "frame_%06d.png").string() +
-     " -c:v libx264rgb -qp 0 -preset ultrafast -tune zerolatency -f mpegts '" + url + "?pkt_size=1316'");
+     " -c:v libx264rgb -qp 0 -g 1 -preset ultrafast -tune zerolatency -f mpegts '" + url + "?pkt_size=1316'");
   receiver.join();
   const auto rows = read_rows(d.path / "rt.csv");
   ASSERT_GE(rows.size(), 10u);

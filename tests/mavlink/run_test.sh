@@ -24,7 +24,11 @@ COMMON=(detect "$T/flt/images" --fps 30 --filter kalman --camera "$T/flt/camera.
 PORT=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 timeout 60 "$H" "${COMMON[@]}" --mavlink "udpin:127.0.0.1:$PORT" -o "$T/mav.csv" &
 RECEIVER=$!
-sleep 0.5
+HEXPORT=$(printf '%04X' "$PORT")
+for _ in $(seq 400); do  # until horizon has bound its port (nothing may be sent before)
+  grep -q ":$HEXPORT " /proc/net/udp && break
+  sleep 0.05
+done
 ALT=$(awk -F, 'NR == 2 { print $5 }' "$T/flt/imu.csv")
 timeout 70 node "$HERE/peer.cjs" "$PORT" "$T/flt/imu.csv" "$ALT" "$T/got.json"
 wait "$RECEIVER"
