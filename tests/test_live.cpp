@@ -25,20 +25,6 @@ int sh(const std::string& cmd) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
-// A UDP port on 127.0.0.1 that nothing holds now.
-int free_udp_port() {
-  const int s = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t n = sizeof a;
-  if (s < 0 || bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
-      getsockname(s, reinterpret_cast<sockaddr*>(&a), &n) != 0)
-    return -1;
-  close(s);
-  return ntohs(a.sin_port);
-}
-
 // The rows of a CSV with a header, as column → value maps.
 std::vector<std::map<std::string, std::string>> read_rows(const fs::path& p) {
   std::ifstream in(p);
@@ -153,7 +139,7 @@ TEST(Live, AUdpLoopbackStreamGivesTheFilesAttitudes) {
   ASSERT_EQ(
       sh(cli + " detect " + (d.path / "flt" / "images").string() + cam + " -q -o " + (d.path / "file.csv").string()),
       0);
-  const int port = free_udp_port();
+  const int port = test::free_udp_port();
   ASSERT_GT(port, 0);
   const std::string url = "udp://127.0.0.1:" + std::to_string(port);
   int receiver_rc = -1;
@@ -189,7 +175,7 @@ TEST(Live, RealtimeKeepsTheNewestFrameAndReportsLatency) {
   test::TempDir d("realtime");
   const std::string cli = HORIZON_CLI;
   ASSERT_EQ(sh(cli + " simulate " + (d.path / "flt").string() + " --flight --frames 30 > /dev/null"), 0);
-  const int port = free_udp_port();
+  const int port = test::free_udp_port();
   const std::string url = "udp://127.0.0.1:" + std::to_string(port);
   std::thread receiver([&] {
     sh("timeout 60 " + cli + " detect '" + url + "?timeout=2000000' --realtime -q -o " + (d.path / "rt.csv").string());

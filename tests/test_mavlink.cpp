@@ -2,6 +2,7 @@
 // UDP. Interoperability with an independent implementation is tests/mavlink/run_test.sh.
 #include "horizon/error.hpp"
 #include "horizon/mavlink.hpp"
+#include "test_util.hpp"
 
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -14,18 +15,6 @@ using namespace horizon;
 using namespace horizon::mavlink;
 
 namespace {
-// A UDP port on 127.0.0.1 that nothing holds now.
-int free_udp_port() {
-  const int s = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t n = sizeof a;
-  const bool ok = s >= 0 && bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-                  getsockname(s, reinterpret_cast<sockaddr*>(&a), &n) == 0;
-  if (s >= 0) close(s);
-  return ok ? ntohs(a.sin_port) : -1;
-}
 
 std::vector<Packet> parse(const std::vector<uint8_t>& bytes, Parser& parser) {
   std::vector<Packet> out;
@@ -126,7 +115,7 @@ TEST(Mavlink, QuaternionOfEulerAngles) {
 // Two links on the loopback address: the sender's HEARTBEAT reaches the listener, which answers
 // its last sender with an ATTITUDE.
 TEST(Mavlink, LinkOverLoopbackUdpAndBadSpecs) {
-  const int port = free_udp_port();
+  const int port = test::free_udp_port();
   ASSERT_GT(port, 0);
   Link listener("udpin:127.0.0.1:" + std::to_string(port), 1, 1);
   EXPECT_FALSE(listener.send(pack(Heartbeat{}))) << "no peer has spoken yet";

@@ -4,6 +4,9 @@
 #include "horizon/sim.hpp"
 
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -53,5 +56,18 @@ struct TempDir {
     std::filesystem::remove_all(path, ec);
   }
 };
+
+// A UDP port on 127.0.0.1 that nothing holds now (−1 when none can be had).
+inline int free_udp_port() {
+  const int s = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t n = sizeof a;
+  const bool ok = s >= 0 && bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                  getsockname(s, reinterpret_cast<sockaddr*>(&a), &n) == 0;
+  if (s >= 0) close(s);
+  return ok ? ntohs(a.sin_port) : -1;
+}
 
 }  // namespace horizon::test

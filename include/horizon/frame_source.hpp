@@ -40,8 +40,8 @@ struct Frame {
   std::string error;   // why this frame could not be read
   bool lazy = false;   // an image file left for the caller to decode (see FrameSource::set_lazy_images)
   bool live = false;   // from a camera, a stream or a pipeline: frames come in real time
-  // When the frame was read (decoded) from its source, on the steady clock: a row's latency is
-  // measured from here.
+  // When the frame was read (decoded) from its source, on the steady clock: a row's latency counts
+  // from this time.
   std::chrono::steady_clock::time_point captured{};
   // Decode a lazy frame (sets bgr or error).
   void decode();
