@@ -37,11 +37,15 @@
 using namespace horizon;
 
 namespace {
-cv::Mat frame(cv::Size size, double visibility_m = SceneParams{}.visibility_m) {
+cv::Mat frame(cv::Size size, double visibility_m = SceneParams{}.visibility_m, bool thermal_sea = false) {
   const CameraModel cam = CameraModel::from_hfov(size, 73.3);
   SceneParams sc;
   sc.supersample = 1;
   sc.visibility_m = visibility_m;
+  if (thermal_sea) {
+    sc.thermal = true;
+    sc.surface = Surface::kSea;
+  }
   return render_forward(cam, {12, 3}, 40, {0, 0}, sc).bgr;
 }
 const cv::Size kSizes[] = {{240, 150}, {480, 300}, {480, 480}, {1920, 1200}};
@@ -63,12 +67,15 @@ cv::Mat dev_frame(cv::Size size) {
 }
 
 // `haze`: the rendered view in thick haze (visibility 1200 m), which takes GHLD's dehazed pass.
-enum class Input { rendered, dev, haze };
+// `thermal_sea`: the view in the thermal infrared over the sea (a cold sky, sky_darker).
+enum class Input { rendered, dev, haze, thermal_sea };
 
 // The benchmark frame at size s: rendered, or the dev frame resized (empty when ../shared is
 // absent: the benchmark then reports an error instead of a time).
 cv::Mat input_frame(Input input, cv::Size s, benchmark::State& st) {
-  cv::Mat f = input == Input::dev ? dev_frame(s) : frame(s, input == Input::haze ? 1200.0 : SceneParams{}.visibility_m);
+  cv::Mat f = input == Input::dev
+                  ? dev_frame(s)
+                  : frame(s, input == Input::haze ? 1200.0 : SceneParams{}.visibility_m, input == Input::thermal_sea);
   if (f.empty()) st.SkipWithError("../shared/data/horizon-uav-dev is absent");
   return f;
 }
@@ -159,7 +166,7 @@ void BM_Detect(benchmark::State& st, Path path, Input input) {
     benchmark::DoNotOptimize(out.line);
   }
   st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) +
-              (out.evidence.haze_placed ? " placed in haze" : ""));
+              (out.evidence.haze_placed ? " placed in haze" : "") + (out.sky_darker ? " sky darker" : ""));
 }
 
 // The default pipeline's stages one by one, on the rendered or the dev frame at the benchmark
@@ -368,6 +375,9 @@ BENCHMARK_CAPTURE(BM_SegmentSpeedup, dev, Input::dev)->DenseRange(0, 2)->Unit(be
 BENCHMARK_CAPTURE(BM_Detect, default, Path::fine, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_dev, Path::fine, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_haze, Path::fine, Input::haze)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, default_thermal_sea, Path::fine, Input::thermal_sea)
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, full_resolution, Path::full_resolution, Input::rendered)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);

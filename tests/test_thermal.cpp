@@ -4,11 +4,14 @@
 #include "horizon/ghld.hpp"
 #include "horizon/image.hpp"
 #include "horizon/sim.hpp"
+#include "refine/edge_refine.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 using namespace horizon;
 
@@ -63,6 +66,56 @@ TEST(Thermal, AutoPolarityFindsTheColdSkyOverLandAndSea) {
     }
   EXPECT_GE(right_auto, n - 2) << right_auto << " of " << n;
   EXPECT_LE(right_bright, 2) << right_bright << " of " << n;
+}
+
+// A cold sky brightens all the way down to the horizon, and the sea just below it mirrors sky
+// from a few degrees up: the step at the horizon may go either way, and neither end of the
+// profile is a level to depart from. The break between the two ramps is the edge, found from
+// boundary points deep in the ground, for a step of either sign.
+TEST(ColdSkyEdge, TheBreakBetweenTwoRampsIsTheHorizonWhicheverWayItSteps) {
+  const double horizon_y = 120.4;
+  for (double step : {-30.0, 25.0}) {
+    cv::Mat g(300, 480, CV_8U);
+    cv::RNG rng(7);
+    for (int y = 0; y < g.rows; ++y)
+      for (int x = 0; x < g.cols; ++x) {
+        // Pixel y covers [y − 0.5, y + 0.5]: the share of it above the horizon is sky.
+        const double sky_share = std::clamp(horizon_y - (y - 0.5), 0.0, 1.0);
+        const double sky = 60.0 + 140.0 * std::exp(-(horizon_y - y) / 40.0);  // 200 at the horizon
+        const double ground = 200.0 + step + 0.8 * (y - horizon_y) + rng.gaussian(4.0);
+        g.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(sky_share * sky + (1 - sky_share) * ground);
+      }
+    std::vector<cv::Point2d> boundary;  // the segmentation's boundary, 22 px into the ground
+    for (int x = 0; x < g.cols; x += 2) boundary.emplace_back(x, horizon_y + 22);
+    const Line start = Line::through({0, horizon_y + 22}, {479, horizon_y + 22}).oriented_toward({240, 0});
+    refine::EdgeRefineParams p;
+    p.enabled = true;
+    const auto out = refine::refine_on_edges(g, start, boundary, p, refine::EdgeSide::kGround);
+    ASSERT_TRUE(out.found) << "step " << step;
+    EXPECT_LT(std::fabs(out.line.signed_distance({240, horizon_y})), 0.5) << "step " << step;
+    EXPECT_LT(std::fabs(out.line.angle_deg()), 0.2) << "step " << step;
+    EXPECT_LT(out.transition_px, 4.0) << "step " << step;
+  }
+}
+
+// Over a rendered sea the line is placed at the sea-sky line itself, not in the sea below it.
+TEST(Thermal, TheSeaSkyLineIsPlacedAtTheHorizon) {
+  const CameraModel cam = test::test_camera();
+  auto det = make_detector({});
+  std::vector<double> offsets_px;
+  for (int i = 0; i < 12; ++i) {
+    const Attitude truth{-33.0 + 6.0 * i, -9.0 + 1.5 * i};
+    const RenderedFrame fr =
+        render_forward(cam, truth, 29.0 * i, {0, 0}, thermal_scene(Surface::kSea, 60 + uint64_t(i)));
+    const Detection d = det->detect(fr.bgr);
+    if (!(d.has_horizon || d.candidate)) continue;
+    const cv::Point2d c(cam.cx, cam.cy);
+    offsets_px.push_back(std::fabs(d.line.signed_distance(c) - fr.horizon.signed_distance(c)));
+  }
+  ASSERT_GE(offsets_px.size(), 10u);
+  std::sort(offsets_px.begin(), offsets_px.end());
+  EXPECT_LT(offsets_px[offsets_px.size() / 2], 1.5) << "median offset at the image centre, px";
+  EXPECT_LT(offsets_px[offsets_px.size() - 2], 0.05 * cam.size.height) << "second largest offset, px";
 }
 
 TEST(Thermal, VisibleFramesKeepTheBrightSky) {

@@ -3,6 +3,7 @@
 #include "geometry/line_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #ifdef __SSE2__
@@ -99,6 +100,79 @@ double median_of(std::vector<float>& v) {
   }
   return a[k];  // not reached: some value always has rank k
 }
+
+// The cold sky's edge (EdgeSide::kGround): a thermal sky's radiance climbs all the way to the
+// horizon and the sea below it mirrors sky from a few degrees up, so neither end of the profile
+// is a level the horizon departs from, and the contrast at the horizon may have either sign.
+// What marks the horizon is a break in the profile: the sky is one smooth ramp, the ground
+// another, and the horizon is where one ends and the other begins. The break is the split of
+// prof[0, n) into two runs, each fitted by a straight line, with the least total squared
+// residual (prefix sums: O(n)). The edge is where the profile crosses midway between the two
+// fits' values at the break (sub-sample), and its width runs from the `departure` crossing to
+// the (1 − departure) one around it. Not found where the step is under min_contrast.
+struct ProfileStep {
+  bool found = false;
+  double t_px = 0;      // the edge's offset along the normal (toward the sky) from the point
+  double width_px = 0;  // the transition's width
+};
+ProfileStep step_in_profile(const std::vector<float>& prof, double R, const EdgeRefineParams& p,
+                            std::vector<std::array<double, 2>>& P, std::vector<std::array<double, 2>>& inv) {
+  const int n = int(prof.size()), min_run = std::max(4, n / 8);
+  ProfileStep out;
+  if (n < 2 * min_run) return out;
+  // Prefix sums of y and k·y over [0, i). Over m consecutive k the sums of 1, k, k² are known,
+  // Σ(k − k̄)² = m(m² − 1)/12, and Σy² is the same for every split, so the split with the least
+  // residual is the one whose two lines explain the most: max Σ over both runs of
+  // (Σy)²/m + Sxy²/Sxx, with Sxy = Σk·y − k̄·Σy.
+  P.resize(size_t(n) + 1);
+  P[0] = {0.0, 0.0};
+  for (int k = 0; k < n; ++k) {
+    const double y = prof[size_t(k)];
+    P[size_t(k) + 1] = {P[size_t(k)][0] + y, P[size_t(k)][1] + k * y};
+  }
+  // 1/m and 12/(m(m² − 1)) for every run length m, so that the scan has no division.
+  inv.resize(size_t(n) + 1);
+  for (int m = min_run; m <= n; ++m) inv[size_t(m)] = {1.0 / m, 12.0 / (double(m) * (double(m) * m - 1))};
+  struct Fit {
+    double explained, slope, mean_k, mean_y;
+  };
+  auto fit = [&](int i, int j) {  // the least-squares line over [i, j), j − i ≥ min_run
+    const auto& [inv_m, inv_sxx] = inv[size_t(j - i)];
+    const double sy = P[size_t(j)][0] - P[size_t(i)][0], sky = P[size_t(j)][1] - P[size_t(i)][1];
+    const double mean_k = 0.5 * (i + j - 1), sxy = sky - mean_k * sy, slope = sxy * inv_sxx;
+    return Fit{sy * sy * inv_m + slope * sxy, slope, mean_k, sy * inv_m};
+  };
+  int best = -1;
+  double best_explained = 0;
+  for (int c = min_run; c <= n - min_run; ++c) {
+    const double e = fit(0, c).explained + fit(c, n).explained;
+    if (best < 0 || e > best_explained) best = c, best_explained = e;
+  }
+  const Fit sky_run = fit(0, best), ground_run = fit(best, n);
+  const double at = best - 0.5;
+  const double a = sky_run.mean_y + sky_run.slope * (at - sky_run.mean_k),
+               b = ground_run.mean_y + ground_run.slope * (at - ground_run.mean_k);
+  const double contrast = b - a;
+  if (std::fabs(contrast) < p.min_contrast) return out;
+  // The first crossing of `level` (from a's side to b's) at or after sample `from`, nearest the
+  // break: searched over the samples within 3 of it.
+  auto crossing = [&](double level, int lo, int hi) {
+    for (int k = std::max(1, lo); k <= std::min(n - 1, hi); ++k) {
+      const double p0 = prof[size_t(k - 1)], p1 = prof[size_t(k)];
+      if ((contrast > 0 && p0 < level && p1 >= level) || (contrast < 0 && p0 > level && p1 <= level))
+        return k - 1 + (level - p0) / (p1 - p0);
+    }
+    return -1.0;
+  };
+  const double step = 2 * R / (n - 1);
+  const double mid = crossing(a + 0.5 * contrast, best - 3, best + 3);
+  out.t_px = R - (mid >= 0 ? mid : at) * step;
+  const double lo = crossing(a + p.departure * contrast, best - 3, best + 3);
+  const double hi = crossing(a + (1 - p.departure) * contrast, best - 3, best + 3);
+  out.width_px = (lo >= 0 && hi >= lo ? hi - lo : 6.0) * step;
+  out.found = true;
+  return out;
+}
 }  // namespace
 
 double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv::Size image) {
@@ -106,6 +180,115 @@ double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv
   return std::clamp(1.0 - r.transition_px / (p.width_tolerance * image.height), 0.0, 1.0);
 }
 
+namespace {
+// The grey-level profile along the normal n through q: prof[k] at t = R − k·(2R/n_steps), so
+// k = 0 lies deepest in the sky.
+void read_profile(const cv::Mat& g, cv::Point2d q, cv::Point2d n, double R, int n_steps, std::vector<float>& prof) {
+  prof.resize(size_t(n_steps) + 1);
+  const double x_first = q.x + R * n.x, y_first = q.y + R * n.y;
+  const double x_last = q.x - R * n.x, y_last = q.y - R * n.y;
+  if (std::min(x_first, x_last) >= 0 && std::max(x_first, x_last) < g.cols - 1 && std::min(y_first, y_last) >= 0 &&
+      std::max(y_first, y_last) < g.rows - 1) {
+    // The whole profile inside the image (the usual case): bilinear without clamping, two
+    // samples at a time (SSE2; lane by lane the same operations as bilinear()).
+    sample_profile_inside(g, q, n, R, n_steps, prof.data());
+    return;
+  }
+  for (int k = 0; k <= n_steps; ++k) {
+    const double t = R - k * (2 * R / n_steps);
+    prof[size_t(k)] = sample(g, q.x + t * n.x, q.y + t * n.y);
+  }
+}
+
+// Daylight (EdgeSide::kSky): the first place, coming from the sky's end, where the profile
+// leaves the sky's level by `departure` of the contrast between the two ends' levels. Returns
+// the edge's place// (k = 0 deepest in the sky) as the offset t along the normal, and the transition's width.
+ProfileStep departure_in_profile(std::vector<float>& prof, std::vector<float>& tmp, const EdgeRefineParams& p,
+                                 double R) {
+  ProfileStep out;
+  const int n_steps = int(prof.size()) - 1;
+  const int m = std::max(1, int(0.4 * n_steps));
+  tmp.assign(prof.begin(), prof.begin() + m);
+  const double sky = median_of(tmp);
+  tmp.assign(prof.end() - m, prof.end());
+  const double ground = median_of(tmp);
+  const double contrast = ground - sky;
+  if (std::fabs(contrast) < p.min_contrast) return out;
+  const double thr = sky + p.departure * contrast, thr_end = sky + (1 - p.departure) * contrast;
+  // First crossing of `level` coming from the sky, as a sub-sample index (−1 if none).
+  auto crossing = [&](double level, int from) {
+    for (int k = std::max(1, from); k <= n_steps; ++k) {
+      const double a = prof[size_t(k - 1)], b = prof[size_t(k)];
+      if ((contrast > 0 && b >= level && a < level) || (contrast < 0 && b <= level && a > level))
+        return k - 1 + (level - a) / (b - a);
+    }
+    return -1.0;
+  };
+  const double k0 = crossing(thr, 1);
+  if (k0 < 0) return out;
+  // A sampled profile leaves the sky level before the edge does (EdgeRefineParams).
+  const double t_scan = R - k0 * (2 * R / n_steps) - p.footprint_offset_px;
+  out.t_px = t_scan;
+  const double k1 = crossing(thr_end, int(std::floor(k0)) + 1);
+  out.width_px = k1 < 0 ? 2 * R : (k1 - k0) * (2 * R / n_steps);
+  out.found = true;
+  return out;
+}
+}  // namespace
+
+namespace {
+// Each boundary point (every `stride`-th) moved along the line's normal to the edge its profile
+// of half-length R shows: ws.moved, with the transitions' widths in ws.widths.
+void move_points(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
+                 const EdgeRefineParams& p, double R, EdgeSide from, size_t max_points, EdgeRefineWorkspace& ws) {
+  const int n_steps = int(std::ceil(2 * R));  // samples every R/n along [−R, R] (1 px at most)
+  const cv::Point2d n(line.a, line.b);        // unit normal toward the sky
+  const size_t stride = std::max<size_t>(1, boundary.size() / max_points);
+  ws.moved.clear();
+  ws.widths.clear();
+  for (size_t i = 0; i < boundary.size(); i += stride) {
+    const cv::Point2d q = boundary[i];
+    read_profile(g, q, n, R, n_steps, ws.profile);
+    const ProfileStep st = from == EdgeSide::kGround ? step_in_profile(ws.profile, R, p, ws.prefix, ws.inverse)
+                                                     : departure_in_profile(ws.profile, ws.tmp, p, R);
+    if (!st.found) continue;
+    ws.moved.emplace_back(q.x + st.t_px * n.x, q.y + st.t_px * n.y);
+    ws.widths.push_back(st.width_px);
+  }
+}
+
+// The line through ws.moved (total least squares in a shrinking band), its sky side that of
+// `line`, and the median transition width. The first band lies around `line`, or with
+// `recentre` around `line` moved to the points' median offset from it (a cold sky's break may
+// lie farther from the segmentation's boundary than the band is wide).
+void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool recentre, EdgeRefineWorkspace& ws,
+               EdgeRefineResult& out) {
+  out.found = false;
+  out.line = line;
+  out.points.clear();
+  if (ws.moved.size() < 8) return;
+  std::nth_element(ws.widths.begin(), ws.widths.begin() + long(ws.widths.size() / 2), ws.widths.end());
+  out.transition_px = ws.widths[ws.widths.size() / 2];
+  const BandFitParams band{p.iterations, p.band_fraction * longer, p.min_band_fraction * longer, 8, 0};
+  Line fitted = line;
+  if (recentre) {
+    ws.band_fit.res.clear();
+    for (const cv::Point2d& q : ws.moved) ws.band_fit.res.push_back(line.signed_distance(q));
+    auto mid = ws.band_fit.res.begin() + long(ws.band_fit.res.size() / 2);
+    std::nth_element(ws.band_fit.res.begin(), mid, ws.band_fit.res.end());
+    fitted.c -= *mid;
+  }
+  out.found = fit_line_in_shrinking_band(ws.moved, band, ws.band_fit, fitted, out.points);
+  // The refit keeps the input line's sky side: its normal on the same side as the input normal.
+  // (A point off the refit line, pushed along the input normal, can land on either side of it.)
+  if (out.found) out.line = fitted.a * line.a + fitted.b * line.b >= 0 ? fitted : fitted.flipped();
+}
+}  // namespace
+
+// The points are moved to the edge and the line refitted through them. A cold sky's break
+// (EdgeSide::kGround) is then sought again on profiles of half the length centred on that line:
+// the sky's ramp and the ground's then both fill half of each profile, where the segmentation's
+// boundary may lie deep in a sea that mirrors the sky and leave the sky's ramp short.
 void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
                      const EdgeRefineParams& p, EdgeRefineWorkspace& ws, EdgeRefineResult& out, EdgeSide from) {
   out.found = false;
@@ -115,78 +298,29 @@ void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::P
   if (!p.enabled || boundary.size() < 2 || g.empty()) return;
   const double longer = std::max(g.cols, g.rows);
   const double R = std::max(3.0, p.radius_fraction * longer);
-  const int n_steps = int(std::ceil(2 * R));  // samples every R/n along [−R, R] (1 px at most)
-  const cv::Point2d n(line.a, line.b);        // unit normal toward the sky
-  const size_t stride = std::max<size_t>(1, boundary.size() / size_t(p.max_points));
-
-  std::vector<float>& prof = ws.profile;
-  std::vector<float>& tmp = ws.tmp;
-  std::vector<cv::Point2d>& moved = ws.moved;
-  std::vector<double>& widths = ws.widths;
-  prof.resize(size_t(n_steps) + 1);
-  moved.clear();
-  widths.clear();
-  for (size_t i = 0; i < boundary.size(); i += stride) {
-    const cv::Point2d q = boundary[i];
-    // prof[k] at t = R − k·(2R/n_steps): k = 0 is deepest in the sky.
-    const double x_first = q.x + R * n.x, y_first = q.y + R * n.y;
-    const double x_last = q.x - R * n.x, y_last = q.y - R * n.y;
-    if (std::min(x_first, x_last) >= 0 && std::max(x_first, x_last) < g.cols - 1 && std::min(y_first, y_last) >= 0 &&
-        std::max(y_first, y_last) < g.rows - 1) {
-      // The whole profile inside the image (the usual case): bilinear without clamping, two
-      // samples at a time (SSE2; lane by lane the same operations as bilinear()).
-      sample_profile_inside(g, q, n, R, n_steps, prof.data());
-    } else {
-      for (int k = 0; k <= n_steps; ++k) {
-        const double t = R - k * (2 * R / n_steps);
-        prof[size_t(k)] = sample(g, q.x + t * n.x, q.y + t * n.y);
-      }
-    }
-    // From the ground: the same search over the reversed profile (k = 0 deepest in the ground).
-    const bool reversed = from == EdgeSide::kGround;
-    if (reversed) std::reverse(prof.begin(), prof.end());
-    const int m = std::max(1, int(0.4 * n_steps));
-    tmp.assign(prof.begin(), prof.begin() + m);
-    const double sky = median_of(tmp);
-    tmp.assign(prof.end() - m, prof.end());
-    const double ground = median_of(tmp);
-    const double contrast = ground - sky;
-    if (std::fabs(contrast) < p.min_contrast) continue;
-    const double thr = sky + p.departure * contrast, thr_end = sky + (1 - p.departure) * contrast;
-    // First crossing of `level` coming from the sky, as a sub-sample index (−1 if none).
-    auto crossing = [&](double level, int from) {
-      for (int k = std::max(1, from); k <= n_steps; ++k) {
-        const double a = prof[size_t(k - 1)], b = prof[size_t(k)];
-        if ((contrast > 0 && b >= level && a < level) || (contrast < 0 && b <= level && a > level))
-          return k - 1 + (level - a) / (b - a);
-      }
-      return -1.0;
-    };
-    const double k0 = crossing(thr, 1);
-    if (k0 < 0) continue;
-    const double t_scan = R - k0 * (2 * R / n_steps) - p.footprint_offset_px;
-    const double t = reversed ? -t_scan : t_scan;
-    moved.emplace_back(q.x + t * n.x, q.y + t * n.y);
-    const double k1 = crossing(thr_end, int(std::floor(k0)) + 1);
-    widths.push_back(k1 < 0 ? 2 * R : (k1 - k0) * (2 * R / n_steps));
-  }
-  if (moved.size() < 8) return;
-  std::nth_element(widths.begin(), widths.begin() + long(widths.size() / 2), widths.end());
-  out.transition_px = widths[widths.size() / 2];
-
-  const BandFitParams band{p.iterations, p.band_fraction * longer, p.min_band_fraction * longer, 8, 0};
-  Line fitted = line;
-  out.found = fit_line_in_shrinking_band(moved, band, ws.band_fit, fitted, out.points);
-  // The refit keeps the input line's sky side: its normal on the same side as the input normal.
-  // (A point off the refit line, pushed along the input normal, can land on either side of it.)
-  if (out.found) out.line = fitted.a * n.x + fitted.b * n.y >= 0 ? fitted : fitted.flipped();
+  // A cold sky's first pass only centres the second: a quarter of the points do.
+  const size_t max_points = size_t(p.max_points);
+  move_points(g, line, boundary, p, R, from,
+              from == EdgeSide::kGround ? std::min(max_points, boundary.size() / 4 + 8) : max_points, ws);
+  fit_moved(line, longer, p, from == EdgeSide::kGround, ws, out);
+  if (!out.found || from != EdgeSide::kGround) return;
+  const Line first = out.line;
+  ws.centred.clear();
+  for (const cv::Point2d& q : boundary)
+    ws.centred.push_back(q - first.signed_distance(q) * cv::Point2d(first.a, first.b));
+  move_points(g, first, ws.centred, p, std::max(3.0, 0.5 * R), from, max_points, ws);
+  EdgeRefineResult second;
+  std::swap(second.points, ws.second_points);
+  fit_moved(first, longer, p, false, ws, second);
+  if (second.found) std::swap(out, second);
+  std::swap(second.points, ws.second_points);
 }
 
 EdgeRefineResult refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::Point2d>& boundary,
-                                 const EdgeRefineParams& p) {
+                                 const EdgeRefineParams& p, EdgeSide from) {
   EdgeRefineWorkspace ws;
   EdgeRefineResult out;
-  refine_on_edges(g, line, boundary, p, ws, out, EdgeSide::kSky);
+  refine_on_edges(g, line, boundary, p, ws, out, from);
   return out;
 }
 

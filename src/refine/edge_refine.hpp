@@ -20,6 +20,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <vector>
 
 namespace horizon::refine {
@@ -39,15 +40,21 @@ double sharpness_factor(const EdgeRefineResult& r, const EdgeRefineParams& p, cv
 
 struct EdgeRefineWorkspace {  // reused across frames
   std::vector<float> profile, tmp;
-  std::vector<cv::Point2d> moved;
+  std::vector<std::array<double, 2>> prefix, inverse;
+  std::vector<cv::Point2d> moved, centred, second_points;
   std::vector<double> widths;
   BandFitWorkspace band_fit;
 };
 
-// Which end of the profile the departure is measured from.
+// What marks the edge on a profile.
 enum class EdgeSide : uint8_t {
-  kSky,     // the sky's level (daylight: aerial haze fades the ground into the sky, not the sky)
-  kGround,  // the ground's (a cold thermal sky, whose radiance rises all the way to the horizon)
+  // Daylight: the departure from the sky's level (aerial haze fades the ground into the sky,
+  // not the sky).
+  kSky,
+  // A cold thermal sky, whose radiance climbs all the way to the horizon, over a ground or a sea
+  // that may be brighter or darker just below it: the break between two smooth runs, whatever
+  // its sign, sought twice (the second time centred on the first line).
+  kGround,
 };
 
 // `gray8`: the input frame's grey image; `line`, `boundary`: in the same pixels. Fills `out`
@@ -56,6 +63,6 @@ void refine_on_edges(const cv::Mat& gray8, const Line& line, const std::vector<c
                      const EdgeRefineParams& params, EdgeRefineWorkspace& ws, EdgeRefineResult& out,
                      EdgeSide from = EdgeSide::kSky);
 EdgeRefineResult refine_on_edges(const cv::Mat& gray8, const Line& line, const std::vector<cv::Point2d>& boundary,
-                                 const EdgeRefineParams& params);
+                                 const EdgeRefineParams& params, EdgeSide from = EdgeSide::kSky);
 
 }  // namespace horizon::refine
