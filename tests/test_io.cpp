@@ -9,6 +9,7 @@
 #include <opencv2/videoio.hpp>
 
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 using namespace horizon;
@@ -79,6 +80,65 @@ TEST(FrameSource, LazyImagesAreDecodedByTheCaller) {
   ASSERT_FALSE(f.bgr.empty());
   EXPECT_EQ(f.bgr.at<cv::Vec3b>(5, 5)[2], 99);
   EXPECT_FALSE(src.next(f));
+}
+
+namespace {
+// A 40-frame MJPG video of noise (so each frame's packet is large), damaged by `damage` on its
+// bytes; returns the decoded frames and the error rows FrameSource gives for it.
+struct VideoReadout {
+  int decoded = 0, errors = 0, rows = 0;
+  std::string first_error;
+};
+VideoReadout read_damaged(const fs::path& dir, const std::function<void(std::string&)>& damage) {
+  const std::string path = (dir / "clip.avi").string();
+  {
+    cv::VideoWriter vw(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, {64, 48});
+    cv::Mat f(48, 64, CV_8UC3);
+    cv::RNG rng(5);
+    for (int i = 0; i < 40; ++i) {
+      rng.fill(f, cv::RNG::UNIFORM, 0, 256);
+      vw.write(f);
+    }
+  }
+  std::string bytes = read_all(path);
+  damage(bytes);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  FrameSource src({path});
+  Frame f;
+  VideoReadout r;
+  while (src.next(f)) {
+    EXPECT_EQ(f.index, r.rows++);
+    if (f.error.empty()) {
+      ++r.decoded;
+    } else if (r.errors++ == 0) {
+      r.first_error = f.error;
+    }
+  }
+  return r;
+}
+}  // namespace
+
+// One damaged packet costs its frame, not the rest of the video: reading goes on past it, every
+// frame the container promises gets a row, and those that cannot be decoded are error rows.
+TEST(FrameSource, ADamagedVideoLosesOnlyTheFramesItCannotDecode) {
+  test::TempDir d("damaged");
+  const VideoReadout clean = read_damaged(d.path, [](std::string&) {});
+  EXPECT_EQ(clean.decoded, 40);
+  EXPECT_EQ(clean.errors, 0);
+  // A fifth of the file zeroed in its middle.
+  const VideoReadout zeroed = read_damaged(d.path, [](std::string& b) {
+    std::fill(b.begin() + long(b.size() * 4 / 10), b.begin() + long(b.size() * 6 / 10), '\0');
+  });
+  EXPECT_EQ(zeroed.rows, 40);
+  EXPECT_GE(zeroed.decoded, 40 - 8 - 2) << zeroed.first_error;
+  EXPECT_GE(zeroed.errors, 1);
+  EXPECT_NE(zeroed.first_error.find("cannot be decoded"), std::string::npos) << zeroed.first_error;
+  // Cut in half: the frames past the cut are error rows, up to the container's count.
+  const VideoReadout cut = read_damaged(d.path, [](std::string& b) { b.resize(b.size() / 2); });
+  EXPECT_EQ(cut.rows, 40);
+  EXPECT_GE(cut.decoded, 18);
+  EXPECT_LE(cut.decoded, 21);
+  EXPECT_EQ(cut.decoded + cut.errors, 40);
 }
 
 TEST(FrameSource, VideoFramesWithTimestampsAndPrefetchKeepsTheOrder) {

@@ -113,11 +113,18 @@ struct FrameSource::Impl {
   int index = 0;
   std::string open_error;
   bool lazy = false;
+  // A video file's length from its container (0 when it does not say), and the failed reads
+  // since the last frame (skip_damaged_frame).
+  static constexpr int kStuckReads = 32;
+  int frame_count = 0;
+  int failed_reads = 0;
 
   void open(const std::string& src);
   void open_video(const std::string& src, InputKind kind);
   void next_input();
   bool read_video_frame(const std::string& src, cv::Mat reuse, Frame& f);
+  bool read_decodable(cv::Mat& img);
+  bool skip_damaged_frame(const std::string& src, Frame& f);
 };
 
 // The current input by its kind (FrameSource::classify); open_error says why it cannot be read.
@@ -158,7 +165,12 @@ void FrameSource::Impl::open_video(const std::string& src, InputKind kind) {
       default: ok = video.open(src, cv::CAP_FFMPEG) || video.open(src);
     }
   } catch (const cv::Exception& e) { ok = false; }
-  if (ok && video.isOpened()) return;
+  if (ok && video.isOpened()) {
+    const double n = live ? 0.0 : video.get(cv::CAP_PROP_FRAME_COUNT);
+    frame_count = n > 0 && n < 1e9 ? int(n) : 0;
+    failed_reads = 0;
+    return;
+  }
   static const char* what[] = {"",
                                "",
                                "the video (not an image, and OpenCV cannot open it as a video)",
@@ -178,19 +190,49 @@ void FrameSource::Impl::next_input() {
   opened = false;
 }
 
+// The next frame the decoder gives.
+bool FrameSource::Impl::read_decodable(cv::Mat& img) {
+  bool ok = false;
+  try {
+    ok = video.read(img);
+  } catch (const cv::Exception&) { ok = false; }
+  if (ok && !img.empty()) {
+    failed_reads = 0;
+    return true;
+  }
+  return false;
+}
+
+// A video file whose container promises more frames than have been given: the decoder could not
+// give this one (a damaged packet, or a file cut short). It becomes an error row and reading goes
+// on, so one bad packet costs its own frames and not the rest of the video. FFmpeg drops the
+// damaged packets as it reads on; a decoder that stays stuck is moved past the damage by a seek
+// to the next frame's number. The rows stop at the container's count.
+bool FrameSource::Impl::skip_damaged_frame(const std::string& src, Frame& f) {
+  if (live || frame_count == 0 || index >= frame_count) return false;
+  f.index = index++;
+  f.error = src + ": frame " + std::to_string(f.index) + " of " + std::to_string(frame_count) +
+            " cannot be decoded (the file is damaged or cut short)";
+  if (++failed_reads >= kStuckReads) {
+    failed_reads = 0;
+    try {
+      video.set(cv::CAP_PROP_POS_FRAMES, double(index));
+    } catch (const cv::Exception&) {}
+  }
+  return true;
+}
+
 // The next frame of the open video into `f` (decoded into `reuse` when it has a buffer); false
 // at its end, with the video released. A live input that ends before its first frame gives one
 // frame that says so (OpenCV cannot tell a stream's end from a stall that outlasts its timeout,
 // so a live input that ends later ends as a file does).
 bool FrameSource::Impl::read_video_frame(const std::string& src, cv::Mat reuse, Frame& f) {
   cv::Mat img = std::move(reuse);
-  bool ok = false;
-  try {
-    ok = video.read(img);
-  } catch (const cv::Exception&) { ok = false; }
+  const bool ok = read_decodable(img);
   f.captured = std::chrono::steady_clock::now();
   f.live = live;
-  if (!ok || img.empty()) {
+  if (!ok) {
+    if (skip_damaged_frame(src, f)) return true;
     const bool report = live && index == 0;
     video.release();
     if (!report) return false;
