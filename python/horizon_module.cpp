@@ -213,6 +213,7 @@ PYBIND11_MODULE(horizon, m) {
             d["roll_deg"] = o.has_attitude ? py::cast(o.attitude.roll_deg) : py::none();
             d["pitch_deg"] = o.has_attitude ? py::cast(o.attitude.pitch_deg) : py::none();
             d["gated"] = o.gated;
+            d["gyro_used"] = o.gyro_used;
             return d;
           },
           py::arg("t_s"), py::arg("measurement"), py::arg("gyro") = py::none(),

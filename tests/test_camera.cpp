@@ -150,6 +150,20 @@ TEST(Camera, BadFilesAndValuesAreClearErrors) {
       write(d.path / "neg.yaml",
             "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [-400, 0, 320, 0, 400, 240, 0, 0, 1]\n");
   EXPECT_THROW(CameraModel::from_yaml(neg), Error);
+  // Plausibility: a field of view within (1°, 179°) and the principal point in or near the image.
+  for (const char* K : {"[1e300, 0, 320, 0, 1e300, 240, 0, 0, 1]", "[0.5, 0, 320, 0, 0.5, 240, 0, 0, 1]",
+                        "[400, 0, 1e9, 0, 400, 240, 0, 0, 1]", "[400, 0, 320, 0, 400, -900, 0, 0, 1]"}) {
+    const auto path = write(d.path / "implausible.yaml",
+                            std::string("image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: ") + K + "\n");
+    EXPECT_THROW(CameraModel::from_yaml(path), Error) << K;
+  }
+  const auto huge =
+      write(d.path / "huge.yaml",
+            "cam0:\n  camera_model: pinhole\n  intrinsics: [400, 400, 320, 240]\n  resolution: [1, 1e10]\n");
+  try {
+    CameraModel::from_yaml(huge);
+    FAIL() << "a resolution of 1e10 accepted";
+  } catch (const Error& e) { EXPECT_NE(std::string(e.what()).find("resolution"), std::string::npos) << e.what(); }
   const auto junk = write(d.path / "junk.yaml", "just: [a, list\n");
   EXPECT_THROW(CameraModel::from_yaml(junk), Error);
   const auto other = write(d.path / "other.yaml", "foo: 1\n");

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
+#include <csignal>
 #include <fstream>
 #include <sstream>
 
@@ -319,7 +320,8 @@ TEST(Cli, ExitStatusesVersionAndOutputFormats) {
 TEST(Cli, RowsOnAPipeArriveAsTheyAreWritten) {
   test::TempDir d("pipe");
   ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 1", d.path).status, 0);
-  const auto fifo = d.path / "held.png";
+  // A FIFO named as a video: opening it waits for a writer, as a video piped in does.
+  const auto fifo = d.path / "held.mkv";
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   const std::string cmd = std::string(HORIZON_CLI) + " detect " +
                           (d.path / "sim" / "images" / "frame_000000.png").string() + " " + fifo.string() +
@@ -336,7 +338,7 @@ TEST(Cli, RowsOnAPipeArriveAsTheyAreWritten) {
     got.append(buf, size_t(k));
   }
   const std::string before_release = got;
-  { std::ofstream release(fifo); }  // a writer opens and closes the FIFO: its decoding fails, the batch ends
+  { std::ofstream release(fifo); }  // a writer opens and closes the FIFO: it holds no video, the batch ends
   char rest[4096];
   while (std::fgets(rest, sizeof rest, p)) got += rest;
   pclose(p);
@@ -347,6 +349,82 @@ TEST(Cli, RowsOnAPipeArriveAsTheyAreWritten) {
 }
 
 // --overlay FILE.avi: one video, a frame per input frame at the input's size.
+// An image path that is a FIFO (or another special file) is refused at once, with a reason,
+// where reading it as an image would wait for a writer that may never come.
+TEST(Cli, AFifoNamedAsAnImageIsRefusedWithoutWaiting) {
+  test::TempDir d("fifo_png");
+  const auto fifo = d.path / "frame.png";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const Result r = run("detect " + fifo.string() + " -q --out -", d.path);  // would block before
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  EXPECT_EQ(parse_csv(r.out).size(), 2u);
+}
+
+// Output that cannot be written stops the command with a message and exit 2, never exit 0 with
+// the rows lost.
+TEST(Cli, AFullDiskIsAnErrorNotASilentLoss) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  test::TempDir d("full");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 2", d.path).status, 0);
+  const Result r = run("detect " + (d.path / "sim" / "images").string() + " -q --out /dev/full", d.path);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("/dev/full"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("No space left"), std::string::npos) << r.err;
+}
+
+// SIGTERM (or SIGINT) mid-batch: the row being written is finished and flushed, every row of the
+// file parses, and the exit status says which signal stopped it (128 + 15).
+TEST(Cli, ASignalMidBatchLeavesOnlyWholeRows) {
+  test::TempDir d("signal");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 20", d.path).status, 0);
+  std::string inputs;
+  for (int i = 0; i < 200; ++i) inputs += " " + (d.path / "sim" / "images").string();  // 4000 frames
+  const auto out = d.path / "rows.csv";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string("exec ") + HORIZON_CLI + " detect" + inputs + " --threads 1 -q --out " +
+                            out.string() + " 2>/dev/null";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait for rows past the header (the file is written in blocks), then stop the batch.
+  for (int i = 0; i < 400 && (!std::filesystem::exists(out) || std::filesystem::file_size(out) < 20000); ++i)
+    usleep(25000);
+  kill(pid, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed mid-row instead of stopping after it";
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+  std::stringstream text;
+  text << std::ifstream(out).rdbuf();
+  const auto rows = parse_csv(text.str());
+  ASSERT_GE(rows.size(), 3u);
+  EXPECT_LT(rows.size(), 4001u) << "the batch ran to its end: the signal came too late to test";
+  for (size_t i = 1; i < rows.size(); ++i) ASSERT_EQ(rows[i].size(), rows[0].size()) << "row " << i << " is cut";
+  EXPECT_EQ(text.str().back(), '\n');
+}
+
+// More threads than cores are capped there with a warning, rather than failing to start.
+TEST(Cli, ThreadsAreCappedAtTheCores) {
+  test::TempDir d("threads");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 2", d.path).status, 0);
+  const Result r = run("detect " + (d.path / "sim" / "images").string() + " --threads 100000 --out -", d.path);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("more than the"), std::string::npos) << r.err;
+  EXPECT_EQ(parse_csv(r.out).size(), 3u);
+}
+
+// A 1×1 image has no haze to measure: enhance writes it with neutral figures, no crash.
+TEST(Cli, EnhanceOnAOnePixelImage) {
+  test::TempDir d("tiny");
+  cv::imwrite((d.path / "one.png").string(), cv::Mat(1, 1, CV_8UC3, cv::Scalar(200, 150, 100)));
+  const Result r = run("enhance " + (d.path / "one.png").string() + " --out " + (d.path / "out").string(), d.path);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(d.path / "out" / "one.png"));
+}
+
 TEST(Cli, OverlayVideoHasEveryFrame) {
   test::TempDir d("ovvideo");
   ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 5", d.path).status, 0);

@@ -36,6 +36,18 @@ TEST(Sun, NrelSpaWorkedExample) {
 TEST(Sun, BadTimesAndPlaces) {
   EXPECT_THROW(parse_utc("yesterday"), Error);
   EXPECT_THROW(parse_utc("2026-13-01T00:00:00Z"), Error);
+  // Each is refused with a reason, never read as a date left half set.
+  for (const char* bad : {"2026-02-31T10:00:00Z", "2025-02-29T10:00:00Z", "2026-06-21T10:00:00+99:99",
+                          "0-4-1T6:8:1+133333333", "-2147483648-01-01T00:00:00Z", "2026-06-21T10:00:00+05:30junk",
+                          "2026-06-21T10:00:00Zjunk", "2026-06-21T10:00:00+15:00"})
+    EXPECT_THROW(parse_utc(bad), Error) << bad;
+  EXPECT_EQ(parse_utc("2024-02-29T10:00:00Z").day, 29);  // a leap day
+  EXPECT_EQ(parse_utc("2026-06-21T10:00:00+0530").hour, 4);
+  EXPECT_EQ(parse_utc("2026-06-21T10:00:00-02").hour, 12);
+  UtcTime unset_month;
+  unset_month.month = 0;
+  EXPECT_THROW(sun_position_paper(unset_month, Observer{}), Error);
+  EXPECT_THROW(sun_position_erfa(unset_month, Observer{}), Error);
   Observer o;
   o.lat_deg = 95;
   EXPECT_THROW(sun_position_erfa(parse_utc("2026-06-21T10:00:00Z"), o), Error);

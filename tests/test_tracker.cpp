@@ -182,6 +182,78 @@ TEST(Tracker, GyroCarriesTheAttitudeThroughATwoSecondGap) {
   EXPECT_NEAR(b[0], 0.4, 0.3);
 }
 
+namespace {
+// A manoeuvring flight's frames and gyro, with the camera's measurements (σ 0.3°) on every frame.
+struct GyroRun {
+  double max_err_deg = 0;
+  int gyro_frames = 0, frames = 0;
+};
+GyroRun run_with_gyro(const std::function<bool(double)>& keep_sample, double imu_offset_s) {
+  FlightOptions f;
+  f.frames = 240;
+  f.fps = 30;
+  f.seed = 4;
+  std::vector<FlightImu> imu;
+  const auto truth = flight_trajectory(f, nullptr, &imu);
+  std::vector<ImuSample> samples;
+  for (auto& s : imu)
+    if (keep_sample(s.t_s))
+      samples.push_back({s.t_s + imu_offset_s, s.rate_rad_s[0], s.rate_rad_s[1], s.rate_rad_s[2]});
+  TrackerParams p;
+  p.filter = Filter::kKalman;
+  Tracker tr(p);
+  tr.add_imu(samples);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0, 0.3);
+  GyroRun r;
+  for (const auto& t : truth) {
+    const TrackerOutput o = tr.update(t.t_s, Attitude{t.attitude.roll_deg + n(rng), t.attitude.pitch_deg + n(rng)});
+    EXPECT_TRUE(o.has_attitude);
+    r.max_err_deg = std::max({r.max_err_deg, std::fabs(wrap_deg_180(o.attitude.roll_deg - t.attitude.roll_deg)),
+                              std::fabs(o.attitude.pitch_deg - t.attitude.pitch_deg)});
+    r.gyro_frames += o.gyro_used;
+    ++r.frames;
+  }
+  return r;
+}
+}  // namespace
+
+// A gyro rate is held for at most GyroParams::max_hold_s: through a 1.5 s dropout, or with a log
+// that does not cover the video, the camera carries the attitude, and the error stays that of
+// the camera-only filter instead of growing with the held rate.
+TEST(Tracker, AGyroDropoutOrALogOffsetInTimeFallsBackToTheCamera) {
+  const GyroRun full = run_with_gyro([](double) { return true; }, 0.0);
+  EXPECT_EQ(full.gyro_frames, full.frames);
+  EXPECT_LT(full.max_err_deg, 2.0);
+  const GyroRun dropout = run_with_gyro([](double t) { return t < 3.0 || t > 4.5; }, 0.0);
+  // The 45 frames of the dropout, less the 0.2 s hold, and the frame that restarts the gyro filter.
+  EXPECT_LE(dropout.gyro_frames, full.frames - 38);
+  EXPECT_GE(dropout.gyro_frames, full.frames - 45);
+  EXPECT_LT(dropout.max_err_deg, 3.0);
+  const GyroRun late = run_with_gyro([](double) { return true; }, 20.0);  // the log starts after the video
+  EXPECT_EQ(late.gyro_frames, 0);
+  EXPECT_LT(late.max_err_deg, 3.0);
+}
+
+// Rates no rate gyro gives (a log in deg/s read as rad/s, or corrupt) are refused.
+TEST(Tracker, ImplausibleGyroRatesAndFilterSettingsAreRefused) {
+  TrackerParams p;
+  p.filter = Filter::kKalman;
+  Tracker tr(p);
+  EXPECT_THROW(tr.add_imu({{0.0, 1e300, 0.0, 0.0}}), Error);
+  EXPECT_THROW(tr.add_imu({{0.0, 40.0, 0.0, 0.0}}), Error);
+  EXPECT_THROW(tr.add_imu({{0.0, std::nan(""), 0.0, 0.0}}), Error);
+  for (auto set : std::vector<std::function<void(TrackerParams&)>>{
+           [](TrackerParams& q) { q.kalman.roll_meas_sigma_deg = INFINITY; },
+           [](TrackerParams& q) { q.kalman.pitch_jerk_psd = 1e308; },
+           [](TrackerParams& q) { q.gyro.max_hold_s = 0; },
+       }) {
+    TrackerParams q;
+    set(q);
+    EXPECT_THROW(q.validate(), Error);
+  }
+}
+
 TEST(Tracker, WithoutAGyroNoHorizonMeansNoAttitude) {
   TrackerParams p;
   p.filter = Filter::kKalman;

@@ -192,7 +192,9 @@ class ParallelBatches {
     try {
       results_[i] = std::make_unique<FrameResult>(pipe.process(fr.bgr));
       if (!a_.overlay_dir.empty()) write_overlay(a_, fr, *results_[i]);
-    } catch (const Error& e) { errors_[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what(); }
+    } catch (const std::exception& e) {  // horizon::Error, cv::Exception, std::bad_alloc: this frame only
+      errors_[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what();
+    }
     if (!fr.file.empty()) fr.bgr.release();  // a decoded image file is not recycled: free it now
   }
 
@@ -212,7 +214,7 @@ int run_parallel(const DetectArgs& a, FrameSource& source, RowWriter& writer, Pr
   cv::setNumThreads(1);  // the parallelism is across frames; OpenCV's own pool would oversubscribe
   ParallelBatches batches(a, threads);
   int failed = 0;
-  for (size_t count; (count = batches.fill(source)) > 0;) {
+  for (size_t count; !stop_requested() && (count = batches.fill(source)) > 0;) {
     batches.detect(count);
     failed += batches.write(count, writer, progress, n);
   }
@@ -230,7 +232,8 @@ struct Sequence {
   std::string source;
 
   bool altitude_from_log = false;  // the dip correction follows the log's altitude (no --altitude)
-  size_t imu_fed = 0;              // samples of `imu` the tracker has (more arrive over MAVLink)
+  bool warned_gyro_gap = false;
+  size_t imu_fed = 0;  // samples of `imu` the tracker has (more arrive over MAVLink)
   const ImuLog& altitude() const { return !telemetry.altitude.empty() ? telemetry : imu; }
   void start_if_new(const std::string& frame_source) {  // one track per input sequence
     if (tracker && frame_source == source) return;
@@ -274,7 +277,9 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
         pipe.set_altitude_m(alt >= 0 ? std::optional<double>(alt) : std::nullopt);
       }
       r = std::make_unique<FrameResult>(pipe.process(f.bgr, pred ? &*pred : nullptr));
-    } catch (const Error& e) { error = f.source + " frame " + std::to_string(f.index) + ": " + e.what(); }
+    } catch (const std::exception& e) {  // horizon::Error, cv::Exception, std::bad_alloc: this frame only
+      error = f.source + " frame " + std::to_string(f.index) + ": " + e.what();
+    }
   }
   if (!seq) return row_values(f, r.get(), error);
   auto v = contract_values(f, r.get());
@@ -289,6 +294,16 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
     v.push_back(att ? format_number(r->attitude.roll_deg, 3) : "");
     v.push_back(att ? format_number(r->attitude.pitch_deg, 3) : "");
     v.push_back(r ? (to.gated ? "1" : "0") : "");
+    // gyro: 1 the gyro carried the frame, 0 the log gave no sample near it (camera only).
+    const bool imu = seq->tracker->has_gyro();
+    v.push_back(r && imu ? (to.gyro_used ? "1" : "0") : "");
+    if (r && imu && !to.gyro_used && !seq->warned_gyro_gap) {
+      seq->warned_gyro_gap = true;
+      std::fprintf(stderr,
+                   "horizon detect: %s: no gyro sample within %.2f s of t = %.3f s; the camera alone carries such "
+                   "frames (column gyro = 0)\n",
+                   f.source.c_str(), seq->params.gyro.max_hold_s, f.t_s);
+    }
   }
   const auto tail = tail_values(f, r.get(), error);
   v.insert(v.end(), tail.begin(), tail.end());
@@ -324,7 +339,7 @@ int run_frames(const DetectArgs& a, Frames& frames, RowWriter& writer, Progress&
   Pipeline pipe(make_pipeline_options(a.common));
   Frame f;
   int failed = 0;
-  while (frames.next(f)) {
+  while (!stop_requested() && frames.next(f)) {
     if (seq) seq->start_if_new(f.source);
     if (link) link_before_frame(*link, seq, f);
     std::unique_ptr<FrameResult> r;
@@ -361,6 +376,15 @@ int run_sequential(const DetectArgs& a, FrameSource& source, RowWriter& writer, 
   return rc;
 }
 
+// --threads: 0 = every core; more threads than cores only contend, so they are capped there.
+int worker_threads(int asked, bool quiet) {
+  const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+  if (asked <= 0) return cores;
+  if (asked > cores && !quiet)
+    std::fprintf(stderr, "horizon detect: --threads %d is more than the %d cores; using %d\n", asked, cores, cores);
+  return std::min(asked, cores);
+}
+
 // A camera, stream or pipeline among the inputs: frames are taken in order as they come.
 bool any_live_input(const std::vector<std::string>& inputs) {
   return std::any_of(inputs.begin(), inputs.end(), [](const std::string& in) {
@@ -379,7 +403,7 @@ int run_detect(const DetectArgs& a) {
   const bool filtering = a.filter != Filter::kNone || !a.imu_file.empty();
   Sequence seq = make_sequence(a);
   std::vector<std::string> cols = contract_columns();
-  if (filtering) cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated"});
+  if (filtering) cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated", "gyro"});
   cols.insert(cols.end(), {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "reason_code", "error",
                            "candidate_x1", "candidate_y1", "candidate_x2", "candidate_y2", "candidate_roll_deg",
                            "candidate_pitch_deg", "candidate_confidence", "dip_deg", "latency_ms"});
@@ -387,7 +411,7 @@ int run_detect(const DetectArgs& a) {
   FrameSource source(a.inputs, a.fps);
   Progress progress(a.common.quiet, "detect");
   if (progress.enabled()) progress.set_total(FrameSource::count_frames(a.inputs));
-  const int threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = worker_threads(a.threads, a.common.quiet);
   std::unique_ptr<MavlinkBridge> link;
   if (!a.mavlink.spec.empty()) {
     link = std::make_unique<MavlinkBridge>(a.mavlink);  // bound before the first frame
@@ -398,9 +422,15 @@ int run_detect(const DetectArgs& a) {
   // (the process's start-up, mostly loading OpenCV's codec libraries, is not in it).
   const auto t_start = std::chrono::steady_clock::now();
   int n = 0;
-  const int rc =
-      parallel ? run_parallel(a, source, writer, progress, threads, n)
+  stop_on_signals();
+  int rc = parallel
+               ? run_parallel(a, source, writer, progress, threads, n)
                : run_sequential(a, source, writer, progress, filtering ? &seq : nullptr, n, link.get(), video.get());
+  if (stop_requested()) {
+    std::fprintf(stderr, "horizon detect: stopped by signal %d after %d frames; every row written is whole\n",
+                 stop_signal(), n);
+    rc = 128 + stop_signal();
+  }
   if (link && !a.common.quiet)
     std::fprintf(stderr, "horizon detect: --mavlink read %lld gyro samples and %lld altitudes\n",
                  (long long)link->gyro_samples(), (long long)link->altitudes());

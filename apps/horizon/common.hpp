@@ -48,6 +48,12 @@ CLI::Option* add_enum_option(CLI::App* app, const std::string& flag, E& target, 
   return app->add_option_function<std::string>(flag, set, help)->check(CLI::IsMember(names))->default_str(name(target));
 }
 
+// SIGINT and SIGTERM during a batch: the row being written is finished, the output flushed,
+// and the command exits 130 or 143 (128 + the signal). A second signal ends the process at once.
+void stop_on_signals();
+bool stop_requested();
+int stop_signal();  // the signal that asked to stop, 0 when none
+
 void add_common_options(CLI::App* app, CommonArgs& args);
 // The Kalman filter's noise options (--meas-sigma-*, --jerk-psd-*, --init-accel-sigma-*), shared
 // by detect and compare; `what` says where the figures come from.

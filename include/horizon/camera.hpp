@@ -34,6 +34,9 @@ enum class ImuFrame : uint8_t {
 };
 const char* imu_frame_name(ImuFrame frame);  // "auto", "frd", "flu"
 
+// The longest image side a camera file may give, in pixels.
+inline constexpr int kMaxImageSide = 100000;
+
 struct CameraModel {
   cv::Size size{0, 0};                    // image size the intrinsics belong to, pixels
   double fx = 0, fy = 0, cx = 0, cy = 0;  // intrinsics, pixels (cx, cy: pixel-centre origin)

@@ -60,6 +60,15 @@ struct GyroParams {
   double rate_noise_deg_s = 0.3;         // gyro white noise σ per sample (deg/s)
   double bias_walk_deg_s_sqrt_s = 0.02;  // bias random walk (deg/s/√s)
   double initial_bias_sigma_deg_s = 1.0;
+  // The longest time a gyro rate is held: between two samples, or from the last sample to a
+  // frame. A held rate is a guess; over a dropout, a log that ends early or one offset in time,
+  // a 1 s hold through a 200°/s² manoeuvre is off by 100°. Past this the gyro counts as missing:
+  // the camera-only filter carries the attitude (TrackerOutput::gyro_used = false), and the
+  // gyro filter restarts from the camera once samples cover the frames again.
+  double max_hold_s = 0.2;
+  // Gyro samples faster than this are implausible (PX4's limit for a rate gyro): the log is in
+  // the wrong unit or corrupt, and add_imu() refuses it.
+  double max_rate_rad_s = 35.0;
   void validate() const;
 };
 
@@ -91,7 +100,8 @@ struct TrackerOutput {
   bool gated = false;             // the gate rejected this frame's measurement
   bool measurement_used = false;  // the measurement updated the filter
   bool reinitialised = false;
-  std::string note;  // why a measurement was not used
+  bool gyro_used = false;  // with IMU samples: the gyro carried this frame (false: camera only)
+  std::string note;        // why a measurement was not used
 };
 
 // One Tracker per sequence. Feed frames in time order.

@@ -18,16 +18,20 @@ const std::vector<std::string>& contract_columns();
 
 class RowWriter {
  public:
-  // path: *.csv, *.jsonl (any case), "-" (CSV on stdout, flushed row by row so that a pipe
-  // gets each row as it is written) or an existing device or FIFO (CSV: /dev/null). Throws
-  // horizon::Error for another extension or when it cannot write.
+  // path: *.csv, *.jsonl (any case), "-" (CSV on stdout) or an existing device or FIFO (CSV:
+  // /dev/null); stdout, devices and FIFOs are flushed row by row, so that a pipe gets each row
+  // as it is written. Throws horizon::Error for another extension or when it cannot write.
   RowWriter(const std::string& path, std::vector<std::string> columns);
-  ~RowWriter();
-  void write(const std::vector<std::string>& values);  // one value per column; "" = empty/null
+  ~RowWriter();  // flushes; a failure there is only printed, so flush() first to handle it
+  // One value per column ("" = empty/null). Every write and flush is checked: a failed one (a
+  // full disk, a closed pipe) throws horizon::Error naming the output, and nothing more is written.
+  void write(const std::vector<std::string>& values);
   void flush();
 
  private:
+  void check();  // throws when the stream has failed
   std::vector<std::string> columns_;
+  std::string path_;
   std::ofstream file_;
   std::ostream* out_ = nullptr;
   bool jsonl_ = false;

@@ -148,6 +148,10 @@ void read_kalibr_camchain(const YAML::Node& root, const std::string& path, Camer
   if (!cam["resolution"]) throw Error(path + ": Kalibr camchain needs resolution: [width, height]");
   const auto res = read_numbers(cam["resolution"], path, "resolution");
   if (res.size() != 2) throw Error(path + ": resolution must be [width, height]");
+  for (double r : res)
+    if (!(r >= 1 && r <= kMaxImageSide && r == std::floor(r)))
+      throw Error(path + ": resolution must be two whole numbers of pixels in [1, " +
+                  std::to_string(int(kMaxImageSide)) + "]");
   c.size = {int(res[0]), int(res[1])};
   if (cam["distortion_coeffs"]) {
     const std::string dm = cam["distortion_model"] ? cam["distortion_model"].as<std::string>() : "radtan";
@@ -242,7 +246,23 @@ void CameraModel::validate(const std::string& what) const {
     fail("image size " + std::to_string(size.width) + "x" + std::to_string(size.height) + " must be positive");
   if (!std::isfinite(fx) || !std::isfinite(fy) || fx <= 0 || fy <= 0)
     fail("focal lengths fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy) + " must be finite and > 0");
+  if (size.width > kMaxImageSide || size.height > kMaxImageSide)
+    fail("image size " + std::to_string(size.width) + "x" + std::to_string(size.height) + " exceeds " +
+         std::to_string(int(kMaxImageSide)) + " pixels a side");
+  // A field of view in (1°, 179°) across each axis (as a pinhole's 2·atan(size / 2f)): outside
+  // it the focal length is in the wrong unit or the wrong field.
+  const double fov_x = 2 * std::atan(size.width / (2 * fx)) * kDegPerRad,
+               fov_y = 2 * std::atan(size.height / (2 * fy)) * kDegPerRad;
+  if (!(fov_x > 1 && fov_x < 179 && fov_y > 1 && fov_y < 179))
+    fail("focal lengths fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy) + " give a field of view of " +
+         std::to_string(fov_x) + "° x " + std::to_string(fov_y) + "° for " + std::to_string(size.width) + "x" +
+         std::to_string(size.height) + " pixels; it must be within (1°, 179°)");
   if (!std::isfinite(cx) || !std::isfinite(cy)) fail("principal point must be finite");
+  // The principal point lies in the image or near it (a decentred or cropped sensor), never
+  // more than half the image outside.
+  if (cx < -0.5 * size.width || cx > 1.5 * size.width || cy < -0.5 * size.height || cy > 1.5 * size.height)
+    fail("principal point (" + std::to_string(cx) + ", " + std::to_string(cy) + ") lies far outside the " +
+         std::to_string(size.width) + "x" + std::to_string(size.height) + " image");
   for (double d : dist)
     if (!std::isfinite(d)) fail("distortion coefficients must be finite");
   for (int i = 0; i < 9; ++i)

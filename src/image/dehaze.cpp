@@ -79,7 +79,7 @@ double reflectance_weight(const DehazeParams& p, const cv::Vec3d& A, const Dehaz
   for (int y = 0; y < ws.t.rows; ++y)
     for (int x = 0; x < ws.t.cols; ++x)
       if (ws.dark.at<float>(y, x) < dark_thr) tg.push_back(ws.t.at<float>(y, x));
-  if (tg.size() < size_t(0.05 * double(ws.t.total()))) {
+  if (tg.empty() || tg.size() < size_t(0.05 * double(ws.t.total()))) {
     weight = 1.0;
   } else {
     std::nth_element(tg.begin(), tg.begin() + long(tg.size() / 2), tg.end());

@@ -113,6 +113,7 @@ struct FrameSource::Impl {
   int index = 0;
   std::string open_error;
   bool lazy = false;
+  bool next(Frame& f);
   // A video file's length from its container (0 when it does not say), and the failed reads
   // since the last frame (skip_damaged_frame).
   static constexpr int kStuckReads = 32;
@@ -141,7 +142,12 @@ void FrameSource::Impl::open(const std::string& src) {
       files = list_images(src);
       if (files.empty()) open_error = src + ": folder holds no images";
       break;
-    case InputKind::kImage: files = {src}; break;
+    case InputKind::kImage:
+      if (std::error_code ec; !fs::is_regular_file(src, ec))  // a FIFO would block the batch
+        open_error = src + ": not a regular file (a FIFO or a device that is not a camera), so not read as an image";
+      else
+        files = {src};
+      break;
     case InputKind::kMissing:
       open_error = src + ": no such file or folder (nor a camera index, a URL or a GStreamer pipeline)";
       break;
@@ -162,7 +168,8 @@ void FrameSource::Impl::open_video(const std::string& src, InputKind kind) {
         break;
       case InputKind::kPipeline: ok = video.open(src, cv::CAP_GSTREAMER); break;
       case InputKind::kStream: ok = video.open(src, cv::CAP_FFMPEG); break;
-      default: ok = video.open(src, cv::CAP_FFMPEG) || video.open(src);
+      default:  // a FIFO is opened once: each open waits for a writer
+        ok = video.open(src, cv::CAP_FFMPEG) || (fs::is_regular_file(src) && video.open(src));
     }
   } catch (const cv::Exception& e) { ok = false; }
   if (ok && video.isOpened()) {
@@ -263,7 +270,11 @@ void Frame::decode() {
   lazy = false;
   try {
     bgr = read_image_bgr8(file);
-  } catch (const Error& e) { error = e.what(); }
+  } catch (const Error& e) {
+    error = e.what();
+  } catch (const std::exception& e) {  // cv::Exception, std::bad_alloc: this frame is lost, not the batch
+    error = file + ": cannot decode (" + e.what() + ")";
+  }
   captured = std::chrono::steady_clock::now();
 }
 
@@ -273,8 +284,25 @@ FrameSource::FrameSource(std::vector<std::string> inputs, double fps) : impl_(st
 }
 FrameSource::~FrameSource() = default;
 
+// Anything a backend throws while opening or reading an input ends that input with an error
+// frame that names it, and the inputs after it are read as usual.
 bool FrameSource::next(Frame& f) {
-  Impl& m = *impl_;
+  try {
+    return impl_->next(f);
+  } catch (const std::exception& e) {
+    Impl& m = *impl_;
+    f = Frame{};
+    f.source = m.input < m.inputs.size() ? m.inputs[m.input] : std::string();
+    f.index = m.index;
+    f.error = f.source + ": cannot be read (" + e.what() + ")";
+    if (m.video.isOpened()) m.video.release();
+    m.next_input();
+    return true;
+  }
+}
+
+bool FrameSource::Impl::next(Frame& f) {
+  Impl& m = *this;
   while (m.input < m.inputs.size()) {
     const std::string& src = m.inputs[m.input];
     if (!m.opened) m.open(src);

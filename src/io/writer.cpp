@@ -2,8 +2,10 @@
 #include "horizon/frame_source.hpp"
 
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 
@@ -61,7 +63,8 @@ bool ends_with_nocase(const std::string& s, const std::string& suffix) {
 }
 }  // namespace
 
-RowWriter::RowWriter(const std::string& path, std::vector<std::string> columns) : columns_(std::move(columns)) {
+RowWriter::RowWriter(const std::string& path, std::vector<std::string> columns)
+    : columns_(std::move(columns)), path_(path == "-" ? "standard output" : path) {
   if (path == "-") {
     out_ = &std::cout;
     flush_rows_ = true;
@@ -72,19 +75,36 @@ RowWriter::RowWriter(const std::string& path, std::vector<std::string> columns) 
     if (!jsonl_ && !ends_with_nocase(path, ".csv") && !device)  // /dev/null, a FIFO: CSV
       throw Error(path + ": unknown output format (expected FILE.csv, FILE.jsonl, or - for CSV on stdout)");
     file_.open(path);
-    if (!file_) throw Error(path + ": cannot write the output file");
+    if (!file_) throw Error(path + ": cannot write the output file (" + std::strerror(errno) + ")");
     out_ = &file_;
+    flush_rows_ = device;  // a FIFO or a terminal gets each row as it is written
   }
   if (!jsonl_) {
     for (size_t i = 0; i < columns_.size(); ++i) *out_ << (i ? "," : "") << columns_[i];
     *out_ << '\n';
     if (flush_rows_) out_->flush();
+    check();
   }
 }
 
-RowWriter::~RowWriter() { flush(); }
+RowWriter::~RowWriter() {
+  try {
+    flush();
+  } catch (const Error& e) {  // flush() explicitly to see it
+    std::fprintf(stderr, "horizon: %s\n", e.what());
+  }
+}
 void RowWriter::flush() {
-  if (out_) out_->flush();
+  if (!out_) return;
+  out_->flush();
+  check();
+}
+void RowWriter::check() {
+  if (*out_) return;
+  const int err = errno;
+  out_ = nullptr;  // nothing more is written, and the destructor does not report it twice
+  throw Error(path_ + ": writing the rows failed (" + (err ? std::strerror(err) : "stream error") +
+              "); the output is incomplete");
 }
 
 namespace {
@@ -125,6 +145,7 @@ std::string json_escape(const std::string& s) {
 
 void RowWriter::write(const std::vector<std::string>& values) {
   if (values.size() != columns_.size()) throw Error("internal: row has the wrong number of values");
+  if (!out_) throw Error(path_ + ": an earlier write failed");
   if (jsonl_) {
     *out_ << '{';
     for (size_t i = 0; i < columns_.size(); ++i) {
@@ -140,6 +161,7 @@ void RowWriter::write(const std::vector<std::string>& values) {
     *out_ << '\n';
   }
   if (flush_rows_) out_->flush();
+  check();
 }
 
 }  // namespace horizon

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace horizon {
 
@@ -15,6 +16,15 @@ bool leap(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
 int day_of_year(int y, int m, int d) {
   static const int cum[12] = {0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334};
   return cum[m - 1] + d + (m > 2 && leap(y) ? 1 : 0);
+}
+int days_in_month(int y, int m) {
+  static const int days[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  return days[m - 1] + (m == 2 && leap(y) ? 1 : 0);
+}
+bool valid_utc(const UtcTime& t) {
+  return t.year >= 1 && t.year <= 9999 && t.month >= 1 && t.month <= 12 && t.day >= 1 &&
+         t.day <= days_in_month(t.year, t.month) && t.hour >= 0 && t.hour <= 23 && t.minute >= 0 && t.minute <= 59 &&
+         t.second >= 0 && t.second < 61;
 }
 }  // namespace
 
@@ -28,24 +38,29 @@ UtcTime parse_utc(const std::string& s) {
   std::snprintf(tz, sizeof tz, "%s", s.c_str() + n);
   double offset_h = 0;
   if (tz[0] == 'Z' || tz[0] == '\0') {
-    offset_h = 0;
+    if (tz[0] == 'Z' && tz[1] != '\0') throw Error("time '" + s + "': text after the Z");
   } else if (tz[0] == '+' || tz[0] == '-') {
-    int hh = 0, mm = 0;
-    if (std::sscanf(tz + 1, "%d:%d", &hh, &mm) < 1) throw Error("time '" + s + "': bad UTC offset");
+    // ±hh:mm, ±hhmm or ±hh; real offsets run from −12:00 to +14:00.
+    int hh = -1, mm = 0, used = 0;
+    const char* o = tz + 1;
+    const bool parsed = (std::sscanf(o, "%2d:%2d%n", &hh, &mm, &used) == 2 && o[used] == '\0') ||
+                        (std::strlen(o) == 4 && std::sscanf(o, "%2d%2d%n", &hh, &mm, &used) == 2 && o[used] == '\0') ||
+                        (std::strlen(o) == 2 && std::sscanf(o, "%2d%n", &hh, &used) == 1 && o[used] == '\0');
+    if (!parsed || hh < 0 || hh > 14 || mm < 0 || mm > 59 || hh * 60 + mm > 14 * 60)
+      throw Error("time '" + s + "': bad UTC offset (expected ±hh:mm within ±14:00)");
     offset_h = (tz[0] == '+' ? 1 : -1) * (hh + mm / 60.0);
   } else {
     throw Error("time '" + s + "': expected Z or an offset after the seconds");
   }
-  if (t.month < 1 || t.month > 12 || t.day < 1 || t.day > 31 || t.hour < 0 || t.hour > 23 || t.minute < 0 ||
-      t.minute > 59 || !(t.second >= 0 && t.second < 61))
-    throw Error("time '" + s + "': a field is out of range");
+  if (!valid_utc(t))
+    throw Error("time '" + s + "': a field is out of range (year 1-9999, a day of that month, hh:mm:ss)");
   if (offset_h != 0) {  // to UTC through ERFA's calendar
     double d1, d2;
     if (eraDtf2d("UTC", t.year, t.month, t.day, t.hour, t.minute, t.second, &d1, &d2) < 0)
       throw Error("time '" + s + "': not a valid date");
     d2 -= offset_h / 24.0;
     int iy, im, id, ihmsf[4];
-    eraD2dtf("UTC", 3, d1, d2, &iy, &im, &id, ihmsf);
+    if (eraD2dtf("UTC", 3, d1, d2, &iy, &im, &id, ihmsf) < 0) throw Error("time '" + s + "': not a valid date");
     t = {iy, im, id, ihmsf[0], ihmsf[1], ihmsf[2] + ihmsf[3] / 1000.0};
   }
   return t;
@@ -62,6 +77,7 @@ void Observer::validate() const {
 
 SunPosition sun_position_erfa(const UtcTime& t, const Observer& o) {
   o.validate();
+  if (!valid_utc(t)) throw Error("sun: the UTC time has a field out of range");
   double u1, u2, tai1, tai2, tt1, tt2;
   if (eraDtf2d("UTC", t.year, t.month, t.day, t.hour, t.minute, t.second, &u1, &u2) < 0)
     throw Error("sun: invalid UTC date");
@@ -99,6 +115,7 @@ SunPosition sun_position_erfa(const UtcTime& t, const Observer& o) {
 
 SunPosition sun_position_paper(const UtcTime& t, const Observer& o) {
   o.validate();
+  if (!valid_utc(t)) throw Error("sun: the UTC time has a field out of range");
   const double hours = t.hour + t.minute / 60.0 + t.second / 3600.0;
   // Day angle θ with the day of year D (plus the time of day, in days) and the 1985 equinox term.
   const double D = day_of_year(t.year, t.month, t.day) + hours / 24.0;

@@ -19,8 +19,14 @@ void GateParams::validate() const {
   if (reinit_after < 1) throw Error("gate: reinit_after must be >= 1");
 }
 void KalmanParams::validate() const {
-  if (!(roll_meas_sigma_deg > 0 && pitch_meas_sigma_deg > 0)) throw Error("kalman: measurement sigmas must be > 0");
-  if (!(roll_jerk_psd > 0 && pitch_jerk_psd > 0)) throw Error("kalman: process noise must be > 0");
+  // Physical bounds: a horizon measured to within 90°, jerk spectral densities below 1e12 deg²/s⁵
+  // (a 1 s manoeuvre of 10⁶ deg/s³), priors within 10⁶ deg/s and deg/s².
+  if (!(roll_meas_sigma_deg > 0 && roll_meas_sigma_deg <= 90 && pitch_meas_sigma_deg > 0 && pitch_meas_sigma_deg <= 90))
+    throw Error("kalman: measurement sigmas must be in (0, 90] degrees");
+  if (!(roll_jerk_psd > 0 && roll_jerk_psd <= 1e12 && pitch_jerk_psd > 0 && pitch_jerk_psd <= 1e12))
+    throw Error("kalman: process noise (jerk PSD) must be in (0, 1e12] deg²/s⁵");
+  if (!(init_rate_sigma_deg_s <= 1e6 && roll_init_accel_sigma_deg_s2 <= 1e6 && pitch_init_accel_sigma_deg_s2 <= 1e6))
+    throw Error("kalman: initial rate and acceleration sigmas must be <= 1e6");
   if (init_measurements < 1 || init_measurements > 30) throw Error("kalman: init_measurements must be in [1, 30]");
   if (!(init_rate_sigma_deg_s >= 0 && roll_init_accel_sigma_deg_s2 >= 0 && pitch_init_accel_sigma_deg_s2 >= 0))
     throw Error("kalman: initial rate and acceleration sigmas must be >= 0 (0 = no prior)");
@@ -34,8 +40,11 @@ void GaussianParams::validate() const {
 }
 std::vector<double> GaussianParams::coefficients() const { return track::GaussianWindow::coefficients(window, sigma); }
 void GyroParams::validate() const {
-  if (!(rate_noise_deg_s > 0 && bias_walk_deg_s_sqrt_s > 0 && initial_bias_sigma_deg_s > 0))
-    throw Error("gyro: noise figures must be > 0");
+  if (!(rate_noise_deg_s > 0 && rate_noise_deg_s <= 1e3 && bias_walk_deg_s_sqrt_s > 0 &&
+        bias_walk_deg_s_sqrt_s <= 1e3 && initial_bias_sigma_deg_s > 0 && initial_bias_sigma_deg_s <= 1e3))
+    throw Error("gyro: noise figures must be in (0, 1000]");
+  if (!(max_hold_s > 0 && max_hold_s <= 10)) throw Error("gyro: max_hold_s must be in (0, 10] s");
+  if (!(max_rate_rad_s > 0 && max_rate_rad_s <= 1e3)) throw Error("gyro: max_rate_rad_s must be in (0, 1000]");
 }
 const char* filter_name(Filter f) {
   switch (f) {
@@ -62,6 +71,7 @@ struct Tracker::Impl {
   std::vector<ImuSample> imu;  // pending samples, time order
   size_t imu_next = 0;
   bool have_imu = false;
+  bool gyro_stale = false;  // no gyro sample within max_hold_s before the current frame
   int rejections = 0;
   double last_used_t = -1;
 
@@ -77,32 +87,37 @@ struct Tracker::Impl {
              p.gyro.initial_bias_sigma_deg_s * kRadPerDeg, p.kalman.roll_meas_sigma_deg * kRadPerDeg,
              p.kalman.pitch_meas_sigma_deg * kRadPerDeg}) {}
 
-  // Gyro propagation up to t_s: each sample's rate is held until the next sample.
+  // Gyro propagation up to t_s: each sample's rate is held until the next sample, for at most
+  // GyroParams::max_hold_s. A longer gap between samples restarts the gyro filter (from the
+  // camera, at the next measurement); no sample within max_hold_s before t_s leaves the gyro
+  // stale for this frame.
   void propagate_gyro(double t_s) {
-    if (!ekf.initialised()) {
-      while (imu_next < imu.size() && imu[imu_next].t_s <= t_s) ++imu_next;
-      return;
-    }
+    const double hold = p.gyro.max_hold_s;
     while (imu_next < imu.size() && imu[imu_next].t_s <= t_s) {
       const ImuSample& s = imu[imu_next];
-      if (s.t_s > ekf.time_s() && imu_next > 0) {
+      if (ekf.initialised() && s.t_s > ekf.time_s() && imu_next > 0) {
         const ImuSample& prev = imu[imu_next - 1];
-        ekf.predict(s.t_s, {prev.gx_rad_s, prev.gy_rad_s, prev.gz_rad_s});
+        if (s.t_s - prev.t_s > hold || ekf.time_s() < prev.t_s - 1e-9)
+          ekf.reset();
+        else
+          ekf.predict(s.t_s, {prev.gx_rad_s, prev.gy_rad_s, prev.gz_rad_s});
       }
       ++imu_next;
     }
-    if (imu_next > 0 && t_s > ekf.time_s()) {
+    gyro_stale = imu_next == 0 || t_s - imu[imu_next - 1].t_s > hold;
+    if (gyro_stale) {
+      ekf.reset();
+    } else if (ekf.initialised() && t_s > ekf.time_s()) {
       const ImuSample& last = imu[imu_next - 1];
       ekf.predict(t_s, {last.gx_rad_s, last.gy_rad_s, last.gz_rad_s});
     }
   }
+  bool gyro_live() const { return have_imu && !gyro_stale && ekf.initialised(); }
 
   std::optional<Attitude> prediction(double t_s) const {
-    if (have_imu) {
-      if (!ekf.initialised()) return std::nullopt;
+    if (gyro_live())
       return Attitude{wrap_deg_180(ekf.roll_rad() * kDegPerRad),
                       ekf.pitch_rad() * kDegPerRad};  // at the last propagation
-    }
     if (!kroll.initialised() || last_used_t < 0 || t_s - last_used_t > kMaxCoastS) return std::nullopt;
     return Attitude{kroll.predicted_deg(t_s), kpitch.predicted_deg(t_s)};
   }
@@ -117,7 +132,7 @@ struct Tracker::Impl {
   }
 
   void use(double t_s, const Attitude& z) {
-    if (have_imu) {
+    if (have_imu && !gyro_stale) {
       if (!ekf.initialised())
         ekf.initialise(t_s, z.roll_deg * kRadPerDeg, z.pitch_deg * kRadPerDeg);
       else
@@ -138,7 +153,13 @@ Tracker::Tracker(TrackerParams params) {
 Tracker::~Tracker() = default;
 
 void Tracker::add_imu(const std::vector<ImuSample>& s) {
+  const double max_rate = impl_->p.gyro.max_rate_rad_s;
   for (const auto& x : s) {
+    if (!std::isfinite(x.t_s) || !std::isfinite(x.gx_rad_s) || !std::isfinite(x.gy_rad_s) || !std::isfinite(x.gz_rad_s))
+      throw Error("tracker: an IMU sample is not finite");
+    if (std::max({std::fabs(x.gx_rad_s), std::fabs(x.gy_rad_s), std::fabs(x.gz_rad_s)}) > max_rate)
+      throw Error("tracker: a gyro rate above " + std::to_string(max_rate) + " rad/s at t = " + std::to_string(x.t_s) +
+                  " s (rates must be in rad/s)");
     if (!impl_->imu.empty() && x.t_s < impl_->imu.back().t_s) throw Error("tracker: IMU samples must be in time order");
     impl_->imu.push_back(x);
   }
@@ -189,7 +210,7 @@ TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measure
       m.rejections = 0;
     }
   }
-  if (z && !pred && !m.have_imu && m.kroll.initialised()) {
+  if (z && !pred && m.kroll.initialised()) {
     m.reinitialise();  // the coast ran out: the old state says nothing about this frame
     out.reinitialised = true;
   }
@@ -209,8 +230,9 @@ TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measure
       out.has_attitude = true;
       out.attitude = {m.groll.value_deg(), m.gpitch.value_deg()};
     }
-  } else if (m.have_imu && m.ekf.initialised()) {
+  } else if (m.gyro_live()) {
     out.has_attitude = true;
+    out.gyro_used = true;
     out.attitude = {wrap_deg_180(m.ekf.roll_rad() * kDegPerRad), m.ekf.pitch_rad() * kDegPerRad};
   } else if (m.kroll.initialised()) {
     if (out.measurement_used ||
