@@ -11,7 +11,7 @@ BENCHES=("$@")
 [ ${#BENCHES[@]} -gt 0 ] || BENCHES=(BM_Detect/default/0 BM_Detect/default/1 BM_Detect/default/3 BM_Detect/default_dev/1
                                      BM_Detect/paper/1 BM_DetectHsv/rendered/1 BM_Segment/rendered/1)
 ms() {  # binary, benchmark: real time in ms
-  "$1" --benchmark_filter="^$2\$" --benchmark_min_time=0.3 --benchmark_format=json 2>/dev/null |
+  "$1" --benchmark_filter="^$2\$" --benchmark_min_time=${MIN_TIME:-0.3} --benchmark_format=json 2>/dev/null |
     python3 -c 'import json, sys
 r = json.load(sys.stdin)["benchmarks"][0]
 print(r["real_time"] * {"ns": 1e-6, "us": 1e-3, "ms": 1, "s": 1e3}[r["time_unit"]])'

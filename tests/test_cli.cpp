@@ -416,6 +416,24 @@ TEST(Cli, ThreadsAreCappedAtTheCores) {
   EXPECT_EQ(parse_csv(r.out).size(), 3u);
 }
 
+// A JPEG cut short decodes (libjpeg fills the missing rows), so its row says so in `warning`.
+TEST(Cli, ATruncatedJpegGetsAWarningOnItsRow) {
+  test::TempDir d("cut_jpeg");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 1 --jpeg-quality 90", d.path).status, 0);
+  const auto whole = d.path / "sim" / "images" / "frame_000000.jpg";
+  std::stringstream bytes;
+  bytes << std::ifstream(whole, std::ios::binary).rdbuf();
+  const std::string b = bytes.str();
+  std::ofstream(d.path / "cut.jpg", std::ios::binary) << b.substr(0, b.size() / 2);
+  const Result r = run("detect " + whole.string() + " " + (d.path / "cut.jpg").string() + " -q --out -", d.path);
+  const auto rows = parse_csv(r.out);
+  ASSERT_EQ(rows.size(), 3u) << r.err;
+  const auto col = std::find(rows[0].begin(), rows[0].end(), "warning") - rows[0].begin();
+  ASSERT_LT(size_t(col), rows[0].size());
+  EXPECT_EQ(rows[1][size_t(col)], "");
+  EXPECT_NE(rows[2][size_t(col)].find("cut short"), std::string::npos) << rows[2][size_t(col)];
+}
+
 // A 1×1 image has no haze to measure: enhance writes it with neutral figures, no crash.
 TEST(Cli, EnhanceOnAOnePixelImage) {
   test::TempDir d("tiny");

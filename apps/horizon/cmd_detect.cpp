@@ -92,6 +92,7 @@ std::vector<std::string> tail_values(const Frame& f, const FrameResult* r, const
   v.push_back(r ? r->detection.reason : "");
   v.push_back(r && !r->detection.has_horizon ? reason_name(r->detection.reason_code) : "");
   v.push_back(error);
+  v.push_back(f.warning);
   // The candidate under --min-confidence: its line, attitude and confidence.
   if (!r || !r->detection.candidate) {
     v.insert(v.end(), 7, "");
@@ -177,6 +178,8 @@ class ParallelBatches {
         ++failed;
         std::fprintf(stderr, "horizon detect: %s\n", errors_[i].c_str());
       }
+      if (!frames_[i].warning.empty())
+        std::fprintf(stderr, "horizon detect: warning: %s\n", frames_[i].warning.c_str());
       writer.write(row_values(frames_[i], results_[i].get(), errors_[i]));
       progress.update(++n);
     }
@@ -351,6 +354,7 @@ int run_frames(const DetectArgs& a, Frames& frames, RowWriter& writer, Progress&
       ++failed;
       std::fprintf(stderr, "horizon detect: %s\n", error.c_str());
     }
+    if (!f.warning.empty()) std::fprintf(stderr, "horizon detect: warning: %s\n", f.warning.c_str());
     if (r && video)
       video->write(f, *r);
     else if (r && !a.overlay_dir.empty())
@@ -404,9 +408,10 @@ int run_detect(const DetectArgs& a) {
   Sequence seq = make_sequence(a);
   std::vector<std::string> cols = contract_columns();
   if (filtering) cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated", "gyro"});
-  cols.insert(cols.end(), {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "reason_code", "error",
-                           "candidate_x1", "candidate_y1", "candidate_x2", "candidate_y2", "candidate_roll_deg",
-                           "candidate_pitch_deg", "candidate_confidence", "dip_deg", "latency_ms"});
+  cols.insert(cols.end(),
+              {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "reason_code", "error", "warning",
+               "candidate_x1", "candidate_y1", "candidate_x2", "candidate_y2", "candidate_roll_deg",
+               "candidate_pitch_deg", "candidate_confidence", "dip_deg", "latency_ms"});
   RowWriter writer(a.out, cols);
   FrameSource source(a.inputs, a.fps);
   Progress progress(a.common.quiet, "detect");

@@ -38,8 +38,10 @@ struct Frame {
   double t_s = -1;     // timestamp in seconds (video time, or index / fps); < 0 when unknown
   cv::Mat bgr;         // 8-bit BGR, empty when `error` is set
   std::string error;   // why this frame could not be read
-  bool lazy = false;   // an image file left for the caller to decode (see FrameSource::set_lazy_images)
-  bool live = false;   // from a camera, a stream or a pipeline: frames come in real time
+  // Decoded, with a doubt the decoder only printed: a JPEG cut short, its missing rows filled in.
+  std::string warning;
+  bool lazy = false;  // an image file left for the caller to decode (see FrameSource::set_lazy_images)
+  bool live = false;  // from a camera, a stream or a pipeline: frames come in real time
   // When the frame was read (decoded) from its source, on the steady clock: a row's latency counts
   // from this time.
   std::chrono::steady_clock::time_point captured{};

@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <thread>
 
@@ -265,11 +266,29 @@ bool FrameSource::Impl::read_video_frame(const std::string& src, cv::Mat reuse, 
 
 void FrameSource::set_lazy_images(bool lazy) { impl_->lazy = lazy; }
 
+namespace {
+// A JPEG (by its SOI marker) that does not end in an EOI marker was cut short: libjpeg fills the
+// missing rows and only prints "Premature end of JPEG file".
+bool truncated_jpeg(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char soi[2] = {0, 0};
+  if (!in.read(soi, 2) || uint8_t(soi[0]) != 0xFF || uint8_t(soi[1]) != 0xD8) return false;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 64);  // writers may pad after the EOI
+  std::string end(size_t(tail), '\0');
+  in.seekg(size - tail);
+  if (!in.read(end.data(), tail)) return false;
+  return end.find("\xFF\xD9") == std::string::npos;
+}
+}  // namespace
+
 void Frame::decode() {
   if (!lazy) return;
   lazy = false;
   try {
     bgr = read_image_bgr8(file);
+    if (truncated_jpeg(file)) warning = file + ": the JPEG is cut short; its missing rows were filled in";
   } catch (const Error& e) {
     error = e.what();
   } catch (const std::exception& e) {  // cv::Exception, std::bad_alloc: this frame is lost, not the batch

@@ -150,8 +150,8 @@ void RowWriter::write(const std::vector<std::string>& values) {
     *out_ << '{';
     for (size_t i = 0; i < columns_.size(); ++i) {
       const std::string& v = values[i];
-      const bool text_col =
-          columns_[i] == "source" || columns_[i] == "file" || columns_[i] == "error" || columns_[i] == "reason";
+      const bool text_col = columns_[i] == "source" || columns_[i] == "file" || columns_[i] == "error" ||
+                            columns_[i] == "reason" || columns_[i] == "warning";
       *out_ << (i ? "," : "") << json_escape(columns_[i]) << ':'
             << (v.empty() && !text_col ? "null" : (!text_col && looks_numeric(v) ? v : json_escape(v)));
     }
