@@ -434,6 +434,40 @@ TEST(Cli, ATruncatedJpegGetsAWarningOnItsRow) {
   EXPECT_NE(rows[2][size_t(col)].find("cut short"), std::string::npos) << rows[2][size_t(col)];
 }
 
+// Messages that name the option or input at fault, and outputs that fail before any row.
+TEST(Cli, BadOptionValuesAndOutputsAreNamed) {
+  test::TempDir d("named");
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 3", d.path).status, 0);
+  const std::string imgs = (d.path / "sim" / "images").string();
+  const Result fps = run("detect " + imgs + " --fps -30 -q", d.path);
+  EXPECT_EQ(fps.status, 2);
+  EXPECT_NE(fps.err.find("--fps"), std::string::npos) << fps.err;
+  EXPECT_EQ(fps.err.find("give --fps"), std::string::npos) << fps.err;
+  // An overlay folder that cannot be written: exit 2 before any row.
+  std::ofstream(d.path / "a_file") << "x";
+  const Result ov = run("detect " + imgs + " -q --overlay " + (d.path / "a_file" / "sub").string(), d.path);
+  EXPECT_EQ(ov.status, 2) << ov.err;
+  EXPECT_NE(ov.err.find("cannot write overlays"), std::string::npos) << ov.err;
+  EXPECT_EQ(ov.out, "");
+  // Two inputs whose frames have the same names keep an overlay each.
+  ASSERT_EQ(run("simulate " + (d.path / "sim2").string() + " --frames 1", d.path).status, 0);
+  const Result two = run("detect " + imgs + " " + (d.path / "sim2" / "images").string() +
+                             " -q --out /dev/null --overlay " + (d.path / "ov").string(),
+                         d.path);
+  EXPECT_EQ(two.status, 0) << two.err;
+  EXPECT_TRUE(std::filesystem::exists(d.path / "ov" / "1_frame_000000_000000.jpg"));
+  EXPECT_TRUE(std::filesystem::exists(d.path / "ov" / "2_frame_000000_000000.jpg"));
+  // compare: an unknown plot extension before any work; rows that go back in time.
+  const auto truth = (d.path / "sim" / "truth.csv").string();
+  const Result plot = run("compare " + truth + " " + truth + " --plot " + (d.path / "p.xyz").string(), d.path);
+  EXPECT_EQ(plot.status, 2) << plot.err;
+  EXPECT_NE(plot.err.find("p.xyz"), std::string::npos) << plot.err;
+  std::ofstream(d.path / "back.csv") << "frame,t_s,roll_deg,pitch_deg\n0,0.2,1,1\n1,0.1,1,1\n";
+  const Result back = run("compare " + (d.path / "back.csv").string() + " " + truth, d.path);
+  EXPECT_EQ(back.status, 2);
+  EXPECT_NE(back.err.find("back in time"), std::string::npos) << back.err;
+}
+
 // A 1×1 image has no haze to measure: enhance writes it with neutral figures, no crash.
 TEST(Cli, EnhanceOnAOnePixelImage) {
   test::TempDir d("tiny");

@@ -206,6 +206,28 @@ TEST(RowWriter, NumbersHaveNoNegativeZeroAndNaNIsEmpty) {
   EXPECT_EQ(format_number(12.3456, 2), "12.35");
 }
 
+// Any file name survives the output: a newline is kept inside a quoted CSV cell (and read back),
+// and bytes that are not UTF-8 become \u00XX, so that each JSONL line stays valid JSON.
+TEST(RowWriter, OddFileNamesSurviveCsvAndJsonl) {
+  test::TempDir d("names");
+  const std::string name = "a,b\n\"c\"\xE9.png";
+  {
+    RowWriter csv((d.path / "t.csv").string(), {"source", "frame"});
+    csv.write({name, "1"});
+    csv.flush();
+    RowWriter jsonl((d.path / "t.jsonl").string(), {"source", "frame"});
+    jsonl.write({name, "1"});
+    jsonl.flush();
+  }
+  const CsvTable t = read_csv((d.path / "t.csv").string(), "test table");
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.cell(0, t.column("source")), name);
+  EXPECT_EQ(t.cell(0, t.column("frame")), "1");
+  const std::string line = read_all(d.path / "t.jsonl");
+  EXPECT_NE(line.find("a,b\\n\\\"c\\\"\\u00e9.png"), std::string::npos) << line;
+  for (unsigned char c : line) EXPECT_LT(c, 0x80) << "a raw non-UTF-8 byte in the JSON line";
+}
+
 TEST(Csv, NumbersAreParsedOrNamedAsWrong) {
   test::TempDir d("csvnum");
   const fs::path p = d.path / "t.csv";

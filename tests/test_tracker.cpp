@@ -270,7 +270,15 @@ TEST(Tracker, ImuCsvErrorsNameTheFile) {
   try {
     read_imu_csv((d.path / "bad.csv").string());
     FAIL();
-  } catch (const Error& e) { EXPECT_NE(std::string(e.what()).find("bad.csv: row 3"), std::string::npos) << e.what(); }
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv: line 3, column gx_rad_s: 'x'"), std::string::npos) << e.what();
+  }
+  // Trailing text is not a number; a byte-order mark and spaces around the commas are not part of
+  // the header.
+  std::ofstream(d.path / "xyz.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0.204xyz,0,0\n";
+  EXPECT_THROW(read_imu_csv((d.path / "xyz.csv").string()), Error);
+  std::ofstream(d.path / "bom.csv") << "\xEF\xBB\xBFt_s , gx_rad_s, gy_rad_s ,gz_rad_s\n0, 0.1 ,0,0\n";
+  EXPECT_DOUBLE_EQ(read_imu_csv((d.path / "bom.csv").string()).samples.at(0).gx_rad_s, 0.1);
   std::ofstream(d.path / "ok.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m\n0,0.1,0,0,5\n1,0.1,0,0,15\n";
   const ImuLog log = read_imu_csv((d.path / "ok.csv").string());
   EXPECT_EQ(log.samples.size(), 2u);

@@ -170,7 +170,11 @@ void plot(const Series& s, const std::string& path) {
   draw_series(img, p, s.t, ep, {0, 160, 0}, false);
   draw_series(img, p, s.t, rr, raw, true);
   cv::putText(img, "time (s)", {W / 2 - 30, H - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, cv::LINE_AA);
-  if (!cv::imwrite(path, img)) throw Error(path + ": cannot write the plot");
+  bool written = false;
+  try {
+    written = cv::imwrite(path, img);
+  } catch (const cv::Exception& e) { throw Error(path + ": cannot write the plot (" + e.err + "; give a .png path)"); }
+  if (!written) throw Error(path + ": cannot write the plot");
 }
 
 // The prediction rows matched to reference rows (by frame, else the nearest t_s within 20 ms),
@@ -232,11 +236,17 @@ Series match_and_filter(const CompareArgs& a, const CsvTable& p, const CsvTable&
   const ReferenceIndex ref(r);
   Tracker kal(kp), gau(gp);
   Series s;
+  double last_t = -1e300;
   for (size_t i = 0; i < p.rows.size(); ++i) {
     const long frame = c.frame >= 0 ? frame_index(p, i, c.frame) : -1;
     double t = c.t >= 0 ? num(p, i, c.t) : std::nan("");
     if (!std::isfinite(t) && a.fps > 0 && frame >= 0) t = frame / a.fps;
     if (!std::isfinite(t)) throw Error(a.pred + ": rows need t_s (or give --fps)");
+    // The filters run in time order: a row before its predecessor would be filtered backwards.
+    if (t < last_t)
+      throw Error(a.pred + ": line " + std::to_string(p.line[i]) + " (t_s " + std::to_string(t) +
+                  ") goes back in time; sort the rows by t_s");
+    last_t = t;
     const long ri = ref.match(frame, t);
     if (ri < 0) continue;
     const bool has = c.has < 0 || num(p, i, c.has) == 1;
@@ -354,6 +364,10 @@ void sweep(const Series& s, const TrackerParams& base, const std::vector<double>
 // them on one flight and use them on others (scripts/flight_table.sh does), not on the flight
 // they were chosen on.
 void print_noise_choice(const Series& s, const TrackerParams& kp, const std::array<double, 2>& raw_sigma) {
+  if (!std::isfinite(raw_sigma[0]) || !std::isfinite(raw_sigma[1]) || raw_sigma[0] > 90 || raw_sigma[1] > 90) {
+    std::printf("no noise figures: the raw errors have no finite sigma under 90° (see the table above)\n");
+    return;
+  }
   TrackerParams replay = kp;
   replay.kalman.roll_meas_sigma_deg = std::max(raw_sigma[0], 1e-3);
   replay.kalman.pitch_meas_sigma_deg = std::max(raw_sigma[1], 1e-3);
@@ -380,6 +394,8 @@ void print_noise_choice(const Series& s, const TrackerParams& kp, const std::arr
 }
 
 int run_compare(const CompareArgs& a) {
+  if (!a.plot.empty() && !cv::haveImageWriter(a.plot))
+    throw Error(a.plot + ": --plot needs an image file OpenCV can write, such as plot.png");
   const CsvTable p = read_csv(a.pred, "prediction table"), r = read_csv(a.ref, "reference table");
   TrackerParams kp, gp;
   kp.filter = Filter::kKalman;
@@ -411,7 +427,7 @@ Runner add_compare(CLI::App& app) {
   c->add_option("reference", a->ref, "Reference attitude CSV with roll_deg,pitch_deg and frame or t_s (e.g. truth.csv)")
       ->required();
   c->add_option("--plot", a->plot, "Write a PNG plot of the three against the reference, with their errors");
-  c->add_option("--fps", a->fps, "Frame rate when the prediction has no t_s");
+  c->add_option("--fps", a->fps, "Frame rate when the prediction has no t_s")->check(CLI::Range(0.0, 10000.0));
   add_kalman_options(c, a->kalman, "");
   return [a] { return run_compare(*a); };
 }

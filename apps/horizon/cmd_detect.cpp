@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <thread>
 
@@ -74,11 +75,33 @@ class OverlayVideo {
   cv::VideoWriter writer_;
 };
 
+// STEM_INDEX.jpg in the overlay folder; with several inputs, K_STEM_INDEX.jpg with K the input's
+// place on the command line, so that two inputs with the same names (two flights' folders of
+// frame_000000.png) do not overwrite each other's overlays.
 void write_overlay(const DetectArgs& a, const Frame& f, const FrameResult& r) {
   const std::string stem = f.file.empty() ? fs::path(f.source).stem().string() : fs::path(f.file).stem().string();
+  std::string prefix;
+  if (a.inputs.size() > 1) {
+    const auto k = std::find(a.inputs.begin(), a.inputs.end(), f.source) - a.inputs.begin();
+    prefix = std::to_string(k + 1) + "_";
+  }
   char name[32];
   std::snprintf(name, sizeof name, "_%06d.jpg", f.index);
-  cv::imwrite((fs::path(a.overlay_dir) / (stem + name)).string(), draw_overlay(f.bgr, r));
+  const std::string path = (fs::path(a.overlay_dir) / (prefix + stem + name)).string();
+  bool written = false;
+  try {
+    written = cv::imwrite(path, draw_overlay(f.bgr, r));
+  } catch (const cv::Exception&) { written = false; }
+  if (!written) throw Error(path + ": cannot write the overlay");
+}
+
+// The overlay folder is made, and shown writable, before any row is written.
+void prepare_overlay_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const fs::path probe = fs::path(dir) / ".horizon_write_test";
+  if (ec || !std::ofstream(probe)) throw Error(dir + ": cannot write overlays into this folder");
+  fs::remove(probe, ec);
 }
 
 // The columns after the contract's (and after the filter's, when there is one).
@@ -403,7 +426,7 @@ int run_detect(const DetectArgs& a) {
   if (overlay_is_video(a.overlay_dir))
     video = std::make_unique<OverlayVideo>(a.overlay_dir, a.fps);
   else if (!a.overlay_dir.empty())
-    fs::create_directories(a.overlay_dir);
+    prepare_overlay_dir(a.overlay_dir);
   const bool filtering = a.filter != Filter::kNone || !a.imu_file.empty();
   Sequence seq = make_sequence(a);
   std::vector<std::string> cols = contract_columns();
@@ -460,7 +483,8 @@ Runner add_detect(CLI::App& app) {
   c->add_option("--overlay", args->overlay_dir,
                 "Overlays: FILE.mp4|.avi|.mkv for one video (frame number, time, legend), or a folder for an image "
                 "per frame");
-  c->add_option("--fps", args->fps, "Frame rate for timestamps of folders (and to override a video's)");
+  c->add_option("--fps", args->fps, "Frame rate for timestamps of folders (and to override a video's)")
+      ->check(CLI::Range(0.0, 10000.0));
   c->add_option("--threads", args->threads, "Worker threads without a filter (0 = every core)")->capture_default_str();
   c->add_flag("--timing", args->timing, "Print the frame loop's duration and frames per second on stderr");
   c->add_flag("--realtime", args->realtime,

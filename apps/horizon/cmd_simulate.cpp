@@ -129,7 +129,7 @@ Runner add_simulate(CLI::App& app) {
   c->add_option("--dop-noise", a->dop_noise, "With --sky: DoP noise")->capture_default_str();
   c->add_flag("--flight", a->flight,
               "A continuous flight (smooth manoeuvres, turbulence, gyro log) instead of random attitudes");
-  c->add_option("--fps", a->o.fps, "Frame rate of the flight")->capture_default_str();
+  c->add_option("--fps", a->o.fps, "Frame rate of the flight")->capture_default_str()->check(CLI::Range(0.1, 10000.0));
   c->add_option("--turbulence", a->f.turbulence_deg, "Turbulence RMS per angle, degrees")->capture_default_str();
   c->add_option("--turbulence-band", a->turbulence_band, "Turbulence frequency band LO,HI in Hz")
       ->delimiter(',')

@@ -2,6 +2,7 @@
 
 #include "horizon/types.hpp"
 
+#include <algorithm>
 #include <fstream>
 
 namespace horizon {
@@ -10,9 +11,12 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   std::vector<std::string> out;
   std::string cur;
   bool quoted = false;
+  // Spaces around a cell (", gx_rad_s") and a CR before the newline are not part of it.
   auto finish = [&] {
-    while (!cur.empty() && (cur.back() == '\r' || cur.back() == ' ')) cur.pop_back();
-    out.push_back(cur);
+    while (!cur.empty() && (cur.back() == '\r' || cur.back() == ' ' || cur.back() == '\t')) cur.pop_back();
+    size_t lead = 0;
+    while (lead < cur.size() && (cur[lead] == ' ' || cur[lead] == '\t')) ++lead;
+    out.push_back(cur.substr(lead));
     cur.clear();
   };
   for (size_t i = 0; i < line.size(); ++i) {
@@ -70,13 +74,20 @@ CsvTable read_csv(const std::string& path, const std::string& what) {
   t.path = path;
   std::string line;
   if (!std::getline(f, line)) throw Error(path + ": empty " + what);
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
   t.header = split_csv_line(line);
   int n = 1;
   while (std::getline(f, line)) {
-    ++n;
+    const int first = ++n;
     if (line.empty() || line == "\r") continue;
+    // A quoted cell may hold newlines (RFC 4180): an odd count of quotes means it goes on.
+    std::string next;
+    while (std::count(line.begin(), line.end(), '"') % 2 == 1 && std::getline(f, next)) {
+      line += '\n' + next;
+      ++n;
+    }
     t.rows.push_back(split_csv_line(line));
-    t.line.push_back(n);
+    t.line.push_back(first);
   }
   return t;
 }

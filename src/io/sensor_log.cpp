@@ -18,19 +18,20 @@ ImuLog read_log(const std::string& path, bool rates) {
   ImuLog log;
   for (size_t i = 0; i < t.rows.size(); ++i) {
     const std::string row = std::to_string(t.line[i]);
-    try {
-      ImuSample s{std::stod(t.cell(i, ct)), 0, 0, 0};
-      if (rates) s = {s.t_s, std::stod(t.cell(i, cx)), std::stod(t.cell(i, cy)), std::stod(t.cell(i, cz))};
-      if (!std::isfinite(s.t_s) || !std::isfinite(s.gx_rad_s) || !std::isfinite(s.gy_rad_s) ||
-          !std::isfinite(s.gz_rad_s))
-        throw std::invalid_argument("not finite");
-      if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s)
-        throw Error(path + ": row " + row + " goes back in time");
-      if (rates) log.samples.push_back(s);
-      if (!t.cell(i, ca).empty()) log.altitude.emplace_back(s.t_s, std::stod(t.cell(i, ca)));
-    } catch (const Error&) { throw; } catch (const std::exception&) {
-      throw Error(path + ": row " + row + " is malformed: '" + t.raw(i) + "'");
-    }
+    // A whole number in every cell (CsvTable::number names the line, the column and the text).
+    auto need = [&](int c) {
+      const double x = t.number(i, c, std::nan(""));
+      if (!std::isfinite(x))
+        throw Error(path + ": line " + row + ", column " + t.header[size_t(c)] + ": '" + t.cell(i, c) +
+                    "' is not a finite number");
+      return x;
+    };
+    ImuSample s{need(ct), 0, 0, 0};
+    if (rates) s = {s.t_s, need(cx), need(cy), need(cz)};
+    if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s)
+      throw Error(path + ": line " + row + " goes back in time");
+    if (rates) log.samples.push_back(s);
+    if (!t.cell(i, ca).empty()) log.altitude.emplace_back(s.t_s, need(ca));
   }
   if (rates && log.samples.empty()) throw Error(path + ": no IMU samples");
   return log;

@@ -114,18 +114,46 @@ bool looks_numeric(const std::string& s) {
   std::strtod(s.c_str(), &end);
   return end && *end == '\0';
 }
+// RFC 4180: a cell with a comma, a quote, a CR or a newline is quoted, its quotes doubled, its
+// newlines kept (read_csv reads them back).
 std::string csv_escape(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
   std::string o = "\"";
   for (char c : s) {
     if (c == '"') o += '"';
-    o += c == '\n' ? ' ' : c;
+    o += c;
   }
   return o + "\"";
 }
+// The length of the UTF-8 sequence at s[i], or 0 where the bytes are not valid UTF-8.
+size_t utf8_length(const std::string& s, size_t i) {
+  const auto b = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(i);
+  const size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (size_t k = 1; k < n; ++k)
+    if ((b(i + k) >> 6) != 0x2) return 0;
+  if (n == 2 && c < 0xC2) return 0;  // overlong
+  return n;
+}
+// JSON needs valid UTF-8: a byte that is not part of a UTF-8 sequence (a file name in Latin-1)
+// is written as the code point of the same value, \u00XX.
 std::string json_escape(const std::string& s) {
   std::string o = "\"";
-  for (char c : s) {
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (static_cast<unsigned char>(c) >= 0x80) {
+      const size_t n = utf8_length(s, i);
+      if (n == 0) {
+        char b[8];
+        std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned char>(c));
+        o += b;
+      } else {
+        o.append(s, i, n);
+        i += n - 1;
+      }
+      continue;
+    }
     switch (c) {
       case '"': o += "\\\""; break;
       case '\\': o += "\\\\"; break;
