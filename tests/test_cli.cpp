@@ -250,6 +250,11 @@ TEST(Cli, HeadingBatchFromSimulatedSkies) {
   }
   EXPECT_EQ(rows[4][0], "3");
   EXPECT_EQ(rows[4][1], "");
+  // Without roll and pitch the tilt compensation cannot run: said, not silently skipped.
+  std::ofstream(d.path / "sky" / "level.csv") << "mosaic,time_utc,lat_deg,lon_deg\nm.png,2026-06-21T10:00:00Z,48,11\n";
+  const Result level = run("heading --batch " + (d.path / "sky" / "level.csv").string(), d.path);
+  EXPECT_EQ(level.status, 2);
+  EXPECT_NE(level.err.find("roll_deg/pitch_deg"), std::string::npos) << level.err;
 }
 
 TEST(Cli, FilteredSequenceAddsRawAndGatedColumns) {
@@ -466,6 +471,22 @@ TEST(Cli, BadOptionValuesAndOutputsAreNamed) {
   const Result back = run("compare " + (d.path / "back.csv").string() + " " + truth, d.path);
   EXPECT_EQ(back.status, 2);
   EXPECT_NE(back.err.find("back in time"), std::string::npos) << back.err;
+}
+
+// An image over --max-pixels is refused from its header (PNG, JPEG), before it is decoded.
+TEST(Cli, ImagesOverMaxPixelsAreRefusedBeforeDecoding) {
+  test::TempDir d("maxpx");
+  ASSERT_EQ(run("simulate " + (d.path / "png").string() + " --frames 1", d.path).status, 0);
+  ASSERT_EQ(run("simulate " + (d.path / "jpg").string() + " --frames 1 --jpeg-quality 80", d.path).status, 0);
+  const std::string png = (d.path / "png" / "images" / "frame_000000.png").string(),
+                    jpg = (d.path / "jpg" / "images" / "frame_000000.jpg").string();
+  const Result small = run("detect " + png + " " + jpg + " --max-pixels 100000 -q --out -", d.path);
+  EXPECT_EQ(small.status, 1);
+  const auto rows = parse_csv(small.out);
+  ASSERT_EQ(rows.size(), 3u);
+  for (size_t i : {1u, 2u}) EXPECT_EQ(rows[i][2], "") << "row " << i;
+  EXPECT_NE(small.err.find("144000 pixels is more than --max-pixels 100000"), std::string::npos) << small.err;
+  EXPECT_EQ(run("detect " + png + " " + jpg + " --max-pixels 144000 -q --out /dev/null", d.path).status, 0);
 }
 
 // A 1×1 image has no haze to measure: enhance writes it with neutral figures, no crash.

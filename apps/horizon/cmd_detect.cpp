@@ -34,6 +34,7 @@ struct DetectArgs {
   double fps = 0;
   Filter filter = Filter::kNone;
   int threads = 0;  // 0 = every core
+  int64_t max_pixels = kDefaultMaxImagePixels;
   bool timing = false;
   bool realtime = false;  // the newest frame of a live input, frames dropped when behind
   std::string imu_file, telemetry_file;
@@ -437,6 +438,7 @@ int run_detect(const DetectArgs& a) {
                "candidate_pitch_deg", "candidate_confidence", "dip_deg", "latency_ms"});
   RowWriter writer(a.out, cols);
   FrameSource source(a.inputs, a.fps);
+  source.set_max_pixels(a.max_pixels);
   Progress progress(a.common.quiet, "detect");
   if (progress.enabled()) progress.set_total(FrameSource::count_frames(a.inputs));
   const int threads = worker_threads(a.threads, a.common.quiet);
@@ -485,6 +487,9 @@ Runner add_detect(CLI::App& app) {
                 "per frame");
   c->add_option("--fps", args->fps, "Frame rate for timestamps of folders (and to override a video's)")
       ->check(CLI::Range(0.0, 10000.0));
+  c->add_option("--max-pixels", args->max_pixels, "Larger images and video frames are refused (error rows)")
+      ->check(CLI::Range(int64_t(1), int64_t(1) << 40))
+      ->capture_default_str();
   c->add_option("--threads", args->threads, "Worker threads without a filter (0 = every core)")->capture_default_str();
   c->add_flag("--timing", args->timing, "Print the frame loop's duration and frames per second on stderr");
   c->add_flag("--realtime", args->realtime,

@@ -109,6 +109,9 @@ BatchColumns batch_columns(const CsvTable& t) {
                        t.column("roll_deg"), t.column("pitch_deg")};
   if ((c.mosaic < 0 && (c.i0 < 0 || c.i45 < 0 || c.i90 < 0 || c.i135 < 0)) || c.time < 0 || c.lat < 0 || c.lon < 0)
     throw Error(t.path + ": expected columns i0,i45,i90,i135 (or mosaic),time_utc,lat_deg,lon_deg,roll_deg,pitch_deg");
+  // Without them the tilt compensation would be off for every row, silently.
+  if (c.roll < 0 || c.pitch < 0)
+    throw Error(t.path + ": no roll_deg/pitch_deg columns; the tilt compensation needs them (0 for a level camera)");
   return c;
 }
 
@@ -119,6 +122,13 @@ Row batch_row(const CsvTable& t, size_t i, const BatchColumns& c, const fs::path
     return v.empty() ? v : (base / v).string();
   };
   auto number = [&](int col, double fallback) { return t.number(i, col, fallback); };
+  auto tilt = [&](int col) {
+    const double v = t.number(i, col, std::nan(""));
+    if (!std::isfinite(v))
+      throw Error(t.path + ": line " + std::to_string(t.line[i]) + ": " + t.header[size_t(col)] +
+                  " is empty; the tilt compensation needs the row's roll and pitch");
+    return v;
+  };
   return Row{path(c.i0),
              path(c.i45),
              path(c.i90),
@@ -127,8 +137,8 @@ Row batch_row(const CsvTable& t, size_t i, const BatchColumns& c, const fs::path
              t.cell(i, c.time),
              number(c.lat, std::nan("")),
              number(c.lon, std::nan("")),
-             number(c.roll, 0.0),
-             number(c.pitch, 0.0)};
+             tilt(c.roll),
+             tilt(c.pitch)};
 }
 
 // RMSE against simulate --sky's truth.csv, compensated and not.

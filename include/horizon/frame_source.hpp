@@ -15,9 +15,14 @@
 
 namespace horizon {
 
+// The largest image, in pixels, that is decoded by default: 100 Mpx (a 12000 × 8000 still). A
+// larger one would take gigabytes before the detector, which works at a few hundred pixels.
+inline constexpr int64_t kDefaultMaxImagePixels = 100'000'000;
+
 // Read an image file (any depth and channel count) and normalise it with to_bgr8 (image.hpp).
-// Throws horizon::Error with the path and the reason (missing, unreadable, not an image).
-cv::Mat read_image_bgr8(const std::string& path);
+// Throws horizon::Error with the path and the reason (missing, unreadable, not an image, more
+// than max_pixels: PNG and JPEG sizes are read from the header, before any decoding).
+cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels = kDefaultMaxImagePixels);
 
 // What an input is, decided when it is opened (FrameSource::classify).
 enum class InputKind : uint8_t {
@@ -40,6 +45,7 @@ struct Frame {
   std::string error;   // why this frame could not be read
   // Decoded, with a doubt the decoder only printed: a JPEG cut short, its missing rows filled in.
   std::string warning;
+  int64_t max_pixels = kDefaultMaxImagePixels;  // a lazy image larger than this is an error
   bool lazy = false;  // an image file left for the caller to decode (see FrameSource::set_lazy_images)
   bool live = false;  // from a camera, a stream or a pipeline: frames come in real time
   // When the frame was read (decoded) from its source, on the steady clock: a row's latency counts
@@ -62,6 +68,8 @@ class FrameSource {
   // Image files are then not decoded by next(): `frame.file` is set and `frame.bgr` left empty
   // (`frame.lazy` true), so that workers can decode them in parallel. Videos are always decoded.
   void set_lazy_images(bool lazy);
+  // Frames larger than this (pixels) are error frames that say so (read_image_bgr8).
+  void set_max_pixels(int64_t max_pixels);
   static bool is_video_path(const std::string& path);  // by the extension alone
   static bool is_image_path(const std::string& path);  // by the extension alone
   // What `input` is: a folder, an image, a camera, a URL or a pipeline by its form, and any other

@@ -100,6 +100,41 @@ std::vector<std::string> FrameSource::list_images(const std::string& folder) {
   return out;
 }
 
+namespace {
+// Width × height from a PNG's IHDR or a JPEG's SOF marker, without decoding; 0 when the file is
+// neither or its header cannot be read.
+int64_t header_pixels(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[24] = {0};
+  if (!in.read(reinterpret_cast<char*>(h), 24)) return 0;
+  auto be = [](const unsigned char* p, int n) {
+    int64_t v = 0;
+    for (int i = 0; i < n; ++i) v = v * 256 + p[i];
+    return v;
+  };
+  if (h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G') return be(h + 16, 4) * be(h + 20, 4);
+  if (h[0] != 0xFF || h[1] != 0xD8) return 0;
+  in.seekg(2);
+  for (int markers = 0; markers < 1000; ++markers) {  // the segments up to the first SOF
+    unsigned char m[4];
+    if (!in.read(reinterpret_cast<char*>(m), 4) || m[0] != 0xFF) return 0;
+    const int type = m[1], len = int(be(m + 2, 2));
+    if (type >= 0xC0 && type <= 0xCF && type != 0xC4 && type != 0xC8 && type != 0xCC) {
+      unsigned char f[5];
+      if (!in.read(reinterpret_cast<char*>(f), 5)) return 0;
+      return be(f + 1, 2) * be(f + 3, 2);  // precision, height, width
+    }
+    if (len < 2) return 0;
+    in.seekg(len - 2, std::ios::cur);
+  }
+  return 0;
+}
+std::string too_large(const std::string& path, int64_t pixels, int64_t max_pixels) {
+  return path + ": " + std::to_string(pixels) + " pixels is more than --max-pixels " + std::to_string(max_pixels) +
+         "; not decoded";
+}
+}  // namespace
+
 struct FrameSource::Impl {
   std::vector<std::string> inputs;
   double fps = 0;
@@ -118,6 +153,7 @@ struct FrameSource::Impl {
   // A video file's length from its container (0 when it does not say), and the failed reads
   // since the last frame (skip_damaged_frame).
   static constexpr int kStuckReads = 32;
+  int64_t max_pixels = kDefaultMaxImagePixels;
   int frame_count = 0;
   int failed_reads = 0;
 
@@ -258,6 +294,10 @@ bool FrameSource::Impl::read_video_frame(const std::string& src, cv::Mat reuse, 
     f.t_s = std::chrono::duration<double>(f.captured - first_capture).count();
   else
     f.t_s = ms >= 0 ? ms / 1000.0 : -1;
+  if (int64_t(img.total()) > max_pixels) {
+    f.error = too_large(src + " frame " + std::to_string(f.index), int64_t(img.total()), max_pixels);
+    return true;
+  }
   try {
     f.bgr = to_bgr8(img, src);
   } catch (const Error& e) { f.error = e.what(); }
@@ -265,6 +305,7 @@ bool FrameSource::Impl::read_video_frame(const std::string& src, cv::Mat reuse, 
 }
 
 void FrameSource::set_lazy_images(bool lazy) { impl_->lazy = lazy; }
+void FrameSource::set_max_pixels(int64_t max_pixels) { impl_->max_pixels = max_pixels; }
 
 namespace {
 // A JPEG (by its SOI marker) that does not end in an EOI marker was cut short: libjpeg fills the
@@ -287,7 +328,7 @@ void Frame::decode() {
   if (!lazy) return;
   lazy = false;
   try {
-    bgr = read_image_bgr8(file);
+    bgr = read_image_bgr8(file, max_pixels);
     if (truncated_jpeg(file)) warning = file + ": the JPEG is cut short; its missing rows were filled in";
   } catch (const Error& e) {
     error = e.what();
@@ -344,6 +385,7 @@ bool FrameSource::Impl::next(Frame& f) {
       f.index = m.index++;
       if (m.fps > 0) f.t_s = f.index / m.fps;
       f.lazy = true;
+      f.max_pixels = m.max_pixels;
       if (!m.lazy) f.decode();
       return true;
     }
@@ -462,16 +504,18 @@ int64_t LatestFrames::dropped() const {
   return impl_->dropped;
 }
 
-cv::Mat read_image_bgr8(const std::string& path) {
+cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(path + ": no such file");
   if (fs::is_directory(path, ec)) throw Error(path + ": is a folder, not an image");
+  if (const int64_t px = header_pixels(path); px > max_pixels) throw Error(too_large(path, px, max_pixels));
   cv::Mat img;
   try {
     img = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_IGNORE_ORIENTATION);
   } catch (const cv::Exception& e) { throw Error(path + ": cannot decode (" + e.msg + ")"); }
   if (img.empty()) throw Error(path + ": cannot decode (not an image, truncated or unsupported format)");
+  if (int64_t(img.total()) > max_pixels) throw Error(too_large(path, int64_t(img.total()), max_pixels));
   return to_bgr8(img, path);
 }
 
