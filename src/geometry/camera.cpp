@@ -5,6 +5,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 namespace horizon {
@@ -242,10 +243,15 @@ double CameraModel::hfov_deg() const {
 
 void CameraModel::validate(const std::string& what) const {
   auto fail = [&](const std::string& m) { throw Error(what + ": " + m); };
+  auto num = [](double v) {  // 6 significant digits, so that 1e300 reads as 1e+300
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::string(b);
+  };
   if (size.width <= 0 || size.height <= 0)
     fail("image size " + std::to_string(size.width) + "x" + std::to_string(size.height) + " must be positive");
   if (!std::isfinite(fx) || !std::isfinite(fy) || fx <= 0 || fy <= 0)
-    fail("focal lengths fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy) + " must be finite and > 0");
+    fail("focal lengths fx = " + num(fx) + ", fy = " + num(fy) + " must be finite and > 0");
   if (size.width > kMaxImageSide || size.height > kMaxImageSide)
     fail("image size " + std::to_string(size.width) + "x" + std::to_string(size.height) + " exceeds " +
          std::to_string(int(kMaxImageSide)) + " pixels a side");
@@ -254,15 +260,15 @@ void CameraModel::validate(const std::string& what) const {
   const double fov_x = 2 * std::atan(size.width / (2 * fx)) * kDegPerRad,
                fov_y = 2 * std::atan(size.height / (2 * fy)) * kDegPerRad;
   if (!(fov_x > 1 && fov_x < 179 && fov_y > 1 && fov_y < 179))
-    fail("focal lengths fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy) + " give a field of view of " +
-         std::to_string(fov_x) + "° x " + std::to_string(fov_y) + "° for " + std::to_string(size.width) + "x" +
-         std::to_string(size.height) + " pixels; it must be within (1°, 179°)");
+    fail("focal lengths fx = " + num(fx) + ", fy = " + num(fy) + " give a field of view of " + num(fov_x) + "° x " +
+         num(fov_y) + "° for " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+         " pixels; it must be within (1°, 179°)");
   if (!std::isfinite(cx) || !std::isfinite(cy)) fail("principal point must be finite");
   // The principal point lies in the image or near it (a decentred or cropped sensor), never
   // more than half the image outside.
   if (cx < -0.5 * size.width || cx > 1.5 * size.width || cy < -0.5 * size.height || cy > 1.5 * size.height)
-    fail("principal point (" + std::to_string(cx) + ", " + std::to_string(cy) + ") lies far outside the " +
-         std::to_string(size.width) + "x" + std::to_string(size.height) + " image");
+    fail("principal point (" + num(cx) + ", " + num(cy) + ") lies far outside the " + std::to_string(size.width) + "x" +
+         std::to_string(size.height) + " image");
   for (double d : dist)
     if (!std::isfinite(d)) fail("distortion coefficients must be finite");
   for (int i = 0; i < 9; ++i)
