@@ -152,7 +152,7 @@ struct FrameSource::Impl {
   bool next(Frame& f);
   // A video file's length from its container (0 when it does not say), and the failed reads
   // since the last frame (skip_damaged_frame).
-  static constexpr int kStuckReads = 32;
+  static constexpr int kStuckReads = 32, kCountSlack = 2;
   int64_t max_pixels = kDefaultMaxImagePixels;
   int frame_count = 0;
   int failed_reads = 0;
@@ -251,9 +251,11 @@ bool FrameSource::Impl::read_decodable(cv::Mat& img) {
 // give this one (a damaged packet, or a file cut short). It becomes an error row and reading goes
 // on, so one bad packet costs its own frames and not the rest of the video. FFmpeg drops the
 // damaged packets as it reads on; a decoder that stays stuck is moved past the damage by a seek
-// to the next frame's number. The rows stop at the container's count.
+// to the next frame's number. The rows stop at the container's count (less kCountSlack).
 bool FrameSource::Impl::skip_damaged_frame(const std::string& src, Frame& f) {
-  if (live || frame_count == 0 || index >= frame_count) return false;
+  // A container without an index estimates its count from the duration and the frame rate, a
+  // frame or two over: a stream that ends within kCountSlack of its count has ended.
+  if (live || frame_count == 0 || index >= frame_count - kCountSlack) return false;
   f.index = index++;
   f.error = src + ": frame " + std::to_string(f.index) + " of " + std::to_string(frame_count) +
             " cannot be decoded (the file is damaged or cut short)";
