@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <fstream>
 #include <sstream>
@@ -487,6 +488,47 @@ TEST(Cli, ImagesOverMaxPixelsAreRefusedBeforeDecoding) {
   for (size_t i : {1u, 2u}) EXPECT_EQ(rows[i][2], "") << "row " << i;
   EXPECT_NE(small.err.find("144000 pixels is more than --max-pixels 100000"), std::string::npos) << small.err;
   EXPECT_EQ(run("detect " + png + " " + jpg + " --max-pixels 144000 -q --out /dev/null", d.path).status, 0);
+}
+
+// Whatever the scene, the lens or the filter, a row holds no NaN or inf, its roll lies in
+// (−180, 180] and its pitch in [−90, 90], raw, filtered and candidate alike.
+TEST(Cli, EveryRowsNumbersAreFiniteAndInRange) {
+  test::TempDir d("ranges");
+  const std::vector<std::string> sets{"--thermal --surface sea", "--no-horizon", "--lens fisheye --hfov 150",
+                                      "--thin-sky --osd --letterbox", "--flight --fps 30"};
+  std::vector<std::string> outputs;
+  for (size_t k = 0; k < sets.size(); ++k) {
+    const auto dir = d.path / ("s" + std::to_string(k));
+    ASSERT_EQ(run("simulate " + dir.string() + " --frames 12 --seed " + std::to_string(70 + k) + " " + sets[k], d.path)
+                  .status,
+              0);
+    const std::string in = (dir / "images").string() + " --camera " + (dir / "camera.yaml").string();
+    outputs.push_back(run("detect " + in + " -q --min-confidence 0.5 --out -", d.path).out);
+    if (sets[k].find("--flight") != std::string::npos)
+      outputs.push_back(
+          run("detect " + in + " -q --fps 30 --filter kalman --imu " + (dir / "imu.csv").string() + " --out -", d.path)
+              .out);
+  }
+  int checked = 0;
+  for (const std::string& out : outputs) {
+    const auto rows = parse_csv(out);
+    ASSERT_GE(rows.size(), 13u);
+    for (size_t i = 1; i < rows.size(); ++i)
+      for (size_t c = 2; c < rows[0].size() && c < rows[i].size(); ++c) {
+        const std::string& name = rows[0][c];
+        const std::string& v = rows[i][c];
+        if (v.empty() || name == "file" || name == "reason" || name == "reason_code" || name == "error" ||
+            name == "warning")
+          continue;
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        ASSERT_TRUE(end && *end == '\0' && std::isfinite(x)) << name << " = '" << v << "' in row " << i;
+        if (name.find("roll") != std::string::npos) EXPECT_TRUE(x > -180 && x <= 180) << name << " = " << x;
+        if (name.find("pitch") != std::string::npos) EXPECT_TRUE(x >= -90 && x <= 90) << name << " = " << x;
+        ++checked;
+      }
+  }
+  EXPECT_GT(checked, 500);
 }
 
 // A 1×1 image has no haze to measure: enhance writes it with neutral figures, no crash.
