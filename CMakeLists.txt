@@ -16,6 +16,22 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # Tests and benchmarks only when Horizon is the top-level project, not under add_subdirectory.
 option(HORIZON_BUILD_TESTS "Build the unit tests and the examples" ${PROJECT_IS_TOP_LEVEL})
 option(HORIZON_BUILD_BENCH "Build the Google Benchmark suite" ${PROJECT_IS_TOP_LEVEL})
+# `make sanitize` and `make fuzz` (build-san/): every target with AddressSanitizer and
+# UndefinedBehaviorSanitizer, any report fatal. With HORIZON_FUZZ (Clang only) the code is also
+# instrumented for libFuzzer and the targets in fuzz/ are built.
+option(HORIZON_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HORIZON_FUZZ "Build the libFuzzer targets in fuzz/ (Clang; implies HORIZON_SANITIZE)" OFF)
+if(HORIZON_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HORIZON_FUZZ needs Clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(HORIZON_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(HORIZON_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -136,9 +152,8 @@ if(HORIZON_BUILD_PYTHON AND pybind11_FOUND AND Python3_FOUND)
   install(TARGETS horizon_python LIBRARY DESTINATION ${HORIZON_PYTHON_INSTALL_DIR} COMPONENT python)
 endif()
 
-# The command-line tool: one file per subcommand.
-add_executable(horizon_cli
-  apps/horizon/main.cpp
+# The command-line tool: one file per subcommand, in a library that the fuzz targets also link.
+add_library(horizon_cli_lib STATIC
   apps/horizon/common.cpp
   apps/horizon/cmd_detect.cpp
   apps/horizon/cmd_eval.cpp
@@ -149,9 +164,11 @@ add_executable(horizon_cli
   apps/horizon/cmd_heading.cpp
   apps/horizon/mavlink_bridge.cpp
 )
+target_link_libraries(horizon_cli_lib PUBLIC horizon horizon_io horizon_sim horizon_eval CLI11::CLI11
+                      nlohmann_json::nlohmann_json Threads::Threads)
+add_executable(horizon_cli apps/horizon/main.cpp)
 set_target_properties(horizon_cli PROPERTIES OUTPUT_NAME horizon)
-target_link_libraries(horizon_cli PRIVATE horizon horizon_io horizon_sim horizon_eval CLI11::CLI11 nlohmann_json::nlohmann_json
-                      Threads::Threads)
+target_link_libraries(horizon_cli PRIVATE horizon_cli_lib)
 
 # Installation: the libraries with their exported targets (horizonConfig.cmake, its version
 # file, horizonTargets.cmake), the headers, the CLI and a pkg-config file. The libraries are
@@ -195,6 +212,15 @@ if(HORIZON_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
   add_subdirectory(examples)
+endif()
+if(HORIZON_FUZZ)
+  # The image stages compare pixel values in their inner loops, where libFuzzer's comparison
+  # tracing finds no structure of the input and costs most of the time: their edges are still
+  # traced for coverage, their comparisons are not.
+  file(GLOB HORIZON_PIXEL_LOOPS ${CMAKE_CURRENT_SOURCE_DIR}/src/ghld/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/hsv/*.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/src/image/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/refine/*.cpp)
+  set_source_files_properties(${HORIZON_PIXEL_LOOPS} PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
+  add_subdirectory(fuzz)
 endif()
 if(HORIZON_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all setup configure build demo test lint format bench eval clean
+.PHONY: all setup configure build demo test lint format bench eval clean san-configure test-sanitize fuzz
 
 all: build
 
@@ -38,6 +38,28 @@ bench: build
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# The sanitizer build (build-san/): Clang with AddressSanitizer and UndefinedBehaviorSanitizer,
+# any report fatal, and the libFuzzer targets in fuzz/. The Python module is left out (the
+# interpreter is not instrumented).
+SAN_BUILD ?= build-san
+FUZZ_SECONDS ?= 1800
+FUZZ_RUNS ?= 1000000
+SAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 LSAN_OPTIONS=suppressions=$(CURDIR)/fuzz/lsan.supp
+san-configure: setup
+	cmake -S . -B $(SAN_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHORIZON_FUZZ=ON \
+	  -DHORIZON_BUILD_PYTHON=OFF -DHORIZON_BUILD_BENCH=OFF
+
+# The whole test suite under the sanitizers.
+test-sanitize: san-configure
+	cmake --build $(SAN_BUILD) -j $(JOBS)
+	$(SAN_ENV) ctest --test-dir $(SAN_BUILD) --output-on-failure -j $(JOBS)
+
+# Every fuzz target from its seed corpus, to FUZZ_RUNS executions or FUZZ_SECONDS seconds each.
+fuzz: san-configure
+	cmake --build $(SAN_BUILD) --target fuzz_targets -j $(JOBS)
+	$(SAN_ENV) bash scripts/fuzz.sh $(SAN_BUILD) $(FUZZ_SECONDS) $(FUZZ_RUNS)
 
 # The README's accuracy table (needs ../shared/data/horizon-uav-dev).
 eval: build

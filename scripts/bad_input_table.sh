@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The bad-input table of docs/bad-input.md: each case of the hardening audit run against the
-# command line, with the exit status and what the tool says (the first line of stderr, or a
-# check of its output).
+# docs/bad-input.md, its text and its table: each case of the hardening audit and each finding of
+# the fuzzers (fuzz/) run against the command line, with the exit status and what the tool says
+# (the first line of stderr, or a check of its output).
 #   scripts/bad_input_table.sh [BUILD_DIR] > docs/bad-input.md
 # Every case must end in one of: a clear error naming the input and the reason, an abstention
 # with a reason, or a correct result. The script exits 1 if a case's status is not the expected
@@ -41,6 +41,12 @@ printf 't_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,1e300,0,0\n' > imu_huge.csv
 awk -F, 'NR == 1 { print; next } { $1 = $1 + 20; print }' OFS=, fl/imu.csv > imu_late.csv
 printf 'mosaic,time_utc,lat_deg,lon_deg\nm.png,2026-06-21T10:00:00Z,48,11\n' > level.csv
 printf 'frame,t_s,roll_deg,pitch_deg\n0,0.2,1,1\n1,0.1,1,1\n' > back.csv
+# Found by the fuzzers (fuzz/): coefficients without their model, a lens that folds the frame,
+# a gyro log in deg/s, a prediction that is no attitude.
+cam "322, 0, 240, 0, 322, 150, 0, 0, 1" unnamed.yaml && printf 'distortion_coefficients:\n  data: [0.01, 0, 0, 0]\n' >> unnamed.yaml
+cam "322, 0, 240, 0, 322, 150, 0, 0, 1" fold.yaml && printf 'distortion_model: plumb_bob\ndistortion_coefficients:\n  data: [0, 0, 0, 4, 0]\n' >> fold.yaml
+printf 't_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0,0,0\n0.005,0,40,0\n' > imu_deg.csv
+printf 'frame,t_s,roll_deg,pitch_deg\n0,0,1,1\n1,0.033,1,95\n' > pitch95.csv
 printf 'x' > a_file
 mkdir -p names odd
 cp sim/images/frame_000000.png "names/new
@@ -69,6 +75,22 @@ row() {
 rows_and_errors='echo "$(($(wc -l < out.txt) - 1)) rows, $(grep -c "cannot be decoded" out.txt) error rows"'
 
 gyro_rows='python3 -c "import csv; r = list(csv.DictReader(open(\"k.csv\"))); print(sum(x[\"gyro\"] == \"1\" for x in r), \"of\", len(r), \"rows carried by the gyro;\", open(\"err.txt\").readline().strip()[:90])"'
+cat <<'HEAD'
+# Bad input: what the tool does with it
+
+Each row is one case from the hardening audit (issue "Hardening: no crash, no silent loss, no
+confident nonsense") or one finding of the fuzzers ([fuzzing.md](fuzzing.md)), run against the
+command line by `scripts/bad_input_table.sh`, which generates this page
+(`scripts/bad_input_table.sh build > docs/bad-input.md`) and exits 1 when a case's exit status
+is not the expected one; CI runs it. Every case ends in a clear error naming
+the input and the reason, an abstention or error row with a reason, or a correct result. The
+last column names the test in `tests/` that asserts the same behaviour.
+
+Exit statuses: 0 every frame read, 1 some frames or inputs could not be read (each an error row),
+2 a bad command line, option value, input file or an output that cannot be written, 130/143
+stopped by SIGINT/SIGTERM after a whole row.
+
+HEAD
 echo "| case | command | exit | what it says or writes | test |"
 echo "|---|---|---|---|---|"
 row "missing input" 1 Cli.ABadFrameIsReportedAndTheBatchGoesOn "" -- "$H" detect nope.png -q
@@ -101,6 +123,10 @@ row "IMU log 20 s late" 0 Tracker.AGyroDropoutOrALogOffsetInTimeFallsBackToTheCa
 row "heading batch without roll, pitch" 2 Cli.HeadingBatchFromSimulatedSkies "" -- "$H" heading --batch level.csv
 row "compare --plot p.xyz" 2 Cli.BadOptionValuesAndOutputsAreNamed "" -- "$H" compare sim/truth.csv sim/truth.csv --plot p.xyz
 row "compare, rows back in time" 2 Cli.BadOptionValuesAndOutputsAreNamed "" -- "$H" compare back.csv sim/truth.csv
+row "camera coefficients without a model" 2 Camera.UnnamedOrFoldingDistortionIsRefused "" -- "$H" detect sim/images -q --camera unnamed.yaml
+row "camera lens that folds the frame" 2 Camera.UnnamedOrFoldingDistortionIsRefused "" -- "$H" detect sim/images -q --camera fold.yaml
+row "IMU log in deg/s" 2 Tracker.ImuCsvErrorsNameTheFile "" -- "$H" detect sim/images -q --fps 30 --filter kalman --imu imu_deg.csv
+row "compare, a pitch of 95°" 2 Tracker.PitchStaysWithinNinetyDegrees "" -- "$H" compare pitch95.csv sim/truth.csv
 row "file name with a newline" 0 RowWriter.OddFileNamesSurviveCsvAndJsonl "python3 -c \"import csv, sys; r = list(csv.reader(open('out.txt'))); print('file kept:', repr(r[1][r[0].index('file')][-14:]))\"" -- "$H" detect names -q --out -
 row "file name not UTF-8, JSONL" 0 RowWriter.OddFileNamesSurviveCsvAndJsonl "python3 -c \"import json; print('valid JSON, file', repr(json.loads(open('o.jsonl').readline())['file'][-14:]))\"" -- "$H" detect odd -q --out o.jsonl
 exit $((failures > 0))

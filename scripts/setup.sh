@@ -7,7 +7,8 @@ PKGS=(cmake g++ make pkg-config
       pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib  # the Python module, its tests, its plot
       gstreamer1.0-plugins-base ffmpeg  # live-input tests: videotestsrc, a loopback UDP sender
       nodejs  # the MAVLink tests' independent peer (node-mavlink, from the npm registry)
-      clang-format clang-tidy)  # CI's style and function-size checks
+      clang-format clang-tidy  # CI's style and function-size checks
+      clang libclang-rt-14-dev)  # the sanitizer build and libFuzzer (make test-sanitize, make fuzz)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

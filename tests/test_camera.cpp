@@ -170,6 +170,46 @@ TEST(Camera, BadFilesAndValuesAreClearErrors) {
   EXPECT_THROW(CameraModel::from_yaml(other), Error);
 }
 
+// Coefficients without their model could be a fisheye's read as a pinhole's; coefficients that
+// fold the image over have no inverse at its border (both found by fuzz_camera_yaml).
+TEST(Camera, UnnamedOrFoldingDistortionIsRefused) {
+  test::TempDir d("fold");
+  const std::string K =
+      "image_width: 96\nimage_height: 60\ncamera_matrix:\n  data: [34.4, 0, 47.5, 0, 34.4, 29.5, 0, 0, 1]\n";
+  const auto unnamed = write(d.path / "unnamed.yaml", K + "distortion_coefficients:\n  data: [0.01, 0, 0, 0]\n");
+  try {
+    CameraModel::from_yaml(unnamed);
+    FAIL() << "coefficients without a model accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unnamed.yaml: distortion_coefficients without a distortion_model"),
+              std::string::npos)
+        << e.what();
+  }
+  const auto zeros = write(d.path / "zeros.yaml", K + "distortion_coefficients:\n  data: [0, 0, 0, 0, 0]\n");
+  EXPECT_FALSE(CameraModel::from_yaml(zeros).has_distortion());
+  const auto fold = write(d.path / "fold.yaml",
+                          K + "distortion_model: plumb_bob\ndistortion_coefficients:\n  data: [0, 0, 0, 4, 0]\n");
+  try {
+    CameraModel::from_yaml(fold);
+    FAIL() << "a folding lens accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("fold.yaml: the plumb_bob distortion coefficients cannot be inverted"),
+              std::string::npos)
+        << e.what();
+  }
+  // Strong barrel lenses (an action camera's plumb_bob, 1080p) invert over their frame. With k2 too
+  // small for k1 the model's distorted radius peaks at 0.78 (normalised) and the frame reaches
+  // 1.25: most of it has no ray.
+  CameraModel wide = CameraModel::from_hfov({1920, 1080}, 120);
+  wide.fx = wide.fy = 880;
+  wide.dist = {-0.27, 0.08, 0, 0, 0};
+  EXPECT_NO_THROW(wide.validate());
+  wide.dist = {-0.2, 0.02, 0, 0, 0};
+  EXPECT_NO_THROW(wide.validate());
+  wide.dist = {-0.27, 0.02, 0, 0, 0};
+  EXPECT_THROW(wide.validate(), Error);
+}
+
 TEST(Camera, DistortionRoundTrip) {
   CameraModel c = CameraModel::from_hfov({640, 480}, 90);
   c.dist = {-0.25, 0.08, 0.001, -0.0005, 0};

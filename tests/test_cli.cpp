@@ -2,6 +2,8 @@
 #include "horizon/sim.hpp"
 #include "test_util.hpp"
 
+#include <gtest/gtest-spi.h>
+
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -34,6 +36,10 @@ Result run(const std::string& args, const std::filesystem::path& dir) {
   b << std::ifstream(err).rdbuf();
   r.out = a.str();
   r.err = b.str();
+  // A table on stdout (detect, heading, eval rows) is held to the output contract.
+  const std::string head = r.out.substr(0, r.out.find('\n'));
+  if (head.find("roll_deg") != std::string::npos || head.find("heading_deg") != std::string::npos)
+    test::expect_sane_csv(out.string());
   return r;
 }
 std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
@@ -529,6 +535,25 @@ TEST(Cli, EveryRowsNumbersAreFiniteAndInRange) {
       }
   }
   EXPECT_GT(checked, 500);
+}
+
+// The contract every TempDir holds its tables to at its end (test_util.hpp) catches what it
+// should, and passes what it should.
+TEST(Cli, TheOutputContractCheckFailsOnNanAndOutOfRangeAngles) {
+  test::TempDir d("contract");
+  const auto write = [&](const char* name, const char* text) {
+    std::ofstream(d.path / name) << text;
+    return (d.path / name).string();
+  };
+  EXPECT_NONFATAL_FAILURE(test::expect_sane_csv(write("bad_nan.csv", "frame,roll_deg\n0,nan\n")), "roll_deg = nan");
+  EXPECT_NONFATAL_FAILURE(test::expect_sane_csv(write("bad_pitch.csv", "frame,pitch_raw_deg\n0,90.5\n")),
+                          "pitch_raw_deg = 90.5");
+  EXPECT_NONFATAL_FAILURE(test::expect_sane_csv(write("bad_roll.csv", "frame,roll_deg\n0,-180\n")), "roll_deg = -180");
+  EXPECT_NONFATAL_FAILURE(test::expect_sane_csv(write("bad_wide.csv", "frame,roll_deg\n0,1,2\n")), "wider");
+  EXPECT_EQ(test::expect_sane_csv(write("good.csv", "file,frame,roll_deg,pitch_deg,reason\na.png,0,180,-90,\n")), 3);
+  ASSERT_EQ(run("simulate " + (d.path / "sim").string() + " --frames 3", d.path).status, 0);
+  // The renderer's tables (label.csv, truth.csv) are checked with the rest.
+  EXPECT_GT(test::expect_sane_outputs(d.path), 20);
 }
 
 // A 1×1 image has no haze to measure: enhance writes it with neutral figures, no crash.

@@ -158,11 +158,22 @@ TEST(Live, AUdpLoopbackStreamGivesTheFilesAttitudes) {
   const auto file = read_rows(d.path / "file.csv"), udp = read_rows(d.path / "udp.csv");
   ASSERT_EQ(file.size(), 45u);
   ASSERT_GE(udp.size(), 43u) << "at most two frames may be lost on the loopback";
+  // A frame lost on the way shifts the rows after it: each stream row is matched to a file row at
+  // most `lost` places further on, in order.
+  const size_t lost = file.size() - udp.size();
   int compared = 0;
-  for (size_t i = 0; i < udp.size(); ++i) {
-    if (udp[i].at("roll_deg").empty() || file[i].at("roll_deg").empty()) continue;
-    EXPECT_NEAR(std::stod(udp[i].at("roll_deg")), std::stod(file[i].at("roll_deg")), 0.05) << "frame " << i;
-    EXPECT_NEAR(std::stod(udp[i].at("pitch_deg")), std::stod(file[i].at("pitch_deg")), 0.05) << "frame " << i;
+  size_t j = 0;
+  for (size_t i = 0; i < udp.size(); ++i, ++j) {
+    if (udp[i].at("roll_deg").empty()) continue;
+    auto near = [&](size_t k) {
+      return !file[k].at("roll_deg").empty() &&
+             std::fabs(std::stod(udp[i].at("roll_deg")) - std::stod(file[k].at("roll_deg"))) <= 0.05 &&
+             std::fabs(std::stod(udp[i].at("pitch_deg")) - std::stod(file[k].at("pitch_deg"))) <= 0.05;
+    };
+    while (j < file.size() && j < i + lost && !near(j)) ++j;
+    ASSERT_LT(j, file.size()) << "stream row " << i << " matches no file row";
+    EXPECT_TRUE(near(j)) << "stream row " << i << ": roll " << udp[i].at("roll_deg") << ", file row " << j << ": roll "
+                         << file[j].at("roll_deg");
     ++compared;
   }
   EXPECT_GE(compared, 40);

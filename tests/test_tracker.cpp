@@ -254,6 +254,27 @@ TEST(Tracker, ImplausibleGyroRatesAndFilterSettingsAreRefused) {
   }
 }
 
+// The output contract holds whatever the track does: a fast climb extrapolated past 90° stays
+// at the pole, and a measurement that is no attitude is refused (found by fuzz_compare).
+TEST(Tracker, PitchStaysWithinNinetyDegrees) {
+  TrackerParams p;
+  p.filter = Filter::kKalman;
+  p.gate.reinit_after = 1;
+  Tracker tr(p);
+  double highest = -90;
+  for (int i = 0; i < 30; ++i) {
+    const TrackerOutput o = tr.update(i / 30.0, Attitude{0, std::min(90.0, 60.0 + 2.0 * i)});
+    if (o.has_attitude) highest = std::max(highest, o.attitude.pitch_deg);
+    const auto pred = tr.predict((i + 0.5) / 30.0);
+    EXPECT_LE(pred ? pred->pitch_deg : 0.0, 90.0);
+  }
+  EXPECT_LE(highest, 90.0);
+  EXPECT_GT(highest, 85.0);
+  EXPECT_THROW(tr.update(1.1, Attitude{0, 95}), Error);
+  EXPECT_THROW(tr.update(1.2, Attitude{std::nan(""), 0}), Error);
+  EXPECT_THROW(tr.update(std::nan(""), Attitude{0, 0}), Error);
+}
+
 TEST(Tracker, WithoutAGyroNoHorizonMeansNoAttitude) {
   TrackerParams p;
   p.filter = Filter::kKalman;
@@ -279,6 +300,16 @@ TEST(Tracker, ImuCsvErrorsNameTheFile) {
   EXPECT_THROW(read_imu_csv((d.path / "xyz.csv").string()), Error);
   std::ofstream(d.path / "bom.csv") << "\xEF\xBB\xBFt_s , gx_rad_s, gy_rad_s ,gz_rad_s\n0, 0.1 ,0,0\n";
   EXPECT_DOUBLE_EQ(read_imu_csv((d.path / "bom.csv").string()).samples.at(0).gx_rad_s, 0.1);
+  // A rate no gyro gives (a log in deg/s) is refused by the reader, where the file and line are known.
+  std::ofstream(d.path / "degrees.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0,0,0\n0.005,0,40,0\n";
+  try {
+    read_imu_csv((d.path / "degrees.csv").string());
+    FAIL() << "40 rad/s accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("degrees.csv: line 3, column gy_rad_s: 40 is faster than any gyro"),
+              std::string::npos)
+        << e.what();
+  }
   std::ofstream(d.path / "ok.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m\n0,0.1,0,0,5\n1,0.1,0,0,15\n";
   const ImuLog log = read_imu_csv((d.path / "ok.csv").string());
   EXPECT_EQ(log.samples.size(), 2u);

@@ -1,6 +1,8 @@
 // Helpers shared by the tests: rendered scenes with exact truth, temporary folders.
 #pragma once
 
+#include "horizon/csv.hpp"
+#include "horizon/error.hpp"
 #include "horizon/sim.hpp"
 
 #include <gtest/gtest.h>
@@ -8,6 +10,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -42,6 +45,62 @@ inline cv::Mat half_plane_mask(cv::Size s, const Line& l) {
   return m;
 }
 
+// The contract on every table the tool writes (detect rows, filtered rows, heading batches,
+// eval and simulate tables): each row as wide as the header (or narrower, never wider), every
+// number finite, roll columns in (−180, 180], pitch columns in [−90, 90], heading in [0, 360).
+// Text that is not a number (paths, reasons) is left alone. Returns the numbers checked.
+inline int expect_sane_csv(const std::string& path) {
+  CsvTable t;
+  try {
+    t = read_csv(path, "table");
+  } catch (const Error& e) {
+    ADD_FAILURE() << e.what();
+    return 0;
+  }
+  auto ends_with = [](const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  int checked = 0;
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    EXPECT_LE(t.rows[i].size(), t.header.size()) << path << ": line " << t.line[i] << " is wider than the header";
+    for (size_t c = 0; c < t.rows[i].size() && c < t.header.size(); ++c) {
+      const std::string& v = t.rows[i][c];
+      const std::string& name = t.header[c];
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || end != v.c_str() + v.size()) continue;  // text
+      ++checked;
+      if (!std::isfinite(x)) {
+        ADD_FAILURE() << path << ": line " << t.line[i] << ": " << name << " = " << v << " is not finite";
+        continue;
+      }
+      if (!ends_with(name, "_deg")) continue;
+      const bool roll = name.find("roll") != std::string::npos, pitch = name.find("pitch") != std::string::npos;
+      const bool heading = name.find("heading") != std::string::npos && name.find("sigma") == std::string::npos;
+      const bool in_range =
+          (!roll || (x > -180 && x <= 180)) && (!pitch || (x >= -90 && x <= 90)) && (!heading || (x >= 0 && x < 360));
+      EXPECT_TRUE(in_range) << path << ": line " << t.line[i] << ": " << name << " = " << v << " is out of range";
+    }
+  }
+  return checked;
+}
+
+// expect_sane_csv on every .csv under `dir` that the tool wrote: files a test wrote as a bad
+// input are named bad_*.csv and left out.
+inline int expect_sane_outputs(const std::filesystem::path& dir) {
+  int checked = 0;
+  std::error_code ec;
+  for (auto it = std::filesystem::recursive_directory_iterator(dir, ec);
+       !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
+    const std::filesystem::path& p = it->path();
+    if (p.extension() == ".csv" && p.filename().string().rfind("bad_", 0) != 0 && it->is_regular_file())
+      checked += expect_sane_csv(p.string());
+  }
+  return checked;
+}
+
+// A folder of its own for a test, removed at the end, after every table in it has been checked
+// (expect_sane_outputs): every CSV the suite writes is held to the output contract.
 struct TempDir {
   std::filesystem::path path;
   explicit TempDir(const std::string& name) {
@@ -52,6 +111,7 @@ struct TempDir {
     std::filesystem::create_directories(path);
   }
   ~TempDir() {
+    expect_sane_outputs(path);
     std::error_code ec;
     std::filesystem::remove_all(path, ec);
   }

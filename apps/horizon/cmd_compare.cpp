@@ -3,6 +3,7 @@
 // Fig. 13 (d)–(e).
 #include "commands.hpp"
 #include "common.hpp"
+#include "compare.hpp"
 
 #include "horizon/attitude.hpp"
 #include "horizon/csv.hpp"
@@ -20,11 +21,6 @@
 namespace horizon::cli {
 
 namespace {
-struct CompareArgs {
-  std::string pred, ref, plot;  // no plot unless asked
-  double fps = 0;
-  KalmanParams kalman;
-};
 
 // A numeric cell; NaN where it is empty (no value) or absent, an error where it is text.
 double num(const CsvTable& t, size_t row, int c) { return t.number(row, c, std::nan("")); }
@@ -37,11 +33,6 @@ long frame_index(const CsvTable& t, size_t row, int c) {
     throw Error(t.path + ": line " + std::to_string(t.line[row]) + ": frame '" + t.cell(row, c) + "' is not an index");
   return long(x);
 }
-
-struct Series {
-  std::vector<double> t, ref_roll, ref_pitch, roll[4], pitch[4];
-  std::vector<bool> has;
-};  // raw, kalman, gaussian, as written
 
 void stats(const std::vector<double>& e, double& mean, double& var, int& n) {
   n = 0;
@@ -236,6 +227,7 @@ Series match_and_filter(const CompareArgs& a, const CsvTable& p, const CsvTable&
   const ReferenceIndex ref(r);
   Tracker kal(kp), gau(gp);
   Series s;
+  s.filtered = p.column("roll_raw_deg") >= 0;
   double last_t = -1e300;
   for (size_t i = 0; i < p.rows.size(); ++i) {
     const long frame = c.frame >= 0 ? frame_index(p, i, c.frame) : -1;
@@ -252,6 +244,9 @@ Series match_and_filter(const CompareArgs& a, const CsvTable& p, const CsvTable&
     const bool has = c.has < 0 || num(p, i, c.has) == 1;
     std::optional<Attitude> z;
     if (has && std::isfinite(num(p, i, c.roll))) z = Attitude{num(p, i, c.roll), num(p, i, c.pitch)};
+    if (z && !(std::fabs(z->pitch_deg) <= 90 && std::fabs(z->roll_deg) <= 360))
+      throw Error(a.pred + ": line " + std::to_string(p.line[i]) + ": roll " + p.cell(i, c.roll) + ", pitch " +
+                  p.cell(i, c.pitch) + " is not an attitude (roll within ±360°, pitch within ±90°)");
     const TrackerOutput ko = kal.update(t, z), go = gau.update(t, z);
     s.t.push_back(t);
     s.ref_roll.push_back(num(r, size_t(ri), r_roll));
@@ -270,7 +265,13 @@ Series match_and_filter(const CompareArgs& a, const CsvTable& p, const CsvTable&
   return s;
 }
 
-// Table I's layout: mean and variance of the raw, Kalman and Gaussian errors. Returns the raw σ.
+}  // namespace
+
+Series read_series(const CompareArgs& a, const TrackerParams& kalman, const TrackerParams& gaussian) {
+  const CsvTable p = read_csv(a.pred, "prediction table"), r = read_csv(a.ref, "reference table");
+  return match_and_filter(a, p, r, kalman, gaussian);
+}
+
 std::array<double, 2> print_error_table(const Series& s) {
   std::printf(
       "| Attitude | Mean of raw error (°) | Variance of raw error (°²) | Mean of Kalman error (°) | "
@@ -295,6 +296,7 @@ std::array<double, 2> print_error_table(const Series& s) {
   return raw_sigma;
 }
 
+namespace {
 // A filtered prediction file's own roll_deg/pitch_deg against the reference.
 void print_as_written(const Series& s, const std::string& pred) {
   double mr, vr, mp, vp, gap_max = 0;
@@ -396,17 +398,16 @@ void print_noise_choice(const Series& s, const TrackerParams& kp, const std::arr
 int run_compare(const CompareArgs& a) {
   if (!a.plot.empty() && !cv::haveImageWriter(a.plot))
     throw Error(a.plot + ": --plot needs an image file OpenCV can write, such as plot.png");
-  const CsvTable p = read_csv(a.pred, "prediction table"), r = read_csv(a.ref, "reference table");
   TrackerParams kp, gp;
   kp.filter = Filter::kKalman;
   gp.filter = Filter::kGaussian;
   kp.kalman = a.kalman;
   gp.kalman.roll_meas_sigma_deg = a.kalman.roll_meas_sigma_deg;
   gp.kalman.pitch_meas_sigma_deg = a.kalman.pitch_meas_sigma_deg;
-  const Series s = match_and_filter(a, p, r, kp, gp);
+  const Series s = read_series(a, kp, gp);
   std::printf("horizon compare %s against %s (%zu matched frames)\n", a.pred.c_str(), a.ref.c_str(), s.t.size());
   const std::array<double, 2> raw_sigma = print_error_table(s);
-  if (p.column("roll_raw_deg") >= 0) print_as_written(s, a.pred);  // the file was filtered: its own columns too
+  if (s.filtered) print_as_written(s, a.pred);  // the file was filtered: its own columns too
   std::printf(
       "raw error sigma: roll %.4f°, pitch %.4f° (the Kalman measurement noise: --meas-sigma-roll/--meas-sigma-pitch)\n",
       raw_sigma[0], raw_sigma[1]);

@@ -1,5 +1,6 @@
 // horizon heading : polarized-light heading with tilt compensation (seed 001, Sections 3–4).
 #include "commands.hpp"
+#include "heading.hpp"
 
 #include "horizon/csv.hpp"
 #include "horizon/polar.hpp"
@@ -18,12 +19,6 @@ namespace fs = std::filesystem;
 namespace horizon::cli {
 
 namespace {
-struct HeadingArgs {
-  std::string i0, i45, i90, i135, mosaic, time, batch, out = "-", camera_file, sun_model = "erfa";
-  double lat = std::nan(""), lon = std::nan(""), roll = 0, pitch = 0, hfov = 90, height = 0;
-  double pressure = 1013.25, temperature = 15;
-  std::string truth;
-};
 
 cv::Mat read_grey(const std::string& path) {
   if (!fs::exists(path)) throw Error(path + ": no such file");
@@ -204,8 +199,9 @@ int run_batch(const HeadingArgs& a) {
   return failed ? 1 : 0;
 }
 
-int run_heading(const HeadingArgs& a) { return a.batch.empty() ? run_single(a) : run_batch(a); }
 }  // namespace
+
+int run_heading(const HeadingArgs& a) { return a.batch.empty() ? run_single(a) : run_batch(a); }
 
 Runner add_heading(CLI::App& app) {
   auto a = std::make_shared<HeadingArgs>();

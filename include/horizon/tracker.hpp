@@ -56,6 +56,9 @@ struct GaussianParams {
   std::vector<double> coefficients() const;
 };
 
+// The fastest plausible rate gyro sample, rad/s (PX4's limit): read_imu_csv refuses faster ones.
+inline constexpr double kMaxGyroRateRadS = 35.0;
+
 struct GyroParams {
   double rate_noise_deg_s = 0.3;         // gyro white noise σ per sample (deg/s)
   double bias_walk_deg_s_sqrt_s = 0.02;  // bias random walk (deg/s/√s)
@@ -66,9 +69,9 @@ struct GyroParams {
   // the camera-only filter carries the attitude (TrackerOutput::gyro_used = false), and the
   // gyro filter restarts from the camera once samples cover the frames again.
   double max_hold_s = 0.2;
-  // Gyro samples faster than this are implausible (PX4's limit for a rate gyro): the log is in
-  // the wrong unit or corrupt, and add_imu() refuses it.
-  double max_rate_rad_s = 35.0;
+  // Gyro samples faster than this are implausible: the log is in the wrong unit or corrupt, and
+  // add_imu() refuses it.
+  double max_rate_rad_s = kMaxGyroRateRadS;
   void validate() const;
 };
 

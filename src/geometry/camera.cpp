@@ -103,10 +103,14 @@ void read_ros_camera_info(const YAML::Node& root, const std::string& path, Camer
   c.fy = K[4];
   c.cy = K[5];
   if (!root["distortion_coefficients"]) return;
+  const auto d = read_numbers(root["distortion_coefficients"], path, "distortion_coefficients");
+  // Coefficients whose model is not named could be a fisheye's read as a pinhole's: refused,
+  // unless they are all 0 (no distortion in any model).
+  if (!root["distortion_model"] && std::any_of(d.begin(), d.end(), [](double v) { return v != 0; }))
+    throw Error(path + ": distortion_coefficients without a distortion_model (" + kSupportedModels + ")");
   const std::string model = root["distortion_model"] ? root["distortion_model"].as<std::string>() : "plumb_bob";
   if (model != "plumb_bob" && model != "rational_polynomial" && model != "equidistant")
     throw Error(path + ": distortion_model '" + model + "' is not supported (" + kSupportedModels + ")");
-  const auto d = read_numbers(root["distortion_coefficients"], path, "distortion_coefficients");
   if (model == "equidistant") {  // D = [k1, k2, k3, k4], as cv::fisheye takes them
     if (d.size() != 4)
       throw Error(path + ": equidistant needs 4 distortion coefficients, found " + std::to_string(d.size()));
@@ -241,6 +245,48 @@ double CameraModel::hfov_deg() const {
   return rad_to_deg(2 * std::atan(0.5 * size.width / fx));
 }
 
+namespace {
+// Points on the border of the frame's central 80 % (raw pixels), where a lens model is stretched
+// the most short of the corners. A real calibration, fitted to points inside the image, may
+// turn back in the last corners; one that turns back inside this ring was not fitted to this
+// image.
+std::vector<cv::Point2d> inner_ring(cv::Size size) {
+  std::vector<cv::Point2d> p;
+  const double w = 0.8 * (size.width - 1), h = 0.8 * (size.height - 1);
+  const double x0 = 0.1 * (size.width - 1), y0 = 0.1 * (size.height - 1);
+  for (int i = 0; i <= 8; ++i) {
+    const double f = i / 8.0;
+    p.insert(p.end(), {{x0 + f * w, y0}, {x0 + f * w, y0 + h}, {x0, y0 + f * h}, {x0 + w, y0 + f * h}});
+  }
+  return p;
+}
+
+// The lens model can be inverted over the frame: each pixel of the inner ring has a ray, and
+// distorting that ray gives the pixel back. Coefficients that fold the image over (a radial term
+// that turns back, a tangential term larger than the image) have no inverse there. The
+// tolerance, 1 % of the diagonal, leaves room for the iterative inverse's slow convergence under
+// strong barrel distortion; a fold misses by far more.
+bool lens_inverts_over_frame(const CameraModel& c) {
+  if (!c.has_distortion()) return true;
+  const std::vector<cv::Point2d> raw = inner_ring(c.size);
+  const double tolerance_px = std::max(1.0, 0.01 * std::hypot(c.size.width, c.size.height));
+  if (c.lens == LensModel::kEquidistant) {  // θ(θ_d) solves θ_d(θ) = r_d: past 90° there is no pinhole ray
+    for (const cv::Point2d& p : raw) {
+      const double rd = std::hypot((p.x - c.cx) / c.fx, (p.y - c.cy) / c.fy), t = equidistant_theta(rd, c.dist);
+      if (!std::isfinite(t) || t < 0 || std::fabs(equidistant_theta_d(t, c.dist) - rd) * c.fx > tolerance_px)
+        return false;
+    }
+    return true;
+  }
+  const std::vector<cv::Point2d> ideal = c.undistort_points(raw);
+  for (size_t i = 0; i < raw.size(); ++i)
+    if (!std::isfinite(ideal[i].x) || !std::isfinite(ideal[i].y) ||
+        cv::norm(c.distort_point(ideal[i]) - raw[i]) > tolerance_px)
+      return false;
+  return true;
+}
+}  // namespace
+
 void CameraModel::validate(const std::string& what) const {
   auto fail = [&](const std::string& m) { throw Error(what + ": " + m); };
   auto num = [](double v) {  // 6 significant digits, so that 1e300 reads as 1e+300
@@ -276,6 +322,10 @@ void CameraModel::validate(const std::string& what) const {
   const cv::Matx33d I = R_body_cam * R_body_cam.t();
   if (cv::norm(I - cv::Matx33d::eye()) > 1e-3 || cv::determinant(R_body_cam) < 0)
     fail("the camera-to-body rotation is not a rotation matrix");
+  if (!lens_inverts_over_frame(*this))
+    fail(std::string("the ") + lens_model_name(lens) +
+         " distortion coefficients cannot be inverted over the image: pixels of its central 80 % have no "
+         "ray (the model folds over)");
 }
 
 std::vector<cv::Point2d> CameraModel::undistort_points(const std::vector<cv::Point2d>& raw) const {

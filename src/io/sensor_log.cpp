@@ -26,8 +26,17 @@ ImuLog read_log(const std::string& path, bool rates) {
                     "' is not a finite number");
       return x;
     };
+    // A rate no gyro gives: a log in deg/s or mrad/s, or a corrupt cell.
+    auto rate = [&](int c) {
+      const double x = need(c);
+      if (std::fabs(x) > kMaxGyroRateRadS)
+        throw Error(path + ": line " + row + ", column " + t.header[size_t(c)] + ": " + t.cell(i, c) +
+                    " is faster than any gyro (" + std::to_string(int(kMaxGyroRateRadS)) +
+                    " rad/s); the rates must be in rad/s");
+      return x;
+    };
     ImuSample s{need(ct), 0, 0, 0};
-    if (rates) s = {s.t_s, need(cx), need(cy), need(cz)};
+    if (rates) s = {s.t_s, rate(cx), rate(cy), rate(cz)};
     if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s)
       throw Error(path + ": line " + row + " goes back in time");
     if (rates) log.samples.push_back(s);

@@ -63,6 +63,12 @@ void TrackerParams::validate() const {
   if (!std::isfinite(min_altitude_m)) throw Error("tracker: min_altitude_m must be finite");
 }
 
+namespace {
+// The output contract: roll in (−180, 180], pitch in [−90, 90]. A constant-jerk prediction can
+// run past ±90° in pitch (a climb extrapolated), where the attitude is held at the pole.
+Attitude bounded(const Attitude& a) { return {wrap_deg_180(a.roll_deg), std::clamp(a.pitch_deg, -90.0, 90.0)}; }
+}  // namespace
+
 struct Tracker::Impl {
   TrackerParams p;
   track::AngleKalman kroll, kpitch;
@@ -116,10 +122,9 @@ struct Tracker::Impl {
 
   std::optional<Attitude> prediction(double t_s) const {
     if (gyro_live())
-      return Attitude{wrap_deg_180(ekf.roll_rad() * kDegPerRad),
-                      ekf.pitch_rad() * kDegPerRad};  // at the last propagation
+      return bounded({ekf.roll_rad() * kDegPerRad, ekf.pitch_rad() * kDegPerRad});  // at the last propagation
     if (!kroll.initialised() || last_used_t < 0 || t_s - last_used_t > kMaxCoastS) return std::nullopt;
-    return Attitude{kroll.predicted_deg(t_s), kpitch.predicted_deg(t_s)};
+    return bounded({kroll.predicted_deg(t_s), kpitch.predicted_deg(t_s)});
   }
 
   void reinitialise() {
@@ -176,6 +181,9 @@ std::optional<Attitude> Tracker::predict(double t_s) const { return impl_->predi
 
 TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measurement, double altitude_m) {
   Impl& m = *impl_;
+  if (!std::isfinite(t_s)) throw Error("tracker: a frame time must be finite");
+  if (measurement && !(std::isfinite(measurement->roll_deg) && std::fabs(measurement->pitch_deg) <= 90))
+    throw Error("tracker: a measured attitude must be finite, its pitch in [-90, 90] degrees");
   TrackerOutput out;
   // 1. Propagate to this frame's time.
   if (m.have_imu) m.propagate_gyro(t_s);
@@ -245,6 +253,7 @@ TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measure
     out.has_attitude = true;  // still initialising: the measurement itself
     out.attitude = *z;
   }
+  if (out.has_attitude) out.attitude = bounded(out.attitude);
   return out;
 }
 
