@@ -76,6 +76,7 @@ add_library(horizon
   src/track/kalman.cpp
   src/track/gaussian.cpp
   src/track/gyro_ekf.cpp
+  src/track/noise_estimator.cpp
   src/track/tracker.cpp
   src/pipeline/detector_factory.cpp
   src/pipeline/pipeline.cpp

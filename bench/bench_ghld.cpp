@@ -327,9 +327,10 @@ void BM_HsvStage(benchmark::State& st, std::string stage, Input input) {
               "x" + std::to_string(work.rows) + ")");
 }
 // One tracker update per frame (30 fps), with 0 or 7 gyro samples per frame (200 Hz).
-void BM_Tracker(benchmark::State& st, Filter filter, bool gyro) {
+void BM_Tracker(benchmark::State& st, Filter filter, bool gyro, NoiseModel noise) {
   TrackerParams p;
   p.filter = filter;
+  p.kalman.noise = noise;
   Tracker tr(p);
   std::vector<ImuSample> imu;
   if (gyro)
@@ -357,9 +358,11 @@ void BM_HeadingMosaic640x512(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_HeadingMosaic640x512)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Tracker, gaussian, Filter::kGaussian, false);
-BENCHMARK_CAPTURE(BM_Tracker, kalman, Filter::kKalman, false);
-BENCHMARK_CAPTURE(BM_Tracker, kalman_gyro, Filter::kKalman, true)->Iterations(100000);  // within the 1 h log
+BENCHMARK_CAPTURE(BM_Tracker, gaussian, Filter::kGaussian, false, NoiseModel::kAdaptive);
+BENCHMARK_CAPTURE(BM_Tracker, kalman, Filter::kKalman, false, NoiseModel::kAdaptive);
+BENCHMARK_CAPTURE(BM_Tracker, kalman_fixed_noise, Filter::kKalman, false, NoiseModel::kFixed);
+BENCHMARK_CAPTURE(BM_Tracker, kalman_gyro, Filter::kKalman, true, NoiseModel::kAdaptive)
+    ->Iterations(100000);  // within the 1 h log
 BENCHMARK_CAPTURE(BM_Dehaze, rendered, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Dehaze, dev, Input::dev)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DetectHsv, rendered, Input::rendered)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);

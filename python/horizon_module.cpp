@@ -180,7 +180,8 @@ PYBIND11_MODULE(horizon, m) {
           "(attributes, or r['roll_deg']).");
 
   py::class_<horizon::Tracker>(m, "Tracker",
-                               "Attitude over time: gate and second-order Kalman filter, with a gyro fused in an EKF.")
+                               "Attitude over time: gate and second-order Kalman filter (noise learned from the "
+                               "measurements), with a gyro fused in an EKF.")
       .def(py::init([]() { return std::make_unique<horizon::Tracker>(horizon::TrackerParams{}); }))
       .def(
           "add_gyro",
@@ -214,6 +215,10 @@ PYBIND11_MODULE(horizon, m) {
             d["pitch_deg"] = o.has_attitude ? py::cast(o.attitude.pitch_deg) : py::none();
             d["gated"] = o.gated;
             d["gyro_used"] = o.gyro_used;
+            d["roll_sigma_deg"] = o.has_attitude ? py::cast(o.roll_sigma_deg) : py::none();  // the filter's 1σ
+            d["pitch_sigma_deg"] = o.has_attitude ? py::cast(o.pitch_sigma_deg) : py::none();
+            d["roll_meas_sigma_deg"] = o.roll_meas_sigma_deg;  // the measurement noise learned so far
+            d["pitch_meas_sigma_deg"] = o.pitch_meas_sigma_deg;
             return d;
           },
           py::arg("t_s"), py::arg("measurement"), py::arg("gyro") = py::none(),

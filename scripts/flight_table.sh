@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The README's temporal-filter figures. Rendered 300-frame flights (30 fps, 480×300) with
-# turbulence, camera vibration and a 2 s pull-up without horizon; raw, Kalman, Gaussian, and
-# Kalman + gyro. The filter's noise figures are chosen on one flight (seed 6) and reported on
-# others (seeds 5, 7, 8): `horizon compare` prints the measurement σ, the process noise and the
-# prior σ of the initial acceleration.
+# The temporal-filter figures with fixed noise (--noise fixed). Rendered 300-frame flights (30 fps,
+# 480×300) with turbulence, camera vibration and a 2 s pull-up without horizon; raw, Kalman,
+# Gaussian, and Kalman + gyro. The filter's noise figures are chosen on one flight (seed 6) and
+# reported on others (seeds 5, 7, 8): `horizon compare` prints the measurement σ, the process
+# noise and the prior σ of the initial acceleration. scripts/noise_table.sh has the default,
+# the noise learned from the flight.
 # Usage: scripts/flight_table.sh [BUILD_DIR]
 set -euo pipefail
 H=${1:-build}/horizon
@@ -21,7 +22,7 @@ render out/flight-select 6
 read -r SR SP < <(sed -n 's/^raw error sigma: roll \([0-9.]*\)°, pitch \([0-9.]*\)°.*/\1 \2/p' out/flight-select/compare.txt)
 read -r QR QP < <(sed -n 's/.*--jerk-psd-roll \([0-9.e+]*\) --jerk-psd-pitch \([0-9.e+]*\).*/\1 \2/p' out/flight-select/compare.txt)
 read -r AR AP < <(sed -n 's/.*--init-accel-sigma-roll \([0-9.e+]*\) --init-accel-sigma-pitch \([0-9.e+]*\).*/\1 \2/p' out/flight-select/compare.txt)
-KAL=(--meas-sigma-roll "$SR" --meas-sigma-pitch "$SP" --jerk-psd-roll "$QR" --jerk-psd-pitch "$QP"
+KAL=(--noise fixed --meas-sigma-roll "$SR" --meas-sigma-pitch "$SP" --jerk-psd-roll "$QR" --jerk-psd-pitch "$QP"
      --init-accel-sigma-roll "$AR" --init-accel-sigma-pitch "$AP")
 echo "chosen on seed 6: ${KAL[*]}"
 # 2. Report on other flights: raw, Kalman and Gaussian, then Kalman + gyro.

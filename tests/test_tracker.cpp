@@ -7,6 +7,7 @@
 #include "track/gaussian.hpp"
 #include "track/gyro_ekf.hpp"
 #include "track/kalman.hpp"
+#include "track/noise_estimator.hpp"
 
 #include <fstream>
 #include <random>
@@ -158,12 +159,13 @@ TEST(Tracker, GyroCarriesTheAttitudeThroughATwoSecondGap) {
   for (auto& s : imu) samples.push_back({s.t_s, s.rate_rad_s[0], s.rate_rad_s[1], s.rate_rad_s[2]});
   TrackerParams p;
   p.filter = Filter::kKalman;
+
   Tracker tr(p);
   tr.add_imu(samples);
   std::mt19937 rng(2);
   std::normal_distribution<double> n(0, 0.3);
   double gap_err = 0;
-  int without = 0;
+  int without = 0, beyond_2_sigma = 0, in_gap = 0;
   for (const auto& t : truth) {
     // The horizon is seen outside the pull-up (2.4 s to 5.6 s includes the ramps).
     const bool seen = t.t_s < 2.5 || t.t_s > 5.5;
@@ -171,13 +173,19 @@ TEST(Tracker, GyroCarriesTheAttitudeThroughATwoSecondGap) {
                         : std::nullopt;
     const TrackerOutput o = tr.update(t.t_s, z);
     if (!o.has_attitude) ++without;
-    if (!seen)
-      gap_err = std::max({gap_err, std::fabs(wrap_deg_180(o.attitude.roll_deg - t.attitude.roll_deg)),
-                          std::fabs(o.attitude.pitch_deg - t.attitude.pitch_deg)});
+    if (!seen) {
+      const double er = std::fabs(wrap_deg_180(o.attitude.roll_deg - t.attitude.roll_deg)),
+                   ep = std::fabs(o.attitude.pitch_deg - t.attitude.pitch_deg);
+      gap_err = std::max({gap_err, er, ep});
+      beyond_2_sigma += er > 2 * o.roll_sigma_deg || ep > 2 * o.pitch_sigma_deg;
+      ++in_gap;
+    }
   }
   EXPECT_EQ(without, 0);
-  // Bias 0.4/−0.3/0.2 deg/s, mostly estimated before the gap: 3 s × the residual stays under 1°.
-  EXPECT_LT(gap_err, 1.0);
+  // Bias 0.4/−0.3/0.2 deg/s, mostly estimated before the gap (the camera's noise learned as it
+  // flies): 3 s × the residual stays under 1.5°, and the filter's σ grows to cover it.
+  EXPECT_LT(gap_err, 1.5);
+  EXPECT_LE(beyond_2_sigma, in_gap / 10) << "of " << in_gap << " frames in the gap";
   const std::array<double, 3> b = tr.gyro_bias_deg_s();
   EXPECT_NEAR(b[0], 0.4, 0.3);
 }
@@ -314,4 +322,138 @@ TEST(Tracker, ImuCsvErrorsNameTheFile) {
   const ImuLog log = read_imu_csv((d.path / "ok.csv").string());
   EXPECT_EQ(log.samples.size(), 2u);
   EXPECT_NEAR(log.altitude_at(0.5), 10.0, 1e-12);
+}
+
+namespace {
+// A flight's true attitudes measured with white noise of σ `sigma_deg` per angle, run through a
+// tracker with the default parameters (adaptive noise) or with fixed noise. Returns, per angle,
+// the filtered/raw error variance, and the fractions of errors within 1σ and 2σ of the output.
+struct NoiseRun {
+  double ratio[2] = {0, 0}, within1[2] = {0, 0}, within2[2] = {0, 0}, learned_sigma[2] = {0, 0};
+  bool finite = true;
+};
+NoiseRun run_with_noise(const FlightOptions& f, double sigma_deg, NoiseModel noise, uint32_t seed) {
+  TrackerParams p;
+  p.filter = Filter::kKalman;
+  p.kalman.noise = noise;
+  Tracker tr(p);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, sigma_deg);
+  double se_raw[2] = {0, 0}, se[2] = {0, 0};
+  NoiseRun r;
+  int frames = 0;
+  for (const SimTruth& t : flight_trajectory(f)) {
+    const double truth[2] = {t.attitude.roll_deg, t.attitude.pitch_deg};
+    const double z[2] = {truth[0] + n(rng), truth[1] + n(rng)};
+    const TrackerOutput o = tr.update(t.t_s, Attitude{z[0], z[1]});
+    const double est[2] = {o.attitude.roll_deg, o.attitude.pitch_deg}, sig[2] = {o.roll_sigma_deg, o.pitch_sigma_deg};
+    for (int a = 0; a < 2; ++a) {
+      const double e = wrap_deg_180(est[a] - truth[a]), er = z[a] - truth[a];
+      r.finite = r.finite && std::isfinite(e) && std::isfinite(sig[a]);
+      se[a] += e * e;
+      se_raw[a] += er * er;
+      r.within1[a] += std::fabs(e) <= sig[a];
+      r.within2[a] += std::fabs(e) <= 2 * sig[a];
+    }
+    r.learned_sigma[0] = o.roll_meas_sigma_deg;
+    r.learned_sigma[1] = o.pitch_meas_sigma_deg;
+    ++frames;
+  }
+  for (int a = 0; a < 2; ++a) {
+    r.ratio[a] = se[a] / se_raw[a];
+    r.within1[a] /= frames;
+    r.within2[a] /= frames;
+  }
+  return r;
+}
+
+FlightOptions manoeuvres(uint64_t seed, double turbulence_deg = 0) {
+  FlightOptions f;
+  f.frames = 600;  // 20 s at 30 fps, manoeuvres of ±35° in roll
+  f.seed = seed;
+  f.turbulence_deg = turbulence_deg;
+  return f;
+}
+}  // namespace
+
+// The noise learned from the measurements alone is the measurement noise, from a sharp 0.02° to a
+// shaky 0.5°, through ±35° manoeuvres. Turbulence up to 3 Hz puts motion where the noise shows
+// (a 1° gust moves a third difference more than 0.02° of noise does): a small σ is then
+// underestimated, which is the safe side (the filter follows the measurements more closely).
+TEST(Tracker, AdaptiveNoiseLearnsTheMeasurementSigma) {
+  for (const double sigma : {0.02, 0.5}) {
+    const NoiseRun r = run_with_noise(manoeuvres(11), sigma, NoiseModel::kAdaptive, 5);
+    EXPECT_NEAR(r.learned_sigma[0], sigma, 0.2 * sigma) << "roll, σ " << sigma;
+    EXPECT_NEAR(r.learned_sigma[1], sigma, 0.2 * sigma) << "pitch, σ " << sigma;
+    const NoiseRun gusts = run_with_noise(manoeuvres(11, 1.0), sigma, NoiseModel::kAdaptive, 5);
+    for (int a = 0; a < 2; ++a) {
+      EXPECT_LE(gusts.learned_sigma[a], 1.2 * sigma) << "angle " << a << ", σ " << sigma << ", turbulence";
+      EXPECT_GE(gusts.learned_sigma[a], 0.4 * sigma) << "angle " << a << ", σ " << sigma << ", turbulence";
+    }
+  }
+}
+
+// Issue "attitude over time that never hurts": with sharp measurements the default filter does
+// not add error, through harsh turbulence too; with noisy ones it removes much of it, and its 1σ
+// is honest. The fixed noise figures fail the sharp case.
+TEST(Tracker, AdaptiveNoiseNeverHurtsAndSmoothsWhatItCan) {
+  const NoiseRun sharp = run_with_noise(manoeuvres(12), 0.02, NoiseModel::kAdaptive, 6);
+  const NoiseRun harsh = run_with_noise(manoeuvres(13, 2.0), 0.02, NoiseModel::kAdaptive, 7);
+  const NoiseRun shaky = run_with_noise(manoeuvres(14), 0.5, NoiseModel::kAdaptive, 8);
+  const NoiseRun sharp_fixed = run_with_noise(manoeuvres(12), 0.02, NoiseModel::kFixed, 6);
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_TRUE(sharp.finite && harsh.finite && shaky.finite);
+    EXPECT_LE(sharp.ratio[a], 1.0) << "angle " << a;
+    EXPECT_LE(harsh.ratio[a], 1.1) << "angle " << a;
+    EXPECT_LE(shaky.ratio[a], 0.6) << "angle " << a;
+    EXPECT_GT(sharp_fixed.ratio[a], 2.0) << "angle " << a;
+    EXPECT_GE(shaky.within1[a], 0.55) << "angle " << a;
+    EXPECT_LE(shaky.within1[a], 0.8) << "angle " << a;
+    EXPECT_GE(shaky.within2[a], 0.9) << "angle " << a;
+  }
+}
+
+// A stretch without a horizon ends the run of differences; what was learned stays, the track
+// restarts, and nothing is NaN.
+TEST(Tracker, AdaptiveNoiseRestartsCleanlyAfterAGap) {
+  FlightOptions f = manoeuvres(15);
+  TrackerParams p;
+  p.filter = Filter::kKalman;
+  Tracker tr(p);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0, 0.3);
+  double before = 0, worst_after = 0;
+  for (const SimTruth& t : flight_trajectory(f)) {
+    const bool seen = t.t_s < 6 || t.t_s > 9;
+    const auto z = seen ? std::optional<Attitude>(Attitude{t.attitude.roll_deg + n(rng), t.attitude.pitch_deg + n(rng)})
+                        : std::nullopt;
+    const TrackerOutput o = tr.update(t.t_s, z);
+    if (t.t_s < 6) before = o.roll_meas_sigma_deg;
+    if (t.t_s > 9.5 && o.has_attitude) {
+      ASSERT_TRUE(std::isfinite(o.attitude.roll_deg) && std::isfinite(o.roll_sigma_deg));
+      EXPECT_NEAR(o.roll_meas_sigma_deg, 0.3, 0.08);
+      worst_after = std::max(worst_after, std::fabs(wrap_deg_180(o.attitude.roll_deg - t.attitude.roll_deg)));
+    }
+  }
+  EXPECT_NEAR(before, 0.3, 0.08);
+  EXPECT_LT(worst_after, 1.5);
+}
+
+// The estimate stays within its bounds whatever comes: a still camera (no noise at all), a
+// 100° jump, frames at uneven times.
+TEST(NoiseEstimator, StaysWithinItsBounds) {
+  const track::NoiseEstimatorParams p;
+  track::NoiseEstimator still(p, false, 0.3), jumpy(p, false, 0.3);
+  for (int i = 0; i < 200; ++i) {
+    still.add(i / 30.0, 5.0);
+    jumpy.add(i / 30.0 + (i % 7 == 3 ? 0.004 : 0.0), i % 50 == 25 ? 100.0 : 0.0);
+  }
+  EXPECT_TRUE(still.learned());
+  EXPECT_NEAR(std::sqrt(still.meas_var()), p.min_sigma_deg, 1e-12);
+  for (const auto* e : {&still, &jumpy}) {
+    EXPECT_GE(e->meas_var(), p.min_sigma_deg * p.min_sigma_deg);
+    EXPECT_LE(e->meas_var(), p.max_sigma_deg * p.max_sigma_deg);
+    EXPECT_GE(e->jerk_psd(), p.min_jerk_psd);
+    EXPECT_LE(e->jerk_psd(), p.max_jerk_psd);
+  }
 }

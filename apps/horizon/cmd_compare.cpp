@@ -259,6 +259,8 @@ Series match_and_filter(const CompareArgs& a, const CsvTable& p, const CsvTable&
     s.pitch[2].push_back(go.has_attitude ? go.attitude.pitch_deg : std::nan(""));
     s.roll[3].push_back(num(p, i, c.roll_written));
     s.pitch[3].push_back(num(p, i, c.pitch_written));
+    s.roll_sigma_written.push_back(num(p, i, p.column("roll_sigma_deg")));
+    s.pitch_sigma_written.push_back(num(p, i, p.column("pitch_sigma_deg")));
     s.has.push_back(has);
   }
   if (s.t.empty()) throw Error(a.pred + " and " + a.ref + ": no rows match (by frame or by t_s)");
@@ -315,7 +317,7 @@ void print_as_written(const Series& s, const std::string& pred) {
   stats(er, mr, vr, nr);
   stats(ep, mp, vp, np);
   std::printf(
-      "as written in %s (roll_deg, pitch_deg): roll mean %.4f° var %.4f°², pitch mean %.4f° var %.4f°²; "
+      "as written in %s (roll_deg, pitch_deg): roll mean %.4f° var %.6f°², pitch mean %.4f° var %.6f°²; "
       "%d frames without attitude; %d frames without horizon, max error there %.3f°\n",
       pred.c_str(), mr, vr, mp, vp, without, gap_n, gap_max);
 }
@@ -340,6 +342,101 @@ std::array<double, 2> replay_variance(const Series& s, const TrackerParams& tp) 
     if (n == 0) var[size_t(angle)] = 1e300;
   }
   return var;
+}
+
+// How honest a 1σ is: the fraction of errors within 1σ and 2σ, and the normalised estimation
+// error squared, mean(e²/σ²) (1 for an honest σ of one angle).
+struct Honesty {
+  double within1 = 0, within2 = 0, nees = 0;
+  int n = 0;
+};
+Honesty honesty(const std::vector<double>& error, const std::vector<double>& sigma) {
+  Honesty h;
+  for (size_t i = 0; i < error.size(); ++i) {
+    if (!std::isfinite(error[i]) || !(sigma[i] > 0)) continue;
+    const double u = std::fabs(error[i]) / sigma[i];
+    h.within1 += u <= 1;
+    h.within2 += u <= 2;
+    h.nees += u * u;
+    ++h.n;
+  }
+  if (h.n > 0) h.within1 /= h.n, h.within2 /= h.n, h.nees /= h.n;
+  return h;
+}
+
+// One replay of the raw detections for the noise-model table: errors against the reference
+// (less the raw mean error, a bias of the detector no filter σ can hold), the filter's 1σ, and
+// what it adds to the raw measurement on average.
+struct Replay {
+  std::vector<double> error[2], sigma[2];
+  double adds[2] = {0, 0};
+};
+Replay replay(const Series& s, const TrackerParams& tp, const double raw_mean[2]) {
+  Tracker tr(tp);
+  Replay r;
+  int n = 0;
+  for (size_t i = 0; i < s.t.size(); ++i) {
+    std::optional<Attitude> z;
+    if (std::isfinite(s.roll[0][i])) z = Attitude{s.roll[0][i], s.pitch[0][i]};
+    const TrackerOutput o = tr.update(s.t[i], z);
+    const double est[2] = {o.has_attitude ? o.attitude.roll_deg : std::nan(""),
+                           o.has_attitude ? o.attitude.pitch_deg : std::nan("")};
+    for (int a = 0; a < 2; ++a) {
+      const double ref = a == 0 ? s.ref_roll[i] : s.ref_pitch[i];
+      r.error[a].push_back(wrap_deg_180(est[a] - ref) - raw_mean[a]);
+      r.sigma[a].push_back(a == 0 ? o.roll_sigma_deg : o.pitch_sigma_deg);
+    }
+    if (z && o.has_attitude) {
+      r.adds[0] += wrap_deg_180(est[0] - z->roll_deg);
+      r.adds[1] += est[1] - z->pitch_deg;
+      ++n;
+    }
+  }
+  for (double& x : r.adds) x /= std::max(1, n);
+  return r;
+}
+
+// Issue "attitude over time that never hurts": the Kalman filter with the noise learned from the
+// run beside the one with fixed figures, and whether each one's 1σ is honest.
+void print_noise_models(const Series& s, const TrackerParams& kp) {
+  double raw_mean[2], raw_var[2];
+  for (int a = 0; a < 2; ++a) {
+    std::vector<double> e;
+    for (size_t i = 0; i < s.t.size(); ++i)
+      e.push_back(a == 0 ? wrap_deg_180(s.roll[0][i] - s.ref_roll[i]) : s.pitch[0][i] - s.ref_pitch[i]);
+    int n;
+    stats(e, raw_mean[a], raw_var[a], n);
+  }
+  TrackerParams ad = kp, fx = kp;
+  ad.kalman.noise = NoiseModel::kAdaptive;
+  fx.kalman.noise = NoiseModel::kFixed;
+  const Replay r[2] = {replay(s, ad, raw_mean), replay(s, fx, raw_mean)};
+  std::printf(
+      "\n| Attitude | Raw var (°²) | Adaptive var (°²) | Adaptive/raw | Fixed var (°²) | Fixed/raw | "
+      "Adaptive adds (°) | Fixed adds (°) |\n|---|---|---|---|---|---|---|---|\n");
+  for (int a = 0; a < 2; ++a) {
+    double m[2], v[2];
+    int n;
+    for (int k = 0; k < 2; ++k) stats(r[k].error[a], m[k], v[k], n);
+    std::printf("| %s | %.6f | %.6f | %.3f | %.6f | %.3f | %+.4f | %+.4f |\n", a == 0 ? "Roll" : "Pitch", raw_var[a],
+                v[0], v[0] / raw_var[a], v[1], v[1] / raw_var[a], r[0].adds[a], r[1].adds[a]);
+  }
+  std::printf("\n| Attitude | 1σ of | within 1σ | within 2σ | NEES | frames |\n|---|---|---|---|---|---|\n");
+  for (int a = 0; a < 2; ++a) {
+    std::vector<double> written_error;
+    for (size_t i = 0; i < s.t.size(); ++i)
+      written_error.push_back(a == 0 ? wrap_deg_180(s.roll[3][i] - s.ref_roll[i]) - raw_mean[0]
+                                     : s.pitch[3][i] - s.ref_pitch[i] - raw_mean[1]);
+    const Honesty h[3] = {honesty(r[0].error[a], r[0].sigma[a]), honesty(r[1].error[a], r[1].sigma[a]),
+                          honesty(written_error, a == 0 ? s.roll_sigma_written : s.pitch_sigma_written)};
+    const char* of[3] = {"adaptive", "fixed", "the file"};
+    for (int k = 0; k < 3; ++k)
+      if (h[k].n > 0)
+        std::printf("| %s | %s | %.0f %% | %.0f %% | %.2f | %d |\n", a == 0 ? "Roll" : "Pitch", of[k],
+                    100 * h[k].within1, 100 * h[k].within2, h[k].nees, h[k].n);
+  }
+  std::printf("(errors less the raw mean error, roll %+.4f°, pitch %+.4f°: a bias of the detector no σ holds)\n",
+              raw_mean[0], raw_mean[1]);
 }
 
 // Per angle, the value among `values` (set on both angles by `set`) with the least variance.
@@ -411,6 +508,7 @@ int run_compare(const CompareArgs& a) {
   std::printf(
       "raw error sigma: roll %.4f°, pitch %.4f° (the Kalman measurement noise: --meas-sigma-roll/--meas-sigma-pitch)\n",
       raw_sigma[0], raw_sigma[1]);
+  print_noise_models(s, kp);
   print_noise_choice(s, kp, raw_sigma);
   if (!a.plot.empty()) {
     plot(s, a.plot);

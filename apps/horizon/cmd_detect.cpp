@@ -324,6 +324,8 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
     // gyro: 1 the gyro carried the frame, 0 the log gave no sample near it (camera only).
     const bool imu = seq->tracker->has_gyro();
     v.push_back(r && imu ? (to.gyro_used ? "1" : "0") : "");
+    v.push_back(to.has_attitude ? format_number(to.roll_sigma_deg, 4) : "");  // the filter's 1σ
+    v.push_back(to.has_attitude ? format_number(to.pitch_sigma_deg, 4) : "");
     if (r && imu && !to.gyro_used && !seq->warned_gyro_gap) {
       seq->warned_gyro_gap = true;
       std::fprintf(stderr,
@@ -431,7 +433,8 @@ int run_detect(const DetectArgs& a) {
   const bool filtering = a.filter != Filter::kNone || !a.imu_file.empty();
   Sequence seq = make_sequence(a);
   std::vector<std::string> cols = contract_columns();
-  if (filtering) cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated", "gyro"});
+  if (filtering)
+    cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated", "gyro", "roll_sigma_deg", "pitch_sigma_deg"});
   cols.insert(cols.end(),
               {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "reason_code", "error", "warning",
                "candidate_x1", "candidate_y1", "candidate_x2", "candidate_y2", "candidate_roll_deg",

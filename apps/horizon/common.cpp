@@ -64,6 +64,11 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
 
 void add_kalman_options(CLI::App* app, KalmanParams& k, const std::string& what) {
   const std::string from = what.empty() ? "" : " (" + what + ")";
+  add_enum_option(app, "--noise", k.noise, {NoiseModel::kAdaptive, NoiseModel::kFixed}, noise_model_name,
+                  "Kalman noise: adaptive (learned from the measurements; the figures below are its start) or "
+                  "fixed (the figures below)");
+  app->add_option("--noise-window", k.noise_window_s, "Adaptive noise: memory of the estimate, s")
+      ->capture_default_str();
   app->add_option("--meas-sigma-roll", k.roll_meas_sigma_deg, "Kalman measurement noise of roll, deg" + from)
       ->capture_default_str();
   app->add_option("--meas-sigma-pitch", k.pitch_meas_sigma_deg, "Kalman measurement noise of pitch, deg" + from)

@@ -20,6 +20,7 @@ struct CompareArgs {
 struct Series {
   std::vector<double> t, ref_roll, ref_pitch, roll[4], pitch[4];  // s, deg; NaN where none
   std::vector<bool> has;
+  std::vector<double> roll_sigma_written, pitch_sigma_written;  // the file's own 1σ columns; NaN where none
   bool filtered = false;  // the prediction file was filtered (it has roll_raw_deg)
 };
 

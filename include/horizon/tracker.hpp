@@ -27,12 +27,27 @@ struct GateParams {
   void validate() const;
 };
 
+// Where the Kalman filter's noise figures come from.
+enum class NoiseModel : uint8_t {
+  // Learned from the measurements while flying, per angle: the measurement noise R and the
+  // process noise q that explain the moments of the measurements' third differences at several
+  // time scales (covariance matching over noise_window_s; src/track/noise_estimator.hpp). It
+  // needs no truth and no tuning: the camera, the scene, the mount's vibration and the
+  // manoeuvres set them. Until it has learned (about half a second), the filter follows the
+  // measurements.
+  kAdaptive,
+  kFixed,  // IV-C: the σ and q below, from offline statistics (`horizon compare` prints them)
+};
+const char* noise_model_name(NoiseModel model);  // "adaptive", "fixed"
+
 struct KalmanParams {
-  // Measurement noise σ of one detection (deg), from offline statistics: `horizon compare`
-  // prints the raw error σ of a run against its reference; use that figure here.
+  NoiseModel noise = NoiseModel::kAdaptive;
+  double noise_window_s = 3.0;  // kAdaptive: the estimate's memory, s (it settles within about that)
+  // Measurement noise σ of one detection (deg), for kFixed. `horizon compare` prints the raw
+  // error σ of a run against its reference.
   double roll_meas_sigma_deg = 0.3, pitch_meas_sigma_deg = 0.5;
   // Process noise: white jerk with spectral density q (deg²/s⁵), for the model
-  // angle'' ' = jerk (second-order motion: angle, rate, acceleration).
+  // angle'' ' = jerk (second-order motion: angle, rate, acceleration), for kFixed.
   double roll_jerk_psd = 2.0e4, pitch_jerk_psd = 2.0e4;
   // Initial state (IV-C: "computed by differentiating the recent measurements"): a quadratic in
   // time fitted to the first init_measurements, regularised by a zero-mean prior on the rate and
@@ -104,7 +119,13 @@ struct TrackerOutput {
   bool measurement_used = false;  // the measurement updated the filter
   bool reinitialised = false;
   bool gyro_used = false;  // with IMU samples: the gyro carried this frame (false: camera only)
-  std::string note;        // why a measurement was not used
+  // The filter's 1σ of `attitude` (deg), when has_attitude: the Kalman or gyro filter's own
+  // covariance, the Gaussian window's noise gain on the learned measurement σ, or that σ itself
+  // for filter "none".
+  double roll_sigma_deg = 0, pitch_sigma_deg = 0;
+  // The measurement noise σ learned so far (deg; the starting figures until it has learned).
+  double roll_meas_sigma_deg = 0, pitch_meas_sigma_deg = 0;
+  std::string note;  // why a measurement was not used
 };
 
 // One Tracker per sequence. Feed frames in time order.

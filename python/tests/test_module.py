@@ -58,6 +58,16 @@ def test_tracker_holds_through_a_short_gap():
     assert abs(outs[-1]["roll_deg"] - 5.0) < 0.5
 
 
+def test_tracker_learns_the_noise_and_reports_its_sigma():
+    rng = np.random.default_rng(3)
+    t = horizon.Tracker()
+    outs = [t.update(i / 30, (10 * np.sin(i / 30) + rng.normal(0, 0.4), 2 + rng.normal(0, 0.4))) for i in range(150)]
+    last = outs[-1]
+    assert last["roll_meas_sigma_deg"] == pytest.approx(0.4, abs=0.1)
+    assert last["pitch_meas_sigma_deg"] == pytest.approx(0.4, abs=0.1)
+    assert 0 < last["roll_sigma_deg"] < last["roll_meas_sigma_deg"]  # the filter averages the noise down
+
+
 def test_grey_arrays_and_attributes():
     bgr = example.synthetic_frame(12.0)
     grey = bgr.mean(axis=2).astype(np.uint8)

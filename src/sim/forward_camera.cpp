@@ -839,6 +839,10 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
   labels.precision(12);
   labels << "filename,has_horizon,slope,offset\n";
   SceneParams sc = so.scene;
+  // Vibration: independent from frame to frame, so one stream drawn in frame order. (Seeding a
+  // generator per frame from the frame's index makes its first draws a lattice in the index, a
+  // slow pattern rather than a vibration.)
+  cv::RNG jitter_rng(so.scene.seed * 31 + 1);
   for (size_t i = 0; i < rows.size(); ++i) {
     SimTruth& t = rows[i];
     sc.seed = so.scene.seed * 1000003ull + uint64_t(i);  // noise per frame; the world is fixed below
@@ -847,9 +851,9 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
     world.noise_sigma = 0;
     CameraModel shaken = cam;
     if (fo.camera_jitter_deg > 0) {
-      cv::RNG jr(so.scene.seed * 31 + uint64_t(i) * 7 + 1);
       const double s = deg_to_rad(fo.camera_jitter_deg);
-      shaken.R_body_cam = rot_x(jr.gaussian(s)) * rot_y(jr.gaussian(s)) * rot_z(jr.gaussian(s)) * cam.R_body_cam;
+      const double ax = jitter_rng.gaussian(s), ay = jitter_rng.gaussian(s), az = jitter_rng.gaussian(s);
+      shaken.R_body_cam = rot_x(ax) * rot_y(ay) * rot_z(az) * cam.R_body_cam;
     }
     RenderedFrame fr = render_forward(shaken, t.attitude, t.yaw_deg, ne[i], world);
     if (sc.noise_sigma > 0) {  // fresh sensor noise per frame on the same world

@@ -15,6 +15,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 namespace horizon::track {
 
 struct GyroEkfNoise {
@@ -35,6 +38,13 @@ class GyroEkf {
   double roll_rad() const { return x_(0); }
   double pitch_rad() const { return x_(1); }
   cv::Vec3d bias_rad_s() const { return {x_(2), x_(3), x_(4)}; }
+  double roll_sigma_rad() const { return std::sqrt(std::max(0.0, P_(0, 0))); }
+  double pitch_sigma_rad() const { return std::sqrt(std::max(0.0, P_(1, 1))); }
+  // New measurement noise σ (an adaptive estimate), rad, from the next update on.
+  void set_meas_sigma(double roll_rad, double pitch_rad) {
+    n_.roll_meas_sigma_rad = roll_rad;
+    n_.pitch_meas_sigma_rad = pitch_rad;
+  }
   double time_s() const { return t_; }
   void reset() { init_ = false; }
 

@@ -29,6 +29,28 @@ double AngleKalman::predicted_deg(double t_s) const {
 
 double AngleKalman::angle_sigma_deg() const { return std::sqrt(std::max(0.0, P_[0][0])); }
 
+// P₀₀ of F P Fᵀ + q Q for F's first row f = [1, dt, dt²/2]: f P fᵀ + q dt⁵/20.
+double AngleKalman::predicted_sigma_deg(double t_s) const {
+  const double dt = std::max(0.0, t_s - t_);
+  const double f[3] = {1, dt, 0.5 * dt * dt};
+  double v = q_ * std::pow(dt, 5) / 20;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) v += f[i] * P_[size_t(i)][size_t(j)] * f[j];
+  return std::sqrt(std::max(0.0, v));
+}
+
+// The covariance is scaled with R: in a steady state P is proportional to R at a given q/R, and a
+// state certain to the old R's scale would otherwise shut out the measurements after R grows.
+void AngleKalman::set_noise(double meas_var_deg2, double jerk_psd) {
+  if (init_ && r_ > 0 && meas_var_deg2 != r_) {
+    const double scale = meas_var_deg2 / r_;
+    for (auto& row : P_)
+      for (double& v : row) v *= scale;
+  }
+  r_ = meas_var_deg2;
+  q_ = jerk_psd;
+}
+
 void AngleKalman::predict_to(double t_s) {
   if (!init_) return;
   const double dt = t_s - t_;

@@ -33,7 +33,11 @@ class AngleKalman {
   // Angle extrapolated to t_s without changing the state.
   double predicted_deg(double t_s) const;
   double angle_sigma_deg() const;
+  // The angle's σ extrapolated to t_s (P₀₀ of F P Fᵀ + Q) without changing the state.
+  double predicted_sigma_deg(double t_s) const;
   double time_s() const { return t_; }
+  // New noise figures (an adaptive estimate): R = σ² (deg²) and q (deg²/s⁵) from the next step on.
+  void set_noise(double meas_var_deg2, double jerk_psd);
 
  private:
   void initialise(double t_s);  // from the first measurements (init above)

@@ -3,6 +3,7 @@
 #include "track/gaussian.hpp"
 #include "track/gyro_ekf.hpp"
 #include "track/kalman.hpp"
+#include "track/noise_estimator.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -33,6 +34,7 @@ void KalmanParams::validate() const {
   if (init_measurements < 3 &&
       (init_rate_sigma_deg_s == 0 || roll_init_accel_sigma_deg_s2 == 0 || pitch_init_accel_sigma_deg_s2 == 0))
     throw Error("kalman: without a rate and acceleration prior the initial quadratic needs init_measurements >= 3");
+  if (!(noise_window_s >= 0.5 && noise_window_s <= 600)) throw Error("kalman: noise_window_s must be in [0.5, 600] s");
 }
 void GaussianParams::validate() const {
   if (window < 1) throw Error("gaussian: window must be >= 1");
@@ -46,6 +48,14 @@ void GyroParams::validate() const {
   if (!(max_hold_s > 0 && max_hold_s <= 10)) throw Error("gyro: max_hold_s must be in (0, 10] s");
   if (!(max_rate_rad_s > 0 && max_rate_rad_s <= 1e3)) throw Error("gyro: max_rate_rad_s must be in (0, 1000]");
 }
+const char* noise_model_name(NoiseModel m) {
+  switch (m) {
+    case NoiseModel::kAdaptive: return "adaptive";
+    case NoiseModel::kFixed: return "fixed";
+  }
+  return "unknown";
+}
+
 const char* filter_name(Filter f) {
   switch (f) {
     case Filter::kNone: return "none";
@@ -74,6 +84,9 @@ struct Tracker::Impl {
   track::AngleKalman kroll, kpitch;
   track::GaussianWindow groll, gpitch;
   track::GyroEkf ekf;
+  // The measurements' noise, learned whatever the noise model: it sets the filters' noise when
+  // adaptive, and the σ reported for filter "none" and the Gaussian window.
+  track::NoiseEstimator nroll, npitch;
   std::vector<ImuSample> imu;  // pending samples, time order
   size_t imu_next = 0;
   bool have_imu = false;
@@ -91,10 +104,38 @@ struct Tracker::Impl {
         gpitch(p.gaussian.window, p.gaussian.sigma, false),
         ekf({p.gyro.rate_noise_deg_s * kRadPerDeg, p.gyro.bias_walk_deg_s_sqrt_s * kRadPerDeg,
              p.gyro.initial_bias_sigma_deg_s * kRadPerDeg, p.kalman.roll_meas_sigma_deg * kRadPerDeg,
-             p.kalman.pitch_meas_sigma_deg * kRadPerDeg}) {}
+             p.kalman.pitch_meas_sigma_deg * kRadPerDeg}),
+        nroll(noise_params(p.kalman), true, p.kalman.roll_meas_sigma_deg),
+        npitch(noise_params(p.kalman), false, p.kalman.pitch_meas_sigma_deg) {}
 
-  // Gyro propagation up to t_s: each sample's rate is held until the next sample, for at most
-  // GyroParams::max_hold_s. A longer gap between samples restarts the gyro filter (from the
+  // A weighted mean of white measurements has σ times the root of the squared weights.
+  static double noise_gain(const GaussianParams& g) {
+    double s2 = 0;
+    for (double w : track::GaussianWindow::coefficients(g.window, g.sigma)) s2 += w * w;
+    return std::sqrt(s2);
+  }
+  const double gaussian_noise_gain = noise_gain(p.gaussian);
+
+  static track::NoiseEstimatorParams noise_params(const KalmanParams& k) {
+    track::NoiseEstimatorParams n;
+    n.window_s = k.noise_window_s;
+    return n;
+  }
+
+  // Adaptive: the learned noise into the filters before this frame's step.
+  void apply_learned_noise() {
+    if (p.kalman.noise != NoiseModel::kAdaptive) return;
+    kroll.set_noise(nroll.meas_var(), nroll.jerk_psd());
+    kpitch.set_noise(npitch.meas_var(), npitch.jerk_psd());
+    // The gyro filter weighs the camera by the best estimate so far (its start: the figures given):
+    // at a floor σ its bias states would take the camera's noise for gyro bias.
+    ekf.set_meas_sigma(std::sqrt(nroll.estimated_meas_var()) * kRadPerDeg,
+                       std::sqrt(npitch.estimated_meas_var()) * kRadPerDeg);
+  }
+
+  // Gyro propagation up to t_s: between two samples the rate is their mean (the trapezoid rule;
+  // a held rate lags a turbulent roll by half a sample's change), after the last one its rate is
+  // held, each for at most GyroParams::max_hold_s. A longer gap between samples restarts the gyro filter (from the
   // camera, at the next measurement); no sample within max_hold_s before t_s leaves the gyro
   // stale for this frame.
   void propagate_gyro(double t_s) {
@@ -105,8 +146,9 @@ struct Tracker::Impl {
         const ImuSample& prev = imu[imu_next - 1];
         if (s.t_s - prev.t_s > hold || ekf.time_s() < prev.t_s - 1e-9)
           ekf.reset();
-        else
-          ekf.predict(s.t_s, {prev.gx_rad_s, prev.gy_rad_s, prev.gz_rad_s});
+        else  // the rate over the interval: the mean of its two samples (trapezoid, not a held rate)
+          ekf.predict(s.t_s, {0.5 * (prev.gx_rad_s + s.gx_rad_s), 0.5 * (prev.gy_rad_s + s.gy_rad_s),
+                              0.5 * (prev.gz_rad_s + s.gz_rad_s)});
       }
       ++imu_next;
     }
@@ -147,7 +189,96 @@ struct Tracker::Impl {
     kpitch.update(t_s, z.pitch_deg);
     groll.push(z.roll_deg);
     gpitch.push(z.pitch_deg);
+    nroll.add(t_s, z.roll_deg);
+    npitch.add(t_s, z.pitch_deg);
     last_used_t = t_s;
+  }
+
+  // Adaptive noise not learned yet (the first frames of a flight): the measurements pass
+  // through, ungated; the filters follow them, so that they hold a state when it is learned.
+  bool learning() const { return p.kalman.noise == NoiseModel::kAdaptive && !(nroll.learned() && npitch.learned()); }
+  bool learning_frame = true;  // learning() when the current frame began
+
+  // 2. Altitude gate (IV-A): below the threshold the ground clutter makes detections unreliable.
+  // 3. Consistency gate: the jump from the prediction must fit the expected motion. Returns the
+  // measurement to use, if any.
+  std::optional<Attitude> gate(double t_s, const std::optional<Attitude>& measurement, double altitude_m,
+                               TrackerOutput& out) {
+    const std::optional<Attitude> pred = prediction(t_s);
+    std::optional<Attitude> z = measurement;
+    if (z && altitude_m >= 0 && altitude_m < p.min_altitude_m) {
+      z.reset();
+      out.note = "below the altitude gate";
+    }
+    if (z && pred && last_used_t >= 0 && !learning_frame) {
+      const double dt = std::max(0.0, t_s - last_used_t);
+      const double droll = std::fabs(wrap_deg_180(z->roll_deg - pred->roll_deg));
+      const double dpitch = std::fabs(z->pitch_deg - pred->pitch_deg);
+      const bool ok = droll <= p.gate.base_deg + p.gate.max_roll_rate_deg_s * dt &&
+                      dpitch <= p.gate.base_deg + p.gate.max_pitch_rate_deg_s * dt;
+      if (ok) {
+        rejections = 0;
+      } else if (++rejections >= p.gate.reinit_after) {
+        reinitialise();
+        out.reinitialised = true;  // this measurement restarts the track
+      } else {
+        out.gated = true;
+        out.note = "gated: too far from the prediction";
+        z.reset();
+      }
+    }
+    if (z && !pred && kroll.initialised()) {
+      reinitialise();  // the coast ran out: the old state says nothing about this frame
+      out.reinitialised = true;
+    }
+    return z;
+  }
+
+  // 5. The chosen filter's attitude for this frame.
+  void output(double t_s, const std::optional<Attitude>& measurement, const std::optional<Attitude>& z,
+              TrackerOutput& out) const {
+    if (p.filter == Filter::kNone) {
+      if (measurement && !out.gated && out.note.empty()) {
+        out.has_attitude = true;
+        out.attitude = *measurement;
+      }
+    } else if (p.filter == Filter::kGaussian) {
+      if (out.measurement_used && !groll.empty()) {
+        out.has_attitude = true;
+        out.attitude = {groll.value_deg(), gpitch.value_deg()};
+      }
+    } else if (gyro_live()) {
+      out.has_attitude = true;
+      out.gyro_used = true;
+      out.attitude = {wrap_deg_180(ekf.roll_rad() * kDegPerRad), ekf.pitch_rad() * kDegPerRad};
+    } else if (out.measurement_used && (learning_frame || !kroll.initialised())) {
+      out.has_attitude = true;  // still learning or initialising: the measurement itself
+      out.attitude = *z;
+    } else if (kroll.initialised() && (out.measurement_used || (out.gated && t_s - last_used_t <= kMaxCoastS))) {
+      out.has_attitude = true;  // no horizon, no attitude (but a gated frame keeps the prediction)
+      out.attitude = {kroll.predicted_deg(t_s), kpitch.predicted_deg(t_s)};
+    }
+  }
+
+  // The 1σ of the output (TrackerOutput::roll_sigma_deg), by the filter that gave it.
+  void set_sigma(double t_s, TrackerOutput& out) const {
+    out.roll_meas_sigma_deg = std::sqrt(nroll.estimated_meas_var());
+    out.pitch_meas_sigma_deg = std::sqrt(npitch.estimated_meas_var());
+    if (!out.has_attitude) return;
+    if (out.gyro_used) {
+      out.roll_sigma_deg = ekf.roll_sigma_rad() * kDegPerRad;
+      out.pitch_sigma_deg = ekf.pitch_sigma_rad() * kDegPerRad;
+    } else if (learning_frame && p.filter == Filter::kKalman) {  // the measurement passed through
+      out.roll_sigma_deg = out.roll_meas_sigma_deg;
+      out.pitch_sigma_deg = out.pitch_meas_sigma_deg;
+    } else if (p.filter == Filter::kKalman && kroll.initialised()) {
+      out.roll_sigma_deg = kroll.predicted_sigma_deg(t_s);
+      out.pitch_sigma_deg = kpitch.predicted_sigma_deg(t_s);
+    } else {
+      const double gain = p.filter == Filter::kGaussian ? gaussian_noise_gain : 1.0;
+      out.roll_sigma_deg = gain * out.roll_meas_sigma_deg;
+      out.pitch_sigma_deg = gain * out.pitch_meas_sigma_deg;
+    }
   }
 };
 
@@ -185,75 +316,25 @@ TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measure
   if (measurement && !(std::isfinite(measurement->roll_deg) && std::fabs(measurement->pitch_deg) <= 90))
     throw Error("tracker: a measured attitude must be finite, its pitch in [-90, 90] degrees");
   TrackerOutput out;
+  m.learning_frame = m.learning();  // this frame's phase, whatever its measurement teaches
+  m.apply_learned_noise();
   // 1. Propagate to this frame's time.
   if (m.have_imu) m.propagate_gyro(t_s);
   m.kroll.predict_to(t_s);
   m.kpitch.predict_to(t_s);
-  const std::optional<Attitude> pred = m.prediction(t_s);
-
-  // 2. Altitude gate (IV-A): below the threshold the ground clutter makes detections unreliable.
-  std::optional<Attitude> z = measurement;
-  if (z && altitude_m >= 0 && altitude_m < m.p.min_altitude_m) {
-    z.reset();
-    out.note = "below the altitude gate";
-  }
-  // 3. Consistency gate: the jump from the prediction must fit the expected motion.
-  if (z && pred && m.last_used_t >= 0) {
-    const double dt = std::max(0.0, t_s - m.last_used_t);
-    const double droll = std::fabs(wrap_deg_180(z->roll_deg - pred->roll_deg));
-    const double dpitch = std::fabs(z->pitch_deg - pred->pitch_deg);
-    const bool ok = droll <= m.p.gate.base_deg + m.p.gate.max_roll_rate_deg_s * dt &&
-                    dpitch <= m.p.gate.base_deg + m.p.gate.max_pitch_rate_deg_s * dt;
-    if (!ok) {
-      out.gated = true;
-      if (++m.rejections >= m.p.gate.reinit_after) {
-        m.reinitialise();
-        out.reinitialised = true;
-        out.gated = false;  // this measurement restarts the track
-      } else {
-        out.note = "gated: too far from the prediction";
-        z.reset();
-      }
-    } else {
-      m.rejections = 0;
-    }
-  }
-  if (z && !pred && m.kroll.initialised()) {
-    m.reinitialise();  // the coast ran out: the old state says nothing about this frame
-    out.reinitialised = true;
-  }
+  // 2, 3. The gates; 4. the filters' update.
+  const std::optional<Attitude> z = m.gate(t_s, measurement, altitude_m, out);
   if (z) {
     m.use(t_s, *z);
     out.measurement_used = true;
+  } else {
+    m.nroll.break_run();  // the next differences start after this frame
+    m.npitch.break_run();
   }
-
-  // 4. The output of the chosen filter.
-  if (m.p.filter == Filter::kNone) {
-    if (measurement && !out.gated && out.note.empty()) {
-      out.has_attitude = true;
-      out.attitude = *measurement;
-    }
-  } else if (m.p.filter == Filter::kGaussian) {
-    if (out.measurement_used && !m.groll.empty()) {
-      out.has_attitude = true;
-      out.attitude = {m.groll.value_deg(), m.gpitch.value_deg()};
-    }
-  } else if (m.gyro_live()) {
-    out.has_attitude = true;
-    out.gyro_used = true;
-    out.attitude = {wrap_deg_180(m.ekf.roll_rad() * kDegPerRad), m.ekf.pitch_rad() * kDegPerRad};
-  } else if (m.kroll.initialised()) {
-    if (out.measurement_used ||
-        (out.gated &&
-         t_s - m.last_used_t <= kMaxCoastS)) {  // no horizon, no attitude (but a gated frame keeps the prediction)
-      out.has_attitude = true;
-      out.attitude = {m.kroll.predicted_deg(t_s), m.kpitch.predicted_deg(t_s)};
-    }
-  } else if (out.measurement_used) {
-    out.has_attitude = true;  // still initialising: the measurement itself
-    out.attitude = *z;
-  }
+  // 5. The output of the chosen filter.
+  m.output(t_s, measurement, z, out);
   if (out.has_attitude) out.attitude = bounded(out.attitude);
+  m.set_sigma(t_s, out);
   return out;
 }
 
