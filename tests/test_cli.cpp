@@ -494,6 +494,14 @@ TEST(Cli, ImagesOverMaxPixelsAreRefusedBeforeDecoding) {
   for (size_t i : {1u, 2u}) EXPECT_EQ(rows[i][2], "") << "row " << i;
   EXPECT_NE(small.err.find("144000 pixels is more than --max-pixels 100000"), std::string::npos) << small.err;
   EXPECT_EQ(run("detect " + png + " " + jpg + " --max-pixels 144000 -q --out /dev/null", d.path).status, 0);
+  // A header claiming sides of 2³² − 1 (found by fuzz_decode_detect: their product overflowed) is
+  // refused as too large, before any decoding.
+  std::string huge = "\x89PNG\r\n\x1a\n";
+  huge += std::string("\0\0\0\rIHDR", 8) + std::string(8, '\xff') + std::string(13, '\0');
+  std::ofstream(d.path / "huge.png", std::ios::binary) << huge;
+  const Result h = run("detect " + (d.path / "huge.png").string() + " -q --out /dev/null", d.path);
+  EXPECT_EQ(h.status, 1);
+  EXPECT_NE(h.err.find("is more than --max-pixels"), std::string::npos) << h.err;
 }
 
 // Whatever the scene, the lens or the filter, a row holds no NaN or inf, its roll lies in

@@ -7,10 +7,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <climits>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -112,7 +114,12 @@ int64_t header_pixels(const std::string& path) {
     for (int i = 0; i < n; ++i) v = v * 256 + p[i];
     return v;
   };
-  if (h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G') return be(h + 16, 4) * be(h + 20, 4);
+  if (h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G') {
+    // PNG sides are at most 2³¹ − 1; a larger one is no PNG, and its product would overflow.
+    const int64_t w = be(h + 16, 4), ht = be(h + 20, 4);
+    if (w > INT32_MAX || ht > INT32_MAX) return std::numeric_limits<int64_t>::max();
+    return w * ht;
+  }
   if (h[0] != 0xFF || h[1] != 0xD8) return 0;
   in.seekg(2);
   for (int markers = 0; markers < 1000; ++markers) {  // the segments up to the first SOF
