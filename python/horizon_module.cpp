@@ -65,7 +65,8 @@ horizon::PipelineOptions pipeline_options(const std::string& method, const std::
 // What Pipeline.process returns: attributes, and r["name"] for the same.
 struct PyResult {
   bool has_horizon = false;
-  std::optional<double> roll_deg, pitch_deg;  // None without an attitude
+  std::optional<double> roll_deg, pitch_deg;              // None without an attitude
+  std::optional<double> roll_sigma_deg, pitch_sigma_deg;  // the detector's 1σ; None where it has none
   double confidence = 0;
   std::array<double, 3> line{0, 0, 0};  // a, b, c of a·x + b·y + c = 0, sky positive
   std::string reason, reason_code;
@@ -79,6 +80,10 @@ PyResult to_result(const horizon::FrameResult& r) {
   if (r.has_attitude) {
     o.roll_deg = r.attitude.roll_deg;
     o.pitch_deg = r.attitude.pitch_deg;
+    if (r.has_sigma) {
+      o.roll_sigma_deg = r.roll_sigma_deg;
+      o.pitch_sigma_deg = r.pitch_sigma_deg;
+    }
   }
   o.confidence = r.detection.confidence;
   o.line = {r.detection.line.a, r.detection.line.b, r.detection.line.c};
@@ -142,6 +147,8 @@ PYBIND11_MODULE(horizon, m) {
       .def_readonly("has_horizon", &PyResult::has_horizon)
       .def_readonly("roll_deg", &PyResult::roll_deg)
       .def_readonly("pitch_deg", &PyResult::pitch_deg)
+      .def_readonly("roll_sigma_deg", &PyResult::roll_sigma_deg)
+      .def_readonly("pitch_sigma_deg", &PyResult::pitch_sigma_deg)
       .def_readonly("confidence", &PyResult::confidence)
       .def_property_readonly("line", [](const PyResult& r) { return py::make_tuple(r.line[0], r.line[1], r.line[2]); })
       .def_readonly("reason", &PyResult::reason)

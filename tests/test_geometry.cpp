@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <random>
+
 using namespace horizon;
 
 TEST(Line, ThroughAndAngle) {
@@ -134,4 +136,55 @@ TEST(LineFit, BoundarySupportIsTheShareWithinTheDistance) {
   EXPECT_DOUBLE_EQ(boundary_support(l, pts), 0.5);
   EXPECT_DOUBLE_EQ(boundary_support(l, pts, 3.0), 0.75);
   EXPECT_DOUBLE_EQ(boundary_support(l, {}), 0.0);
+}
+
+// Points along a 400 px line at 20° with noise: independent, then in runs of 10 points that
+// share one offset (a ragged skyline). The jackknife's σ must match the spread of the fitted
+// angle and offset over many draws, in both cases.
+TEST(LineFit, JackknifeSigmaMatchesTheSpreadOfTheFit) {
+  const double angle = 20 * CV_PI / 180;
+  const cv::Point2d dir(std::cos(angle), std::sin(angle)), normal(-dir.y, dir.x), origin(100, 80);
+  for (const int run : {1, 10}) {
+    std::mt19937_64 rng(uint64_t(7 + run));
+    std::normal_distribution<double> noise(0.0, 0.5);
+    double sum_angle = 0, sum_angle2 = 0, sum_offset2 = 0, sum_sigma_angle2 = 0, sum_sigma_offset2 = 0;
+    const int draws = 300;
+    for (int k = 0; k < draws; ++k) {
+      std::vector<cv::Point2d> pts;
+      double shared = 0;
+      for (int i = 0; i < 400; ++i) {
+        if (i % run == 0) shared = noise(rng);
+        pts.push_back(origin + double(i) * dir + (shared + (run == 1 ? 0.0 : 0.2 * noise(rng))) * normal);
+      }
+      const auto fit = fit_line_tls(pts);
+      ASSERT_TRUE(fit);
+      const LineFitSigma s = line_fit_sigma(pts, *fit);
+      ASSERT_TRUE(s.valid);
+      const double a = fit->angle_deg() * CV_PI / 180 - angle;
+      sum_angle += a;
+      sum_angle2 += a * a;
+      const double offset = (s.centre_px - origin).dot(normal);  // the true line passes through origin
+      sum_offset2 += offset * offset;
+      sum_sigma_angle2 += s.angle_rad * s.angle_rad;
+      sum_sigma_offset2 += s.offset_px * s.offset_px;
+    }
+    const double var_angle = sum_angle2 / draws - (sum_angle / draws) * (sum_angle / draws);
+    EXPECT_NEAR(sum_sigma_angle2 / draws / var_angle, 1.0, 0.3) << "runs of " << run;
+    EXPECT_NEAR(sum_sigma_offset2 / sum_offset2, 1.0, 0.3) << "runs of " << run;
+  }
+}
+
+TEST(LineFit, JackknifeSigmaIgnoresTheBendAndNeedsPoints) {
+  // A noiseless arc (3 px sagitta over 400 px, a horizon's curvature): no spread of the fit.
+  std::vector<cv::Point2d> arc;
+  for (int i = -200; i <= 200; ++i) arc.emplace_back(i + 240, 150 + 3.0 * (1 - (i / 200.0) * (i / 200.0)));
+  const auto fit = fit_line_tls(arc);
+  ASSERT_TRUE(fit);
+  const LineFitSigma s = line_fit_sigma(arc, *fit);
+  ASSERT_TRUE(s.valid);
+  EXPECT_LT(s.angle_rad, 1e-6);
+  EXPECT_LT(s.offset_px, 1e-3);
+  // Fewer than two points per block, or all of them at one place: no σ.
+  EXPECT_FALSE(line_fit_sigma(std::vector<cv::Point2d>(arc.begin(), arc.begin() + 20), *fit).valid);
+  EXPECT_FALSE(line_fit_sigma(std::vector<cv::Point2d>(50, cv::Point2d(3, 4)), *fit).valid);
 }

@@ -135,3 +135,46 @@ TEST(PipelineSim, LensDistortionIsRemovedBeforeTheFit) {
   EXPECT_LE(with.pinhole.pitch_rmse, 0.5);
   EXPECT_GT(without.pinhole.pitch_rmse + without.pinhole.roll_rmse, with.pinhole.pitch_rmse + with.pinhole.roll_rmse);
 }
+
+// FrameResult::roll_sigma_deg on rendered frames of clear air: the detector's own 1σ holds the
+// roll error about as a 1σ should, and a tree line's skyline is less certain than a plain one.
+TEST(PipelineSim, TheDetectorsSigmaHoldsTheRollError) {
+  const CameraModel cam = test::test_camera();
+  auto run = [&](Skyline skyline, std::vector<double>& sigmas) {
+    SceneParams scene;
+    scene.visibility_m = 0;
+    scene.skyline = skyline;
+    if (skyline != Skyline::kNone) scene.altitude_m = 2;  // clutter hides the horizon from low down
+    PipelineOptions o;
+    o.camera = cam;
+    o.altitude_m = scene.altitude_m;
+    Pipeline pipe(o);
+    std::mt19937_64 rng(41);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int within_2sigma = 0, n = 0;
+    for (int i = 0; i < 30; ++i) {
+      const Attitude truth{40 * u(rng), 10 * u(rng)};
+      scene.seed = 4100 + uint64_t(i);
+      const FrameResult r = pipe.process(render_forward(cam, truth, 180 * u(rng), {0, 0}, scene).bgr);
+      if (!r.has_attitude) continue;
+      EXPECT_TRUE(r.has_sigma) << "frame " << i;
+      if (!r.has_sigma) continue;
+      EXPECT_GT(r.roll_sigma_deg, 0);
+      EXPECT_GT(r.pitch_sigma_deg, 0);
+      sigmas.push_back(r.roll_sigma_deg);
+      within_2sigma += std::fabs(r.attitude.roll_deg - truth.roll_deg) <= 2 * r.roll_sigma_deg;
+      ++n;
+    }
+    return n > 0 ? double(within_2sigma) / n : 0.0;
+  };
+  std::vector<double> plain, trees;
+  EXPECT_GE(run(Skyline::kNone, plain), 0.8);
+  run(Skyline::kTrees, trees);
+  ASSERT_GE(plain.size(), 20u);
+  ASSERT_GE(trees.size(), 20u);
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  EXPECT_GT(median(trees), 3 * median(plain));
+}

@@ -230,13 +230,16 @@ GyroRun run_with_gyro(const std::function<bool(double)>& keep_sample, double imu
 // that does not cover the video, the camera carries the attitude, and the error stays that of
 // the camera-only filter instead of growing with the held rate.
 TEST(Tracker, AGyroDropoutOrALogOffsetInTimeFallsBackToTheCamera) {
+  // The first 6 frames, until three third differences give the camera's noise a first
+  // estimate, pass the camera through.
+  constexpr int kStartFrames = 6;
   const GyroRun full = run_with_gyro([](double) { return true; }, 0.0);
-  EXPECT_EQ(full.gyro_frames, full.frames);
+  EXPECT_EQ(full.gyro_frames, full.frames - kStartFrames);
   EXPECT_LT(full.max_err_deg, 2.0);
   const GyroRun dropout = run_with_gyro([](double t) { return t < 3.0 || t > 4.5; }, 0.0);
   // The 45 frames of the dropout, less the 0.2 s hold, and the frame that restarts the gyro filter.
-  EXPECT_LE(dropout.gyro_frames, full.frames - 38);
-  EXPECT_GE(dropout.gyro_frames, full.frames - 45);
+  EXPECT_LE(dropout.gyro_frames, full.gyro_frames - 38);
+  EXPECT_GE(dropout.gyro_frames, full.gyro_frames - 45);
   EXPECT_LT(dropout.max_err_deg, 3.0);
   const GyroRun late = run_with_gyro([](double) { return true; }, 20.0);  // the log starts after the video
   EXPECT_EQ(late.gyro_frames, 0);
@@ -332,11 +335,19 @@ struct NoiseRun {
   double ratio[2] = {0, 0}, within1[2] = {0, 0}, within2[2] = {0, 0}, learned_sigma[2] = {0, 0};
   bool finite = true;
 };
-NoiseRun run_with_noise(const FlightOptions& f, double sigma_deg, NoiseModel noise, uint32_t seed) {
+// With `gyro`, the flight's gyro log (FlightOptions' noise and bias) is fused too.
+NoiseRun run_with_noise(const FlightOptions& f, double sigma_deg, NoiseModel noise, uint32_t seed, bool gyro = false) {
   TrackerParams p;
   p.filter = Filter::kKalman;
   p.kalman.noise = noise;
   Tracker tr(p);
+  if (gyro) {
+    std::vector<FlightImu> imu;
+    flight_trajectory(f, nullptr, &imu);
+    std::vector<ImuSample> samples;
+    for (const FlightImu& s : imu) samples.push_back({s.t_s, s.rate_rad_s[0], s.rate_rad_s[1], s.rate_rad_s[2]});
+    tr.add_imu(samples);
+  }
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0, sigma_deg);
   double se_raw[2] = {0, 0}, se[2] = {0, 0};
@@ -410,6 +421,20 @@ TEST(Tracker, AdaptiveNoiseNeverHurtsAndSmoothsWhatItCan) {
     EXPECT_GE(shaky.within1[a], 0.55) << "angle " << a;
     EXPECT_LE(shaky.within1[a], 0.8) << "angle " << a;
     EXPECT_GE(shaky.within2[a], 0.9) << "angle " << a;
+  }
+}
+
+// With a gyro (0.2°/s noise per 200 Hz sample, unknown biases of up to 0.4°/s) and a sharp camera
+// (σ 0.005°, about the raw error on clear renders), the fused error stays under the camera's
+// from the first frames: the gyro filter weighs the camera by a first estimate of its noise as
+// soon as one exists, and passes it through before.
+TEST(Tracker, TheGyroFilterNeverHurtsASharpCamera) {
+  const NoiseRun sharp = run_with_noise(manoeuvres(16), 0.005, NoiseModel::kAdaptive, 10, true);
+  const NoiseRun shaky = run_with_noise(manoeuvres(17), 0.5, NoiseModel::kAdaptive, 11, true);
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_TRUE(sharp.finite && shaky.finite);
+    EXPECT_LE(sharp.ratio[a], 0.8) << "angle " << a;
+    EXPECT_LE(shaky.ratio[a], 0.15) << "angle " << a;
   }
 }
 

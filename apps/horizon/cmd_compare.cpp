@@ -317,7 +317,7 @@ void print_as_written(const Series& s, const std::string& pred) {
   stats(er, mr, vr, nr);
   stats(ep, mp, vp, np);
   std::printf(
-      "as written in %s (roll_deg, pitch_deg): roll mean %.4f° var %.6f°², pitch mean %.4f° var %.6f°²; "
+      "as written in %s (roll_deg, pitch_deg): roll mean %.4f° var %.4g°², pitch mean %.4f° var %.4g°²; "
       "%d frames without attitude; %d frames without horizon, max error there %.3f°\n",
       pred.c_str(), mr, vr, mp, vp, without, gap_n, gap_max);
 }
@@ -418,7 +418,7 @@ void print_noise_models(const Series& s, const TrackerParams& kp) {
     double m[2], v[2];
     int n;
     for (int k = 0; k < 2; ++k) stats(r[k].error[a], m[k], v[k], n);
-    std::printf("| %s | %.6f | %.6f | %.3f | %.6f | %.3f | %+.4f | %+.4f |\n", a == 0 ? "Roll" : "Pitch", raw_var[a],
+    std::printf("| %s | %.4g | %.4g | %.3f | %.4g | %.3f | %+.4f | %+.4f |\n", a == 0 ? "Roll" : "Pitch", raw_var[a],
                 v[0], v[0] / raw_var[a], v[1], v[1] / raw_var[a], r[0].adds[a], r[1].adds[a]);
   }
   std::printf("\n| Attitude | 1σ of | within 1σ | within 2σ | NEES | frames |\n|---|---|---|---|---|---|\n");

@@ -137,8 +137,16 @@ std::vector<std::string> tail_values(const Frame& f, const FrameResult* r, const
   return v;
 }
 
+// The detector's 1σ of the row's attitude (FrameResult::has_sigma), or empty.
+void push_detector_sigma(const FrameResult* r, std::vector<std::string>& v) {
+  const bool known = r && r->has_attitude && r->has_sigma;
+  v.push_back(known ? format_number(r->roll_sigma_deg, 4) : "");
+  v.push_back(known ? format_number(r->pitch_sigma_deg, 4) : "");
+}
+
 std::vector<std::string> row_values(const Frame& f, const FrameResult* r, const std::string& error) {
   auto v = contract_values(f, r);
+  push_detector_sigma(r, v);
   const auto tail = tail_values(f, r, error);
   v.insert(v.end(), tail.begin(), tail.end());
   return v;
@@ -321,12 +329,13 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
     v.push_back(att ? format_number(r->attitude.roll_deg, 3) : "");
     v.push_back(att ? format_number(r->attitude.pitch_deg, 3) : "");
     v.push_back(r ? (to.gated ? "1" : "0") : "");
-    // gyro: 1 the gyro carried the frame, 0 the log gave no sample near it (camera only).
+    // gyro: 1 the gyro carried the frame, 0 the camera alone did (TrackerOutput::gyro_used).
     const bool imu = seq->tracker->has_gyro();
     v.push_back(r && imu ? (to.gyro_used ? "1" : "0") : "");
     v.push_back(to.has_attitude ? format_number(to.roll_sigma_deg, 4) : "");  // the filter's 1σ
     v.push_back(to.has_attitude ? format_number(to.pitch_sigma_deg, 4) : "");
-    if (r && imu && !to.gyro_used && !seq->warned_gyro_gap) {
+    push_detector_sigma(r.get(), v);  // of roll_raw_deg, pitch_raw_deg
+    if (r && imu && !to.gyro_live && !seq->warned_gyro_gap) {
       seq->warned_gyro_gap = true;
       std::fprintf(stderr,
                    "horizon detect: %s: no gyro sample within %.2f s of t = %.3f s; the camera alone carries such "
@@ -434,7 +443,10 @@ int run_detect(const DetectArgs& a) {
   Sequence seq = make_sequence(a);
   std::vector<std::string> cols = contract_columns();
   if (filtering)
-    cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated", "gyro", "roll_sigma_deg", "pitch_sigma_deg"});
+    cols.insert(cols.end(), {"roll_raw_deg", "pitch_raw_deg", "gated", "gyro", "roll_sigma_deg", "pitch_sigma_deg",
+                             "roll_raw_sigma_deg", "pitch_raw_sigma_deg"});
+  else
+    cols.insert(cols.end(), {"roll_sigma_deg", "pitch_sigma_deg"});  // the detector's own
   cols.insert(cols.end(),
               {"file", "t_s", "roll_paper_deg", "pitch_paper_deg", "reason", "reason_code", "error", "warning",
                "candidate_x1", "candidate_y1", "candidate_x2", "candidate_y2", "candidate_roll_deg",

@@ -59,6 +59,11 @@ struct FrameResult {
   Attitude attitude_paper;  // eqs. (4)–(6) with the paper's rectification (7)–(8)
   cv::Point2d p1, p2;       // where the line crosses the image border (input pixels)
   double dip_deg = 0;       // the horizon's dip the attitude was corrected for (0: none)
+  // The detector's own 1σ of attitude_pinhole, from the spread of the sky-ground boundary about
+  // the line (block jackknife along it): the line's place, not the camera's vibration nor a bias
+  // of the edge. has_sigma is false where the boundary is too short to tell, or there is no line.
+  bool has_sigma = false;
+  double roll_sigma_deg = 0, pitch_sigma_deg = 0;
   // Under lens distortion (PipelineOptions::rectify) the horizon is a curve in the frame: points
   // along it from border to border, input pixels (Detection::line is the straight chord through
   // them). Empty otherwise.

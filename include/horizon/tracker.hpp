@@ -118,7 +118,11 @@ struct TrackerOutput {
   bool gated = false;             // the gate rejected this frame's measurement
   bool measurement_used = false;  // the measurement updated the filter
   bool reinitialised = false;
-  bool gyro_used = false;  // with IMU samples: the gyro carried this frame (false: camera only)
+  // With IMU samples: the gyro carried this frame. False: the camera alone, when no sample lies
+  // within GyroParams::max_hold_s before the frame (gyro_live false), or in the first frames of
+  // adaptive noise, before the camera's noise has its first estimate.
+  bool gyro_used = false;
+  bool gyro_live = false;  // a gyro sample lies within max_hold_s before this frame
   // The filter's 1σ of `attitude` (deg), when has_attitude: the Kalman or gyro filter's own
   // covariance, the Gaussian window's noise gain on the learned measurement σ, or that σ itself
   // for filter "none".

@@ -20,12 +20,16 @@ def test_roll_of_a_drawn_horizon(roll):
     assert abs(r["roll_deg"] - roll) < 0.5
     assert abs(r["pitch_deg"]) < 0.5
     assert 0.0 <= r["confidence"] <= 1.0
+    # The detector's own 1σ: positive, and small on a clean drawn edge.
+    assert 0.0 < r["roll_sigma_deg"] < 0.5
+    assert 0.0 < r["pitch_sigma_deg"] < 0.5
 
 
 def test_a_featureless_frame_has_no_horizon_and_says_why():
     r = horizon.Pipeline().process(np.full((120, 160, 3), 128, np.uint8))
     assert not r["has_horizon"]
     assert r["roll_deg"] is None
+    assert r["roll_sigma_deg"] is None
     assert r["reason"] and r["reason_code"] != "none"
 
 

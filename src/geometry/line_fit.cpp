@@ -1,6 +1,7 @@
 #include "geometry/line_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace horizon {
@@ -131,6 +132,95 @@ bool fit_line_in_shrinking_band(const std::vector<cv::Point2d>& points, const Ba
     band = std::max(p.min_band_px, 3.0 * 1.4826 * ws.res[ws.res.size() / 2]);
   }
   return accepted;
+}
+
+namespace {
+// The moments of (t, r) that a least-squares fit r = α + β·t needs.
+struct FitMoments {
+  double n = 0, t = 0, r = 0, tt = 0, tr = 0;
+  void add(double ti, double ri) {
+    n += 1;
+    t += ti;
+    r += ri;
+    tt += ti * ti;
+    tr += ti * ri;
+  }
+  FitMoments minus(const FitMoments& o) const { return {n - o.n, t - o.t, r - o.r, tt - o.tt, tr - o.tr}; }
+  // α (at t = 0) and β; false when the points fix no slope.
+  bool solve(double& alpha, double& beta) const {
+    const double det = n * tt - t * t;
+    if (n < 3 || !(det > 1e-9 * n * n)) return false;
+    beta = (n * tr - t * r) / det;
+    alpha = (r - beta * t) / n;
+    return true;
+  }
+};
+
+// γ of the least-squares r = α + β·t + γ·t²: the boundary's bend, which the jackknife would
+// read as a slope that depends on the block left out (a horizon's own curvature, a hill).
+double quadratic_term(const std::vector<cv::Point2d>& points, const Line& line, cv::Point2d c, cv::Point2d dir) {
+  cv::Matx33d A = cv::Matx33d::zeros();
+  cv::Vec3d b(0, 0, 0);
+  for (const auto& p : points) {
+    const double t = (p - c).dot(dir), r = line.signed_distance(p);
+    const cv::Vec3d f(1, t, t * t);
+    A += f * f.t();
+    b += r * f;
+  }
+  cv::Vec3d x;
+  if (!cv::solve(A, b, x, cv::DECOMP_CHOLESKY) || !std::isfinite(x[2])) return 0;
+  return x[2];
+}
+}  // namespace
+
+LineFitSigma line_fit_sigma(const std::vector<cv::Point2d>& points, const Line& line, int blocks) {
+  constexpr int kMaxBlocks = 16;
+  LineFitSigma out;
+  blocks = std::clamp(blocks, 4, kMaxBlocks);
+  if (points.size() < size_t(2 * blocks)) return out;
+  const cv::Point2d dir(-line.b, line.a);  // along the line
+  cv::Point2d c(0, 0);
+  double t_min = 1e300, t_max = -1e300;
+  for (const auto& p : points) c += p;
+  c *= 1.0 / double(points.size());
+  for (const auto& p : points) {
+    const double t = (p - c).dot(dir);
+    t_min = std::min(t_min, t);
+    t_max = std::max(t_max, t);
+  }
+  if (!(t_max - t_min > 1e-6)) return out;
+  const double bend = quadratic_term(points, line, c, dir);
+  std::array<FitMoments, kMaxBlocks> block{};
+  FitMoments all;
+  for (const auto& p : points) {
+    const double t = (p - c).dot(dir), r = line.signed_distance(p) - bend * t * t;
+    const int k = std::min(blocks - 1, int((t - t_min) / (t_max - t_min) * blocks));
+    block[size_t(k)].add(t, r);
+    all.add(t, r);
+  }
+  std::array<double, kMaxBlocks> alpha{}, beta{};
+  int used = 0;
+  for (int k = 0; k < blocks; ++k) {
+    if (block[size_t(k)].n == 0) continue;
+    if (!all.minus(block[size_t(k)]).solve(alpha[size_t(used)], beta[size_t(used)])) return out;
+    ++used;
+  }
+  if (used < 4) return out;
+  double ma = 0, mb = 0, va = 0, vb = 0;
+  for (int k = 0; k < used; ++k) {
+    ma += alpha[size_t(k)] / used;
+    mb += beta[size_t(k)] / used;
+  }
+  for (int k = 0; k < used; ++k) {
+    va += (alpha[size_t(k)] - ma) * (alpha[size_t(k)] - ma);
+    vb += (beta[size_t(k)] - mb) * (beta[size_t(k)] - mb);
+  }
+  const double scale = double(used - 1) / used;
+  out.offset_px = std::sqrt(scale * va);
+  out.angle_rad = std::atan(std::sqrt(scale * vb));
+  out.centre_px = c;
+  out.valid = std::isfinite(out.offset_px) && std::isfinite(out.angle_rad);
+  return out;
 }
 
 }  // namespace horizon

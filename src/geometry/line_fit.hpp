@@ -54,4 +54,21 @@ struct BandFitWorkspace {  // reused across calls
 bool fit_line_in_shrinking_band(const std::vector<cv::Point2d>& points, const BandFitParams& params,
                                 BandFitWorkspace& ws, Line& line, std::vector<cv::Point2d>& inliers);
 
+// The 1σ of a line fitted to `points`, by the delete-one-block jackknife: the points are cut
+// into `blocks` equal lengths along `line`, the line refitted without each block in turn
+// (least squares of the residuals r = α + β·t, t along the line from the points' centroid), and
+// the spread of the refits scaled by (K − 1)/K over the K blocks that hold points. Blocks keep
+// neighbouring points together, so noise correlated along the boundary (a ragged skyline,
+// compression blocks) widens σ as it should, where the textbook formula would take every point
+// as independent; noise correlated over more than a block is undercounted. The boundary's bend
+// (r's least-squares t² term) is taken out first. An error common to all points (a bias of the
+// edge's place: blur, haze, the height of clutter) is not seen.
+struct LineFitSigma {
+  bool valid = false;     // at least 4 non-empty blocks and a finite spread
+  double angle_rad = 0;   // σ of the line's direction
+  double offset_px = 0;   // σ of its place along the normal, at `centre_px`
+  cv::Point2d centre_px;  // the points' centroid, where angle and offset are uncorrelated
+};
+LineFitSigma line_fit_sigma(const std::vector<cv::Point2d>& points, const Line& line, int blocks = 16);
+
 }  // namespace horizon

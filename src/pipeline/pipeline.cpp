@@ -154,6 +154,34 @@ void Pipeline::detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Det
   to_full_frame(a, d);
 }
 
+namespace {
+// The attitude of `line` turned by `turn_rad` about `pivot` and moved `shift_px` along its normal.
+Attitude attitude_of_moved_line(const Line& line, cv::Point2d pivot, double turn_rad, double shift_px,
+                                const CameraModel& cam, double dip_deg) {
+  const cv::Point2d normal(line.a, line.b);
+  Line moved = Line::from_angle_point(line.angle_deg() * kRadPerDeg + turn_rad, pivot + shift_px * normal);
+  moved = moved.oriented_toward(pivot + (shift_px + 1.0) * normal);
+  return attitude_from_dipped_line(moved, cam, dip_deg);
+}
+
+// FrameResult::roll_sigma_deg: the line's angle and offset σ (uncorrelated at the boundary's
+// centroid) carried to the attitude by finite differences, and added in quadrature.
+void attitude_sigma(const Line& ideal, const CameraModel& cam, FrameResult& r) {
+  const Detection& d = r.detection;
+  const LineFitSigma s = line_fit_sigma(d.boundary_px, d.line);
+  if (!s.valid) return;
+  const cv::Point2d pivot = s.centre_px - ideal.signed_distance(s.centre_px) * cv::Point2d(ideal.a, ideal.b);
+  const Attitude& a0 = r.attitude_pinhole;
+  const Attitude by_angle = attitude_of_moved_line(ideal, pivot, s.angle_rad, 0, cam, r.dip_deg);
+  const Attitude by_offset = attitude_of_moved_line(ideal, pivot, 0, s.offset_px, cam, r.dip_deg);
+  r.roll_sigma_deg =
+      std::hypot(wrap_deg_180(by_angle.roll_deg - a0.roll_deg), wrap_deg_180(by_offset.roll_deg - a0.roll_deg));
+  r.pitch_sigma_deg = std::hypot(by_angle.pitch_deg - a0.pitch_deg, by_offset.pitch_deg - a0.pitch_deg);
+  r.has_sigma = std::isfinite(r.roll_sigma_deg) && std::isfinite(r.pitch_sigma_deg);
+  if (!r.has_sigma) r.roll_sigma_deg = r.pitch_sigma_deg = 0;
+}
+}  // namespace
+
 FrameResult Pipeline::process(const cv::Mat& bgr8, const Attitude* predicted) {
   FrameResult r;
   process_into(bgr8, predicted, r);
@@ -166,6 +194,8 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   r.attitude = r.attitude_pinhole = r.attitude_paper = Attitude{};
   r.p1 = r.p2 = cv::Point2d(0, 0);
   r.horizon_px.clear();
+  r.has_sigma = false;
+  r.roll_sigma_deg = r.pitch_sigma_deg = 0;
   r.dip_deg = options_.altitude_m ? horizon_dip_deg(*options_.altitude_m, options_.refraction_k) : 0.0;
   const CameraModel& cam = camera_for(bgr8.size());  // may throw on a mismatched camera file
   // Under distortion, detection runs on the frame remapped to an ideal pinhole.
@@ -182,6 +212,7 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
     // Without rectification lens distortion is removed from the boundary points before the fit.
     const Line ideal = rect ? d.line : undistort_line(d.line, d.boundary_px, cam);
     r.attitude_pinhole = attitude_from_dipped_line(ideal, det_cam, r.dip_deg);
+    attitude_sigma(ideal, det_cam, r);
     r.attitude_paper = rectify_paper(attitude_paper_model(d.line, d.sky_centroid_px, frame.size(), det_cam.vfov_deg()),
                                      mounting_angles_xyz(cam.R_body_cam));
     r.attitude_paper.pitch_deg -= r.dip_deg;  // the line sits the dip low: the nose reads that much high

@@ -53,6 +53,13 @@ void NoiseEstimator::add(double t_s, double z_deg) {
   }
 }
 
+std::optional<double> NoiseEstimator::provisional_meas_var() const {
+  if (learned_) return r_estimate_;
+  if (differences_ < 1 || !(var_weight_[0] > 0)) return std::nullopt;
+  return std::clamp(var_[0] / var_weight_[0] / 20, p_.min_sigma_deg * p_.min_sigma_deg,
+                    p_.max_sigma_deg * p_.max_sigma_deg);
+}
+
 // The newest difference of every scale the run spans into its weighted variance (all scales
 // age together), and scale 1's into the lag moments.
 void NoiseEstimator::fold_scales() {

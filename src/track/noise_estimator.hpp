@@ -31,6 +31,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 
 namespace horizon::track {
 
@@ -58,6 +59,11 @@ class NoiseEstimator {
   // The best estimate of R so far, to report as the measurements' σ²: the guess until learned,
   // then what the moments give.
   double estimated_meas_var() const { return r_estimate_; }
+  // Before R is learned, once three scale-1 differences are in: their mean square over 20, the
+  // noise-only reading of E[d²] = motion + 20 R. It errs high (any motion counts as noise), which
+  // is the safe side for a filter that would otherwise take the camera's noise for gyro bias.
+  // Once learned: estimated_meas_var(). Before: nothing.
+  std::optional<double> provisional_meas_var() const;
   bool learned() const { return learned_; }
 
  private:

@@ -129,9 +129,13 @@ struct Tracker::Impl {
     kpitch.set_noise(npitch.meas_var(), npitch.jerk_psd());
     // The gyro filter weighs the camera by the best estimate so far (its start: the figures given):
     // at a floor σ its bias states would take the camera's noise for gyro bias.
-    ekf.set_meas_sigma(std::sqrt(nroll.estimated_meas_var()) * kRadPerDeg,
-                       std::sqrt(npitch.estimated_meas_var()) * kRadPerDeg);
+    const std::optional<double> vroll = nroll.provisional_meas_var(), vpitch = npitch.provisional_meas_var();
+    ekf.set_meas_sigma(std::sqrt(vroll.value_or(nroll.estimated_meas_var())) * kRadPerDeg,
+                       std::sqrt(vpitch.value_or(npitch.estimated_meas_var())) * kRadPerDeg);
+    gyro_weighs_camera = vroll && vpitch;
   }
+  // The gyro filter has a measurement σ to weigh the camera by (adaptive: a provisional one).
+  bool gyro_weighs_camera = true;
 
   // Gyro propagation up to t_s: between two samples the rate is their mean (the trapezoid rule;
   // a held rate lags a turbulent roll by half a sample's change), after the last one its rate is
@@ -247,7 +251,9 @@ struct Tracker::Impl {
         out.has_attitude = true;
         out.attitude = {groll.value_deg(), gpitch.value_deg()};
       }
-    } else if (gyro_live()) {
+    } else if (gyro_live() && (gyro_weighs_camera || !out.measurement_used)) {
+      // Until the camera's noise has a first estimate the gyro filter weighs it by a guess, with
+      // its bias states unknown: the measurement is the better attitude until then.
       out.has_attitude = true;
       out.gyro_used = true;
       out.attitude = {wrap_deg_180(ekf.roll_rad() * kDegPerRad), ekf.pitch_rad() * kDegPerRad};
@@ -320,6 +326,7 @@ TrackerOutput Tracker::update(double t_s, const std::optional<Attitude>& measure
   m.apply_learned_noise();
   // 1. Propagate to this frame's time.
   if (m.have_imu) m.propagate_gyro(t_s);
+  out.gyro_live = m.have_imu && !m.gyro_stale;
   m.kroll.predict_to(t_s);
   m.kpitch.predict_to(t_s);
   // 2, 3. The gates; 4. the filters' update.

@@ -17,7 +17,8 @@ command -v node > /dev/null || { echo "SKIP: node is not installed (Debian: node
   echo "SKIP: node-mavlink is not installed (scripts/setup.sh runs npm install in tests/mavlink)"; exit 77; }
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-"$H" simulate "$T/flt" --flight --frames 300 > /dev/null
+# A shaky mount (camera jitter 0.5°), so that the gyro visibly changes the fused rows.
+"$H" simulate "$T/flt" --flight --frames 300 --camera-jitter 0.5 > /dev/null
 COMMON=(detect "$T/flt/images" --fps 30 --filter kalman --camera "$T/flt/camera.yaml" -q)
 "$H" "${COMMON[@]}" --imu "$T/flt/imu.csv" -o "$T/csv.csv"
 "$H" "${COMMON[@]}" --altitude 50 -o "$T/nogyro.csv"
