@@ -83,6 +83,7 @@ add_library(horizon
   src/polar/sun.cpp
   src/polar/stokes.cpp
   src/polar/heading.cpp
+  src/polar/sun_vector.cpp
 )
 # The version header, generated from the project's version.
 configure_file(include/horizon/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/horizon/version.hpp @ONLY)

@@ -344,20 +344,34 @@ void BM_Tracker(benchmark::State& st, Filter filter, bool gyro, NoiseModel noise
     ++frame;
   }
 }
-// A 640×512 division-of-focal-plane mosaic: Stokes analysis and the compensated + uncompensated fit.
-void BM_HeadingMosaic640x512(benchmark::State& st) {
+// A 640×512 division-of-focal-plane mosaic: Stokes analysis and the compensated + uncompensated
+// fit, by `method` (the sun vector on every `step`-th row and column).
+void BM_HeadingMosaic640x512(benchmark::State& st, HeadingMethod method, int step) {
   const CameraModel cam = sky_camera_from_hfov({320, 256}, 90);
   const SunPosition sun{140, 35};
   const Attitude att{20, -15};
   const PolarizerImages im = render_polarized_sky(cam, sun, 77, att);
+  HeadingParams hp;
+  hp.method = method;
+  hp.pixel_step = step;
   for (auto _ : st) {
     const StokesImage s = stokes_from_mosaic(im.mosaic);
-    benchmark::DoNotOptimize(estimate_heading(s, cam, sun, att));
+    benchmark::DoNotOptimize(estimate_heading(s, cam, sun, att, hp));
   }
+}
+// The Stokes analysis alone.
+void BM_StokesMosaic640x512(benchmark::State& st) {
+  const CameraModel cam = sky_camera_from_hfov({320, 256}, 90);
+  const PolarizerImages im = render_polarized_sky(cam, {140, 35}, 77, {20, -15});
+  for (auto _ : st) benchmark::DoNotOptimize(stokes_from_mosaic(im.mosaic));
 }
 }  // namespace
 
-BENCHMARK(BM_HeadingMosaic640x512)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_HeadingMosaic640x512, sun_vector, HeadingMethod::kSunVector, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_HeadingMosaic640x512, sun_vector_step2, HeadingMethod::kSunVector, 2)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_HeadingMosaic640x512, scan, HeadingMethod::kScan, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StokesMosaic640x512)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Tracker, gaussian, Filter::kGaussian, false, NoiseModel::kAdaptive);
 BENCHMARK_CAPTURE(BM_Tracker, kalman, Filter::kKalman, false, NoiseModel::kAdaptive);
 BENCHMARK_CAPTURE(BM_Tracker, kalman_fixed_noise, Filter::kKalman, false, NoiseModel::kFixed);

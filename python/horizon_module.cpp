@@ -127,12 +127,14 @@ py::dict heading(const py::array& mosaic, const std::string& time_utc, double la
   d["has_heading"] = h.has_heading;
   d["heading_deg"] = h.has_heading ? py::cast(h.heading_deg) : py::none();
   d["heading_uncompensated_deg"] = h.has_heading ? py::cast(h.heading_uncompensated_deg) : py::none();
+  d["heading_sigma_deg"] = h.pixels > 0 ? py::cast(h.heading_sigma_deg) : py::none();  // also when over max_sigma
   d["residual_deg"] = h.residual_deg;
   d["dop"] = h.dop;
   d["pixels"] = h.pixels;
   d["sun_azimuth_deg"] = h.sun.azimuth_deg;
   d["sun_elevation_deg"] = h.sun.elevation_deg;
   d["reason"] = h.reason;
+  d["reason_code"] = h.has_heading ? "" : horizon::reason_name(h.reason_code);
   return d;
 }
 

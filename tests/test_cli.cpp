@@ -243,10 +243,31 @@ TEST(Cli, HeadingBatchFromSimulatedSkies) {
   EXPECT_NE(r.err.find("heading RMSE over 3 rows"), std::string::npos) << r.err;
   const auto rows = parse_csv(r.out);
   ASSERT_EQ(rows.size(), 5u);
-  const std::vector<std::string> head{
-      "row",      "heading_deg", "heading_uncompensated_deg", "sun_azimuth_deg", "sun_elevation_deg", "dop",
-      "residual", "ms"};
+  const std::vector<std::string> head{"row",
+                                      "heading_deg",
+                                      "heading_sigma_deg",
+                                      "heading_uncompensated_deg",
+                                      "sun_azimuth_deg",
+                                      "sun_elevation_deg",
+                                      "sun_elevation_fitted_deg",
+                                      "dop",
+                                      "residual_deg",
+                                      "pixels",
+                                      "ms",
+                                      "reason",
+                                      "reason_code"};
+  ASSERT_EQ(rows[0].size(), head.size());
   for (size_t i = 0; i < head.size(); ++i) EXPECT_EQ(rows[0][i], head[i]);
+  // The error tables by sun elevation and by tilt, with the 1σ's coverage.
+  EXPECT_NE(r.err.find("| sun elevation | rows | answered | RMSE (°) | max (°) | within 1σ | within 2σ |"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("| tilt |"), std::string::npos) << r.err;
+  for (int i = 1; i <= 3; ++i) {
+    const double sigma = std::stod(rows[size_t(i)][2]);
+    EXPECT_GT(sigma, 0) << "row " << i - 1;
+    EXPECT_LT(sigma, 1.0) << "row " << i - 1;
+  }
   std::ifstream tf(d.path / "sky" / "truth.csv");
   std::string line;
   std::getline(tf, line);
@@ -257,6 +278,18 @@ TEST(Cli, HeadingBatchFromSimulatedSkies) {
   }
   EXPECT_EQ(rows[4][0], "3");
   EXPECT_EQ(rows[4][1], "");
+  // A heading whose 1σ exceeds --max-sigma is not given, and the row says why.
+  const Result strict = run("heading --batch " + (d.path / "sky" / "batch.csv").string() + " --max-sigma 1e-6", d.path);
+  EXPECT_EQ(strict.status, 1);
+  const auto strict_rows = parse_csv(strict.out);
+  ASSERT_EQ(strict_rows.size(), 5u);
+  for (size_t i = 1; i <= 3; ++i) {
+    EXPECT_EQ(strict_rows[i][1], "") << "row " << i - 1;
+    EXPECT_NE(strict_rows[i][2], "") << "the σ that refused it, row " << i - 1;
+    EXPECT_EQ(strict_rows[i][12], "heading_uncertain") << "row " << i - 1;
+  }
+  EXPECT_NE(strict.err.find("heading 1 sigma"), std::string::npos) << strict.err;
+  EXPECT_EQ(run("heading --batch " + (d.path / "sky" / "batch.csv").string() + " --max-sigma -1", d.path).status, 2);
   // Without roll and pitch the tilt compensation cannot run: said, not silently skipped.
   std::ofstream(d.path / "sky" / "level.csv") << "mosaic,time_utc,lat_deg,lon_deg\nm.png,2026-06-21T10:00:00Z,48,11\n";
   const Result level = run("heading --batch " + (d.path / "sky" / "level.csv").string(), d.path);

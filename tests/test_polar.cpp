@@ -130,3 +130,98 @@ TEST(Heading, LevelSkyAllHeadingsNoAmbiguity) {
     EXPECT_LT(std::fabs(std::remainder(h.heading_uncompensated_deg - heading, 360.0)), 0.5) << heading;
   }
 }
+
+namespace {
+struct SkyRun {
+  double rmse = 0, within1 = 0, within2 = 0, median_sigma = 0, worst_in_sigmas = 0;
+  int answered = 0;
+};
+// Random skies (sun elevation in [el_lo, el_hi], tilt up to 30° in any direction, DoP noise 2 %),
+// solved with `method`; errors against the rendered heading.
+SkyRun run_skies(HeadingMethod method, RayleighSkyParams sky, double el_lo, double el_hi, int n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  HeadingParams hp;
+  hp.method = method;
+  SkyRun r;
+  double se = 0;
+  std::vector<double> sigmas;
+  for (int i = 0; i < n; ++i) {
+    const SunPosition sun{360 * u(rng), el_lo + (el_hi - el_lo) * u(rng)};
+    const double heading = 360 * u(rng), dir = 2 * CV_PI * u(rng), tilt = 30 * u(rng);
+    const Attitude att{tilt * std::cos(dir), tilt * std::sin(dir)};
+    sky.seed = seed * 100 + uint64_t(i);
+    const PolarizerImages im = render_polarized_sky(kSky, sun, heading, att, sky);
+    const HeadingResult h = estimate_heading(stokes_from_mosaic(im.mosaic), kSky, sun, att, hp);
+    EXPECT_TRUE(std::isfinite(h.heading_sigma_deg) && h.heading_sigma_deg > 0) << "sky " << i;
+    if (!h.has_heading) {
+      EXPECT_EQ(h.reason_code, Reason::kHeadingUncertain) << h.reason;
+      continue;
+    }
+    const double e = std::fabs(std::remainder(h.heading_deg - heading, 360.0));
+    se += e * e;
+    r.within1 += e <= h.heading_sigma_deg;
+    r.within2 += e <= 2 * h.heading_sigma_deg;
+    r.worst_in_sigmas = std::max(r.worst_in_sigmas, e / h.heading_sigma_deg);
+    sigmas.push_back(h.heading_sigma_deg);
+    ++r.answered;
+  }
+  if (r.answered > 0) {
+    r.rmse = std::sqrt(se / r.answered);
+    r.within1 /= r.answered;
+    r.within2 /= r.answered;
+    std::nth_element(sigmas.begin(), sigmas.begin() + long(sigmas.size() / 2), sigmas.end());
+    r.median_sigma = sigmas[sigmas.size() / 2];
+  }
+  return r;
+}
+}  // namespace
+
+// Issue "heading from the whole sky": every polarized pixel at once is several times more
+// accurate than the scan of seed 001 on a grid of pixels, and its 1σ holds the errors.
+TEST(Heading, TheSunVectorFromEveryPixelBeatsTheScanAndItsSigmaHolds) {
+  const SkyRun sv = run_skies(HeadingMethod::kSunVector, {}, 10, 70, 24, 3);
+  const SkyRun scan = run_skies(HeadingMethod::kScan, {}, 10, 70, 24, 3);
+  ASSERT_EQ(sv.answered, 24);
+  EXPECT_LE(sv.rmse, 0.1);
+  EXPECT_LE(sv.rmse, 0.5 * scan.rmse) << "scan " << scan.rmse;
+  EXPECT_GE(sv.within1, 0.4);
+  EXPECT_LE(sv.within1, 0.9);
+  EXPECT_GE(sv.within2, 0.8);
+}
+
+// Clouds (unpolarized, 30 % of the image), the sun's saturated disc and glare in the frame, and
+// the DoP of multiple scattering with its neutral points: the robust weights and the masks keep
+// the heading within the issue's 0.3°.
+TEST(Heading, CloudsGlareAndMultipleScatteringAreOutvoted) {
+  RayleighSkyParams real;
+  real.cloud_cover = 0.3;
+  real.sun_disc = true;
+  real.multiple_scattering = true;
+  const SkyRun r = run_skies(HeadingMethod::kSunVector, real, 10, 70, 16, 4);
+  ASSERT_GE(r.answered, 15);
+  EXPECT_LE(r.rmse, 0.3);
+  EXPECT_LE(r.worst_in_sigmas, 4.0);
+}
+
+// A sun near the zenith leaves the azimuth of the sun vector ill defined: the 1σ grows with it, and
+// no heading is off by more than a few of its σ (or there is none, with the reason).
+TEST(Heading, ASunNearTheZenithGivesAWideSigmaNeverAConfidentError) {
+  const SkyRun high = run_skies(HeadingMethod::kSunVector, {}, 86, 89.5, 16, 5);
+  const SkyRun mid = run_skies(HeadingMethod::kSunVector, {}, 35, 45, 16, 5);
+  EXPECT_GT(high.median_sigma, 4 * mid.median_sigma);
+  EXPECT_LE(high.worst_in_sigmas, 4.0);
+}
+
+// σ of Q and U from the images' own redundancy: the renderer's noise (σ_Q = dop_noise × mean I)
+// and the 8-bit quantisation.
+TEST(Stokes, TheQuNoiseIsMeasuredFromTheImages) {
+  for (double noise : {0.01, 0.04}) {
+    RayleighSkyParams p;
+    p.dop_noise = noise;
+    const PolarizerImages im = render_polarized_sky(kSky, {120, 40}, 30, {0, 0}, p);
+    const StokesImage st = stokes_from_four(im.i0, im.i45, im.i90, im.i135);
+    const double mean_i = cv::mean(st.I)[0], expected = std::hypot(noise * mean_i, std::sqrt(2.0 / 12));
+    EXPECT_NEAR(st.qu_noise, expected, 0.2 * expected) << "DoP noise " << noise;
+  }
+}

@@ -1,5 +1,6 @@
 // horizon heading : polarized-light heading with tilt compensation (seed 001, Sections 3–4).
 #include "commands.hpp"
+#include "common.hpp"
 #include "heading.hpp"
 
 #include "horizon/csv.hpp"
@@ -69,7 +70,7 @@ HeadingResult solve(const HeadingArgs& a, const Row& r, double& ms) {
     st = stokes_from_mosaic(first);
   else
     st = stokes_from_four(first, others[0], others[1], others[2]);
-  const HeadingResult h = estimate_heading(st, cam, sun, Attitude{r.roll, r.pitch});
+  const HeadingResult h = estimate_heading(st, cam, sun, Attitude{r.roll, r.pitch}, a.params);
   ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return h;
 }
@@ -80,15 +81,28 @@ std::string f3(double v) {
   return b;
 }
 
+// The output columns after `row` (batch) and the values of one result.
+constexpr const char* kColumns =
+    "heading_deg,heading_sigma_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,"
+    "sun_elevation_fitted_deg,dop,residual_deg,pixels,ms,reason,reason_code";
+std::string row_text(const HeadingResult& h, double ms) {
+  const bool fitted = h.pixels > 0;  // the fit ran (its σ is known, also above --max-sigma)
+  std::string why = h.reason;
+  std::replace(why.begin(), why.end(), ',', ';');
+  return (h.has_heading ? f3(h.heading_deg) : "") + ',' + (fitted ? f3(h.heading_sigma_deg) : "") + ',' +
+         (h.has_heading ? f3(h.heading_uncompensated_deg) : "") + ',' + f3(h.sun.azimuth_deg) + ',' +
+         f3(h.sun.elevation_deg) + ',' +
+         (fitted && h.sun_elevation_fitted_deg != 0 ? f3(h.sun_elevation_fitted_deg) : "") + ',' +
+         (fitted ? f3(h.dop) : "") + ',' + (fitted ? f3(h.residual_deg) : "") + ',' + std::to_string(h.pixels) + ',' +
+         f3(ms) + ',' + why + ',' + (h.has_heading ? "" : reason_name(h.reason_code));
+}
+
 int run_single(const HeadingArgs& a) {
   Row r{a.i0, a.i45, a.i90, a.i135, a.mosaic, a.time, a.lat, a.lon, a.roll, a.pitch};
   double ms = 0;
   const HeadingResult h = solve(a, r, ms);
-  std::printf("heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual_deg,ms,reason\n");
-  std::printf("%s,%s,%.4f,%.4f,%s,%s,%.3f,%s\n", h.has_heading ? f3(h.heading_deg).c_str() : "",
-              h.has_heading ? f3(h.heading_uncompensated_deg).c_str() : "", h.sun.azimuth_deg, h.sun.elevation_deg,
-              h.has_heading ? f3(h.dop).c_str() : "", h.has_heading ? f3(h.residual_deg).c_str() : "", ms,
-              h.reason.c_str());
+  std::printf("%s\n", kColumns);
+  std::printf("%s\n", row_text(h, ms).c_str());
   if (!h.has_heading) std::fprintf(stderr, "horizon heading: no heading: %s\n", h.reason.c_str());
   return h.has_heading ? 0 : 1;
 }
@@ -136,24 +150,71 @@ Row batch_row(const CsvTable& t, size_t i, const BatchColumns& c, const fs::path
              tilt(c.pitch)};
 }
 
-// RMSE against simulate --sky's truth.csv, compensated and not.
-void print_rmse(const std::string& truth_path, const std::vector<std::pair<double, double>>& got) {
-  const CsvTable truth = read_csv(truth_path, "truth file");
-  const int ch = truth.column("heading_deg");
-  if (ch < 0) throw Error(truth_path + ": no heading_deg column (expected simulate --sky's truth.csv)");
-  double se = 0, su = 0;
-  int n = 0;
-  for (size_t i = 0; i < got.size() && i < truth.rows.size(); ++i) {
-    if (!std::isfinite(got[i].first)) continue;
-    const double h = std::stod(truth.cell(i, ch));
-    const double e = std::remainder(got[i].first - h, 360.0), eu = std::remainder(got[i].second - h, 360.0);
-    se += e * e;
-    su += eu * eu;
-    ++n;
+// One batch row's result, for the truth tables: NaN without a heading.
+struct Got {
+  double heading_deg, uncompensated_deg, sigma_deg;
+};
+
+// Errors in one bin of a truth table.
+struct ErrorBin {
+  int rows = 0, answered = 0, within1 = 0, within2 = 0;
+  double se = 0, max_abs = 0;
+  void add(const Got& g, double error_deg) {
+    ++rows;
+    if (!std::isfinite(g.heading_deg)) return;
+    ++answered;
+    se += error_deg * error_deg;
+    max_abs = std::max(max_abs, std::fabs(error_deg));
+    within1 += std::fabs(error_deg) <= g.sigma_deg;
+    within2 += std::fabs(error_deg) <= 2 * g.sigma_deg;
   }
-  std::fprintf(stderr, "heading RMSE over %d rows: compensated %.4f°, uncompensated %.4f° (%.1f %% lower)\n", n,
-               std::sqrt(se / std::max(1, n)), std::sqrt(su / std::max(1, n)),
-               100.0 * (1 - std::sqrt(se / std::max(1, n)) / std::max(1e-12, std::sqrt(su / std::max(1, n)))));
+};
+
+void print_bins(FILE* f, const char* title, const std::vector<std::pair<std::string, ErrorBin>>& bins) {
+  std::fprintf(f,
+               "| %s | rows | answered | RMSE (°) | max (°) | within 1σ | within 2σ |\n|---|---|---|---|---|---|---|\n",
+               title);
+  for (const auto& [name, b] : bins) {
+    if (b.rows == 0) continue;
+    const int n = std::max(1, b.answered);
+    std::fprintf(f, "| %s | %d | %d | %.3f | %.3f | %.0f %% | %.0f %% |\n", name.c_str(), b.rows, b.answered,
+                 std::sqrt(b.se / n), b.max_abs, 100.0 * b.within1 / n, 100.0 * b.within2 / n);
+  }
+}
+
+// Against simulate --sky's truth.csv: the RMSE compensated and not, and the error by sun elevation
+// (10° bins) and by tilt (the larger of |roll|, |pitch|, 10° bins), with how often the 1σ holds.
+void print_truth_tables(const std::string& truth_path, const std::vector<Got>& got, FILE* f) {
+  const CsvTable truth = read_csv(truth_path, "truth file");
+  const int ch = truth.column("heading_deg"), ce = truth.column("sun_elevation_deg"), cr = truth.column("roll_deg"),
+            cp = truth.column("pitch_deg");
+  if (ch < 0 || ce < 0 || cr < 0 || cp < 0)
+    throw Error(truth_path +
+                ": expected simulate --sky's truth.csv (heading_deg, roll_deg, pitch_deg, sun_elevation_deg)");
+  double su = 0;
+  ErrorBin all;
+  std::vector<std::pair<std::string, ErrorBin>> by_sun(9), by_tilt(4);
+  for (int k = 0; k < 9; ++k)
+    by_sun[size_t(k)].first = std::to_string(10 * k) + "–" + std::to_string(10 * k + 10) + "°";
+  for (int k = 0; k < 4; ++k)
+    by_tilt[size_t(k)].first = std::to_string(10 * k) + "–" + std::to_string(10 * k + 10) + "°";
+  for (size_t i = 0; i < got.size() && i < truth.rows.size(); ++i) {
+    const double h = truth.number(i, ch, std::nan("")), el = truth.number(i, ce, std::nan(""));
+    const double tilt = std::max(std::fabs(truth.number(i, cr, 0)), std::fabs(truth.number(i, cp, 0)));
+    if (!std::isfinite(h) || !std::isfinite(el)) continue;
+    const double e = std::remainder(got[i].heading_deg - h, 360.0);
+    if (std::isfinite(e)) su += std::pow(std::remainder(got[i].uncompensated_deg - h, 360.0), 2);
+    all.add(got[i], e);
+    by_sun[size_t(std::clamp(int(el / 10), 0, 8))].second.add(got[i], e);
+    by_tilt[size_t(std::clamp(int(tilt / 10), 0, 3))].second.add(got[i], e);
+  }
+  const int n = std::max(1, all.answered);
+  std::fprintf(f, "heading RMSE over %d rows: compensated %.4f°, uncompensated %.4f° (%.1f %% lower)\n", all.answered,
+               std::sqrt(all.se / n), std::sqrt(su / n),
+               100.0 * (1 - std::sqrt(all.se / n) / std::max(1e-12, std::sqrt(su / n))));
+  print_bins(f, "sun elevation", by_sun);
+  print_bins(f, "tilt", by_tilt);
+  print_bins(f, "all", {{"all", all}});
 }
 
 int run_batch(const HeadingArgs& a) {
@@ -167,41 +228,41 @@ int run_batch(const HeadingArgs& a) {
     if (!file) throw Error(a.out + ": cannot write");
     out = &file;
   }
-  *out << "row,heading_deg,heading_uncompensated_deg,sun_azimuth_deg,sun_elevation_deg,dop,residual,ms,reason\n";
+  *out << "row," << kColumns << '\n';
   int failed = 0;
-  std::vector<std::pair<double, double>> got;  // (compensated, uncompensated) per row, NaN if none
+  std::vector<Got> got;
   for (size_t i = 0; i < batch.rows.size(); ++i) {
     const int row = int(i);
     double ms = 0;
     try {
       const HeadingResult h = solve(a, batch_row(batch, i, cols, base), ms);
-      *out << row << ',' << (h.has_heading ? f3(h.heading_deg) : "") << ','
-           << (h.has_heading ? f3(h.heading_uncompensated_deg) : "") << ',' << f3(h.sun.azimuth_deg) << ','
-           << f3(h.sun.elevation_deg) << ',' << (h.has_heading ? f3(h.dop) : "") << ','
-           << (h.has_heading ? f3(h.residual_deg) : "") << ',' << f3(ms) << ',' << h.reason << '\n';
+      *out << row << ',' << row_text(h, ms) << '\n';
       if (!h.has_heading) {
         ++failed;
         std::fprintf(stderr, "horizon heading: row %d: %s\n", row, h.reason.c_str());
       }
-      got.emplace_back(h.has_heading ? h.heading_deg : std::nan(""),
-                       h.has_heading ? h.heading_uncompensated_deg : std::nan(""));
+      got.push_back({h.has_heading ? h.heading_deg : std::nan(""),
+                     h.has_heading ? h.heading_uncompensated_deg : std::nan(""), h.heading_sigma_deg});
     } catch (const Error& e) {
       ++failed;
       std::fprintf(stderr, "horizon heading: row %d: %s\n", row, e.what());
       std::string why = e.what();
       std::replace(why.begin(), why.end(), ',', ';');
-      *out << row << ",,,,,,,," << why << '\n';
-      got.emplace_back(std::nan(""), std::nan(""));
+      *out << row << ",,,,,,,,,,," << why << ",error\n";
+      got.push_back({std::nan(""), std::nan(""), 0});
     }
   }
-  if (!a.truth.empty()) print_rmse(a.truth, got);
+  if (!a.truth.empty()) print_truth_tables(a.truth, got, a.out == "-" ? stderr : stdout);
   if (failed) std::fprintf(stderr, "horizon heading: %d of %zu rows without a heading\n", failed, batch.rows.size());
   return failed ? 1 : 0;
 }
 
 }  // namespace
 
-int run_heading(const HeadingArgs& a) { return a.batch.empty() ? run_single(a) : run_batch(a); }
+int run_heading(const HeadingArgs& a) {
+  a.params.validate();  // before any row
+  return a.batch.empty() ? run_single(a) : run_batch(a);
+}
 
 Runner add_heading(CLI::App& app) {
   auto a = std::make_shared<HeadingArgs>();
@@ -227,7 +288,16 @@ Runner add_heading(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--batch", a->batch, "CSV: i0,i45,i90,i135 (or mosaic),time_utc,lat_deg,lon_deg,roll_deg,pitch_deg");
   c->add_option("--out,-o", a->out, "Batch output CSV (- = stdout)")->capture_default_str();
-  c->add_option("--truth", a->truth, "With --batch: truth.csv of horizon simulate --sky; prints the heading RMSE");
+  c->add_option("--truth", a->truth,
+                "With --batch: truth.csv of horizon simulate --sky; prints the RMSE and the error by sun elevation and "
+                "tilt (on stdout with --out FILE, else on stderr)");
+  c->add_option("--max-sigma", a->params.max_sigma_deg, "Give no heading when its 1σ exceeds this, degrees")
+      ->capture_default_str();
+  c->add_option("--pixel-step", a->params.pixel_step,
+                "sun-vector: use every N-th row and column of the Stokes image (2: a quarter of the cost)")
+      ->capture_default_str();
+  add_enum_option(c, "--method", a->params.method, {HeadingMethod::kSunVector, HeadingMethod::kScan},
+                  heading_method_name, "sun-vector: every pixel at once; scan: seed 001's fit of the heading");
   return [a] { return run_heading(*a); };
 }
 

@@ -14,7 +14,9 @@ struct SimArgs {
   std::string out;
   SimOptions o;
   bool flight = false;
-  bool sky = false, mosaic = false;
+  bool sky = false, mosaic = false, sun_in_view = false, multiple_scattering = false;
+  CLI::Option* clouds_option = nullptr;  // --clouds; given or not
+  std::vector<double> sun_elevation{10, 70};
   bool thin_sky = false, no_horizon = false;
   double max_tilt = 30, dop_noise = 0.02;
   FlightOptions f;
@@ -44,6 +46,11 @@ int run_simulate(SimArgs a) {
     so.max_tilt_deg = a.max_tilt;
     so.mosaic = a.mosaic;
     so.sky.dop_noise = a.dop_noise;
+    so.sky.cloud_cover = a.clouds_option && a.clouds_option->count() > 0 ? a.o.scene.cloud_cover : 0.0;
+    so.sky.multiple_scattering = a.multiple_scattering;
+    so.sun_in_view = a.sun_in_view;
+    so.min_sun_elevation_deg = a.sun_elevation[0];
+    so.max_sun_elevation_deg = a.sun_elevation[1];
     if (a.width != 480 || a.height != 300) so.size = {a.width, a.height};
     simulate_sky_batch(a.out, so);
     std::printf(
@@ -78,6 +85,25 @@ int run_simulate(SimArgs a) {
       rows.size(), with, a.out.c_str());
   return 0;
 }
+// The options of `simulate --sky`.
+void add_sky_options(CLI::App* c, const std::shared_ptr<SimArgs>& a) {
+  c->add_flag("--sky", a->sky,
+              "Polarizer images of a Rayleigh sky for horizon heading (size 320x256 unless --width/--height)");
+  c->add_flag("--mosaic", a->mosaic, "With --sky: write IMX250MZR mosaics instead of four images");
+  c->add_option("--max-tilt", a->max_tilt, "With --sky: roll and pitch uniform in ±this, degrees")
+      ->capture_default_str();
+  c->add_option("--dop-noise", a->dop_noise, "With --sky: DoP noise")->capture_default_str();
+  c->add_flag("--sun-in-view", a->sun_in_view,
+              "With --sky: put the sun in the frame, with its saturated disc and its glare");
+  c->add_flag("--multiple-scattering", a->multiple_scattering,
+              "With --sky: DoP lowered toward the horizon and neutral points near the sun and the antisun");
+  c->add_option("--sun-elevation", a->sun_elevation, "With --sky: the sun's elevation range LO,HI, degrees")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(CLI::Range(0.5, 90.0))
+      ->capture_default_str();
+}
+
 }  // namespace
 
 Runner add_simulate(CLI::App& app) {
@@ -95,7 +121,12 @@ Runner add_simulate(CLI::App& app) {
       ->capture_default_str()
       ->each([a](const std::string&) { a->altitude_given = true; });
   c->add_option("--visibility", a->o.scene.visibility_m, "Visibility (haze), m; 0 = none")->capture_default_str();
-  c->add_option("--clouds", a->o.scene.cloud_cover, "Cloud cover in [0, 1]")->capture_default_str();
+  a->clouds_option =
+      c->add_option(
+           "--clouds", a->o.scene.cloud_cover,
+           "Cloud cover in [0, 1] (with --sky: the share of the image under unpolarized clouds, 0 unless given)")
+          ->check(CLI::Range(0.0, 1.0))
+          ->capture_default_str();
   c->add_option("--noise", a->o.scene.noise_sigma, "Sensor noise sigma, grey levels")->capture_default_str();
   c->add_option("--brightness", a->o.scene.brightness, "Exposure factor (< 1 = low light)")->capture_default_str();
   c->add_flag("--overcast", a->o.scene.overcast, "Grey sky without blue");
@@ -121,12 +152,7 @@ Runner add_simulate(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--jpeg-quality", a->o.jpeg_quality, "Write the frames as JPEG of this quality (0 = PNG)")
       ->capture_default_str();
-  c->add_flag("--sky", a->sky,
-              "Polarizer images of a Rayleigh sky for horizon heading (size 320x256 unless --width/--height)");
-  c->add_flag("--mosaic", a->mosaic, "With --sky: write IMX250MZR mosaics instead of four images");
-  c->add_option("--max-tilt", a->max_tilt, "With --sky: roll and pitch uniform in ±this, degrees")
-      ->capture_default_str();
-  c->add_option("--dop-noise", a->dop_noise, "With --sky: DoP noise")->capture_default_str();
+  add_sky_options(c, a);
   c->add_flag("--flight", a->flight,
               "A continuous flight (smooth manoeuvres, turbulence, gyro log) instead of random attitudes");
   c->add_option("--fps", a->o.fps, "Frame rate of the flight")->capture_default_str()->check(CLI::Range(0.1, 10000.0));

@@ -1,6 +1,8 @@
 // horizon heading's arguments and runner, for the fuzz targets.
 #pragma once
 
+#include "horizon/polar.hpp"
+
 #include <cmath>
 #include <string>
 
@@ -15,7 +17,8 @@ struct HeadingArgs {
   std::string sun_model = "erfa";          // "erfa" or "paper" (parsed by the CLI)
   double lat = std::nan(""), lon = std::nan(""), roll = 0, pitch = 0, hfov = 90, height = 0;  // deg, m
   double pressure = 1013.25, temperature = 15;                                                // hPa, °C: refraction
-  std::string truth;  // simulate --sky's truth.csv, for the RMSE
+  std::string truth;     // simulate --sky's truth.csv, for the RMSE and the error tables
+  HeadingParams params;  // the method and --max-sigma
 };
 
 // One frame, or every row of `batch`: the CSV on `out`, a reason on stderr for each row without a

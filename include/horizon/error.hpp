@@ -35,6 +35,7 @@ enum class Reason : uint8_t {
   kLowConfidence,      // a candidate line under DetectorOptions::min_confidence
   kSunBelowHorizon,    // heading: night, no skylight pattern
   kTooFewPixels,       // heading: too few valid, polarized pixels
+  kHeadingUncertain,   // heading: its 1σ exceeds HeadingParams::max_sigma_deg (a sun near the zenith)
 };
 
 // A stable identifier for a Reason ("image_too_small", ...), for logs and machine readers.

@@ -61,10 +61,13 @@ struct StokesParams {
 };
 struct StokesImage {
   cv::Mat I, Q, U;         // CV_32F
-  cv::Mat aop_rad;         // ½·atan2(U, Q), in (−π/2, π/2]
+  cv::Mat aop_rad;         // ½·atan2(U, Q), in (−π/2, π/2], to about 1e-4 rad (cv::phase)
   cv::Mat dop;             // √(Q² + U²)/I
   cv::Mat valid;           // CV_8U, 255 where usable
   double pixel_pitch = 1;  // input pixels per Stokes pixel (2 for a mosaic)
+  // σ of Q and of U (grey levels), from the redundancy I0 + I90 = I45 + I135 over the valid
+  // pixels: the sensor's noise and quantisation, and whatever else breaks the ideal polarizers.
+  double qu_noise = 0;
 };
 // Four 8-bit grey images behind polarizers at 0°, 45°, 90°, 135°. Throws on unequal sizes/types.
 StokesImage stokes_from_four(const cv::Mat& i0, const cv::Mat& i45, const cv::Mat& i90, const cv::Mat& i135,
@@ -73,10 +76,29 @@ StokesImage stokes_from_four(const cv::Mat& i0, const cv::Mat& i45, const cv::Ma
 // pixel per 2×2 super-pixel.
 StokesImage stokes_from_mosaic(const cv::Mat& mosaic, const StokesParams& params = {});
 
+// How the heading is solved for.
+enum class HeadingMethod : uint8_t {
+  // Every polarized pixel at once: the sun vector as the eigenvector of the E-vectors' scatter,
+  // weighted by the Stokes noise and robustly, then the heading on the ephemeris' elevation cone
+  // (src/polar/sun_vector.hpp).
+  kSunVector,
+  // Seed 001, Section 4: a scan of ψ and a golden-section search of the AoP misfit on an even
+  // grid of max_pixels pixels.
+  kScan,
+};
+const char* heading_method_name(HeadingMethod method);  // "sun-vector", "scan"
+
 struct HeadingParams {
-  int max_pixels = 1500;  // pixels used in the fit (an even grid of the valid ones)
-  double min_dop = 0.03;  // less polarized pixels carry no direction
-  double coarse_step_deg = 2.0;
+  HeadingMethod method = HeadingMethod::kSunVector;
+  int max_pixels = 1500;         // kScan: pixels used in the fit (an even grid of the valid ones)
+  double min_dop = 0.03;         // less polarized pixels carry no direction
+  double coarse_step_deg = 2.0;  // kScan: the scan's step
+  // kSunVector: every pixel_step-th row and column of the Stokes image (1: every pixel; 2 costs a
+  // quarter and doubles the noise of the heading).
+  int pixel_step = 1;
+  // A heading whose 1σ (HeadingResult::heading_sigma_deg) exceeds this is not given: the sun near
+  // the zenith, or a sky too cloudy or too small to fix it.
+  double max_sigma_deg = 5.0;
   void validate() const;
 };
 struct HeadingResult {
@@ -85,8 +107,14 @@ struct HeadingResult {
   std::string reason;
   double heading_deg = 0;                // compensated with roll and pitch
   double heading_uncompensated_deg = 0;  // the image centre taken as the zenith
-  double residual_deg = 0;               // RMS AoP residual of the compensated fit
-  double dop = 0;                        // mean DoP of the pixels used
+  // 1σ of heading_deg: the spread of the solution over a delete-one-block jackknife of the sky
+  // (4 × 4 blocks). Set whenever the fit ran, also when it exceeds max_sigma_deg.
+  double heading_sigma_deg = 0;
+  // The elevation of the sun vector fitted without the ephemeris' elevation: a check on the time,
+  // the place and the single-scattering model (kSunVector only; 0 otherwise).
+  double sun_elevation_fitted_deg = 0;
+  double residual_deg = 0;  // RMS AoP residual of the compensated fit
+  double dop = 0;           // mean DoP of the pixels used
   int pixels = 0;
   SunPosition sun;
 };
@@ -94,7 +122,9 @@ struct HeadingResult {
 // perpendicular to the plane through the sun and the viewing direction). Every pixel's ray is
 // rotated by the roll and pitch into the level frame (seed 001 eq. 22 and its transfer matrix),
 // so tilt does not bias the heading. The 180° ambiguity of the AoP is resolved with the known
-// sun: of the two fits ψ and ψ + 180°, the one whose predicted DoP pattern fits better.
+// sun: its elevation, and of two fits ψ and ψ + 180° the one whose predicted DoP pattern fits
+// better. No heading (has_heading false, with a reason) at night, with too few polarized pixels,
+// or when the 1σ exceeds params.max_sigma_deg.
 HeadingResult estimate_heading(const StokesImage& stokes, const CameraModel& sky_camera, const SunPosition& sun,
                                const Attitude& attitude, const HeadingParams& params = {});
 

@@ -191,10 +191,22 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
 // A single-scattering Rayleigh sky seen by the sky camera: DoP = δmax·sin²γ/(1 + cos²γ), E-vector
 // ⟂ the scattering plane, intensity ∝ the Rayleigh phase (1 + cos²γ) with a darkening toward the
 // horizon, sensor noise σ such that the DoP noise is `dop_noise` (2 % by default).
+//
+// Real-sky effects, each off by default:
+// - cloud_cover: that fraction of the image under clouds, from a smooth random field (soft edges):
+//   brighter, and unpolarized in proportion to their opacity;
+// - sun_disc: the sun's disc (0.27° radius), saturated, and its glare (unpolarized light falling
+//   off with the angle from the sun, which dilutes the DoP and saturates the sensor near it);
+// - multiple_scattering: the DoP lowered toward the horizon (by up to 40 %), and the neutral points
+//   of Babinet, Brewster and Arago (on the solar meridian, 20° from the sun and the antisun), about
+//   which the DoP falls to 0.
 struct RayleighSkyParams {
   double dop_max = 0.7;
   double dop_noise = 0.02;
   double brightness = 150;  // grey level of the unpolarized part at the zenith
+  double cloud_cover = 0;   // [0, 1]
+  bool sun_disc = false;
+  bool multiple_scattering = false;
   uint64_t seed = 1;
 };
 struct PolarizerImages {
@@ -216,6 +228,7 @@ struct SkySimOptions {
   double max_tilt_deg = 30;
   double min_sun_elevation_deg = 10, max_sun_elevation_deg = 70;
   bool mosaic = false;
+  bool sun_in_view = false;  // headings and tilts that put the sun inside the frame (sky.sun_disc set)
   RayleighSkyParams sky;
 };
 void simulate_sky_batch(const std::string& out_dir, const SkySimOptions& options);

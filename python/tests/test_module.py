@@ -132,6 +132,8 @@ def test_heading_of_a_rendered_sky_mosaic(tmp_path):
         assert h["has_heading"], h["reason"]
         err = (h["heading_deg"] - float(t["heading_deg"]) + 180) % 360 - 180
         assert abs(err) < 1.0, (h, t)
+        assert 0.0 < h["heading_sigma_deg"] < 1.0, h
+        assert h["reason_code"] == ""
         assert abs(h["sun_elevation_deg"] - float(t["sun_elevation_deg"])) < 0.1
     with pytest.raises(ValueError, match="mosaic"):
         horizon.heading(np.zeros((8, 8, 3), np.uint8), "2026-06-21T10:00:00Z", 0.0, 0.0)

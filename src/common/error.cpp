@@ -20,6 +20,7 @@ const char* reason_name(Reason r) {
     case Reason::kLowConfidence: return "low_confidence";
     case Reason::kSunBelowHorizon: return "sun_below_horizon";
     case Reason::kTooFewPixels: return "too_few_pixels";
+    case Reason::kHeadingUncertain: return "heading_uncertain";
   }
   return "unknown";
 }

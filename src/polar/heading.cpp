@@ -2,9 +2,11 @@
 #include "horizon/angles.hpp"
 #include "horizon/attitude.hpp"
 #include "horizon/polar.hpp"
+#include "polar/sun_vector.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace horizon {
@@ -28,10 +30,14 @@ CameraModel sky_camera_from_hfov(cv::Size size, double hfov_deg) {
   return c;
 }
 
+const char* heading_method_name(HeadingMethod method) { return method == HeadingMethod::kScan ? "scan" : "sun-vector"; }
+
 void HeadingParams::validate() const {
   if (max_pixels < 10) throw Error("heading: max_pixels must be >= 10");
   if (!(min_dop >= 0 && min_dop < 1)) throw Error("heading: min_dop must be in [0, 1)");
   if (!(coarse_step_deg > 0 && coarse_step_deg <= 30)) throw Error("heading: coarse_step_deg must be in (0, 30]");
+  if (!(max_sigma_deg > 0)) throw Error("heading: max_sigma_deg must be > 0");
+  if (pixel_step < 1 || pixel_step > 16) throw Error("heading: pixel_step must be in [1, 16]");
 }
 
 namespace {
@@ -167,6 +173,21 @@ double fit_heading(const std::vector<Px>& px, const SunPosition& sun, double coa
   return std::fmod(std::fmod(best, 360.0) + 360.0, 360.0);
 }
 
+// kScan: seed 001's fit on an even grid of about max_pixels pixels, compensated and not.
+void scan_fit(const StokesImage& st, const CameraModel& cam, const SunPosition& sun, const Attitude& att,
+              const HeadingParams& p, int n_valid, HeadingResult& out) {
+  const int step = std::max(1, int(std::floor(std::sqrt(double(n_valid) / p.max_pixels))));
+  const auto px_comp = level_pixels(st, cam, att, step, p.min_dop);
+  const auto px_flat = level_pixels(st, cam, Attitude{0, 0}, step, p.min_dop);
+  double r_flat = 0;
+  out.heading_deg = fit_heading(px_comp, sun, p.coarse_step_deg, out.residual_deg);
+  out.heading_uncompensated_deg = fit_heading(px_flat, sun, p.coarse_step_deg, r_flat);
+  double dsum = 0;
+  for (auto& q : px_comp) dsum += q.dop;
+  out.dop = dsum / double(px_comp.size());
+  out.pixels = int(px_comp.size());
+}
+
 }  // namespace
 
 HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in, const SunPosition& sun,
@@ -188,16 +209,32 @@ HeadingResult estimate_heading(const StokesImage& st, const CameraModel& cam_in,
                               : "too few usable pixels (" + std::to_string(n_valid) + ")";
     return out;
   }
-  const int step = std::max(1, int(std::floor(std::sqrt(double(n_valid) / p.max_pixels))));
-  const auto px_comp = level_pixels(st, cam, att, step, p.min_dop);
-  const auto px_flat = level_pixels(st, cam, Attitude{0, 0}, step, p.min_dop);
-  double r_flat = 0;
-  out.heading_deg = fit_heading(px_comp, sun, p.coarse_step_deg, out.residual_deg);
-  out.heading_uncompensated_deg = fit_heading(px_flat, sun, p.coarse_step_deg, r_flat);
-  double dsum = 0;
-  for (auto& q : px_comp) dsum += q.dop;
-  out.dop = dsum / double(px_comp.size());
-  out.pixels = int(px_comp.size());
+  // Every polarized pixel: the sun vector and the jackknife's σ (kScan keeps the σ, and its fit).
+  thread_local polar::SunVectorWorkspace ws;
+  polar::SunVectorParams sp;
+  sp.min_dop = p.min_dop;
+  sp.pixel_step = p.pixel_step;
+  polar::SunVectorFit fit;
+  polar::fit_sun_vector(st, cam, att, sun, sp, ws, fit);
+  out.heading_sigma_deg = fit.valid ? fit.heading_sigma_deg : 180.0;
+  if (p.method == HeadingMethod::kSunVector) {
+    out.heading_deg = fit.heading_deg;
+    out.heading_uncompensated_deg = fit.uncompensated_heading_deg;
+    out.residual_deg = fit.residual_deg;
+    out.sun_elevation_fitted_deg = fit.free_elevation_deg;
+    out.dop = fit.dop;
+    out.pixels = fit.pixels;
+  } else {
+    scan_fit(st, cam, sun, att, p, n_valid, out);
+  }
+  if (!fit.valid || out.heading_sigma_deg > p.max_sigma_deg) {
+    out.reason_code = Reason::kHeadingUncertain;
+    char b[160];
+    std::snprintf(b, sizeof b, "heading 1 sigma %.2f deg > %.2f deg (sun at %.1f deg elevation)", out.heading_sigma_deg,
+                  p.max_sigma_deg, sun.elevation_deg);
+    out.reason = b;
+    return out;
+  }
   out.has_heading = true;
   return out;
 }

@@ -12,19 +12,6 @@ void StokesParams::validate() const {
 }
 
 namespace {
-// atan2 with a minimax polynomial for atan on [0, 1] (its error bound is 1e-5 rad, far below the
-// AoP noise), cheaper than std::atan2; this runs on every pixel of every sky frame.
-inline float fast_atan2(float y, float x) {
-  const float ax = std::fabs(x), ay = std::fabs(y);
-  const float mx = std::max(ax, ay), mn = std::min(ax, ay);
-  if (mx == 0.f) return 0.f;
-  const float t = mn / mx, t2 = t * t;
-  float r = t * (0.9998660f + t2 * (-0.3302995f + t2 * (0.1801410f + t2 * (-0.0851330f + t2 * 0.0208351f))));
-  if (ay > ax) r = float(kPi / 2) - r;
-  if (x < 0) r = float(kPi) - r;
-  return y < 0 ? -r : r;
-}
-
 StokesImage analyse(const cv::Mat& i0, const cv::Mat& i45, const cv::Mat& i90, const cv::Mat& i135,
                     const StokesParams& p) {
   StokesImage s;
@@ -35,12 +22,14 @@ StokesImage analyse(const cv::Mat& i0, const cv::Mat& i45, const cv::Mat& i90, c
   s.aop_rad.create(sz, CV_32F);
   s.dop.create(sz, CV_32F);
   s.valid.create(sz, CV_8U);
+  double rho2 = 0;  // Σ ((I0 + I90) − (I45 + I135))² over the valid pixels: 4σ² each, σ² = σ_Q²/2
+  long n_valid = 0;
   for (int y = 0; y < sz.height; ++y) {
     const uint8_t *a = i0.ptr<uint8_t>(y), *b = i45.ptr<uint8_t>(y), *c = i90.ptr<uint8_t>(y),
                   *d = i135.ptr<uint8_t>(y);
-    float *I = s.I.ptr<float>(y), *Q = s.Q.ptr<float>(y), *U = s.U.ptr<float>(y), *A = s.aop_rad.ptr<float>(y),
-          *P = s.dop.ptr<float>(y);
+    float *I = s.I.ptr<float>(y), *Q = s.Q.ptr<float>(y), *U = s.U.ptr<float>(y), *P = s.dop.ptr<float>(y);
     uint8_t* V = s.valid.ptr<uint8_t>(y);
+    long long rho2_row = 0;
     for (int x = 0; x < sz.width; ++x) {
       const int lo = std::min(std::min(a[x], b[x]), std::min(c[x], d[x]));
       const int hi = std::max(std::max(a[x], b[x]), std::max(c[x], d[x]));
@@ -50,11 +39,24 @@ StokesImage analyse(const cv::Mat& i0, const cv::Mat& i45, const cv::Mat& i90, c
       I[x] = i;
       Q[x] = q;
       U[x] = u;
-      A[x] = 0.5f * fast_atan2(u, q);                     // AoP = ½·atan2(U, Q)
       P[x] = i > 0 ? std::sqrt(q * q + u * u) / i : 0.f;  // DoP = √(Q² + U²)/I
       V[x] = (lo > p.min_level && hi < p.max_level) ? 255 : 0;
+      const int rho = (a[x] + c[x]) - (b[x] + d[x]), ok = V[x] ? 1 : 0;
+      rho2_row += ok * rho * rho;
+      n_valid += ok;
+    }
+    rho2 += double(rho2_row);
+  }
+  // AoP = ½·atan2(U, Q), in (−π/2, π/2]: cv::phase gives atan2 in [0, 2π).
+  cv::phase(s.Q, s.U, s.aop_rad);
+  for (int y = 0; y < sz.height; ++y) {
+    float* A = s.aop_rad.ptr<float>(y);
+    for (int x = 0; x < sz.width; ++x) {
+      const float half = 0.5f * A[x];
+      A[x] = half > float(kPi / 2) ? half - float(kPi) : half;
     }
   }
+  s.qu_noise = n_valid > 0 ? std::sqrt(0.5 * rho2 / double(n_valid)) : 0.0;
   return s;
 }
 void check(const cv::Mat& m, const char* name, cv::Size size) {
