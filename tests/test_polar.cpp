@@ -69,6 +69,48 @@ TEST(Stokes, FourImagesAndMosaicRecoverTheRenderedField) {
   EXPECT_GT(cv::countNonZero(a.valid), int(0.9 * a.valid.total()));
 }
 
+// The SIMD lanes and the scalar tail give the definitions pixel for pixel: widths that leave a
+// tail, dark and saturated pixels, both layouts.
+TEST(Stokes, EveryPixelMatchesTheDefinitions) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> level(0, 255);
+  for (int width : {37, 16, 5}) {
+    cv::Mat im[4];  // 0°, 45°, 90°, 135°
+    for (cv::Mat& m : im) {
+      m.create(6, width, CV_8U);
+      for (int i = 0; i < int(m.total()); ++i) m.data[i] = uint8_t(level(rng));
+    }
+    cv::Mat mosaic(12, 2 * width, CV_8U);  // row 0 = 90°, 45°; row 1 = 135°, 0°
+    for (int y = 0; y < 6; ++y)
+      for (int x = 0; x < width; ++x) {
+        mosaic.at<uint8_t>(2 * y, 2 * x) = im[2].at<uint8_t>(y, x);
+        mosaic.at<uint8_t>(2 * y, 2 * x + 1) = im[1].at<uint8_t>(y, x);
+        mosaic.at<uint8_t>(2 * y + 1, 2 * x) = im[3].at<uint8_t>(y, x);
+        mosaic.at<uint8_t>(2 * y + 1, 2 * x + 1) = im[0].at<uint8_t>(y, x);
+      }
+    const StokesParams p;
+    for (const StokesImage& st : {stokes_from_four(im[0], im[1], im[2], im[3], p), stokes_from_mosaic(mosaic, p)}) {
+      double rho2 = 0;
+      int n = 0;
+      for (int y = 0; y < 6; ++y)
+        for (int x = 0; x < width; ++x) {
+          const int a = im[0].at<uint8_t>(y, x), b = im[1].at<uint8_t>(y, x), c = im[2].at<uint8_t>(y, x),
+                    d = im[3].at<uint8_t>(y, x);
+          const float i = 0.5f * float(a + b + c + d), q = float(a - c), u = float(b - d);
+          const bool ok = std::min({a, b, c, d}) > p.min_level && std::max({a, b, c, d}) < p.max_level;
+          ASSERT_EQ(st.I.at<float>(y, x), i) << width << " " << x;
+          ASSERT_EQ(st.Q.at<float>(y, x), q) << width << " " << x;
+          ASSERT_EQ(st.U.at<float>(y, x), u) << width << " " << x;
+          ASSERT_EQ(st.dop.at<float>(y, x), i > 0 ? std::sqrt(q * q + u * u) / i : 0.f) << width << " " << x;
+          ASSERT_EQ(st.valid.at<uint8_t>(y, x), ok ? 255 : 0) << width << " " << x;
+          rho2 += ok ? double((a + c) - (b + d)) * ((a + c) - (b + d)) : 0;
+          n += ok;
+        }
+      EXPECT_NEAR(st.qu_noise, n ? std::sqrt(0.5 * rho2 / n) : 0, 1e-9) << width;
+    }
+  }
+}
+
 TEST(Stokes, BadInputs) {
   cv::Mat a(10, 10, CV_8U, cv::Scalar(100)), b(10, 12, CV_8U, cv::Scalar(100));
   EXPECT_THROW(stokes_from_four(a, a, b, a), Error);
@@ -138,11 +180,13 @@ struct SkyRun {
 };
 // Random skies (sun elevation in [el_lo, el_hi], tilt up to 30° in any direction, DoP noise 2 %),
 // solved with `method`; errors against the rendered heading.
-SkyRun run_skies(HeadingMethod method, RayleighSkyParams sky, double el_lo, double el_hi, int n, uint32_t seed) {
+SkyRun run_skies(HeadingMethod method, RayleighSkyParams sky, double el_lo, double el_hi, int n, uint32_t seed,
+                 int pixel_step = 1) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   HeadingParams hp;
   hp.method = method;
+  hp.pixel_step = pixel_step;
   SkyRun r;
   double se = 0;
   std::vector<double> sigmas;
@@ -188,6 +232,17 @@ TEST(Heading, TheSunVectorFromEveryPixelBeatsTheScanAndItsSigmaHolds) {
   EXPECT_GE(sv.within1, 0.4);
   EXPECT_LE(sv.within1, 0.9);
   EXPECT_GE(sv.within2, 0.8);
+}
+
+// Every third row and column (a ninth of the pixels, read in strided lanes with a scalar tail):
+// the heading is noisier, and its σ says so and still holds it.
+TEST(Heading, APixelStepTradesNoiseForTimeAndItsSigmaFollows) {
+  const SkyRun all = run_skies(HeadingMethod::kSunVector, {}, 10, 70, 16, 6);
+  const SkyRun third = run_skies(HeadingMethod::kSunVector, {}, 10, 70, 16, 6, 3);
+  ASSERT_EQ(third.answered, 16);
+  EXPECT_LE(third.rmse, 0.2);
+  EXPECT_GT(third.median_sigma, 1.5 * all.median_sigma);
+  EXPECT_GE(third.within2, 0.75);
 }
 
 // Clouds (unpolarized, 30 % of the image), the sun's saturated disc and glare in the frame, and

@@ -50,9 +50,13 @@ struct Px {
 };
 
 int count_usable(const StokesImage& st, double min_dop) {
+  const float lo = float(min_dop);
   int n = 0;
-  for (int y = 0; y < st.valid.rows; ++y)
-    for (int x = 0; x < st.valid.cols; ++x) n += st.valid.at<uint8_t>(y, x) && st.dop.at<float>(y, x) >= min_dop;
+  for (int y = 0; y < st.valid.rows; ++y) {
+    const uint8_t* ok = st.valid.ptr<uint8_t>(y);
+    const float* dop = st.dop.ptr<float>(y);
+    for (int x = 0; x < st.valid.cols; ++x) n += (ok[x] != 0) & (dop[x] >= lo);
+  }
   return n;
 }
 

@@ -13,6 +13,15 @@
 // (more so the more the camera tilts); it is taken out, with σ_Q from the Stokes image's own
 // redundancy (StokesImage::qu_noise): errors-in-variables least squares.
 //
+// In closed form: with normalised image coordinates (x, y) (ray v = (x, y, 1)), a = (1, 0, −x),
+// b = (0, 1, −y) and P = √(Q² + U²), e ∝ cos A·a + sin A·b and the half-angle identities give
+//
+//   ê êᵀ = m / tr m,   m = (P + Q) a aᵀ + (P − Q) b bᵀ + U (a bᵀ + b aᵀ),
+//
+// linear in (P, Q, U): a pixel costs one square root and two divisions and no angle, and its
+// noise term, var(A)·|de/dA|²·(I − r̂ r̂ᵀ − ê êᵀ), is closed too (|de/dA|² = 4P²|v|²/(tr m)²).
+// The image is swept row by row, block by block, in SIMD lanes, with no per-pixel storage.
+//
 // Weights: the AoP noise of a pixel is σ_2A = σ_n / √(Q² + U²) (σ_n the Stokes noise), and a
 // turn δ of e about the ray moves s·e by δ·sin γ (γ: the angle from the ray to the sun), so the
 // weight is (Q² + U²) / sin²γ once a first s gives γ, times a Cauchy factor on the residual in
@@ -49,17 +58,17 @@ struct SunVectorParams {
   void validate() const;
 };
 
-// One used pixel in camera axes: its E-vector e, d = de/dA, its unit ray r, the base weight
-// w = Q² + U², c = var A = σ_Q²/(4(Q² + U²)) for the noise's share of the scatter, its DoP and
-// block. The scatter is summed in camera axes and turned into the level frame once (M S Mᵀ).
+// A sampled pixel in camera axes: its unit E-vector e, its unit ray r, the base weight
+// w = Q² + U² and its DoP; for the robust scale and the DoP vote, on an even grid of a few
+// thousand pixels.
 struct SkyPixel {
-  float ex, ey, ez, dx, dy, dz, rx, ry, rz;
-  float w, c, dop;
-  int block;
+  float ex, ey, ez, rx, ry, rz;
+  float w, dop;
 };
-struct SunVectorWorkspace {  // reused across frames
-  std::vector<SkyPixel> px;
-  std::vector<float> sample;
+// Reused across frames, so that a frame at a steady size allocates nothing.
+struct SunVectorWorkspace {
+  std::vector<SkyPixel> sample;
+  std::vector<float> residuals;
   std::vector<cv::Matx33d> block_scatter;
 };
 
