@@ -138,6 +138,42 @@ TEST(LineFit, BoundarySupportIsTheShareWithinTheDistance) {
   EXPECT_DOUBLE_EQ(boundary_support(l, {}), 0.0);
 }
 
+// A horizon at 15° with an edge noise of 0.5 px: on its own the floor leaves the line where it
+// is; under clutter (three quarters of it hidden by "trees" 4–30 px tall, in runs) the floor
+// finds it within a pixel, where the middle of the boundary lies many pixels above it. Leaks
+// farther than the band below are ignored.
+TEST(LineFit, TheFloorIsTheHorizonUnderClutterAndLeavesACleanEdge) {
+  const double angle = 15 * CV_PI / 180;
+  const cv::Point2d dir(std::cos(angle), std::sin(angle)), normal(-dir.y, dir.x), origin(50, 200);
+  const Line truth = Line::from_angle_point(angle, origin).oriented_toward(origin + 10 * normal);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::uniform_real_distribution<double> height(4, 30), u(0, 1);
+  std::vector<cv::Point2d> clean, cluttered;
+  double tree = 0;
+  for (int i = 0; i < 600; ++i) {
+    const cv::Point2d on = origin + (0.7 * i) * dir;
+    clean.push_back(on + noise(rng) * normal);
+    if (i % 12 == 0) tree = u(rng) < 0.75 ? height(rng) : 0;  // runs of 12 points
+    cluttered.push_back(on + (tree + noise(rng)) * normal);
+  }
+  for (int i = 0; i < 20; ++i) cluttered.push_back(origin + (21.0 * i) * dir - 40 * normal);  // leaks
+  FloorFitWorkspace ws;
+  const FloorFit c = fit_line_floor(clean, truth, FloorFitParams{0.1, 20}, ws);
+  ASSERT_TRUE(c.valid);
+  EXPECT_NEAR(c.noise_px, 0.5, 0.1);
+  EXPECT_LE(std::fabs(c.shift_px), 0.3);
+  const Line band = *fit_line_tls(cluttered);
+  const Line mid = band.a * truth.a + band.b * truth.b >= 0 ? band : band.flipped();
+  const double mid_offset = mid.signed_distance(origin + 200 * dir);
+  EXPECT_LT(mid_offset, -5);  // the middle of the boundary: the truth lies far on its ground side
+  const FloorFit f = fit_line_floor(cluttered, mid, FloorFitParams{0.1, 20}, ws);
+  ASSERT_TRUE(f.valid);
+  EXPECT_NEAR(f.line.signed_distance(origin + 200 * dir), 0, 1.0);
+  EXPECT_DOUBLE_EQ(f.line.angle_deg(), mid.angle_deg());
+  EXPECT_FALSE(fit_line_floor(std::vector<cv::Point2d>(3, origin), truth, FloorFitParams{}, ws).valid);
+}
+
 // Points along a 400 px line at 20° with noise: independent, then in runs of 10 points that
 // share one offset (a ragged skyline). The jackknife's σ must match the spread of the fitted
 // angle and offset over many draws, in both cases.

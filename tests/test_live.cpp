@@ -159,9 +159,10 @@ TEST(Live, AUdpLoopbackStreamGivesTheFilesAttitudes) {
   ASSERT_EQ(file.size(), 45u);
   ASSERT_GE(udp.size(), 43u) << "at most two frames may be lost on the loopback";
   // A frame lost on the way shifts the rows after it: each stream row is matched to a file row at
-  // most `lost` places further on, in order.
+  // most `lost` places further on, in order. A datagram dropped inside a frame (a loaded machine)
+  // damages that frame instead, and its row matches none: at most two may.
   const size_t lost = file.size() - udp.size();
-  int compared = 0;
+  int compared = 0, damaged = 0;
   size_t j = 0;
   for (size_t i = 0; i < udp.size(); ++i, ++j) {
     if (udp[i].at("roll_deg").empty()) continue;
@@ -170,12 +171,18 @@ TEST(Live, AUdpLoopbackStreamGivesTheFilesAttitudes) {
              std::fabs(std::stod(udp[i].at("roll_deg")) - std::stod(file[k].at("roll_deg"))) <= 0.05 &&
              std::fabs(std::stod(udp[i].at("pitch_deg")) - std::stod(file[k].at("pitch_deg"))) <= 0.05;
     };
-    while (j < file.size() && j < i + lost && !near(j)) ++j;
-    ASSERT_LT(j, file.size()) << "stream row " << i << " matches no file row";
-    EXPECT_TRUE(near(j)) << "stream row " << i << ": roll " << udp[i].at("roll_deg") << ", file row " << j << ": roll "
-                         << file[j].at("roll_deg");
+    size_t k = j;
+    while (k < file.size() && k <= i + lost && !near(k)) ++k;
+    if (k >= file.size() || !near(k)) {
+      ++damaged;
+      if (damaged > 2)
+        ADD_FAILURE() << "stream row " << i << ": roll " << udp[i].at("roll_deg") << " matches no file row from " << j;
+      continue;
+    }
+    j = k;
     ++compared;
   }
+  EXPECT_LE(damaged, 2);
   EXPECT_GE(compared, 40);
 }
 

@@ -1,5 +1,6 @@
 // End to end on rendered frames with exact truth: roll within ±60°, pitch within ±18°.
 #include "horizon/eval.hpp"
+#include "horizon/ghld.hpp"
 #include "horizon/pipeline.hpp"
 #include "horizon/sim.hpp"
 #include "test_util.hpp"
@@ -177,4 +178,47 @@ TEST(PipelineSim, TheDetectorsSigmaHoldsTheRollError) {
     return v[v.size() / 2];
   };
   EXPECT_GT(median(trees), 3 * median(plain));
+}
+
+// Clutter hides sky above the horizon, never below: on tree lines and buildings seen from 2 m up
+// the line lies on the skyline's floor, nearer the true horizon than the skyline's middle
+// (EdgeRefineParams::floor_quantile = 0; a forest without a gap hides the horizon all along),
+// and on a plain horizon it stays where it was.
+TEST(PipelineSim, TheLineLiesOnTheSkylinesFloor) {
+  const CameraModel cam = test::test_camera();
+  ghld::GhldParams off = ghld::GhldParams::tuned();
+  off.edges.floor_quantile = 0;
+  ghld::GhldDetector with_floor(ghld::GhldParams::tuned()), without(off);
+  // The mean signed distance of the line from the true horizon at the image's centre column
+  // (positive: in the true sky), over the frames where both find a line.
+  auto offsets = [&](Skyline skyline, double& floor_px, double& middle_px) {
+    SceneParams scene;
+    scene.visibility_m = 0;
+    scene.skyline = skyline;
+    if (skyline != Skyline::kNone) scene.altitude_m = 2;
+    std::mt19937_64 rng(43);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int n = 0;
+    floor_px = middle_px = 0;
+    for (int i = 0; i < 20; ++i) {
+      scene.seed = 4300 + uint64_t(i);
+      const RenderedFrame fr = render_forward(cam, {30 * u(rng), 8 * u(rng)}, 180 * u(rng), {0, 0}, scene);
+      const Detection a = with_floor.detect(fr.bgr), b = without.detect(fr.bgr);
+      if (!fr.has_horizon || !a.line.valid() || !b.line.valid()) continue;
+      const double x = cam.size.width / 2.0;
+      auto at_centre = [&](const Line& l) { return fr.horizon.signed_distance({x, -(l.a * x + l.c) / l.b}); };
+      floor_px += at_centre(a.line), middle_px += at_centre(b.line), ++n;
+    }
+    ASSERT_GE(n, 15) << skyline_name(skyline);
+    floor_px /= n, middle_px /= n;
+  };
+  for (Skyline k : {Skyline::kTrees, Skyline::kBuildings}) {
+    double f = 0, m = 0;
+    offsets(k, f, m);
+    EXPECT_GT(m, 3.0) << skyline_name(k);
+    EXPECT_LT(std::fabs(f), 0.7 * m) << skyline_name(k) << " floor " << f << " middle " << m;
+  }
+  double f = 0, m = 0;
+  offsets(Skyline::kNone, f, m);
+  EXPECT_LT(std::fabs(f - m), 0.3) << "floor " << f << " middle " << m;
 }

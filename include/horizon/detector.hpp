@@ -116,6 +116,11 @@ struct EdgeRefineParams {
   double min_band_fraction = 0.015;
   int iterations = 3;
   int max_points = 2000;  // boundary points used (evenly subsampled beyond this)
+  // The band fit's line is moved, parallel, to this quantile of the moved points' distances
+  // from it, less the edge noise's share (geometry/line_fit.hpp, fit_line_floor), over the
+  // points within the first band on the ground side: clutter on the skyline hides sky above the
+  // horizon, never below. 0 = the band fit's line.
+  double floor_quantile = 0.0;
   // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
   // clamped to [0, 1]. The usual pass tolerance is 5 % of the height and the line lies within
   // the transition, so a transition twice that wide leaves the pass a coin toss.

@@ -223,4 +223,68 @@ LineFitSigma line_fit_sigma(const std::vector<cv::Point2d>& points, const Line& 
   return out;
 }
 
+namespace {
+// The upper `q` quantile of the standard normal: Φ(z) = 1 − q, by bisection.
+double normal_upper_quantile(double q) {
+  double lo = 0, hi = 8;
+  for (int i = 0; i < 60; ++i) {
+    const double z = 0.5 * (lo + hi);
+    (0.5 * std::erfc(z / std::sqrt(2.0)) > q ? lo : hi) = z;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// The q-quantile of v (reordered).
+double quantile_of(std::vector<double>& v, double q) {
+  auto at = v.begin() + long(q * double(v.size() - 1));
+  std::nth_element(v.begin(), at, v.end());
+  return *at;
+}
+
+// σ of the edge's noise: the robust σ of the differences of neighbouring points along t, / √2.
+double neighbour_noise(FloorFitWorkspace& ws) {
+  std::sort(ws.tr.begin(), ws.tr.end());
+  ws.values.clear();
+  for (size_t i = 1; i < ws.tr.size(); ++i) ws.values.push_back(std::fabs(ws.tr[i].second - ws.tr[i - 1].second));
+  auto mid = ws.values.begin() + long(ws.values.size() / 2);
+  std::nth_element(ws.values.begin(), mid, ws.values.end());
+  return 1.4826 * *mid / std::sqrt(2.0);
+}
+}  // namespace
+
+FloorFit fit_line_floor(const std::vector<cv::Point2d>& points, const Line& start, const FloorFitParams& p,
+                        FloorFitWorkspace& ws) {
+  FloorFit out;
+  const cv::Point2d dir(-start.b, start.a);
+  ws.tr.clear();
+  for (const auto& q : points) {
+    const double r = start.signed_distance(q);
+    if (r >= -p.ground_band_px) ws.tr.emplace_back(q.dot(dir), r);
+  }
+  if (ws.tr.size() < 8) return out;
+  out.noise_px = neighbour_noise(ws);
+  // The boundary's bend (a lens's distortion, the Earth's curve) is no clutter: r's least-squares
+  // t² term is taken out, so that a bowed clean edge keeps its place too.
+  double t_mean = 0;
+  for (const auto& q : ws.tr) t_mean += q.first / double(ws.tr.size());
+  cv::Matx33d A = cv::Matx33d::zeros();
+  cv::Vec3d b(0, 0, 0), x(0, 0, 0);
+  for (const auto& q : ws.tr) {
+    const double t = q.first - t_mean;
+    const cv::Vec3d f(1, t, t * t);
+    A += f * f.t();
+    b += q.second * f;
+  }
+  const double bend = cv::solve(A, b, x, cv::DECOMP_CHOLESKY) && std::isfinite(x[2]) ? x[2] : 0.0;
+  double t2_mean = 0;
+  for (const auto& q : ws.tr) t2_mean += (q.first - t_mean) * (q.first - t_mean) / double(ws.tr.size());
+  ws.values.clear();
+  for (const auto& q : ws.tr)
+    ws.values.push_back(q.second - bend * ((q.first - t_mean) * (q.first - t_mean) - t2_mean));
+  out.shift_px = quantile_of(ws.values, p.quantile) + normal_upper_quantile(p.quantile) * out.noise_px;
+  out.line = Line{start.a, start.b, start.c - out.shift_px};
+  out.valid = std::isfinite(out.shift_px);
+  return out;
+}
+
 }  // namespace horizon

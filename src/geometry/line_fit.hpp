@@ -71,4 +71,32 @@ struct LineFitSigma {
 };
 LineFitSigma line_fit_sigma(const std::vector<cv::Point2d>& points, const Line& line, int blocks = 16);
 
+// The line under a skyline's clutter. Whatever stands on the ground (trees, buildings, masts)
+// hides sky above the horizon and never shows sky below it, so the sky's boundary lies on or
+// above the horizon: the horizon runs along the boundary's floor, not through its middle. The
+// line keeps `start`'s direction (the skyline's general direction, from all of it) and is moved
+// to the `quantile` of the points' distances from it, over the points not farther than
+// `ground_band_px` on its ground side (the segmentation's leaks), once the distances' bend (their
+// least-squares t² term: a lens's distortion, the Earth's curve) is taken out. The edge's own noise puts a
+// clean boundary's quantile z·σ below its middle (z the normal quantile), so the line is moved
+// back by z·σ, with σ from the differences of neighbouring points along the line (clutter makes
+// few of them large): a clean edge's line stays where it was, a ragged one's moves onto what
+// shows between the clutter.
+struct FloorFitParams {
+  double quantile = 0.1;  // the share of the boundary taken to show the horizon itself
+  double ground_band_px = 3.0;
+};
+struct FloorFitWorkspace {                    // reused across calls
+  std::vector<std::pair<double, double>> tr;  // (t, r) of the points kept
+  std::vector<double> values;
+};
+struct FloorFit {
+  bool valid = false;
+  Line line;            // parallel to `start`, sky on its positive side
+  double shift_px = 0;  // from `start`, toward the ground when negative
+  double noise_px = 0;  // σ of the edge's noise
+};
+FloorFit fit_line_floor(const std::vector<cv::Point2d>& points, const Line& start, const FloorFitParams& params,
+                        FloorFitWorkspace& ws);
+
 }  // namespace horizon

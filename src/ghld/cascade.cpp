@@ -136,16 +136,42 @@ bool run_pass(const CascadeParams& p, double min_size, CascadeWorkspace& ws, Cas
   return true;
 }
 
+// The rival sky of CascadeResult::rival: brighter than the chosen one, at least min_size.
+void find_rival(const CascadeParams& p, double min_size, CascadeResult& out) {
+  out.rival_found = false;
+  auto plausible = [&](const ComponentStats& c) {
+    return c.border_pixels > 0 && c.size >= min_size && c.mean_intensity > out.image_mean;
+  };
+  double max_s = 0, max_i = 0, max_b = 0;
+  const ComponentStats* best = nullptr;
+  for (const auto& c : out.components) {
+    if (!plausible(c)) continue;
+    max_s = std::max(max_s, double(c.size));
+    max_i = std::max(max_i, c.mean_intensity);
+    max_b = std::max(max_b, double(c.border_pixels));
+    if (c.label != out.sky.label && c.mean_intensity > out.sky.mean_intensity &&
+        (!best || c.mean_intensity > best->mean_intensity))
+      best = &c;
+  }
+  if (!best) return;
+  out.rival = *best;
+  out.rival.score = (best->size / max_s + best->mean_intensity / max_i + best->border_pixels / max_b) / 3.0;
+  out.rival_found = out.rival.score >= p.thr_score;
+}
+
 }  // namespace
 
 void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& p, CascadeWorkspace& ws,
                     CascadeResult& out) {
   out.thin_sky = false;
+  out.rival_found = false;
   const int W = gray8.cols, H = gray8.rows;
   const long long total_i = accumulate_runs(seg, gray8, ws);
   out.image_mean = double(total_i) / double(std::max(1, W * H));
   component_stats(ws, out);
-  if (!run_pass(p, p.size_fraction * double(W) * double(H), ws, out) && p.thin_sky_fraction > 0) {
+  const bool found = run_pass(p, p.size_fraction * double(W) * double(H), ws, out);
+  if (found && p.thin_sky_fraction > 0) find_rival(p, p.thin_sky_fraction * double(W) * double(H), out);
+  if (!found && p.thin_sky_fraction > 0) {
     const Reason code = out.reason_code;
     ws.first_reason.swap(out.reason);
     out.thin_sky = run_pass(p, p.thin_sky_fraction * double(W) * double(H), ws, out);

@@ -39,6 +39,13 @@ struct CascadeResult {
   std::vector<ComponentStats> components;  // all of them, for diagnostics
   double image_mean = 0;
   bool thin_sky = false;  // found by the second pass at CascadeParams::thin_sky_fraction
+  // A rival sky (only with thin_sky_fraction > 0): the brightest border component, at least
+  // thin_sky_fraction of the image and brighter than the image mean, that is brighter than the
+  // sky the cascade chose, scored by (3) among the components of that size and passing
+  // Thr_score. The chosen sky won on size; when the true sky is a sliver behind a bright field, it
+  // is this one, and the detector keeps the line it stands behind more firmly.
+  bool rival_found = false;
+  ComponentStats rival;
 };
 
 // Per-component accumulators and candidate lists, reused across frames.

@@ -81,6 +81,7 @@ GhldParams GhldParams::tuned() {
   p.cascade.score_over_survivors = true;  // beyond the paper: see cascade.hpp
   p.grow.enabled = true;                  // beyond the paper: see sky_grow.hpp
   p.edges.enabled = true;                 // beyond the paper: see edge_refine.hpp
+  p.edges.floor_quantile = 0.1;           // beyond the paper: the skyline's floor
   p.haze.enabled = true;                  // beyond the paper: see refine/haze_horizon.hpp
   p.auto_dehaze = true;                   // beyond the paper: see GhldParams::auto_dehaze
   p.cascade.thin_sky_fraction = 0.02;     // beyond the paper: see CascadeParams
@@ -152,10 +153,13 @@ struct GhldDetector::Impl {
   cv::Mat gray_input;         // the input's grey image while the dehazed pass runs
   hsv::DehazeWorkspace dehaze_ws;
   Detection dehazed_det;  // the dehazed pass's result
+  Detection rival_det;    // the rival sky's (CascadeResult::rival)
 
   void detect(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void run_pass(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* prior, Detection& det);
+  void try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
+                     Detection& det);
   bool find_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, Detection& det);
   const cv::Mat& choose_polarity(const cv::Mat& bgr8, const cv::Mat& work, Detection& det);
   double place_line(const cv::Mat& bgr8, const ProcessingScale& scale, Detection& det);
@@ -311,10 +315,42 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
   extract_horizon_line(det.sky_mask, params.line, line_ws, prior_p ? &*prior_p : nullptr, line);
   if (!line.found) {
     no_horizon(det, line.reason_code, line.reason);
+  } else {
+    det.has_horizon = true;
+    score_line(work, bgr8.size(), place_line(bgr8, scale, det), prior, det);
+  }
+  if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
+    try_rival_sky(bgr8, work, scale, prior, det);
+}
+
+// The cascade's rival sky (CascadeResult::rival), grown and its line found and scored like the
+// chosen one's: the line with the higher calibrated confidence is kept.
+void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                                       const Line* prior, Detection& det) {
+  const bool was_hazy = hazy, was_placed = haze_placed, was_thin = cascade.thin_sky;
+  const double was_sigma = haze_sigma_px;
+  reset_detection(rival_det);
+  std::swap(cascade.sky, cascade.rival);
+  cascade.thin_sky = cascade.sky.size < params.cascade.size_fraction * double(work.total());
+  grow_sky(seg, work, cascade, params.grow, grow_ws, rival_det.sky_mask);
+  rival_det.mask_scale = scale.sx;
+  rival_det.sky_score = cascade.sky.score;
+  rival_det.sky_centroid_px = scale.to_input(cascade.sky.centroid);
+  hazy = haze_placed = false;
+  std::optional<Line> prior_p;
+  if (prior && prior->valid()) prior_p = scale.line_to_processing(*prior);
+  extract_horizon_line(rival_det.sky_mask, params.line, line_ws, prior_p ? &*prior_p : nullptr, line);
+  if (line.found) {
+    rival_det.has_horizon = true;
+    score_line(work, bgr8.size(), place_line(bgr8, scale, rival_det), prior, rival_det);
+  }
+  std::swap(cascade.sky, cascade.rival);
+  cascade.thin_sky = was_thin;
+  if (rival_det.has_horizon && (!det.has_horizon || rival_det.confidence > det.confidence)) {
+    std::swap(det, rival_det);
     return;
   }
-  det.has_horizon = true;
-  score_line(work, bgr8.size(), place_line(bgr8, scale, det), prior, det);
+  hazy = was_hazy, haze_placed = was_placed, haze_sigma_px = was_sigma;
 }
 
 // The evidence behind the line and the confidence from it: how sky-like the component is (its
@@ -333,7 +369,9 @@ void GhldDetector::Impl::score_line(const cv::Mat& work, cv::Size input, double 
   ev.sky_darker = det.sky_darker;
   ev.against_prior = prior && prior->valid() && !agrees_with_prior(det.line, *prior, input);
   ev.haze_placed = haze_placed;
-  measure_line_geometry(det.line, det.boundary_px, input, ev);
+  // The boundary's geometry is measured against the band fit's line (the confidence was fitted
+  // on those), not the floor under a ragged skyline.
+  measure_line_geometry(edge.found && !haze_placed ? edge.band_line : det.line, det.boundary_px, input, ev);
   det.confidence = confidence_from_evidence(ev, params.confidence);
 }
 

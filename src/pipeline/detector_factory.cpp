@@ -97,6 +97,9 @@ std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
       // halos and noise.
       p.exposure.dark_level = 0.0;
       p.auto_dehaze = false;  // every frame is dehazed already
+      // Retinex's halos spread the edge's points on both sides, which the skyline's floor would
+      // read as the horizon showing between clutter.
+      p.edges.floor_quantile = 0.0;
     }
     d = std::make_unique<ghld::GhldDetector>(p);
   }

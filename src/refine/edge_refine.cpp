@@ -22,6 +22,7 @@ void EdgeRefineParams::validate() const {
   if (iterations < 1) fail("iterations must be >= 1");
   if (max_points < 2) fail("max_points must be >= 2");
   if (!(width_tolerance > 0)) fail("width_tolerance must be > 0");
+  if (!(floor_quantile >= 0 && floor_quantile < 0.5)) fail("floor_quantile must be in [0, 0.5)");
 }
 
 namespace {
@@ -282,6 +283,11 @@ void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool 
   // The refit keeps the input line's sky side: its normal on the same side as the input normal.
   // (A point off the refit line, pushed along the input normal, can land on either side of it.)
   if (out.found) out.line = fitted.a * line.a + fitted.b * line.b >= 0 ? fitted : fitted.flipped();
+  out.band_line = out.line;
+  if (!out.found || !(p.floor_quantile > 0)) return;
+  const FloorFit floor =
+      fit_line_floor(ws.moved, out.line, FloorFitParams{p.floor_quantile, p.band_fraction * longer}, ws.floor_fit);
+  if (floor.valid) out.line = floor.line;
 }
 }  // namespace
 

@@ -27,7 +27,10 @@ namespace horizon::refine {
 
 struct EdgeRefineResult {
   bool found = false;
-  Line line;                        // input pixels, sky on the positive side
+  Line line;  // input pixels, sky on the positive side
+  // The band fit's line, before the floor (EdgeRefineParams::floor_quantile): the one the
+  // boundary's geometry (its residual, its span) is measured against.
+  Line band_line;
   std::vector<cv::Point2d> points;  // the moved boundary points the line was fitted to
   // Median width of the sky-to-ground transition along the normal: from the departure crossing
   // to where the profile has covered (1 − departure) of the contrast, in pixels. A sharp edge is
@@ -44,6 +47,7 @@ struct EdgeRefineWorkspace {  // reused across frames
   std::vector<cv::Point2d> moved, centred, second_points;
   std::vector<double> widths;
   BandFitWorkspace band_fit;
+  FloorFitWorkspace floor_fit;
 };
 
 // What marks the edge on a profile.
