@@ -158,6 +158,8 @@ struct GhldDetector::Impl {
   void detect(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void run_pass(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* prior, Detection& det);
+  void line_from_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
+                     Detection& det);
   void try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                      Detection& det);
   bool find_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, Detection& det);
@@ -308,19 +310,24 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
   const cv::Mat& work = to_processing_size(gray, params.process_max_side, small, resize_scratch);
   const ProcessingScale scale(bgr8.size(), work.size());
   if (!find_sky(bgr8, work, scale, det)) return;
+  line_from_sky(bgr8, work, scale, prior, det);
+  if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
+    try_rival_sky(bgr8, work, scale, prior, det);
+}
 
-  // Stage 3 (III-D), with the prior in processing pixels.
+// Stage 3 (III-D) on det.sky_mask, with the prior in processing pixels, then the line placed on
+// the input's edges and scored.
+void GhldDetector::Impl::line_from_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                                       const Line* prior, Detection& det) {
   std::optional<Line> prior_p;
   if (prior && prior->valid()) prior_p = scale.line_to_processing(*prior);
   extract_horizon_line(det.sky_mask, params.line, line_ws, prior_p ? &*prior_p : nullptr, line);
   if (!line.found) {
     no_horizon(det, line.reason_code, line.reason);
-  } else {
-    det.has_horizon = true;
-    score_line(work, bgr8.size(), place_line(bgr8, scale, det), prior, det);
+    return;
   }
-  if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
-    try_rival_sky(bgr8, work, scale, prior, det);
+  det.has_horizon = true;
+  score_line(work, bgr8.size(), place_line(bgr8, scale, det), prior, det);
 }
 
 // The cascade's rival sky (CascadeResult::rival), grown and its line found and scored like the
@@ -337,13 +344,7 @@ void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work,
   rival_det.sky_score = cascade.sky.score;
   rival_det.sky_centroid_px = scale.to_input(cascade.sky.centroid);
   hazy = haze_placed = false;
-  std::optional<Line> prior_p;
-  if (prior && prior->valid()) prior_p = scale.line_to_processing(*prior);
-  extract_horizon_line(rival_det.sky_mask, params.line, line_ws, prior_p ? &*prior_p : nullptr, line);
-  if (line.found) {
-    rival_det.has_horizon = true;
-    score_line(work, bgr8.size(), place_line(bgr8, scale, rival_det), prior, rival_det);
-  }
+  line_from_sky(bgr8, work, scale, prior, rival_det);
   std::swap(cascade.sky, cascade.rival);
   cascade.thin_sky = was_thin;
   if (rival_det.has_horizon && (!det.has_horizon || rival_det.confidence > det.confidence)) {
@@ -369,8 +370,8 @@ void GhldDetector::Impl::score_line(const cv::Mat& work, cv::Size input, double 
   ev.sky_darker = det.sky_darker;
   ev.against_prior = prior && prior->valid() && !agrees_with_prior(det.line, *prior, input);
   ev.haze_placed = haze_placed;
-  // The boundary's geometry is measured against the band fit's line (the confidence was fitted
-  // on those), not the floor under a ragged skyline.
+  // The boundary's geometry is measured against the band fit's line, the one the confidence's
+  // model takes, not the floor under a ragged skyline.
   measure_line_geometry(edge.found && !haze_placed ? edge.band_line : det.line, det.boundary_px, input, ev);
   det.confidence = confidence_from_evidence(ev, params.confidence);
 }
