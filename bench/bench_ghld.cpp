@@ -37,7 +37,8 @@
 using namespace horizon;
 
 namespace {
-cv::Mat frame(cv::Size size, double visibility_m = SceneParams{}.visibility_m, bool thermal_sea = false) {
+cv::Mat frame(cv::Size size, double visibility_m = SceneParams{}.visibility_m, bool thermal_sea = false,
+              Skyline skyline = Skyline::kNone) {
   const CameraModel cam = CameraModel::from_hfov(size, 73.3);
   SceneParams sc;
   sc.supersample = 1;
@@ -45,6 +46,10 @@ cv::Mat frame(cv::Size size, double visibility_m = SceneParams{}.visibility_m, b
   if (thermal_sea) {
     sc.thermal = true;
     sc.surface = Surface::kSea;
+  }
+  if (skyline != Skyline::kNone) {
+    sc.skyline = skyline;
+    sc.altitude_m = 2;
   }
   return render_forward(cam, {12, 3}, 40, {0, 0}, sc).bgr;
 }
@@ -68,14 +73,16 @@ cv::Mat dev_frame(cv::Size size) {
 
 // `haze`: the rendered view in thick haze (visibility 1200 m), which takes GHLD's dehazed pass.
 // `thermal_sea`: the view in the thermal infrared over the sea (a cold sky, sky_darker).
-enum class Input { rendered, dev, haze, thermal_sea };
+// `trees`: a tree line seen from 2 m up, whose skyline's floor is sought (fit_line_floor).
+enum class Input { rendered, dev, haze, thermal_sea, trees };
 
 // The benchmark frame at size s: rendered, or the dev frame resized (empty when ../shared is
 // absent: the benchmark then reports an error instead of a time).
 cv::Mat input_frame(Input input, cv::Size s, benchmark::State& st) {
   cv::Mat f = input == Input::dev
                   ? dev_frame(s)
-                  : frame(s, input == Input::haze ? 1200.0 : SceneParams{}.visibility_m, input == Input::thermal_sea);
+                  : frame(s, input == Input::haze ? 1200.0 : SceneParams{}.visibility_m, input == Input::thermal_sea,
+                          input == Input::trees ? Skyline::kTrees : Skyline::kNone);
   if (f.empty()) st.SkipWithError("../shared/data/horizon-uav-dev is absent");
   return f;
 }
@@ -395,6 +402,7 @@ BENCHMARK_CAPTURE(BM_Detect, default_haze, Path::fine, Input::haze)->DenseRange(
 BENCHMARK_CAPTURE(BM_Detect, default_thermal_sea, Path::fine, Input::thermal_sea)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, default_trees, Path::fine, Input::trees)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, full_resolution, Path::full_resolution, Input::rendered)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);
@@ -412,6 +420,9 @@ HORIZON_STAGE(BM_Stage, cascade);
 HORIZON_STAGE(BM_Stage, grow);
 HORIZON_STAGE(BM_Stage, line);
 HORIZON_STAGE(BM_Stage, edge_refine);
+BENCHMARK_CAPTURE(BM_Stage, edge_refine_trees, std::string("edge_refine"), Input::trees)
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond);
 HORIZON_STAGE(BM_Stage, confidence);
 BENCHMARK_CAPTURE(BM_ActiveArea, search, false)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ActiveArea, check, true)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);

@@ -5,11 +5,11 @@
 #   scripts/stress_table.sh [BUILD_DIR] [FRAMES]
 # Prints a Markdown table. Abstained = frames reported with has_horizon = 0. Roll RMSE is against
 # the renderer's attitude, over the lines reported (has_horizon = 1) and over every line found
-# (candidates too), on frames with a true horizon. On a skyline (trees,
-# buildings, hills, rendered from 2 m up) roll follows the skyline and the line lies on its
-# floor (where the horizon shows between the clutter); where the clutter hides the horizon all
-# along, pitch is biased by its height and the line fails the pass test (which compares with
-# the true horizon).
+# (candidates too), on frames with a true horizon. On a skyline (trees, buildings, hills,
+# rendered from 2 m up) the line lies on its floor, and along the straight stretch where the
+# horizon shows between the clutter if there is one; where the clutter hides the horizon all
+# along, pitch is biased by its height, and the line fails the pass test (which compares with
+# the true horizon) when that exceeds 5 % of the frame.
 set -euo pipefail
 B=${1:-build}
 N=${2:-100}

@@ -174,6 +174,55 @@ TEST(LineFit, TheFloorIsTheHorizonUnderClutterAndLeavesACleanEdge) {
   EXPECT_FALSE(fit_line_floor(std::vector<cv::Point2d>(3, origin), truth, FloorFitParams{}, ws).valid);
 }
 
+// A horizon at 10° seen through a clearing (the first 40 % of the points, edge noise 0.2 px) and
+// hidden by trees 6–20 px tall, with steep sides, over the rest: the trees tilt the boundary's
+// general direction, and the floor turns onto the clearing's stretch, to its direction and its
+// place. A hill's straight flank, which lies under the rest of the boundary too but leaves its
+// line gradually (the valley's curve is tangent to it), is terrain: the floor keeps the general
+// direction. The smaller of the two noise estimates is the floor's σ.
+TEST(LineFit, TheFloorTurnsOntoAClearingNotOntoAHillsFlank) {
+  const double angle = 10 * CV_PI / 180;
+  const cv::Point2d dir(std::cos(angle), std::sin(angle)), normal(-dir.y, dir.x), origin(40, 150);
+  const Line truth = Line::from_angle_point(angle, origin).oriented_toward(origin + 10 * normal);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::uniform_real_distribution<double> height(6, 20);
+  std::vector<cv::Point2d> trees, hill;
+  double crown = 0;
+  for (int i = 0; i < 160; ++i) {
+    const double t = 3.0 * i;
+    if (i % 4 == 0) crown = height(rng);
+    const double dome = crown * (1 - 0.5 * std::pow((i % 4 - 1.5) / 1.5, 2));  // rounded, steep-sided
+    const double u = t - 192;  // the stretch ends at t = 192 (64 points)
+    trees.push_back(origin + t * dir + ((u < 0 ? 0 : dome) + noise(rng)) * normal);
+    // A hill's flank down to a valley 3 px above the hidden horizon, and the valley's far side,
+    // whose curve leaves the flank's line tangentially.
+    hill.push_back(origin + t * dir + (3 - 0.07 * u + (u < 0 ? 0 : 0.0005 * u * u) + noise(rng)) * normal);
+  }
+  auto general = [&](const std::vector<cv::Point2d>& pts) {
+    const Line l = *fit_line_tls(pts);
+    return l.a * truth.a + l.b * truth.b >= 0 ? l : l.flipped();
+  };
+  FloorFitParams p{0.1, 20, 0.2};
+  FloorFitWorkspace ws;
+  const Line band = general(trees);
+  EXPECT_GT(std::fabs(band.angle_deg() - truth.angle_deg()), 1.0);  // the trees tilt it
+  const FloorFit parallel = fit_line_floor(trees, band, p, ws);
+  ASSERT_TRUE(parallel.valid);
+  EXPECT_EQ(parallel.tilt_rad, 0.0);
+  EXPECT_LE(parallel.noise_px, 0.2);  // the crowns make the neighbour differences large
+  p.max_tilt = 0.1;
+  const FloorFit turned = fit_line_floor(trees, band, p, ws);
+  ASSERT_TRUE(turned.valid);
+  EXPECT_NEAR(turned.line.angle_deg(), truth.angle_deg(), 0.2);
+  EXPECT_NEAR(turned.line.signed_distance(origin + 100 * dir), 0, 0.3);
+  EXPECT_NEAR(turned.line.signed_distance(origin + 400 * dir), 0, 1.0);  // under the trees too
+  EXPECT_GT(turned.support, 0.35);
+  const FloorFit flank = fit_line_floor(hill, general(hill), p, ws);
+  ASSERT_TRUE(flank.valid);
+  EXPECT_EQ(flank.tilt_rad, 0.0);
+}
+
 // Points along a 400 px line at 20° with noise: independent, then in runs of 10 points that
 // share one offset (a ragged skyline). The jackknife's σ must match the spread of the fitted
 // angle and offset over many draws, in both cases.

@@ -222,3 +222,36 @@ TEST(PipelineSim, TheLineLiesOnTheSkylinesFloor) {
   offsets(Skyline::kNone, f, m);
   EXPECT_LT(std::fabs(f - m), 0.3) << "floor " << f << " middle " << m;
 }
+
+// Tree lines seen from 2 m up, with clearings: roll follows the horizon where it shows between
+// the trees (EdgeRefineParams::floor_max_tilt), where the skyline's general direction is tilted
+// by the trees on one side of a clearing.
+TEST(PipelineSim, RollFollowsTheHorizonWhereItShowsBetweenTheTrees) {
+  const CameraModel cam = test::test_camera();
+  ghld::GhldParams parallel = ghld::GhldParams::tuned();
+  parallel.edges.floor_max_tilt = 0;
+  ghld::GhldDetector turned(ghld::GhldParams::tuned()), kept(parallel);
+  SceneParams scene;
+  scene.visibility_m = 0;
+  scene.skyline = Skyline::kTrees;
+  scene.altitude_m = 2;
+  std::mt19937_64 rng(47);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double se_turned = 0, se_kept = 0;
+  int n = 0;
+  for (int i = 0; i < 40; ++i) {
+    const Attitude truth{40 * u(rng), 10 * u(rng)};
+    scene.seed = 4700 + uint64_t(i);
+    const RenderedFrame fr = render_forward(cam, truth, 180 * u(rng), {0, 0}, scene);
+    const Detection a = turned.detect(fr.bgr), b = kept.detect(fr.bgr);
+    if (!fr.has_horizon || !a.line.valid() || !b.line.valid()) continue;
+    auto err = [&](const Line& l) {
+      return std::remainder(attitude_from_line(l, cam).roll_deg - truth.roll_deg, 360.0);
+    };
+    se_turned += err(a.line) * err(a.line), se_kept += err(b.line) * err(b.line), ++n;
+  }
+  ASSERT_GE(n, 30);
+  const double rmse_turned = std::sqrt(se_turned / n), rmse_kept = std::sqrt(se_kept / n);
+  EXPECT_LT(rmse_turned, 1.0) << "kept direction " << rmse_kept;
+  EXPECT_LT(rmse_turned, 0.9 * rmse_kept) << "turned " << rmse_turned;
+}

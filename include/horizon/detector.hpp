@@ -121,6 +121,11 @@ struct EdgeRefineParams {
   // points within the first band on the ground side: clutter on the skyline hides sky above the
   // horizon, never below. 0 = the band fit's line.
   double floor_quantile = 0.0;
+  // The floor may turn, by at most atan(floor_max_tilt), onto a straight stretch where the
+  // horizon shows between the clutter (a clearing, a gap between buildings) and the clutter
+  // elsewhere tilts the skyline's general direction. 0 = the floor keeps the band fit's
+  // direction. Only with floor_quantile > 0.
+  double floor_max_tilt = 0.0;
   // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
   // clamped to [0, 1]. The usual pass tolerance is 5 % of the height and the line lies within
   // the transition, so a transition twice that wide leaves the pass a coin toss.

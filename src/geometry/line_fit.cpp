@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 namespace horizon {
 
@@ -252,19 +253,100 @@ double neighbour_noise(FloorFitWorkspace& ws) {
 }
 }  // namespace
 
-FloorFit fit_line_floor(const std::vector<cv::Point2d>& points, const Line& start, const FloorFitParams& p,
-                        FloorFitWorkspace& ws) {
-  FloorFit out;
-  const cv::Point2d dir(-start.b, start.a);
-  ws.tr.clear();
-  for (const auto& q : points) {
-    const double r = start.signed_distance(q);
-    if (r >= -p.ground_band_px) ws.tr.emplace_back(q.dot(dir), r);
+namespace {
+// A line v = s + δ·t in the (t, v) coordinates of the points: t along `start`, centred; v the
+// distance toward the sky.
+struct TLine {
+  double s = 0, delta = 0;
+  double above(const FloorFitWorkspace& ws, const std::vector<double>& v, size_t k) const {
+    return v[k] - delta * ws.tc[k] - s;
   }
-  if (ws.tr.size() < 8) return out;
-  out.noise_px = neighbour_noise(ws);
-  // The boundary's bend (a lens's distortion, the Earth's curve) is no clutter: r's least-squares
-  // t² term is taken out, so that a bowed clean edge keeps its place too.
+};
+
+// How many points lie within tol of the line, and how many lie farther below it (the count
+// stops once more than max_below do).
+struct FloorCount {
+  size_t on = 0, below = 0;
+};
+FloorCount count_floor(const FloorFitWorkspace& ws, const std::vector<double>& v, TLine l, double tol,
+                       size_t max_below = SIZE_MAX) {
+  FloorCount c;
+  for (size_t k = 0; k < v.size() && c.below <= max_below; ++k) {
+    const double d = l.above(ws, v, k);
+    c.on += std::fabs(d) <= tol;
+    c.below += d < -tol;
+  }
+  return c;
+}
+
+// Least squares over the points k in [lo, hi) within tol of `near` (all of them when tol < 0).
+// False with fewer than 3 points or no spread in t.
+bool fit_stretch(const FloorFitWorkspace& ws, const std::vector<double>& v, size_t lo, size_t hi, TLine near,
+                 double tol, TLine& out) {
+  double st = 0, sv = 0, stt = 0, stv = 0, n = 0;
+  for (size_t k = lo; k < hi; ++k) {
+    if (tol >= 0 && std::fabs(near.above(ws, v, k)) > tol) continue;
+    const double t = ws.tc[k];
+    st += t, sv += v[k], stt += t * t, stv += t * v[k], n += 1;
+  }
+  const double den = n * stt - st * st;
+  if (n < 3 || !(den > 1e-9)) return false;
+  const double delta = (n * stv - st * sv) / den;
+  out = {(sv - delta * st) / n, delta};
+  return std::isfinite(out.s) && std::isfinite(out.delta);
+}
+
+// Whether the run of points on `l` that holds [i, i + w) ends, at each end that is not the
+// boundary's own, where clutter stands up from it: one of the p.end_look points beyond the end
+// lies more than p.end_rise_tols·tol above the line. A tree's or a wall's side is steep, where
+// terrain (a hill's flank) leaves its tangent gradually.
+bool ends_at_clutter(const FloorFitWorkspace& ws, const std::vector<double>& v, size_t i, size_t w, TLine l, double tol,
+                     const FloorFitParams& p) {
+  const size_t n = v.size();
+  size_t lo = i, hi = i + w - 1;
+  while (lo > 0 && std::fabs(l.above(ws, v, lo - 1)) <= tol) --lo;
+  while (hi + 1 < n && std::fabs(l.above(ws, v, hi + 1)) <= tol) ++hi;
+  auto rises = [&](size_t end, bool left) {
+    for (int j = 1; j <= p.end_look; ++j) {
+      if (left ? end < size_t(j) : end + size_t(j) >= n) return false;
+      if (l.above(ws, v, left ? end - size_t(j) : end + size_t(j)) > p.end_rise_tols * tol) return true;
+    }
+    return false;
+  };
+  return (lo == 0 || rises(lo, true)) && (hi + 1 >= n || rises(hi, false));
+}
+
+// The straight stretch of the boundary v (sorted by t) that the horizon shows along, if any.
+// Each run of p.window neighbouring points that lies on a line (RMS ≤ tol / 2, tilt within
+// ±max_tilt) proposes that line. A proposal is no floor when more than the quantile's share of
+// the points lie farther than tol below it (sky cannot show below the horizon; the quantile
+// allows for the segmentation's leaks), or when its run does not end at clutter. The proposal
+// holding the most points within tol wins and is refitted through them. Clutter's tops are bumps
+// and roofs, not runs on one line under everything else.
+bool straight_floor(const FloorFitWorkspace& ws, const std::vector<double>& v, const FloorFitParams& p, double tol,
+                    TLine& best, size_t& on) {
+  const size_t n = v.size(), w = size_t(std::max(3, p.window));
+  const auto leaks = size_t(p.quantile * double(n));
+  bool found = false;
+  on = 0;
+  for (size_t i = 0; i + w <= n; i += std::max<size_t>(1, w / 2)) {
+    TLine l;
+    if (!fit_stretch(ws, v, i, i + w, {}, -1, l) || std::fabs(l.delta) > p.max_tilt) continue;
+    double rss = 0;
+    for (size_t k = i; k < i + w; ++k) rss += l.above(ws, v, k) * l.above(ws, v, k);
+    if (rss > 0.25 * tol * tol * double(w) || !ends_at_clutter(ws, v, i, w, l, tol, p)) continue;
+    const FloorCount c = count_floor(ws, v, l, tol, leaks);  // the pass over every point, last
+    if (c.below > leaks || c.on <= on) continue;
+    found = true, on = c.on, best = l;
+  }
+  for (int it = 0; found && it < 2; ++it) fit_stretch(ws, v, 0, n, best, tol, best);
+  if (found) on = count_floor(ws, v, best, tol).on;
+  return found && std::fabs(best.delta) <= p.max_tilt;
+}
+
+// Fills ws.tc (t − its mean) and ws.values (r less the boundary's least-squares bend: its t²
+// term, a lens's distortion or the Earth's curve, no clutter), from ws.tr; returns t's mean.
+double detrend(FloorFitWorkspace& ws) {
   double t_mean = 0;
   for (const auto& q : ws.tr) t_mean += q.first / double(ws.tr.size());
   cv::Matx33d A = cv::Matx33d::zeros();
@@ -279,11 +361,55 @@ FloorFit fit_line_floor(const std::vector<cv::Point2d>& points, const Line& star
   double t2_mean = 0;
   for (const auto& q : ws.tr) t2_mean += (q.first - t_mean) * (q.first - t_mean) / double(ws.tr.size());
   ws.values.clear();
-  for (const auto& q : ws.tr)
+  ws.tc.clear();
+  for (const auto& q : ws.tr) {
+    ws.tc.push_back(q.first - t_mean);
     ws.values.push_back(q.second - bend * ((q.first - t_mean) * (q.first - t_mean) - t2_mean));
-  out.shift_px = quantile_of(ws.values, p.quantile) + normal_upper_quantile(p.quantile) * out.noise_px;
-  out.line = Line{start.a, start.b, start.c - out.shift_px};
-  out.valid = std::isfinite(out.shift_px);
+  }
+  return t_mean;
+}
+}  // namespace
+
+FloorFit fit_line_floor(const std::vector<cv::Point2d>& points, const Line& start, const FloorFitParams& p,
+                        FloorFitWorkspace& ws) {
+  FloorFit out;
+  const cv::Point2d dir(-start.b, start.a);
+  ws.tr.clear();
+  for (const auto& q : points) {
+    const double r = start.signed_distance(q);
+    if (r >= -p.ground_band_px) ws.tr.emplace_back(q.dot(dir), r);
+  }
+  if (ws.tr.size() < 8) return out;
+  // Both estimates of the edge's noise err high, each through a nuisance of its own (the
+  // clutter's roughness; the sky's structure and the slope's approximation): the smaller holds.
+  out.noise_px = neighbour_noise(ws);  // sorts ws.tr by t
+  if (p.edge_noise_px >= 0) out.noise_px = std::min(out.noise_px, p.edge_noise_px);
+  const double t_mean = detrend(ws), n = double(ws.tr.size());
+  // The floor parallel to `start`.
+  ws.tmp = ws.values;
+  TLine floor{quantile_of(ws.tmp, p.quantile) + normal_upper_quantile(p.quantile) * out.noise_px, 0.0};
+  const double tol = p.support_sigmas * std::max(out.noise_px, p.min_noise_px);
+  size_t on = count_floor(ws, ws.values, floor, tol).on;
+  // Turned onto a straight stretch, on the distances as they are: over a ragged boundary the
+  // least-squares bend is the clutter's, and a stretch is straight in the image.
+  if (p.max_tilt > 0 && double(on) < p.clean_support * n) {
+    ws.raw.clear();
+    for (const auto& q : ws.tr) ws.raw.push_back(q.second);
+    TLine stretch;
+    size_t stretch_on = 0;
+    if (straight_floor(ws, ws.raw, p, tol, stretch, stretch_on) && stretch_on > on &&
+        double(stretch_on) >= std::max(8.0, p.min_support * n))
+      floor = stretch, on = stretch_on;
+  }
+  out.support = double(on) / n;
+  out.shift_px = floor.s;
+  out.tilt_rad = std::atan(floor.delta);
+  // The points on r = s + δ·(t − t_mean), back in the image: n·q + c − δ·(d·q − t_mean) − s = 0,
+  // over |n − δ·d| = √(1 + δ²) since d ⟂ n.
+  const double norm = std::sqrt(1.0 + floor.delta * floor.delta);
+  out.line = Line{(start.a - floor.delta * dir.x) / norm, (start.b - floor.delta * dir.y) / norm,
+                  (start.c + floor.delta * t_mean - floor.s) / norm};
+  out.valid = std::isfinite(floor.s) && std::isfinite(floor.delta);
   return out;
 }
 

@@ -73,28 +73,51 @@ LineFitSigma line_fit_sigma(const std::vector<cv::Point2d>& points, const Line& 
 
 // The line under a skyline's clutter. Whatever stands on the ground (trees, buildings, masts)
 // hides sky above the horizon and never shows sky below it, so the sky's boundary lies on or
-// above the horizon: the horizon runs along the boundary's floor, not through its middle. The
-// line keeps `start`'s direction (the skyline's general direction, from all of it) and is moved
-// to the `quantile` of the points' distances from it, over the points not farther than
+// above the horizon: the horizon runs along the boundary's floor, not through its middle.
+//
+// The floor keeps `start`'s direction (the skyline's general direction, from all of it) and is
+// moved to the `quantile` of the points' distances from it, over the points not farther than
 // `ground_band_px` on its ground side (the segmentation's leaks), once the distances' bend (their
-// least-squares t² term: a lens's distortion, the Earth's curve) is taken out. The edge's own noise puts a
-// clean boundary's quantile z·σ below its middle (z the normal quantile), so the line is moved
-// back by z·σ, with σ from the differences of neighbouring points along the line (clutter makes
-// few of them large): a clean edge's line stays where it was, a ragged one's moves onto what
-// shows between the clutter.
+// least-squares t² term: a lens's distortion, the Earth's curve) is taken out. The edge's own
+// noise puts a clean boundary's quantile z·σ below its middle (z the normal quantile), so the
+// line is moved back by z·σ, with σ from the differences of neighbouring points along the line
+// (or the image's own noise at the edge, edge_noise_px, where that is smaller): a clean edge's
+// line stays where it was, a ragged one's moves onto what shows between the clutter.
+//
+// Where the horizon shows along a stretch (a clearing, a gap between buildings) while the
+// clutter elsewhere tilts the general direction, the floor turns onto that stretch
+// (max_tilt > 0): the straight run of points that lies under all but the quantile's share of
+// the boundary, ends where clutter stands up steeply from it, and holds the most points on its
+// line (at least min_support of them, and more than the parallel floor holds), refitted
+// through the points on it. A boundary that the parallel floor already fits (clean_support of
+// its points on it) is not turned.
 struct FloorFitParams {
   double quantile = 0.1;  // the share of the boundary taken to show the horizon itself
   double ground_band_px = 3.0;
+  // σ of the points' places from the image's grey-level noise, measured on the edge's profiles
+  // (< 0: not measured). The neighbour differences also hold the clutter's roughness (a
+  // forest's crowns, a few pixels apart, make them large), so σ is the smaller of the two.
+  double edge_noise_px = -1;
+  double max_tilt = 0.0;        // tan of the largest turn from `start`; 0 keeps its direction
+  double support_sigmas = 2.0;  // a point lies on the floor within tol = this × σ …
+  double min_noise_px = 0.5;    // … with σ at least this (a sub-pixel edge's own quantisation)
+  int window = 8;               // neighbouring points that propose a stretch (RMS ≤ tol / 2)
+  double min_support = 0.2;     // the share of the points a stretch's line must hold
+  double clean_support = 0.8;   // a parallel floor holding this share is not turned
+  double end_rise_tols = 4.0;   // clutter at a stretch's end rises more than this × tol …
+  int end_look = 2;             // … within this many points beyond it
 };
 struct FloorFitWorkspace {                    // reused across calls
-  std::vector<std::pair<double, double>> tr;  // (t, r) of the points kept
-  std::vector<double> values;
+  std::vector<std::pair<double, double>> tr;  // (t, r) of the points kept, sorted by t
+  std::vector<double> values, raw, tc, tmp;   // r less the bend, r, t − its mean, scratch
 };
 struct FloorFit {
   bool valid = false;
-  Line line;            // parallel to `start`, sky on its positive side
-  double shift_px = 0;  // from `start`, toward the ground when negative
+  Line line;            // sky on its positive side
+  double shift_px = 0;  // from `start` at the points' mean t, toward the ground when negative
+  double tilt_rad = 0;  // its turn from `start`'s direction (0 unless turned onto a stretch)
   double noise_px = 0;  // σ of the edge's noise
+  double support = 0;   // share of the points within tol of the line
 };
 FloorFit fit_line_floor(const std::vector<cv::Point2d>& points, const Line& start, const FloorFitParams& params,
                         FloorFitWorkspace& ws);

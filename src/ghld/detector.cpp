@@ -82,6 +82,7 @@ GhldParams GhldParams::tuned() {
   p.grow.enabled = true;                  // beyond the paper: see sky_grow.hpp
   p.edges.enabled = true;                 // beyond the paper: see edge_refine.hpp
   p.edges.floor_quantile = 0.1;           // beyond the paper: the skyline's floor
+  p.edges.floor_max_tilt = 0.1;           // and the straight stretch it runs along (5.7°)
   p.haze.enabled = true;                  // beyond the paper: see refine/haze_horizon.hpp
   p.auto_dehaze = true;                   // beyond the paper: see GhldParams::auto_dehaze
   p.cascade.thin_sky_fraction = 0.02;     // beyond the paper: see CascadeParams

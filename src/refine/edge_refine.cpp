@@ -23,6 +23,7 @@ void EdgeRefineParams::validate() const {
   if (max_points < 2) fail("max_points must be >= 2");
   if (!(width_tolerance > 0)) fail("width_tolerance must be > 0");
   if (!(floor_quantile >= 0 && floor_quantile < 0.5)) fail("floor_quantile must be in [0, 0.5)");
+  if (!(floor_max_tilt >= 0 && floor_max_tilt <= 1)) fail("floor_max_tilt must be in [0, 1]");
 }
 
 namespace {
@@ -113,8 +114,9 @@ double median_of(std::vector<float>& v) {
 // the (1 − departure) one around it. Not found where the step is under min_contrast.
 struct ProfileStep {
   bool found = false;
-  double t_px = 0;      // the edge's offset along the normal (toward the sky) from the point
-  double width_px = 0;  // the transition's width
+  double t_px = 0;       // the edge's offset along the normal (toward the sky) from the point
+  double width_px = 0;   // the transition's width
+  double noise_px = -1;  // σ of t_px from the sky's grey-level noise (< 0: not measured)
 };
 ProfileStep step_in_profile(const std::vector<float>& prof, double R, const EdgeRefineParams& p,
                             std::vector<std::array<double, 2>>& P, std::vector<std::array<double, 2>>& inv) {
@@ -204,13 +206,22 @@ void read_profile(const cv::Mat& g, cv::Point2d q, cv::Point2d n, double R, int 
 // Daylight (EdgeSide::kSky): the first place, coming from the sky's end, where the profile
 // leaves the sky's level by `departure` of the contrast between the two ends' levels. Returns
 // the edge's place// (k = 0 deepest in the sky) as the offset t along the normal, and the transition's width.
-ProfileStep departure_in_profile(std::vector<float>& prof, std::vector<float>& tmp, const EdgeRefineParams& p,
-                                 double R) {
+ProfileStep departure_in_profile(std::vector<float>& prof, std::vector<float>& tmp, const EdgeRefineParams& p, double R,
+                                 bool with_noise) {
   ProfileStep out;
   const int n_steps = int(prof.size()) - 1;
   const int m = std::max(1, int(0.4 * n_steps));
   tmp.assign(prof.begin(), prof.begin() + m);
   const double sky = median_of(tmp);
+  // The sky's grey-level noise: its mean absolute deviation · √(π/2) = σ, in four partial sums
+  // so that the additions need not wait on one another.
+  const float sky_f = float(sky);
+  float mad[4] = {0, 0, 0, 0};
+  int k = 0;
+  for (; with_noise && k + 4 <= m; k += 4)
+    for (int j = 0; j < 4; ++j) mad[j] += std::fabs(tmp[size_t(k + j)] - sky_f);
+  for (; with_noise && k < m; ++k) mad[0] += std::fabs(tmp[size_t(k)] - sky_f);
+  const double sigma_grey = 1.2533 * double(mad[0] + mad[1] + mad[2] + mad[3]) / double(m);
   tmp.assign(prof.end() - m, prof.end());
   const double ground = median_of(tmp);
   const double contrast = ground - sky;
@@ -232,6 +243,9 @@ ProfileStep departure_in_profile(std::vector<float>& prof, std::vector<float>& t
   out.t_px = t_scan;
   const double k1 = crossing(thr_end, int(std::floor(k0)) + 1);
   out.width_px = k1 < 0 ? 2 * R : (k1 - k0) * (2 * R / n_steps);
+  // The crossing moves by the grey noise over the profile's slope there, taken as the
+  // transition's mean slope: (1 − 2·departure)·contrast over its width.
+  if (with_noise) out.noise_px = sigma_grey * out.width_px / ((1 - 2 * p.departure) * std::fabs(contrast));
   out.found = true;
   return out;
 }
@@ -247,14 +261,17 @@ void move_points(const cv::Mat& g, const Line& line, const std::vector<cv::Point
   const size_t stride = std::max<size_t>(1, boundary.size() / max_points);
   ws.moved.clear();
   ws.widths.clear();
+  ws.noises.clear();
   for (size_t i = 0; i < boundary.size(); i += stride) {
     const cv::Point2d q = boundary[i];
     read_profile(g, q, n, R, n_steps, ws.profile);
-    const ProfileStep st = from == EdgeSide::kGround ? step_in_profile(ws.profile, R, p, ws.prefix, ws.inverse)
-                                                     : departure_in_profile(ws.profile, ws.tmp, p, R);
+    const ProfileStep st = from == EdgeSide::kGround
+                               ? step_in_profile(ws.profile, R, p, ws.prefix, ws.inverse)
+                               : departure_in_profile(ws.profile, ws.tmp, p, R, i % (4 * stride) == 0);
     if (!st.found) continue;
     ws.moved.emplace_back(q.x + st.t_px * n.x, q.y + st.t_px * n.y);
     ws.widths.push_back(st.width_px);
+    if (st.noise_px >= 0) ws.noises.push_back(st.noise_px);
   }
 }
 
@@ -285,8 +302,14 @@ void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool 
   if (out.found) out.line = fitted.a * line.a + fitted.b * line.b >= 0 ? fitted : fitted.flipped();
   out.band_line = out.line;
   if (!out.found || !(p.floor_quantile > 0)) return;
-  const FloorFit floor =
-      fit_line_floor(ws.moved, out.line, FloorFitParams{p.floor_quantile, p.band_fraction * longer}, ws.floor_fit);
+  FloorFitParams fp{p.floor_quantile, p.band_fraction * longer};
+  if (!ws.noises.empty()) {  // the median point's σ from the grey-level noise (< 0: a cold sky's)
+    auto mid = ws.noises.begin() + long(ws.noises.size() / 2);
+    std::nth_element(ws.noises.begin(), mid, ws.noises.end());
+    fp.edge_noise_px = *mid;
+  }
+  fp.max_tilt = p.floor_max_tilt;
+  const FloorFit floor = fit_line_floor(ws.moved, out.line, fp, ws.floor_fit);
   if (floor.valid) out.line = floor.line;
 }
 }  // namespace

@@ -45,7 +45,8 @@ struct EdgeRefineWorkspace {  // reused across frames
   std::vector<float> profile, tmp;
   std::vector<std::array<double, 2>> prefix, inverse;
   std::vector<cv::Point2d> moved, centred, second_points;
-  std::vector<double> widths;
+  // The transitions' widths (every moved point) and the σ of the places (every fourth profile).
+  std::vector<double> widths, noises;
   BandFitWorkspace band_fit;
   FloorFitWorkspace floor_fit;
 };
