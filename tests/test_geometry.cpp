@@ -138,14 +138,29 @@ TEST(LineFit, BoundarySupportIsTheShareWithinTheDistance) {
   EXPECT_DOUBLE_EQ(boundary_support(l, {}), 0.0);
 }
 
+namespace {
+// A true horizon for the floor's tests: through `origin` at `angle_deg`, its sky on the normal's
+// side, and a line oriented toward the same sky.
+struct TrueHorizon {
+  cv::Point2d dir, normal, origin;
+  Line line;
+  TrueHorizon(double angle_deg, cv::Point2d o)
+      : dir(std::cos(angle_deg * CV_PI / 180), std::sin(angle_deg * CV_PI / 180)),
+        normal(-dir.y, dir.x),
+        origin(o),
+        line(Line::from_angle_point(angle_deg * CV_PI / 180, o).oriented_toward(o + 10 * normal)) {}
+  Line sky_side_of(const Line& l) const { return l.a * line.a + l.b * line.b >= 0 ? l : l.flipped(); }
+};
+}  // namespace
+
 // A horizon at 15° with an edge noise of 0.5 px: on its own the floor leaves the line where it
 // is; under clutter (three quarters of it hidden by "trees" 4–30 px tall, in runs) the floor
 // finds it within a pixel, where the middle of the boundary lies many pixels above it. Leaks
 // farther than the band below are ignored.
 TEST(LineFit, TheFloorIsTheHorizonUnderClutterAndLeavesACleanEdge) {
-  const double angle = 15 * CV_PI / 180;
-  const cv::Point2d dir(std::cos(angle), std::sin(angle)), normal(-dir.y, dir.x), origin(50, 200);
-  const Line truth = Line::from_angle_point(angle, origin).oriented_toward(origin + 10 * normal);
+  const TrueHorizon h(15, {50, 200});
+  const cv::Point2d dir = h.dir, normal = h.normal, origin = h.origin;
+  const Line truth = h.line;
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.5);
   std::uniform_real_distribution<double> height(4, 30), u(0, 1);
@@ -163,8 +178,7 @@ TEST(LineFit, TheFloorIsTheHorizonUnderClutterAndLeavesACleanEdge) {
   ASSERT_TRUE(c.valid);
   EXPECT_NEAR(c.noise_px, 0.5, 0.1);
   EXPECT_LE(std::fabs(c.shift_px), 0.3);
-  const Line band = *fit_line_tls(cluttered);
-  const Line mid = band.a * truth.a + band.b * truth.b >= 0 ? band : band.flipped();
+  const Line mid = h.sky_side_of(*fit_line_tls(cluttered));
   const double mid_offset = mid.signed_distance(origin + 200 * dir);
   EXPECT_LT(mid_offset, -5);  // the middle of the boundary: the truth lies far on its ground side
   const FloorFit f = fit_line_floor(cluttered, mid, FloorFitParams{0.1, 20}, ws);
@@ -181,9 +195,9 @@ TEST(LineFit, TheFloorIsTheHorizonUnderClutterAndLeavesACleanEdge) {
 // line gradually (the valley's curve is tangent to it), is terrain: the floor keeps the general
 // direction. The smaller of the two noise estimates is the floor's σ.
 TEST(LineFit, TheFloorTurnsOntoAClearingNotOntoAHillsFlank) {
-  const double angle = 10 * CV_PI / 180;
-  const cv::Point2d dir(std::cos(angle), std::sin(angle)), normal(-dir.y, dir.x), origin(40, 150);
-  const Line truth = Line::from_angle_point(angle, origin).oriented_toward(origin + 10 * normal);
+  const TrueHorizon h(10, {40, 150});
+  const cv::Point2d dir = h.dir, normal = h.normal, origin = h.origin;
+  const Line truth = h.line;
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 0.2);
   std::uniform_real_distribution<double> height(6, 20);
@@ -199,10 +213,7 @@ TEST(LineFit, TheFloorTurnsOntoAClearingNotOntoAHillsFlank) {
     // whose curve leaves the flank's line tangentially.
     hill.push_back(origin + t * dir + (3 - 0.07 * u + (u < 0 ? 0 : 0.0005 * u * u) + noise(rng)) * normal);
   }
-  auto general = [&](const std::vector<cv::Point2d>& pts) {
-    const Line l = *fit_line_tls(pts);
-    return l.a * truth.a + l.b * truth.b >= 0 ? l : l.flipped();
-  };
+  auto general = [&](const std::vector<cv::Point2d>& pts) { return h.sky_side_of(*fit_line_tls(pts)); };
   FloorFitParams p{0.1, 20, 0.2};
   FloorFitWorkspace ws;
   const Line band = general(trees);
