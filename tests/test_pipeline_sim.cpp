@@ -58,6 +58,18 @@ TEST(PipelineSim, RollWithinHalfADegreeOnHazyCloudyNoisyFrames) {
   EXPECT_GT(r.paper.pitch_rmse, r.pinhole.pitch_rmse);
 }
 
+// The sun low in the frame: its glare lifts the ground beside it toward the sky's level and
+// saturates both near the disc, and its ghosts lie over the ground.
+TEST(PipelineSim, TheSunsGlareLeavesRollAndPitchInPlace) {
+  const CameraModel cam = test::test_camera();
+  SceneParams sunny;
+  sunny.sun_in_view = true;
+  const SimRun r = run_frames(cam, cam, 24, 13, sunny);
+  EXPECT_LE(r.missed, 1);
+  EXPECT_LE(r.pinhole.roll_rmse, 0.6) << "roll RMSE";
+  EXPECT_LE(r.pinhole.pitch_rmse, 1.0) << "pitch RMSE";
+}
+
 TEST(PipelineSim, NoHazeNoBias) {
   const CameraModel cam = test::test_camera();
   SceneParams clear;

@@ -135,3 +135,41 @@ TEST(Sim, MotionBlurSmearsTheImageButNotTheTruth) {
   bad.motion_blur_px = -1;
   EXPECT_THROW(bad.validate(), Error);
 }
+
+TEST(Sim, TheSunInViewSaturatesItsDiscAndSpreadsGlareButLeavesTheTruth) {
+  const CameraModel cam = test::test_camera();
+  for (uint64_t seed : {7, 8, 9}) {
+    SceneParams plain = test::clean_scene(seed), sunny = plain;
+    sunny.sun_in_view = true;
+    const Attitude att{15, 8};
+    const RenderedFrame a = render_forward(cam, att, 40, {0, 0}, plain);
+    const RenderedFrame b = render_forward(cam, att, 40, {0, 0}, sunny);
+    EXPECT_EQ(cv::countNonZero(a.sky_mask != b.sky_mask), 0) << seed;
+    EXPECT_LT(line_errors(a.horizon, b.horizon, cam.size).angle_deg, 1e-12) << seed;
+    // The disc is white, in the sky, above the horizon by 0.5–20°.
+    cv::Mat g;
+    cv::cvtColor(b.bgr, g, cv::COLOR_BGR2GRAY);
+    cv::Point sun;
+    cv::minMaxLoc(g, nullptr, nullptr, nullptr, &sun);
+    EXPECT_GE(g.at<uint8_t>(sun), 250) << seed;
+    EXPECT_EQ(b.sky_mask.at<uint8_t>(sun), 255) << seed;
+    const double above_px = b.horizon.signed_distance(sun);
+    EXPECT_GT(above_px, 0.4 * cam.fx * kRadPerDeg) << seed;
+    EXPECT_LT(above_px, 1.2 * cam.fx * std::tan(20 * kRadPerDeg)) << seed;
+    // The glare adds light, most near the sun: on the ground too.
+    cv::Mat lift;
+    cv::subtract(b.bgr, a.bgr, lift, cv::noArray(), CV_32FC3);
+    EXPECT_GE(cv::mean(lift)[1], 1.0) << seed;
+    cv::Mat ground_lift;
+    cv::extractChannel(lift, ground_lift, 1);
+    double nearest = 1e9, lift_there = 0;
+    for (int y = 0; y < cam.size.height; y += 2)
+      for (int x = 0; x < cam.size.width; x += 2)
+        if (b.sky_mask.at<uint8_t>(y, x) == 0 && cv::norm(cv::Point(x, y) - sun) < nearest)
+          nearest = cv::norm(cv::Point(x, y) - sun), lift_there = ground_lift.at<float>(y, x);
+    EXPECT_GT(lift_there, 5.0) << seed << ": the ground beside the sun, " << nearest << " px from it";
+  }
+  SceneParams thermal = test::clean_scene();
+  thermal.thermal = thermal.sun_in_view = true;
+  EXPECT_THROW(thermal.validate(), Error);
+}

@@ -1,4 +1,5 @@
-// Thermal infrared and the sky's polarity; the Earth's curvature and the horizon's dip.
+// Thermal infrared and the sky's polarity; the Earth's curvature and the horizon's dip; the
+// edge's refinements in haze, glare and low light.
 #include "horizon/attitude.hpp"
 #include "horizon/detector.hpp"
 #include "horizon/ghld.hpp"
@@ -96,6 +97,44 @@ TEST(ColdSkyEdge, TheBreakBetweenTwoRampsIsTheHorizonWhicheverWayItSteps) {
     EXPECT_LT(std::fabs(out.line.angle_deg()), 0.2) << "step " << step;
     EXPECT_LT(out.transition_px, 4.0) << "step " << step;
   }
+}
+
+// The sun just above a level horizon: its glare clips the sky around it and lifts the ground
+// under it to the sensor's top, so the segmentation's boundary dips into a clipped pocket below
+// the horizon. The floor, which takes the lowest of the boundary as the horizon, must not take
+// the pocket.
+TEST(GlareEdge, TheClippedPocketUnderTheSunIsNotTheSkylinesFloor) {
+  const double horizon_y = 150.3;
+  const cv::Point2d sun(300, horizon_y - 35);
+  cv::Mat g(300, 480, CV_8U);
+  cv::RNG rng(9);
+  for (int y = 0; y < g.rows; ++y)
+    for (int x = 0; x < g.cols; ++x) {
+      const double sky_share = std::clamp(horizon_y - (y - 0.5), 0.0, 1.0);
+      const double glare = 500.0 * std::exp(-cv::norm(cv::Point2d(x, y) - sun) / 45.0);
+      const double v = sky_share * 235.0 + (1 - sky_share) * (90.0 + rng.gaussian(4.0)) + glare;
+      g.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(v);
+    }
+  // The boundary: the horizon, and under the sun the bottom of the clipped pocket.
+  std::vector<cv::Point2d> boundary;
+  double deepest = 0;
+  for (int x = 0; x < g.cols; x += 2) {
+    int y = int(horizon_y);
+    while (y + 1 < g.rows && g.at<uint8_t>(y + 1, x) >= 250) ++y;
+    boundary.emplace_back(x, y + 0.5);
+    deepest = std::max(deepest, y + 0.5 - horizon_y);
+  }
+  ASSERT_GT(deepest, 10.0);
+  const Line start = Line::through({0, horizon_y}, {479, horizon_y}).oriented_toward({240, 0});
+  refine::EdgeRefineParams p = ghld::GhldParams::tuned().edges;
+  const auto out = refine::refine_on_edges(g, start, boundary, p);
+  ASSERT_TRUE(out.found);
+  EXPECT_LT(std::fabs(out.line.signed_distance({240, horizon_y})), 0.5);
+  EXPECT_LT(std::fabs(out.line.angle_deg()), 0.3);
+  p.clipped_level = 256;  // every profile taken as it is: the floor drops into the pocket
+  const auto taken = refine::refine_on_edges(g, start, boundary, p);
+  ASSERT_TRUE(taken.found);
+  EXPECT_GT(taken.line.signed_distance({240, horizon_y}), 5.0);  // the line lies under the horizon
 }
 
 // Over a rendered sea the line is placed at the sea-sky line itself, not in the sea below it.

@@ -60,6 +60,7 @@ int run_simulate(SimArgs a) {
     return 0;
   }
   if (a.flight) {
+    a.o.scene.sun_in_view = a.sun_in_view;
     a.f.frames = a.o.frames;
     a.f.fps = a.o.fps;
     a.f.seed = a.seed;
@@ -76,6 +77,7 @@ int run_simulate(SimArgs a) {
         rows.size(), a.o.fps, with, a.out.c_str());
     return 0;
   }
+  a.o.scene.sun_in_view = a.sun_in_view;
   const auto rows = simulate_dataset(a.out, a.o);
   int with = 0;
   for (auto& r : rows) with += r.has_horizon;
@@ -94,7 +96,8 @@ void add_sky_options(CLI::App* c, const std::shared_ptr<SimArgs>& a) {
       ->capture_default_str();
   c->add_option("--dop-noise", a->dop_noise, "With --sky: DoP noise")->capture_default_str();
   c->add_flag("--sun-in-view", a->sun_in_view,
-              "With --sky: put the sun in the frame, with its saturated disc and its glare");
+              "Put the sun in the frame, with its saturated disc and its glare (forward camera: low over the "
+              "horizon, with lens-flare ghosts)");
   c->add_flag("--multiple-scattering", a->multiple_scattering,
               "With --sky: DoP lowered toward the horizon and neutral points near the sun and the antisun");
   c->add_option("--sun-elevation", a->sun_elevation, "With --sky: the sun's elevation range LO,HI, degrees")

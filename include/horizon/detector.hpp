@@ -126,6 +126,12 @@ struct EdgeRefineParams {
   // elsewhere tilts the skyline's general direction. 0 = the floor keeps the band fit's
   // direction. Only with floor_quantile > 0.
   double floor_max_tilt = 0.0;
+  // A profile whose sky's level reaches this grey level is clipped: it leaves the sensor's top
+  // where sky and glare together fall under it, which near the sun lies below the horizon, on
+  // ground the glare lifts. Such points cannot show the horizon below the rest, so the floor is
+  // taken without them (and kept parallel, since the stretch's tests read the shape between
+  // neighbouring points). > 255: no profile is clipped.
+  double clipped_level = 250.0;
   // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
   // clamped to [0, 1]. The usual pass tolerance is 5 % of the height and the line lies within
   // the transition, so a transition twice that wide leaves the pass a coin toss.

@@ -66,6 +66,12 @@ struct SceneParams {
   // air's own emission along the path), as 16-bit radiometric counts with noise and column
   // fixed-pattern noise. noise_sigma is then in counts (about 25 mK each).
   bool thermal = false;
+  // The sun in the frame, low over the horizon (0.5–20° up, where the frame shows sky there), as
+  // a camera sees it: its saturated disc, the glare the lens spreads around it over sky and ground
+  // alike (a core falling off over a few degrees and a wide halo), and lens-flare ghosts, tinted
+  // discs on the line from the sun through the image centre. Visible light only; drawn from the
+  // seed, so the frame's truth is unchanged.
+  bool sun_in_view = false;
   uint64_t seed = 1;  // texture, clouds and noise
   void validate() const;
 };

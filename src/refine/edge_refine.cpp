@@ -24,6 +24,7 @@ void EdgeRefineParams::validate() const {
   if (!(width_tolerance > 0)) fail("width_tolerance must be > 0");
   if (!(floor_quantile >= 0 && floor_quantile < 0.5)) fail("floor_quantile must be in [0, 0.5)");
   if (!(floor_max_tilt >= 0 && floor_max_tilt <= 1)) fail("floor_max_tilt must be in [0, 1]");
+  if (!(clipped_level >= 0)) fail("clipped_level must be >= 0");
 }
 
 namespace {
@@ -117,6 +118,7 @@ struct ProfileStep {
   double t_px = 0;       // the edge's offset along the normal (toward the sky) from the point
   double width_px = 0;   // the transition's width
   double noise_px = -1;  // σ of t_px from the sky's grey-level noise (< 0: not measured)
+  bool clipped = false;  // the sky's level is the sensor's top
 };
 ProfileStep step_in_profile(const std::vector<float>& prof, double R, const EdgeRefineParams& p,
                             std::vector<std::array<double, 2>>& P, std::vector<std::array<double, 2>>& inv) {
@@ -246,6 +248,7 @@ ProfileStep departure_in_profile(std::vector<float>& prof, std::vector<float>& t
   // The crossing moves by the grey noise over the profile's slope there, taken as the
   // transition's mean slope: (1 − 2·departure)·contrast over its width.
   if (with_noise) out.noise_px = sigma_grey * out.width_px / ((1 - 2 * p.departure) * std::fabs(contrast));
+  out.clipped = sky >= p.clipped_level;
   out.found = true;
   return out;
 }
@@ -262,6 +265,7 @@ void move_points(const cv::Mat& g, const Line& line, const std::vector<cv::Point
   ws.moved.clear();
   ws.widths.clear();
   ws.noises.clear();
+  ws.unclipped.clear();
   for (size_t i = 0; i < boundary.size(); i += stride) {
     const cv::Point2d q = boundary[i];
     read_profile(g, q, n, R, n_steps, ws.profile);
@@ -270,6 +274,7 @@ void move_points(const cv::Mat& g, const Line& line, const std::vector<cv::Point
                                : departure_in_profile(ws.profile, ws.tmp, p, R, i % (4 * stride) == 0);
     if (!st.found) continue;
     ws.moved.emplace_back(q.x + st.t_px * n.x, q.y + st.t_px * n.y);
+    if (!st.clipped) ws.unclipped.push_back(ws.moved.back());
     ws.widths.push_back(st.width_px);
     if (st.noise_px >= 0) ws.noises.push_back(st.noise_px);
   }
@@ -308,8 +313,10 @@ void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool 
     std::nth_element(ws.noises.begin(), mid, ws.noises.end());
     fp.edge_noise_px = *mid;
   }
-  fp.max_tilt = p.floor_max_tilt;
-  const FloorFit floor = fit_line_floor(ws.moved, out.line, fp, ws.floor_fit);
+  // Without the clipped points (EdgeRefineParams::clipped_level), parallel if any were dropped.
+  fp.max_tilt = ws.unclipped.size() == ws.moved.size() ? p.floor_max_tilt : 0.0;
+  if (ws.unclipped.size() < 8) return;
+  const FloorFit floor = fit_line_floor(ws.unclipped, out.line, fp, ws.floor_fit);
   if (floor.valid) out.line = floor.line;
 }
 }  // namespace

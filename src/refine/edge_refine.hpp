@@ -47,6 +47,7 @@ struct EdgeRefineWorkspace {  // reused across frames
   std::vector<cv::Point2d> moved, centred, second_points;
   // The transitions' widths (every moved point) and the σ of the places (every fourth profile).
   std::vector<double> widths, noises;
+  std::vector<cv::Point2d> unclipped;  // the moved points whose sky is not clipped
   BandFitWorkspace band_fit;
   FloorFitWorkspace floor_fit;
 };

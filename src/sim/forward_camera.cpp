@@ -29,6 +29,7 @@ void SceneParams::validate() const {
   if (!(refraction_k >= 0 && refraction_k < 1)) throw Error("scene: refraction_k must be in [0, 1)");
   if (surface != Surface::kLand && surface != Surface::kSea)
     throw Error("scene: unknown surface code " + std::to_string(int(surface)));
+  if (sun_in_view && thermal) throw Error("scene: the sun in view is rendered in visible light only, not thermal");
   if (skyline != Skyline::kNone && skyline != Skyline::kTrees && skyline != Skyline::kBuildings &&
       skyline != Skyline::kHills)
     throw Error("scene: unknown skyline code " + std::to_string(int(skyline)));
@@ -412,6 +413,66 @@ cv::Mat integrate_pixels(cv::Size size, int S, const std::vector<cv::Point2d>& s
   return img;
 }
 
+// The sun for a frame: the ray of a pixel drawn from the seed among those that see sky 0.5–20°
+// above the horizontal; false when no such pixel is found.
+bool draw_sun(const CameraModel& cam, const RayMap& ray, const SceneParams& sc, const SceneColours& k,
+              cv::Vec3d& sun_ned, cv::Point2d& sun_px) {
+  for (int i = 0; i < 4000; ++i) {
+    const cv::Point2d p(hash01(int64_t(sc.seed), 2 * i, 211) * (cam.size.width - 1),
+                        hash01(int64_t(sc.seed), 2 * i + 1, 211) * (cam.size.height - 1));
+    const cv::Point2d ideal = cam.has_distortion() ? cam.undistort_points({p})[0] : p;
+    const cv::Vec3d d = ray(ideal);
+    const double elev_deg = std::asin(std::clamp(-d[2], -1.0, 1.0)) / kRadPerDeg;
+    if (elev_deg < 0.5 || elev_deg > 20.0 || earth_range_m(d, sc) >= 0 || clutter_along(d, sc, k, nullptr)) continue;
+    sun_ned = d;
+    sun_px = p;
+    return true;
+  }
+  return false;
+}
+
+// The sun's light in the camera, in the image's units (255 = white), added to `img` (CV_32FC3):
+// the disc (0.27° in radius) far above white, the lens's glare around it as a function of the
+// angle θ from the sun, g·(3·exp(−θ/2°) + 0.25 / (1 + (θ/5°)²)), and 3–5 flare ghosts.
+void add_sun(cv::Mat& img, const CameraModel& cam, const std::vector<cv::Point2d>& centres, const RayMap& ray,
+             const SceneParams& sc, const SceneColours& k) {
+  cv::Vec3d sun;
+  cv::Point2d sun_px;
+  if (!draw_sun(cam, ray, sc, k, sun, sun_px)) return;
+  auto u = [&](int i) { return hash01(int64_t(sc.seed), i, 223); };
+  const double g = 0.6 + 0.6 * u(0);                                                        // the lens's glare
+  const cv::Vec3d tint = sc.dusk ? cv::Vec3d(0.55, 0.8, 1.0) : cv::Vec3d(0.92, 0.97, 1.0);  // BGR
+  const double scale = 255.0 * sc.brightness;
+  struct Ghost {
+    cv::Point2d at;
+    double radius_px, level;
+    cv::Vec3d colour;
+  };
+  std::vector<Ghost> ghosts;
+  const cv::Point2d centre(0.5 * (cam.size.width - 1), 0.5 * (cam.size.height - 1));
+  for (int i = 0, n = 3 + int(u(1) * 3); i < n; ++i) {
+    const double t = -1.4 + 2.0 * u(10 + i);  // along the line sun → centre → beyond
+    const cv::Vec3d colour(0.5 + 0.5 * u(20 + i), 0.5 + 0.5 * u(30 + i), 0.5 + 0.5 * u(40 + i));
+    ghosts.push_back({centre + (sun_px - centre) * t, (0.02 + 0.07 * u(50 + i)) * cam.size.width,
+                      g * (0.03 + 0.07 * u(60 + i)), colour});
+  }
+  size_t c = 0;
+  for (int y = 0; y < img.rows; ++y) {
+    cv::Vec3f* row = img.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < img.cols; ++x, ++c) {
+      const double theta_deg = std::acos(std::clamp(ray(centres[c]).dot(sun), -1.0, 1.0)) / kRadPerDeg;
+      double level = theta_deg < 0.27 ? 40.0 : 0.0;
+      level += g * (3.0 * std::exp(-theta_deg / 2.0) + 0.25 / (1.0 + (theta_deg / 5.0) * (theta_deg / 5.0)));
+      cv::Vec3d add = tint * level;
+      for (const Ghost& gh : ghosts) {
+        const double r = cv::norm(cv::Point2d(x, y) - gh.at) / gh.radius_px;
+        if (r < 1.0) add += gh.colour * (gh.level * (r < 0.85 ? 1.0 : (1.0 - r) / 0.15));
+      }
+      row[x] += cv::Vec3f(add * scale);
+    }
+  }
+}
+
 // Thermal radiance to 16-bit counts: 8000 at the air's radiance, 3000 per unit of relative radiance
 // (≈ 40 counts per K), with temporal noise and a column pattern as a microbolometer has.
 cv::Mat thermal_counts(const cv::Mat& L, const SceneParams& sc) {
@@ -457,6 +518,7 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
       out.sky_mask.at<uint8_t>(y, x) = earth_range_m(d, sc) < 0 && !clutter_along(d, sc, colours, nullptr) ? 255 : 0;
     }
 
+  if (sc.sun_in_view) add_sun(img, cam, {sub.begin() + long(W) * H * S * S, sub.end()}, ray, sc, colours);
   if (sc.motion_blur_px > 0) motion_blur(img, sc.motion_blur_px, kPi * hash01(int64_t(sc.seed), 11, 113));
   if (sc.thermal) {
     out.raw16 = thermal_counts(img, sc);
