@@ -37,22 +37,6 @@
 using namespace horizon;
 
 namespace {
-cv::Mat frame(cv::Size size, double visibility_m = SceneParams{}.visibility_m, bool thermal_sea = false,
-              Skyline skyline = Skyline::kNone) {
-  const CameraModel cam = CameraModel::from_hfov(size, 73.3);
-  SceneParams sc;
-  sc.supersample = 1;
-  sc.visibility_m = visibility_m;
-  if (thermal_sea) {
-    sc.thermal = true;
-    sc.surface = Surface::kSea;
-  }
-  if (skyline != Skyline::kNone) {
-    sc.skyline = skyline;
-    sc.altitude_m = 2;
-  }
-  return render_forward(cam, {12, 3}, 40, {0, 0}, sc).bgr;
-}
 const cv::Size kSizes[] = {{240, 150}, {480, 300}, {480, 480}, {1920, 1200}};
 
 // A real frame: the first dev-set image in name order, resized; empty when ../shared is absent.
@@ -74,15 +58,31 @@ cv::Mat dev_frame(cv::Size size) {
 // `haze`: the rendered view in thick haze (visibility 1200 m), which takes GHLD's dehazed pass.
 // `thermal_sea`: the view in the thermal infrared over the sea (a cold sky, sky_darker).
 // `trees`: a tree line seen from 2 m up, whose skyline's floor is sought (fit_line_floor).
-enum class Input { rendered, dev, haze, thermal_sea, trees };
+// `sun`: the sun low in the frame, whose glare clips the sky and the ground beside it.
+enum class Input { rendered, dev, haze, thermal_sea, trees, sun };
+
+// A rendered frame of the given kind (not `dev`), the same at every size.
+cv::Mat frame(cv::Size size, Input input) {
+  const CameraModel cam = CameraModel::from_hfov(size, 73.3);
+  SceneParams sc;
+  sc.supersample = 1;
+  if (input == Input::haze) sc.visibility_m = 1200.0;
+  if (input == Input::thermal_sea) {
+    sc.thermal = true;
+    sc.surface = Surface::kSea;
+  }
+  if (input == Input::trees) {
+    sc.skyline = Skyline::kTrees;
+    sc.altitude_m = 2;
+  }
+  sc.sun_in_view = input == Input::sun;
+  return render_forward(cam, {12, 3}, 40, {0, 0}, sc).bgr;
+}
 
 // The benchmark frame at size s: rendered, or the dev frame resized (empty when ../shared is
 // absent: the benchmark then reports an error instead of a time).
 cv::Mat input_frame(Input input, cv::Size s, benchmark::State& st) {
-  cv::Mat f = input == Input::dev
-                  ? dev_frame(s)
-                  : frame(s, input == Input::haze ? 1200.0 : SceneParams{}.visibility_m, input == Input::thermal_sea,
-                          input == Input::trees ? Skyline::kTrees : Skyline::kNone);
+  cv::Mat f = input == Input::dev ? dev_frame(s) : frame(s, input);
   if (f.empty()) st.SkipWithError("../shared/data/horizon-uav-dev is absent");
   return f;
 }
@@ -403,6 +403,7 @@ BENCHMARK_CAPTURE(BM_Detect, default_thermal_sea, Path::fine, Input::thermal_sea
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_trees, Path::fine, Input::trees)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, default_sun, Path::fine, Input::sun)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, full_resolution, Path::full_resolution, Input::rendered)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);
@@ -421,6 +422,9 @@ HORIZON_STAGE(BM_Stage, grow);
 HORIZON_STAGE(BM_Stage, line);
 HORIZON_STAGE(BM_Stage, edge_refine);
 BENCHMARK_CAPTURE(BM_Stage, edge_refine_trees, std::string("edge_refine"), Input::trees)
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Stage, edge_refine_sun, std::string("edge_refine"), Input::sun)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);
 HORIZON_STAGE(BM_Stage, confidence);

@@ -101,40 +101,68 @@ TEST(ColdSkyEdge, TheBreakBetweenTwoRampsIsTheHorizonWhicheverWayItSteps) {
 
 // The sun just above a level horizon: its glare clips the sky around it and lifts the ground
 // under it to the sensor's top, so the segmentation's boundary dips into a clipped pocket below
-// the horizon. The floor, which takes the lowest of the boundary as the horizon, must not take
-// the pocket.
-TEST(GlareEdge, TheClippedPocketUnderTheSunIsNotTheSkylinesFloor) {
-  const double horizon_y = 150.3;
-  const cv::Point2d sun(300, horizon_y - 35);
-  cv::Mat g(300, 480, CV_8U);
+// the horizon. Neither the floor, which takes the lowest of the boundary as the horizon, nor the
+// band fit, which a pocket near one end tilts, may follow the pocket.
+namespace {
+constexpr double kGlareHorizonY = 150.3;  // a level horizon
+struct GlareFrame {
+  cv::Mat gray;
+  std::vector<cv::Point2d> boundary;  // the horizon, and under the sun the clipped pocket's bottom
+  double deepest_px = 0;
+};
+GlareFrame glare_frame(cv::Point2d sun, double glare, double reach_px) {
+  GlareFrame f;
+  f.gray.create(300, 480, CV_8U);
   cv::RNG rng(9);
-  for (int y = 0; y < g.rows; ++y)
-    for (int x = 0; x < g.cols; ++x) {
-      const double sky_share = std::clamp(horizon_y - (y - 0.5), 0.0, 1.0);
-      const double glare = 500.0 * std::exp(-cv::norm(cv::Point2d(x, y) - sun) / 45.0);
-      const double v = sky_share * 235.0 + (1 - sky_share) * (90.0 + rng.gaussian(4.0)) + glare;
-      g.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(v);
+  for (int y = 0; y < f.gray.rows; ++y)
+    for (int x = 0; x < f.gray.cols; ++x) {
+      const double sky_share = std::clamp(kGlareHorizonY - (y - 0.5), 0.0, 1.0);
+      const double lift = glare * std::exp(-cv::norm(cv::Point2d(x, y) - sun) / reach_px);
+      const double v = sky_share * 235.0 + (1 - sky_share) * (90.0 + rng.gaussian(4.0)) + lift;
+      f.gray.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(v);
     }
-  // The boundary: the horizon, and under the sun the bottom of the clipped pocket.
-  std::vector<cv::Point2d> boundary;
-  double deepest = 0;
-  for (int x = 0; x < g.cols; x += 2) {
-    int y = int(horizon_y);
-    while (y + 1 < g.rows && g.at<uint8_t>(y + 1, x) >= 250) ++y;
-    boundary.emplace_back(x, y + 0.5);
-    deepest = std::max(deepest, y + 0.5 - horizon_y);
+  for (int x = 0; x < f.gray.cols; x += 2) {
+    int y = int(kGlareHorizonY);
+    while (y + 1 < f.gray.rows && f.gray.at<uint8_t>(y + 1, x) >= 250) ++y;
+    f.boundary.emplace_back(x, y + 0.5);
+    f.deepest_px = std::max(f.deepest_px, y + 0.5 - kGlareHorizonY);
   }
-  ASSERT_GT(deepest, 10.0);
-  const Line start = Line::through({0, horizon_y}, {479, horizon_y}).oriented_toward({240, 0});
+  return f;
+}
+// The line refined from the boundary, and its distance from the horizon at the frame's middle
+// (> 0: under it).
+struct GlareLine {
+  Line line;
+  double below_px;
+};
+GlareLine refine_glare(const GlareFrame& f, const refine::EdgeRefineParams& p) {
+  const Line start = Line::through({0, kGlareHorizonY}, {479, kGlareHorizonY}).oriented_toward({240, 0});
+  const auto out = refine::refine_on_edges(f.gray, start, f.boundary, p);
+  EXPECT_TRUE(out.found);
+  return {out.line, out.line.signed_distance({240, kGlareHorizonY})};
+}
+}  // namespace
+
+TEST(GlareEdge, TheClippedPocketUnderTheSunIsNotTheSkylinesFloor) {
+  const GlareFrame f = glare_frame({300, kGlareHorizonY - 35}, 500, 45);
+  ASSERT_GT(f.deepest_px, 10.0);
   refine::EdgeRefineParams p = ghld::GhldParams::tuned().edges;
-  const auto out = refine::refine_on_edges(g, start, boundary, p);
-  ASSERT_TRUE(out.found);
-  EXPECT_LT(std::fabs(out.line.signed_distance({240, horizon_y})), 0.5);
+  const GlareLine out = refine_glare(f, p);
+  EXPECT_LT(std::fabs(out.below_px), 0.5);
   EXPECT_LT(std::fabs(out.line.angle_deg()), 0.3);
   p.clipped_level = 256;  // every profile taken as it is: the floor drops into the pocket
-  const auto taken = refine::refine_on_edges(g, start, boundary, p);
-  ASSERT_TRUE(taken.found);
-  EXPECT_GT(taken.line.signed_distance({240, horizon_y}), 5.0);  // the line lies under the horizon
+  EXPECT_GT(refine_glare(f, p).below_px, 5.0);
+}
+
+TEST(GlareEdge, APocketNearOneEndDoesNotTiltTheLine) {
+  const GlareFrame f = glare_frame({40, kGlareHorizonY - 8}, 3000, 12);
+  ASSERT_GT(f.deepest_px, 10.0);
+  refine::EdgeRefineParams p = ghld::GhldParams::tuned().edges;
+  const GlareLine out = refine_glare(f, p);
+  EXPECT_LT(std::fabs(out.below_px), 0.5);
+  EXPECT_LT(std::fabs(out.line.angle_deg()), 0.01);
+  p.glare_pocket_sigmas = 1e9;  // the band fit takes the pocket in
+  EXPECT_GT(std::fabs(refine_glare(f, p).line.angle_deg()), 0.04);
 }
 
 // Over a rendered sea the line is placed at the sea-sky line itself, not in the sea below it.

@@ -132,6 +132,10 @@ struct EdgeRefineParams {
   // taken without them (and kept parallel, since the stretch's tests read the shape between
   // neighbouring points). > 255: no profile is clipped.
   double clipped_level = 250.0;
+  // Clipped points, fewer than the rest, whose median lies on the ground side of the rest's line
+  // by more than this many robust σ of the rest's residuals (and 1 px) are a glare pocket: the
+  // band fit is then the rest's.
+  double glare_pocket_sigmas = 3.0;
   // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
   // clamped to [0, 1]. The usual pass tolerance is 5 % of the height and the line lies within
   // the transition, so a transition twice that wide leaves the pass a coin toss.

@@ -25,6 +25,7 @@ void EdgeRefineParams::validate() const {
   if (!(floor_quantile >= 0 && floor_quantile < 0.5)) fail("floor_quantile must be in [0, 0.5)");
   if (!(floor_max_tilt >= 0 && floor_max_tilt <= 1)) fail("floor_max_tilt must be in [0, 1]");
   if (!(clipped_level >= 0)) fail("clipped_level must be >= 0");
+  if (!(glare_pocket_sigmas > 0)) fail("glare_pocket_sigmas must be > 0");
 }
 
 namespace {
@@ -266,6 +267,7 @@ void move_points(const cv::Mat& g, const Line& line, const std::vector<cv::Point
   ws.widths.clear();
   ws.noises.clear();
   ws.unclipped.clear();
+  ws.clipped.clear();
   for (size_t i = 0; i < boundary.size(); i += stride) {
     const cv::Point2d q = boundary[i];
     read_profile(g, q, n, R, n_steps, ws.profile);
@@ -274,10 +276,36 @@ void move_points(const cv::Mat& g, const Line& line, const std::vector<cv::Point
                                : departure_in_profile(ws.profile, ws.tmp, p, R, i % (4 * stride) == 0);
     if (!st.found) continue;
     ws.moved.emplace_back(q.x + st.t_px * n.x, q.y + st.t_px * n.y);
-    if (!st.clipped) ws.unclipped.push_back(ws.moved.back());
+    (st.clipped ? ws.clipped : ws.unclipped).push_back(ws.moved.back());
     ws.widths.push_back(st.width_px);
     if (st.noise_px >= 0) ws.noises.push_back(st.noise_px);
   }
+}
+
+// A clipped minority of the points (EdgeRefineParams::clipped_level) that lies on the ground
+// side of the line the rest give, its median beyond glare_pocket_sigmas robust σ of the rest's
+// residuals (and 1 px), is the pocket a low sun's glare leaves: glare only lifts the ground, so
+// it only ever lowers a clipped edge. `fitted` and `inliers` are then the rest's. A clipped
+// majority is the exposure's, not a pocket, and a clipped edge on the rest's line is the horizon.
+void fit_without_glare_pocket(const BandFitParams& band, const Line& start, const EdgeRefineParams& p,
+                              EdgeRefineWorkspace& ws, Line& fitted, std::vector<cv::Point2d>& inliers) {
+  if (ws.clipped.size() < 8 || ws.clipped.size() >= ws.unclipped.size()) return;
+  Line rest = start;
+  if (!fit_line_in_shrinking_band(ws.unclipped, band, ws.band_fit, rest, ws.rest_inliers)) return;
+  if (rest.a * start.a + rest.b * start.b < 0) rest = rest.flipped();  // the sky positive
+  auto median = [](std::vector<double>& v) {
+    auto mid = v.begin() + long(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+  };
+  ws.residuals.clear();
+  for (const cv::Point2d& q : ws.rest_inliers) ws.residuals.push_back(std::fabs(rest.signed_distance(q)));
+  const double sigma = 1.4826 * median(ws.residuals);
+  ws.residuals.clear();
+  for (const cv::Point2d& q : ws.clipped) ws.residuals.push_back(rest.signed_distance(q));
+  if (-median(ws.residuals) <= std::max(p.glare_pocket_sigmas * sigma, 1.0)) return;
+  fitted = rest;
+  inliers.swap(ws.rest_inliers);
 }
 
 // The line through ws.moved (total least squares in a shrinking band), its sky side that of
@@ -301,7 +329,9 @@ void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool 
     std::nth_element(ws.band_fit.res.begin(), mid, ws.band_fit.res.end());
     fitted.c -= *mid;
   }
+  const Line start = fitted;
   out.found = fit_line_in_shrinking_band(ws.moved, band, ws.band_fit, fitted, out.points);
+  if (out.found) fit_without_glare_pocket(band, start, p, ws, fitted, out.points);
   // The refit keeps the input line's sky side: its normal on the same side as the input normal.
   // (A point off the refit line, pushed along the input normal, can land on either side of it.)
   if (out.found) out.line = fitted.a * line.a + fitted.b * line.b >= 0 ? fitted : fitted.flipped();

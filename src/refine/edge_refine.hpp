@@ -47,7 +47,9 @@ struct EdgeRefineWorkspace {  // reused across frames
   std::vector<cv::Point2d> moved, centred, second_points;
   // The transitions' widths (every moved point) and the σ of the places (every fourth profile).
   std::vector<double> widths, noises;
-  std::vector<cv::Point2d> unclipped;  // the moved points whose sky is not clipped
+  std::vector<cv::Point2d> unclipped, clipped;  // the moved points whose sky is not, and is, clipped
+  std::vector<cv::Point2d> rest_inliers;        // the band fit's without the clipped points
+  std::vector<double> residuals;
   BandFitWorkspace band_fit;
   FloorFitWorkspace floor_fit;
 };
