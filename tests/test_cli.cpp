@@ -537,12 +537,22 @@ TEST(Cli, ImagesOverMaxPixelsAreRefusedBeforeDecoding) {
   EXPECT_NE(h.err.find("is more than --max-pixels"), std::string::npos) << h.err;
 }
 
+// The sun is rendered in visible light only: a thermal set with it is refused, with the reason.
+TEST(Cli, TheSunInViewOfAThermalCameraIsRefused) {
+  test::TempDir d("sun");
+  const Result r = run("simulate " + (d.path / "sim").string() + " --frames 1 --thermal --sun-in-view", d.path);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("visible light only"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(d.path / "sim" / "images" / "frame_000000.png"));
+}
+
 // Whatever the scene, the lens or the filter, a row holds no NaN or inf, its roll lies in
 // (−180, 180] and its pitch in [−90, 90], raw, filtered and candidate alike.
 TEST(Cli, EveryRowsNumbersAreFiniteAndInRange) {
   test::TempDir d("ranges");
-  const std::vector<std::string> sets{"--thermal --surface sea", "--no-horizon", "--lens fisheye --hfov 150",
-                                      "--thin-sky --osd --letterbox", "--flight --fps 30"};
+  const std::vector<std::string> sets{"--thermal --surface sea",   "--no-horizon",
+                                      "--lens fisheye --hfov 150", "--thin-sky --osd --letterbox",
+                                      "--sun-in-view --dusk",      "--flight --fps 30"};
   std::vector<std::string> outputs;
   for (size_t k = 0; k < sets.size(); ++k) {
     const auto dir = d.path / ("s" + std::to_string(k));
