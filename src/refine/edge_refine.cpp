@@ -80,6 +80,13 @@ void sample_profile_inside(const cv::Mat& g, cv::Point2d q, cv::Point2d n, doubl
   }
 }
 
+// The upper median v[n/2], by std::nth_element (which reorders v).
+double median_of(std::vector<double>& v) {
+  const auto mid = v.begin() + long(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
 // The upper median v[n/2] of the sorted values, as std::nth_element would leave it there. For
 // the short profile tails by counting ranks: the value with fewer than n/2 values below it and
 // more than n/2 at or below it. The candidates are tried from the middle of the profile outward
@@ -293,17 +300,12 @@ void fit_without_glare_pocket(const BandFitParams& band, const Line& start, cons
   Line rest = start;
   if (!fit_line_in_shrinking_band(ws.unclipped, band, ws.band_fit, rest, ws.rest_inliers)) return;
   if (rest.a * start.a + rest.b * start.b < 0) rest = rest.flipped();  // the sky positive
-  auto median = [](std::vector<double>& v) {
-    auto mid = v.begin() + long(v.size() / 2);
-    std::nth_element(v.begin(), mid, v.end());
-    return *mid;
-  };
   ws.residuals.clear();
   for (const cv::Point2d& q : ws.rest_inliers) ws.residuals.push_back(std::fabs(rest.signed_distance(q)));
-  const double sigma = 1.4826 * median(ws.residuals);
+  const double sigma = 1.4826 * median_of(ws.residuals);
   ws.residuals.clear();
   for (const cv::Point2d& q : ws.clipped) ws.residuals.push_back(rest.signed_distance(q));
-  if (-median(ws.residuals) <= std::max(p.glare_pocket_sigmas * sigma, 1.0)) return;
+  if (-median_of(ws.residuals) <= std::max(p.glare_pocket_sigmas * sigma, 1.0)) return;
   fitted = rest;
   inliers.swap(ws.rest_inliers);
 }
@@ -318,16 +320,13 @@ void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool 
   out.line = line;
   out.points.clear();
   if (ws.moved.size() < 8) return;
-  std::nth_element(ws.widths.begin(), ws.widths.begin() + long(ws.widths.size() / 2), ws.widths.end());
-  out.transition_px = ws.widths[ws.widths.size() / 2];
+  out.transition_px = median_of(ws.widths);
   const BandFitParams band{p.iterations, p.band_fraction * longer, p.min_band_fraction * longer, 8, 0};
   Line fitted = line;
   if (recentre) {
     ws.band_fit.res.clear();
     for (const cv::Point2d& q : ws.moved) ws.band_fit.res.push_back(line.signed_distance(q));
-    auto mid = ws.band_fit.res.begin() + long(ws.band_fit.res.size() / 2);
-    std::nth_element(ws.band_fit.res.begin(), mid, ws.band_fit.res.end());
-    fitted.c -= *mid;
+    fitted.c -= median_of(ws.band_fit.res);
   }
   const Line start = fitted;
   out.found = fit_line_in_shrinking_band(ws.moved, band, ws.band_fit, fitted, out.points);
@@ -338,11 +337,8 @@ void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool 
   out.band_line = out.line;
   if (!out.found || !(p.floor_quantile > 0)) return;
   FloorFitParams fp{p.floor_quantile, p.band_fraction * longer};
-  if (!ws.noises.empty()) {  // the median point's σ from the grey-level noise (< 0: a cold sky's)
-    auto mid = ws.noises.begin() + long(ws.noises.size() / 2);
-    std::nth_element(ws.noises.begin(), mid, ws.noises.end());
-    fp.edge_noise_px = *mid;
-  }
+  // The median point's σ from the grey-level noise (none measured: a cold sky's).
+  if (!ws.noises.empty()) fp.edge_noise_px = median_of(ws.noises);
   // Without the clipped points (EdgeRefineParams::clipped_level), parallel if any were dropped.
   fp.max_tilt = ws.unclipped.size() == ws.moved.size() ? p.floor_max_tilt : 0.0;
   if (ws.unclipped.size() < 8) return;
