@@ -69,6 +69,7 @@ add_library(horizon
   src/ghld/lsd.cpp
   src/ghld/confidence.cpp
   src/ghld/detector.cpp
+  src/image/filters.cpp
   src/image/dehaze.cpp
   src/hsv/segment.cpp
   src/hsv/edges.cpp

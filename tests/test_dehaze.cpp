@@ -75,3 +75,20 @@ TEST(Dehaze, QualityFigures) {
   EXPECT_THROW(hsv::dehaze(flat, p), Error);
   EXPECT_THROW(hsv::dehaze(cv::Mat(10, 10, CV_8UC1)), Error);
 }
+
+TEST(Dehaze, AReusedWorkspaceGivesWhatAFreshOneGives) {
+  // The workspace's buffers follow the frame: frames of two sizes in turn, through one workspace,
+  // give the images a fresh workspace gives, and the output is the workspace's buffer.
+  const cv::Mat big = scene(900), clear = scene(0);
+  cv::Mat small;
+  cv::resize(big, small, {97, 61}, 0, 0, cv::INTER_AREA);
+  hsv::DehazeWorkspace reused;
+  for (const cv::Mat* f : std::initializer_list<const cv::Mat*>{&big, &small, &clear, &big}) {
+    hsv::DehazeWorkspace fresh;
+    const cv::Mat expected = hsv::dehaze(*f, hsv::DehazeParams{}, fresh);
+    const cv::Mat got = hsv::dehaze(*f, hsv::DehazeParams{}, reused);
+    ASSERT_EQ(got.size(), f->size());
+    EXPECT_EQ(got.data, reused.out.data);
+    EXPECT_EQ(cv::countNonZero(got.reshape(1) != expected.reshape(1)), 0) << f->size();
+  }
+}

@@ -1,6 +1,8 @@
-// The image kernels shared by the stages (src/image/processing): Otsu, the area downscale, the
-// median filter, each against OpenCV's own.
+// The image kernels shared by the stages (src/image/processing, src/image/filters): Otsu, the
+// area downscale, the median filter and the dehazing front end's float filters, each against
+// OpenCV's own.
 #include "horizon/sim.hpp"
+#include "image/filters.hpp"
 #include "image/processing.hpp"
 
 #include <gtest/gtest.h>
@@ -117,4 +119,118 @@ TEST(Processing, AreaDownscaleAgreesWithOpenCvInterArea) {
       EXPECT_NEAR(cv::mean(ours)[0], cv::mean(ref)[0], 0.5) << c[0] << " -> " << c[1];
     }
   }
+}
+
+namespace {
+// The largest absolute difference between two images of the same size and type.
+double max_abs_diff(const cv::Mat& a, const cv::Mat& b) {
+  EXPECT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.type(), b.type());
+  if (a.size() != b.size() || a.type() != b.type()) return 1e9;
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  double d = 0;
+  cv::minMaxLoc(diff.reshape(1), nullptr, &d);
+  return d;
+}
+
+// Float test images in [0, 1]: noise, and a ramp with a step, of the given size and channels.
+std::vector<cv::Mat> float_images(cv::Size s, int cn, cv::RNG& rng) {
+  cv::Mat noise(s, CV_32FC(cn)), ramp(s, CV_32FC(cn));
+  rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
+  for (int y = 0; y < s.height; ++y)
+    for (int x = 0; x < s.width * cn; ++x)
+      ramp.ptr<float>(y)[x] = float(x < s.width * cn / 2 ? 0.2 + 0.001 * (x + y) : 0.9 - 0.002 * y);
+  return {noise, ramp};
+}
+
+const cv::Size kFloatSizes[] = {{60, 37}, {120, 75}, {7, 5}, {1, 9}, {13, 1}, {2, 2}};
+}  // namespace
+
+TEST(Filters, GaussianBlurIsOpenCvs) {
+  // The dehazing front end's illumination blur, against cv::GaussianBlur with a reflected border:
+  // sizes smaller than the kernel (the border reflected more than once) and single rows and
+  // columns included, for the σ the working resolution gives (0.5 px and up).
+  cv::RNG rng(21);
+  horizon::FilterScratch scratch;
+  for (const cv::Size s : kFloatSizes)
+    for (const int cn : {1, 3})
+      for (const cv::Mat& im : float_images(s, cn, rng))
+        for (const double sigma : {0.5, 1.8, 3.6, 7.2}) {
+          cv::Mat ours = im.clone(), theirs;
+          horizon::gaussian_blur_f32(ours, sigma, scratch);
+          cv::GaussianBlur(im, theirs, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
+          EXPECT_LE(max_abs_diff(ours, theirs), 1e-5) << s << " cn " << cn << " sigma " << sigma;
+        }
+}
+
+TEST(Filters, MinFilterIsOpenCvsErosion) {
+  // The dark channel's patch minimum, against cv::erode with a rectangle: exact, windows wider
+  // than the image included, in place too.
+  cv::RNG rng(22);
+  horizon::FilterScratch scratch;
+  for (const cv::Size s : kFloatSizes)
+    for (const cv::Mat& im : float_images(s, 1, rng))
+      for (const int patch : {1, 3, 5, 9, 15}) {
+        cv::Mat ours, theirs, in_place = im.clone();
+        horizon::min_filter_f32(im, patch, ours, scratch);
+        horizon::min_filter_f32(in_place, patch, in_place, scratch);
+        cv::erode(im, theirs, cv::getStructuringElement(cv::MORPH_RECT, {patch, patch}));
+        EXPECT_EQ(max_abs_diff(ours, theirs), 0.0) << s << " patch " << patch;
+        EXPECT_EQ(max_abs_diff(in_place, theirs), 0.0) << s << " patch " << patch << " in place";
+      }
+  cv::Mat out;
+  EXPECT_THROW(horizon::min_filter_f32(cv::Mat(5, 5, CV_32F, cv::Scalar(0)), 4, out, scratch), horizon::Error);
+}
+
+TEST(Filters, LinearResizeIsOpenCvs) {
+  // The upsampling of the illumination gain to the input frame, against cv::resize(INTER_LINEAR):
+  // integer and fractional factors, one and three channels, and a downscale.
+  cv::RNG rng(23);
+  horizon::FilterScratch scratch;
+  for (const cv::Size s : kFloatSizes)
+    for (const int cn : {1, 3})
+      for (const cv::Mat& im : float_images(s, cn, rng))
+        for (const cv::Size out_size : {cv::Size(s.width * 4, s.height * 4), cv::Size(240, 150), cv::Size(5, 3)}) {
+          cv::Mat ours, theirs;
+          horizon::resize_linear_f32(im, out_size, ours, scratch);
+          cv::resize(im, theirs, out_size, 0, 0, cv::INTER_LINEAR);
+          EXPECT_LE(max_abs_diff(ours, theirs), 1e-5) << s << " -> " << out_size << " cn " << cn;
+        }
+}
+
+TEST(Filters, EqualizeHistIsOpenCvs) {
+  // Exactly cv::equalizeHist: noise, a narrow histogram, a single level, and a rendered frame.
+  cv::RNG rng(24);
+  cv::Mat noise(37, 51, CV_8U), narrow(40, 60, CV_8U), flat(9, 9, CV_8U, cv::Scalar(77)), rendered;
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(narrow, cv::RNG::NORMAL, 128, 3);
+  cv::cvtColor(horizon::render_forward(horizon::CameraModel::from_hfov({240, 150}, 73.3), {12, 3}, 40, {0, 0},
+                                       horizon::SceneParams{})
+                   .bgr,
+               rendered, cv::COLOR_BGR2GRAY);
+  for (const cv::Mat& im : {noise, narrow, flat, rendered}) {
+    cv::Mat ours = im.clone(), theirs;
+    horizon::equalize_hist_u8(ours);
+    cv::equalizeHist(im, theirs);
+    EXPECT_EQ(cv::countNonZero(ours != theirs), 0) << im.size();
+  }
+}
+
+TEST(Filters, FloatAreaDownscaleIsOpenCvsInterArea) {
+  // The dehazing front end's first step: a colour frame averaged to the working resolution in
+  // whole grey levels, as float times the scale, against cv::resize(INTER_AREA) of the 8-bit
+  // frame converted the same way: ±1 level where OpenCV's fixed point rounds a half the other way.
+  cv::RNG rng(25);
+  horizon::DownscaleScratch scratch;
+  for (const cv::Size in_size : {cv::Size(240, 150), cv::Size(97, 61), cv::Size(480, 300)})
+    for (const cv::Size out_size : {cv::Size(in_size.width / 4, in_size.height / 4), cv::Size(41, 23), in_size}) {
+      cv::Mat bgr(in_size, CV_8UC3), resized, theirs, ours;
+      rng.fill(bgr, cv::RNG::UNIFORM, 0, 256);
+      cv::resize(bgr, resized, out_size, 0, 0, cv::INTER_AREA);
+      resized.convertTo(theirs, CV_32FC3, 1.0 / 255);
+      horizon::downscale_area_f32(bgr, out_size, 1.0f / 255, ours, scratch);
+      EXPECT_LE(max_abs_diff(ours, theirs), 1.0 / 255 + 1e-6) << in_size << " -> " << out_size;
+      EXPECT_NEAR(cv::mean(ours)[0], cv::mean(theirs)[0], 0.05 / 255) << in_size << " -> " << out_size;
+    }
 }

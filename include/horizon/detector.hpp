@@ -77,8 +77,8 @@ class Detector {
   }
   // The same into a caller's Detection, reusing its vectors and its sky_mask buffer (OpenCV's
   // output convention: a sky_mask header the caller kept is overwritten by the next frame).
-  // GHLD then allocates nothing per frame at a steady frame size, except on a hazy frame that
-  // takes the dehazed pass (GhldParams::auto_dehaze), whose front end allocates its output.
+  // GHLD then allocates nothing per frame at a steady frame size, a hazy frame's dehazed pass
+  // (GhldParams::auto_dehaze) included.
   void detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out);
   virtual std::string name() const = 0;
 

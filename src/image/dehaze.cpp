@@ -23,22 +23,30 @@ void DehazeParams::validate() const {
 
 namespace {
 
-// dark(img)(x) = min over the patch of min over the channels.
-void dark_channel(const cv::Mat& img, const cv::Mat& kernel, cv::Mat& out) {
-  cv::Mat ch[3];
-  cv::split(img, ch);
-  cv::min(ch[0], ch[1], out);
-  cv::min(out, ch[2], out);
-  cv::erode(out, out, kernel);
+// dark(img / A)(x) = min over the patch of min over the channels of img_c / A_c.
+void dark_channel(const cv::Mat& img, const cv::Vec3f& inv_a, int patch, DehazeWorkspace& ws, cv::Mat& out) {
+  ws.channel_min.create(img.size(), CV_32FC1);
+  for (int y = 0; y < img.rows; ++y) {
+    const cv::Vec3f* p = img.ptr<cv::Vec3f>(y);
+    float* m = ws.channel_min.ptr<float>(y);
+    for (int x = 0; x < img.cols; ++x) m[x] = std::min({p[x][0] * inv_a[0], p[x][1] * inv_a[1], p[x][2] * inv_a[2]});
+  }
+  min_filter_f32(ws.channel_min, patch, out, ws.filter);
+}
+
+// The k-th smallest value of a continuous CV_32FC1 map (a copy in ws.values is reordered).
+float order_statistic(const cv::Mat& map, size_t k, std::vector<float>& values) {
+  const float* v = map.ptr<float>();
+  values.assign(v, v + map.total());
+  std::nth_element(values.begin(), values.begin() + long(k), values.end());
+  return values[k];
 }
 
 // A: the per-channel mean of L over the brightest `top_fraction` of dark(L), at least 1e-3.
 cv::Vec3d atmospheric_light(const DehazeParams& p, DehazeWorkspace& ws) {
   const int n = ws.dark.rows * ws.dark.cols;
   const int top = std::max(1, int(std::ceil(p.top_fraction * n)));
-  std::vector<float> v(ws.dark.begin<float>(), ws.dark.end<float>());
-  std::nth_element(v.begin(), v.begin() + (n - top), v.end());
-  const float thr = v[size_t(n - top)];
+  const float thr = order_statistic(ws.dark, size_t(n - top), ws.values);
   cv::Vec3d A(0, 0, 0);
   int cnt = 0;
   for (int y = 0; y < ws.dark.rows; ++y)
@@ -54,28 +62,29 @@ cv::Vec3d atmospheric_light(const DehazeParams& p, DehazeWorkspace& ws) {
 }
 
 // t = 1 − ω·dark(L/A) (with the haze-free reference d0 taken out), at least t0.
-void transmission(const DehazeParams& p, const cv::Vec3d& A, const cv::Mat& kernel, DehazeWorkspace& ws) {
-  cv::Mat LA;
-  cv::multiply(ws.L, cv::Scalar(1 / A[0], 1 / A[1], 1 / A[2]), LA);
-  dark_channel(LA, kernel, ws.t);
+void transmission(const DehazeParams& p, const cv::Vec3d& A, int patch, DehazeWorkspace& ws) {
+  dark_channel(ws.L, cv::Vec3f(float(1 / A[0]), float(1 / A[1]), float(1 / A[2])), patch, ws, ws.t);
+  double d0 = 0;
   if (p.clear_percentile > 0) {
-    std::vector<float> dv(ws.t.begin<float>(), ws.t.end<float>());
-    const size_t k = std::min(dv.size() - 1, size_t(p.clear_percentile * double(dv.size())));
-    std::nth_element(dv.begin(), dv.begin() + long(k), dv.end());
-    const double d0 = std::clamp(double(dv[k]), 0.0, 0.9);
-    ws.t = cv::max(ws.t - d0, 0.0) / (1.0 - d0);
+    const size_t count = ws.t.total(), k = std::min(count - 1, size_t(p.clear_percentile * double(count)));
+    d0 = std::clamp(double(order_statistic(ws.t, k, ws.values)), 0.0, 0.9);
   }
-  ws.t = 1.0 - p.omega * ws.t;
-  cv::max(ws.t, p.t0, ws.t);
+  float* t = ws.t.ptr<float>();
+  const size_t n = ws.t.total();
+  for (size_t i = 0; i < n; ++i) {
+    const double haze = std::max(double(t[i]) - d0, 0.0) / (1.0 - d0);
+    t[i] = float(std::max(1.0 - p.omega * haze, p.t0));
+  }
 }
 
 // The weight of the equalised reflectance: reflectance_gain, or (< 0) from the haze (the median
 // transmission over the pixels darker than the atmosphere) and the darkness of the frame.
-double reflectance_weight(const DehazeParams& p, const cv::Vec3d& A, const DehazeWorkspace& ws) {
+double reflectance_weight(const DehazeParams& p, const cv::Vec3d& A, DehazeWorkspace& ws) {
   double weight = p.reflectance_gain;
   if (weight >= 0) return weight;
   const float dark_thr = float(0.85 * std::min({A[0], A[1], A[2]}));
-  std::vector<float> tg;
+  std::vector<float>& tg = ws.values;  // capacity for every pixel: no allocation
+  tg.clear();
   for (int y = 0; y < ws.t.rows; ++y)
     for (int x = 0; x < ws.t.cols; ++x)
       if (ws.dark.at<float>(y, x) < dark_thr) tg.push_back(ws.t.at<float>(y, x));
@@ -90,9 +99,11 @@ double reflectance_weight(const DehazeParams& p, const cv::Vec3d& A, const Dehaz
   return std::max(weight, std::clamp((0.35 - mean_y) / 0.15, 0.0, 1.0));
 }
 
-// gain = L'/L per channel at the working resolution, where L' = (L − A)/t + A.
+// gain = L'/L per channel at the working resolution, where L' = (L − A)/t + A, and the luminance
+// of L (both are upsampled to the input's resolution).
 void illumination_gain(const cv::Vec3d& A, DehazeWorkspace& ws) {
   ws.gain_small.create(ws.L.size(), CV_32FC3);
+  ws.y_L_small.create(ws.L.size(), CV_32FC1);
   for (int y = 0; y < ws.L.rows; ++y)
     for (int x = 0; x < ws.L.cols; ++x) {
       const cv::Vec3f l = ws.L.at<cv::Vec3f>(y, x);
@@ -103,46 +114,45 @@ void illumination_gain(const cv::Vec3d& A, DehazeWorkspace& ws) {
         g[c] = lp / l[c];
       }
       ws.gain_small.at<cv::Vec3f>(y, x) = g;
+      ws.y_L_small.at<float>(y, x) = 0.114f * l[0] + 0.587f * l[1] + 0.299f * l[2];
     }
 }
 
 // Reflectance R = I/L at full resolution; its luminance ratio (mapped from [0, 2] to 8 bits) is
 // histogram-equalised (2.1) into ws.y8, the ratio itself kept in ws.y_ratio.
-void equalised_reflectance(const cv::Mat& bgr8, const cv::Mat& L_full, DehazeWorkspace& ws) {
+void equalised_reflectance(const cv::Mat& bgr8, DehazeWorkspace& ws) {
   ws.y_ratio.create(bgr8.size(), CV_32F);
   ws.y8.create(bgr8.size(), CV_8U);
   for (int y = 0; y < bgr8.rows; ++y) {
     const cv::Vec3b* I = bgr8.ptr<cv::Vec3b>(y);
-    const cv::Vec3f* L = L_full.ptr<cv::Vec3f>(y);
+    const float* yl = ws.y_L.ptr<float>(y);
     float* r = ws.y_ratio.ptr<float>(y);
     uint8_t* r8 = ws.y8.ptr<uint8_t>(y);
     for (int x = 0; x < bgr8.cols; ++x) {
       const float yi = (0.114f * I[x][0] + 0.587f * I[x][1] + 0.299f * I[x][2]) / 255.0f;
-      const float yl = 0.114f * L[x][0] + 0.587f * L[x][1] + 0.299f * L[x][2];
-      r[x] = yi / yl;
+      r[x] = yi / yl[x];
       r8[x] = cv::saturate_cast<uint8_t>(r[x] * 127.5f);  // [0, 2] → [0, 255]
     }
   }
-  cv::equalizeHist(ws.y8, ws.y8);
+  equalize_hist_u8(ws.y8);
 }
 
-// output = I · gain · (the reflectance blended toward its equalised version by `weight`).
-cv::Mat recombine(const cv::Mat& bgr8, double weight, const DehazeWorkspace& ws) {
-  cv::Mat out(bgr8.size(), CV_8UC3);
+// ws.out = I · gain · (the reflectance blended toward its equalised version by `weight`).
+void recombine(const cv::Mat& bgr8, double weight, DehazeWorkspace& ws) {
+  ws.out.create(bgr8.size(), CV_8UC3);
   const float gain_r = float(weight);
   for (int y = 0; y < bgr8.rows; ++y) {
     const cv::Vec3b* I = bgr8.ptr<cv::Vec3b>(y);
     const cv::Vec3f* G = ws.gain.ptr<cv::Vec3f>(y);
     const float* r = ws.y_ratio.ptr<float>(y);
     const uint8_t* r8 = ws.y8.ptr<uint8_t>(y);
-    cv::Vec3b* O = out.ptr<cv::Vec3b>(y);
+    cv::Vec3b* O = ws.out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < bgr8.cols; ++x) {
       const float eq = r8[x] / 127.5f;
       const float f = r[x] > 1e-4f ? (1.0f - gain_r) + gain_r * eq / r[x] : 1.0f;
       for (int c = 0; c < 3; ++c) O[x][c] = cv::saturate_cast<uint8_t>(I[x][c] * G[x][c] * f);
     }
   }
-  return out;
 }
 
 }  // namespace
@@ -153,31 +163,30 @@ cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& p, DehazeWorkspace& ws, 
   const int div = std::max(1, std::min(p.work_divisor, std::min(W, H) / 8));
   const cv::Size small(std::max(1, W / div), std::max(1, H / div));
 
-  // Illumination L = G_σ * I, at the working resolution (values in [0, 1]).
-  cv::resize(bgr8, ws.small, small, 0, 0, cv::INTER_AREA);
-  ws.small.convertTo(ws.L, CV_32FC3, 1.0 / 255.0);
+  // Illumination L = G_σ * I, at the working resolution (values in [1/255, 1]).
+  downscale_area_f32(bgr8, small, 1.0f / 255.0f, ws.L, ws.area);
   const double sigma = std::max(0.5, p.sigma_fraction * longer / div);
-  cv::GaussianBlur(ws.L, ws.L, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
-  cv::max(ws.L, 1.0 / 255.0, ws.L);
+  gaussian_blur_f32(ws.L, sigma, ws.filter);
+  float* l = ws.L.ptr<float>();
+  const size_t n = ws.L.total() * 3;
+  for (size_t i = 0; i < n; ++i) l[i] = std::max(l[i], 1.0f / 255.0f);
 
   const int patch = std::max(1, int(std::lround(p.patch_fraction * longer / div)) | 1);
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {patch, patch});
-  dark_channel(ws.L, kernel, ws.dark);
+  dark_channel(ws.L, cv::Vec3f(1, 1, 1), patch, ws, ws.dark);
   const cv::Vec3d A = atmospheric_light(p, ws);
-  transmission(p, A, kernel, ws);
+  transmission(p, A, patch, ws);
   const double weight = reflectance_weight(p, A, ws);
   illumination_gain(A, ws);
-  cv::resize(ws.gain_small, ws.gain, bgr8.size(), 0, 0, cv::INTER_LINEAR);
-  cv::Mat L_full;
-  cv::resize(ws.L, L_full, bgr8.size(), 0, 0, cv::INTER_LINEAR);
-  equalised_reflectance(bgr8, L_full, ws);
-  cv::Mat out = recombine(bgr8, weight, ws);
+  resize_linear_f32(ws.gain_small, bgr8.size(), ws.gain, ws.filter);
+  resize_linear_f32(ws.y_L_small, bgr8.size(), ws.y_L, ws.filter);
+  equalised_reflectance(bgr8, ws);
+  recombine(bgr8, weight, ws);
   if (diag) {
     diag->atmospheric_light = A;
     diag->mean_transmission = cv::mean(ws.t)[0];
     diag->reflectance_weight = weight;
   }
-  return out;
+  return ws.out;
 }
 
 cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& params, DehazeDiagnostics* diagnostics) {

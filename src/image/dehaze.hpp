@@ -28,16 +28,36 @@
 #pragma once
 
 #include "horizon/hsv.hpp"
+#include "image/filters.hpp"
+#include "image/processing.hpp"
 
 #include <opencv2/core.hpp>
+
+#include <vector>
 
 namespace horizon::hsv {
 
 struct DehazeWorkspace {
-  cv::Mat f, small, L, dark, t, Lp, gain_small, gain, y_ratio, y8;
+  // At the working resolution:
+  cv::Mat L;            // the illumination G_σ * I, CV_32FC3 in [1/255, 1]
+  cv::Mat dark;         // dark(L), CV_32FC1
+  cv::Mat t;            // the transmission, CV_32FC1
+  cv::Mat gain_small;   // L'/L per channel, CV_32FC3
+  cv::Mat y_L_small;    // the luminance of L, CV_32FC1
+  cv::Mat channel_min;  // the minimum over the channels, before the patch's
+  // At the input's resolution:
+  cv::Mat gain, y_L;          // the two above, upsampled
+  cv::Mat y_ratio;            // the reflectance's luminance Y(I)/Y(L), CV_32FC1
+  cv::Mat y8;                 // that ratio in 8 bits, histogram-equalised
+  cv::Mat out;                // the dehazed frame, CV_8UC3
+  std::vector<float> values;  // a copy of one map for its order statistics
+  DownscaleScratch area;
+  FilterScratch filter;
 };
 
-// dehaze() of horizon/hsv.hpp with the caller's buffers (reused across frames).
+// dehaze() of horizon/hsv.hpp with the caller's buffers, reused across frames: at a steady frame
+// size it allocates nothing. The result is ws.out: the next call overwrites it (OpenCV's output
+// convention), so a caller that keeps a frame clones it.
 cv::Mat dehaze(const cv::Mat& bgr8, const DehazeParams& params, DehazeWorkspace& ws,
                DehazeDiagnostics* diagnostics = nullptr);
 

@@ -86,9 +86,9 @@ void downscale_integer_ratio(const cv::Mat& in, cv::Mat& out, DownscaleScratch& 
 
 // Fractional ratios: output pixel i covers input [i·s, (i+1)·s) on each axis and each input
 // pixel counts by its overlap with that interval (the pixel-area relation), normalised by s.
-void downscale_fractional(const cv::Mat& in, cv::Mat& out, DownscaleScratch& sc) {
-  const int Wi = in.cols, Hi = in.rows, Wo = out.cols, Ho = out.rows;
-  const double sx = double(Wi) / Wo, sy = double(Hi) / Ho;
+// Along x the weights are computed once per frame into the scratch (x_first, x_count, x_weight).
+void area_weights_x(int Wi, int Wo, DownscaleScratch& sc) {
+  const double sx = double(Wi) / Wo;
   sc.x_first.resize(size_t(Wo));
   sc.x_count.resize(size_t(Wo));
   sc.x_weight.clear();
@@ -100,24 +100,39 @@ void downscale_fractional(const cv::Mat& in, cv::Mat& out, DownscaleScratch& sc)
       sc.x_weight.push_back(float((std::min(double(i + 1), x1) - std::max(double(i), x0)) / sx));
     sc.x_count[size_t(xo)] = n;
   }
-  sc.column_acc.resize(size_t(Wi));
-  float* acc = sc.column_acc.data();
-  for (int yo = 0; yo < Ho; ++yo) {
-    std::fill(acc, acc + Wi, 0.f);
-    const double y0 = yo * sy, y1 = std::min(double(Hi), (yo + 1) * sy);
-    for (int j = int(y0); j < Hi && j < y1; ++j) {
-      const float wy = float((std::min(double(j + 1), y1) - std::max(double(j), y0)) / sy);
-      const uint8_t* r = in.ptr<uint8_t>(j);
-      for (int i = 0; i < Wi; ++i) acc[i] += wy * r[i];
-    }
+}
+
+// The area-weighted sum of the input rows under output row yo, into acc (cols × channels).
+void area_row_sum(const cv::Mat& in, int yo, int Ho, float* acc) {
+  const int n = in.cols * in.channels(), Hi = in.rows;
+  const double sy = double(Hi) / Ho, y0 = yo * sy, y1 = std::min(double(Hi), (yo + 1) * sy);
+  std::fill(acc, acc + n, 0.f);
+  for (int j = int(y0); j < Hi && j < y1; ++j) {
+    const float wy = float((std::min(double(j + 1), y1) - std::max(double(j), y0)) / sy);
+    const uint8_t* r = in.ptr<uint8_t>(j);
+    for (int i = 0; i < n; ++i) acc[i] += wy * r[i];
+  }
+}
+
+// Output pixel xo's channel c: its x weights over the row sums.
+inline float area_column(const float* acc, const float* w, int first, int count, int cn, int c) {
+  const float* a = acc + first * cn + c;
+  float v = 0;
+  for (int k = 0; k < count; ++k) v += w[k] * a[k * cn];
+  return v;
+}
+
+void downscale_fractional(const cv::Mat& in, cv::Mat& out, DownscaleScratch& sc) {
+  area_weights_x(in.cols, out.cols, sc);
+  sc.column_acc.resize(size_t(in.cols));
+  for (int yo = 0; yo < out.rows; ++yo) {
+    area_row_sum(in, yo, out.rows, sc.column_acc.data());
     uint8_t* o = out.ptr<uint8_t>(yo);
     const float* w = sc.x_weight.data();
-    for (int xo = 0; xo < Wo; ++xo) {
-      const float* a = acc + sc.x_first[size_t(xo)];
-      float v = 0;
-      for (int k = 0; k < sc.x_count[size_t(xo)]; ++k) v += w[k] * a[k];
-      w += sc.x_count[size_t(xo)];
-      o[xo] = cv::saturate_cast<uint8_t>(v);
+    for (int xo = 0; xo < out.cols; ++xo) {
+      const int count = sc.x_count[size_t(xo)];
+      o[xo] = cv::saturate_cast<uint8_t>(area_column(sc.column_acc.data(), w, sc.x_first[size_t(xo)], count, 1, 0));
+      w += count;
     }
   }
 }
@@ -132,6 +147,27 @@ void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, Downscale
     downscale_integer_ratio(in, out, sc);
   else
     downscale_fractional(in, out, sc);
+}
+
+void downscale_area_f32(const cv::Mat& in, cv::Size size, float scale, cv::Mat& out, DownscaleScratch& sc) {
+  const int cn = in.channels();
+  if (in.depth() != CV_8U || size.width < 1 || size.height < 1 || size.width > in.cols || size.height > in.rows)
+    throw Error("downscale: expected an 8-bit image and an output size within it");
+  out.create(size, CV_MAKETYPE(CV_32F, cn));
+  area_weights_x(in.cols, size.width, sc);
+  sc.column_acc.resize(size_t(in.cols * cn));
+  for (int yo = 0; yo < size.height; ++yo) {
+    area_row_sum(in, yo, size.height, sc.column_acc.data());
+    float* o = out.ptr<float>(yo);
+    const float* w = sc.x_weight.data();
+    for (int xo = 0; xo < size.width; ++xo) {
+      const int count = sc.x_count[size_t(xo)];
+      for (int c = 0; c < cn; ++c)
+        o[xo * cn + c] =
+            scale * float(cvRound(area_column(sc.column_acc.data(), w, sc.x_first[size_t(xo)], count, cn, c)));
+      w += count;
+    }
+  }
 }
 
 const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& out, DownscaleScratch& scratch) {

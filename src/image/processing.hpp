@@ -43,7 +43,7 @@ struct ProcessingScale {
 struct DownscaleScratch {              // reused across frames
   std::vector<uint16_t> column_sum16;  // integer ratios: sum of the rows of one output row (ky ≤ 257)
   std::vector<uint32_t> column_sum;    // the same for taller boxes
-  std::vector<float> column_acc;       // fractional ratios: area-weighted sum of those rows
+  std::vector<float> column_acc;       // fractional ratios: area-weighted sum of those rows (× channels)
   std::vector<int> x_first, x_count;   // per output column: first input column and how many
   std::vector<float> x_weight;         // their weights, x_count per output column, in order
 };
@@ -52,6 +52,12 @@ const cv::Mat& to_processing_size(const cv::Mat& input, int max_side, cv::Mat& o
 
 // Area-average downscale of a CV_8UC1 image to `size` (each side at most the input's).
 void downscale_area_u8(const cv::Mat& in, cv::Size size, cv::Mat& out, DownscaleScratch& scratch);
+
+// Area-average downscale of a CV_8UC(n) image to `size` (each side at most the input's), rounded
+// to whole grey levels and written as CV_32FC(n) times `scale`: cv::resize(INTER_AREA) of the
+// 8-bit image (±1 level where a mean falls on a half), converted to float times `scale`.
+// Allocates nothing once `out` and `scratch` have their size.
+void downscale_area_f32(const cv::Mat& in, cv::Size size, float scale, cv::Mat& out, DownscaleScratch& scratch);
 
 // The median of the ksize × ksize window around each pixel of a CV_8UC1 image (ksize odd ≥ 1),
 // borders replicated: cv::medianBlur's output (tests/test_segment.cpp compares them), by Huang's
