@@ -173,3 +173,22 @@ TEST(Sim, TheSunInViewSaturatesItsDiscAndSpreadsGlareButLeavesTheTruth) {
   thermal.thermal = thermal.sun_in_view = true;
   EXPECT_THROW(thermal.validate(), Error);
 }
+
+TEST(Sim, ALensThatFoldsOverIsRefusedBeforeAnythingIsWritten) {
+  // The wide lens's fixed distortion (k1 = -0.3, k2 = 0.1) folds over at a 120° field of view:
+  // no ray for part of the frame. The set is refused with the reason, and no folder is made.
+  test::TempDir d("folded");
+  SimOptions o = small_set(Views::kRandom, 2);
+  o.lens = Lens::kWide;
+  o.hfov_deg = 120;
+  const fs::path out = d.path / "set";
+  try {
+    simulate_dataset(out.string(), o);
+    ADD_FAILURE() << "a folding lens was rendered";
+  } catch (const Error& e) { EXPECT_NE(std::string(e.what()).find("folds over"), std::string::npos) << e.what(); }
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_THROW(simulate_flight((d.path / "flight").string(), FlightOptions{}, o), Error);
+  EXPECT_FALSE(fs::exists(d.path / "flight"));
+  o.hfov_deg = 90;  // the same lens at 90° inverts over the frame
+  EXPECT_NO_THROW(simulated_camera(o.size, o.hfov_deg, o.lens));
+}

@@ -106,7 +106,9 @@ enum class Lens : uint8_t {
   kFisheye,  // equidistant (cv::fisheye, k = 0) whose width spans hfov_deg
 };
 const char* lens_name(Lens lens);  // "pinhole", "wide", "fisheye"
-// The camera a set is rendered with: size, field of view and lens.
+// The camera a set is rendered with: size, field of view and lens. Throws horizon::Error for a
+// camera CameraModel::validate refuses (a wide lens whose fixed distortion folds over at a large
+// field of view), so that simulate_dataset and simulate_flight fail before writing anything.
 CameraModel simulated_camera(cv::Size size, double hfov_deg, Lens lens);
 
 // Which views a rendered set holds.

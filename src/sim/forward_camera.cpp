@@ -45,9 +45,10 @@ const char* lens_name(Lens l) {
 }
 
 CameraModel simulated_camera(cv::Size size, double hfov_deg, Lens lens) {
-  if (lens == Lens::kFisheye) return CameraModel::fisheye_from_hfov(size, hfov_deg);
-  CameraModel cam = CameraModel::from_hfov(size, hfov_deg);
+  CameraModel cam =
+      lens == Lens::kFisheye ? CameraModel::fisheye_from_hfov(size, hfov_deg) : CameraModel::from_hfov(size, hfov_deg);
   if (lens == Lens::kWide) cam.dist = {-0.3, 0.1, 0, 0, 0};
+  cam.validate("simulated camera");
   return cam;
 }
 
@@ -701,10 +702,10 @@ void draw_osd(cv::Mat& bgr, cv::Rect area, uint64_t seed) {
 
 std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOptions& o) {
   o.validate();
+  const CameraModel cam = simulated_camera(o.size, o.hfov_deg, o.lens);  // throws before anything is written
   const fs::path root(out_dir);
   fs::create_directories(root / "images");
   fs::create_directories(root / "masks" / "sky");
-  const CameraModel cam = simulated_camera(o.size, o.hfov_deg, o.lens);
   const Bars bars = o.letterbox ? letterbox_bars(o.size, o.seed) : Bars{};
   const CameraModel frame_cam = o.letterbox ? padded_camera(cam, bars) : cam;
   frame_cam.write_camera_info((root / "camera.yaml").string());
@@ -888,10 +889,10 @@ std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::
 
 std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOptions& fo, const SimOptions& so) {
   so.validate();
+  const CameraModel cam = simulated_camera(so.size, so.hfov_deg, so.lens);  // throws before anything is written
   const fs::path root(out_dir);
   fs::create_directories(root / "images");
   fs::create_directories(root / "masks" / "sky");
-  const CameraModel cam = simulated_camera(so.size, so.hfov_deg, so.lens);
   cam.write_camera_info((root / "camera.yaml").string());
   std::vector<cv::Point2d> ne;
   std::vector<FlightImu> imu;
