@@ -55,3 +55,4 @@ set_row "skyline: hills" 38 --skyline hills
 set_row "thermal (LWIR), land" 39 --thermal
 set_row "thermal (LWIR), sea" 40 --thermal --surface sea
 set_row "sun in view (glare, flare)" 41 --sun-in-view
+set_row "dusk, haze (3 km visibility)" 42 --dusk --visibility 3000
