@@ -321,6 +321,21 @@ TEST(Tracker, ImuCsvErrorsNameTheFile) {
               std::string::npos)
         << e.what();
   }
+  // A time in nanoseconds since the epoch, and one a double cannot step by a frame (the fuzzer's):
+  // refused by the reader, for IMU and telemetry logs alike.
+  std::ofstream(d.path / "ns.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n1765000000000000000,0,0,0\n";
+  try {
+    read_imu_csv((d.path / "ns.csv").string());
+    FAIL() << "a time in ns accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ns.csv: line 2, column t_s: 1765000000000000000 is not a time in seconds"),
+              std::string::npos)
+        << e.what();
+  }
+  std::ofstream(d.path / "huge.csv") << "t_s,altitude_m\n" << std::string(127, '3') << ",5\n";
+  EXPECT_THROW(read_telemetry_csv((d.path / "huge.csv").string()), Error);
+  std::ofstream(d.path / "epoch.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n1765000000.25,0,0,0\n";
+  EXPECT_DOUBLE_EQ(read_imu_csv((d.path / "epoch.csv").string()).samples.at(0).t_s, 1765000000.25);  // Unix time
   std::ofstream(d.path / "ok.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m\n0,0.1,0,0,5\n1,0.1,0,0,15\n";
   const ImuLog log = read_imu_csv((d.path / "ok.csv").string());
   EXPECT_EQ(log.samples.size(), 2u);

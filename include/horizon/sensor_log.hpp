@@ -10,6 +10,11 @@
 
 namespace horizon {
 
+// The largest |t_s| a log may carry, in seconds: 1e10 s is 317 years (Unix time is 1.8e9 s) and a
+// double still resolves 2 µs there. A larger time is a log in ms, µs or ns since the epoch, or a
+// corrupt cell, and where a 1/30 s step no longer changes a double, a time loop never ends.
+inline constexpr double kMaxLogTimeS = 1e10;
+
 struct ImuLog {
   std::vector<ImuSample> samples;
   std::vector<std::pair<double, double>> altitude;  // (t_s, altitude_m)
@@ -17,7 +22,8 @@ struct ImuLog {
 };
 
 // An IMU CSV `t_s,gx_rad_s,gy_rad_s,gz_rad_s` (more columns may follow; an `altitude_m` column,
-// if present, fills `altitude`). Throws horizon::Error naming the file and row.
+// if present, fills `altitude`). Throws horizon::Error naming the file and row, for a time beyond
+// kMaxLogTimeS too.
 ImuLog read_imu_csv(const std::string& path);
 // A telemetry CSV with `t_s,altitude_m` (more columns may follow): only `altitude` is filled.
 ImuLog read_telemetry_csv(const std::string& path);

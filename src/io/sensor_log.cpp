@@ -35,7 +35,15 @@ ImuLog read_log(const std::string& path, bool rates) {
                     " rad/s); the rates must be in rad/s");
       return x;
     };
-    ImuSample s{need(ct), 0, 0, 0};
+    // A time in seconds (kMaxLogTimeS): a log in ms, µs or ns since the epoch, or a corrupt cell.
+    auto time = [&](int c) {
+      const double x = need(c);
+      if (std::fabs(x) > kMaxLogTimeS)
+        throw Error(path + ": line " + row + ", column " + t.header[size_t(c)] + ": " + t.cell(i, c) +
+                    " is not a time in seconds (at most 1e10 s); the times must be in seconds");
+      return x;
+    };
+    ImuSample s{time(ct), 0, 0, 0};
     if (rates) s = {s.t_s, rate(cx), rate(cy), rate(cz)};
     if (rates && !log.samples.empty() && s.t_s < log.samples.back().t_s)
       throw Error(path + ": line " + row + " goes back in time");
