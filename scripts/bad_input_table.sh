@@ -38,6 +38,7 @@ printf 'cam0:\n  camera_model: pinhole\n  intrinsics: [322, 322, 240, 150]\n  re
 { printf '\xef\xbb\xbft_s , gx_rad_s, gy_rad_s ,gz_rad_s\n'; tail -n +2 fl/imu.csv | sed 's/,/ , /'; } > imu_bom.csv
 printf 't_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0.204xyz,0,0\n' > imu_xyz.csv
 printf 't_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,1e300,0,0\n' > imu_huge.csv
+printf 't_s,gx_rad_s,gy_rad_s,gz_rad_s\n1765000000000000000,0,0,0\n' > imu_ns.csv
 awk -F, 'NR == 1 { print; next } { $1 = $1 + 20; print }' OFS=, fl/imu.csv > imu_late.csv
 printf 'mosaic,time_utc,lat_deg,lon_deg\nm.png,2026-06-21T10:00:00Z,48,11\n' > level.csv
 printf 'frame,t_s,roll_deg,pitch_deg\n0,0.2,1,1\n1,0.1,1,1\n' > back.csv
@@ -119,6 +120,7 @@ row "--fps -30" 2 Cli.BadOptionValuesAndOutputsAreNamed "" -- "$H" detect sim/im
 row "IMU header after a BOM, spaces" 0 Tracker.ImuCsvErrorsNameTheFile "$gyro_rows" -- "$H" detect fl/images -q --fps 30 --out k.csv --camera fl/camera.yaml --filter kalman --imu imu_bom.csv
 row "IMU cell 0.204xyz" 2 Tracker.ImuCsvErrorsNameTheFile "" -- "$H" detect sim/images -q --fps 30 --filter kalman --imu imu_xyz.csv
 row "gyro rate 1e300" 2 Tracker.ImplausibleGyroRatesAndFilterSettingsAreRefused "" -- "$H" detect sim/images -q --fps 30 --filter kalman --imu imu_huge.csv
+row "IMU times in ns" 2 Tracker.ImuCsvErrorsNameTheFile "" -- "$H" detect sim/images -q --fps 30 --filter kalman --imu imu_ns.csv
 row "IMU log 20 s late" 0 Tracker.AGyroDropoutOrALogOffsetInTimeFallsBackToTheCamera "$gyro_rows" -- "$H" detect fl/images -q --fps 30 --out k.csv --camera fl/camera.yaml --filter kalman --imu imu_late.csv
 row "heading batch without roll, pitch" 2 Cli.HeadingBatchFromSimulatedSkies "" -- "$H" heading --batch level.csv
 row "compare --plot p.xyz" 2 Cli.BadOptionValuesAndOutputsAreNamed "" -- "$H" compare sim/truth.csv sim/truth.csv --plot p.xyz
