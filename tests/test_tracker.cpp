@@ -298,13 +298,16 @@ TEST(Tracker, WithoutAGyroNoHorizonMeansNoAttitude) {
 
 TEST(Tracker, ImuCsvErrorsNameTheFile) {
   test::TempDir d("imu");
-  std::ofstream(d.path / "bad.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0,0,0\n0.1,x,0,0\n";
-  try {
-    read_imu_csv((d.path / "bad.csv").string());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.csv: line 3, column gx_rad_s: 'x'"), std::string::npos) << e.what();
-  }
+  // The reader's message for a file it refuses ("accepted" when it takes the file).
+  auto refusal = [&](const char* name, const std::string& text) -> std::string {
+    std::ofstream(d.path / name) << text;
+    try {
+      read_imu_csv((d.path / name).string());
+    } catch (const Error& e) { return e.what(); }
+    return "accepted";
+  };
+  const std::string bad = refusal("bad.csv", "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0,0,0\n0.1,x,0,0\n");
+  EXPECT_NE(bad.find("bad.csv: line 3, column gx_rad_s: 'x'"), std::string::npos) << bad;
   // Trailing text is not a number; a byte-order mark and spaces around the commas are not part of
   // the header.
   std::ofstream(d.path / "xyz.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0.204xyz,0,0\n";
@@ -312,26 +315,14 @@ TEST(Tracker, ImuCsvErrorsNameTheFile) {
   std::ofstream(d.path / "bom.csv") << "\xEF\xBB\xBFt_s , gx_rad_s, gy_rad_s ,gz_rad_s\n0, 0.1 ,0,0\n";
   EXPECT_DOUBLE_EQ(read_imu_csv((d.path / "bom.csv").string()).samples.at(0).gx_rad_s, 0.1);
   // A rate no gyro gives (a log in deg/s) is refused by the reader, where the file and line are known.
-  std::ofstream(d.path / "degrees.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0,0,0\n0.005,0,40,0\n";
-  try {
-    read_imu_csv((d.path / "degrees.csv").string());
-    FAIL() << "40 rad/s accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("degrees.csv: line 3, column gy_rad_s: 40 is faster than any gyro"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string degrees = refusal("degrees.csv", "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0,0,0\n0.005,0,40,0\n");
+  EXPECT_NE(degrees.find("degrees.csv: line 3, column gy_rad_s: 40 is faster than any gyro"), std::string::npos)
+      << degrees;
   // A time in nanoseconds since the epoch, and one a double cannot step by a frame (the fuzzer's):
   // refused by the reader, for IMU and telemetry logs alike.
-  std::ofstream(d.path / "ns.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n1765000000000000000,0,0,0\n";
-  try {
-    read_imu_csv((d.path / "ns.csv").string());
-    FAIL() << "a time in ns accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("ns.csv: line 2, column t_s: 1765000000000000000 is not a time in seconds"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string ns = refusal("ns.csv", "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n1765000000000000000,0,0,0\n");
+  EXPECT_NE(ns.find("ns.csv: line 2, column t_s: 1765000000000000000 is not a time in seconds"), std::string::npos)
+      << ns;
   std::ofstream(d.path / "huge.csv") << "t_s,altitude_m\n" << std::string(127, '3') << ",5\n";
   EXPECT_THROW(read_telemetry_csv((d.path / "huge.csv").string()), Error);
   std::ofstream(d.path / "epoch.csv") << "t_s,gx_rad_s,gy_rad_s,gz_rad_s\n1765000000.25,0,0,0\n";

@@ -10,9 +10,10 @@
 
 namespace horizon {
 
-// The largest |t_s| a log may carry, in seconds: 1e10 s is 317 years (Unix time is 1.8e9 s) and a
-// double still resolves 2 µs there. A larger time is a log in ms, µs or ns since the epoch, or a
-// corrupt cell, and where a 1/30 s step no longer changes a double, a time loop never ends.
+// The largest |t_s| a log may carry, in seconds: centuries, so Unix time in seconds passes, and
+// small enough that a double still resolves microseconds. A larger time is a log in ms, µs or ns
+// since the epoch, or a corrupt cell; where a frame's step no longer changes a double, a loop over
+// the log's time never ends.
 inline constexpr double kMaxLogTimeS = 1e10;
 
 struct ImuLog {
