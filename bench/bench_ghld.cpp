@@ -22,6 +22,7 @@
 #include "image/dehaze.hpp"
 #include "image/processing.hpp"
 #include "refine/edge_refine.hpp"
+#include "refine/haze_horizon.hpp"
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core/utility.hpp>
@@ -179,7 +180,7 @@ void BM_Detect(benchmark::State& st, Path path, Input input) {
 // The default pipeline's stages one by one, on the rendered or the dev frame at the benchmark
 // size: colour conversion, the downscale to the 160 px processing size, segmentation (III-B),
 // cascade filter (III-C), sky growing, line extraction (III-D), the edge refinement on the
-// input frame and the confidence.
+// input frame, the haze model's place (haze_place, on a hazy frame) and the confidence.
 void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   cv::setNumThreads(1);
   const cv::Size s = kSizes[st.range(0)];
@@ -207,6 +208,9 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   for (auto& q : lr.boundary) boundary_in.push_back(scale.to_input(q));
   refine::EdgeRefineWorkspace ews;
   refine::EdgeRefineResult er;
+  refine::EdgeRefineWorkspace ews_once;
+  refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews_once, er);  // the line haze_place starts from
+  refine::HazeHorizonWorkspace hws;
   // Each stage as the detector calls it, into reused buffers.
   std::function<void()> once;
   if (stage == "active_area")  // the pipeline's bar search, before the detector (a frame without bars)
@@ -225,6 +229,11 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
     once = [&] { ghld::extract_horizon_line(mask, p.line, lws, nullptr, lr); };
   else if (stage == "edge_refine")
     once = [&] { refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews, er); };
+  else if (stage == "haze_place")  // the haze model's place, then the knee with the angle
+    once = [&] {
+      Line l = er.found ? er.line : line_in;
+      benchmark::DoNotOptimize(refine::place_in_haze(gray, l, p.haze, hws));
+    };
   else if (stage == "confidence")  // the evidence behind the line and the calibrated model
     once = [&] {
       LineEvidence ev;
@@ -428,6 +437,9 @@ BENCHMARK_CAPTURE(BM_Stage, edge_refine_sun, std::string("edge_refine"), Input::
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);
 HORIZON_STAGE(BM_Stage, confidence);
+BENCHMARK_CAPTURE(BM_Stage, haze_place_haze, std::string("haze_place"), Input::haze)
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ActiveArea, search, false)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ActiveArea, check, true)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PipelineLens, pinhole, Lens::kPinhole)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);

@@ -24,6 +24,7 @@ set(HORIZON_TESTS
   test_active_area
   test_confidence
   test_thermal
+  test_haze_horizon
   test_live
   test_mavlink
 )

@@ -63,7 +63,7 @@ TEST(Thermal, AutoPolarityFindsTheColdSkyOverLandAndSea) {
       };
       right_auto += right(a);
       right_bright += right(b);
-      if (a.has_horizon || a.candidate) EXPECT_TRUE(a.sky_darker) << surface_name(s) << " frame " << i;
+      if (a.has_horizon || a.candidate) { EXPECT_TRUE(a.sky_darker) << surface_name(s) << " frame " << i; }
     }
   EXPECT_GE(right_auto, n - 2) << right_auto << " of " << n;
   EXPECT_LE(right_bright, 2) << right_bright << " of " << n;

@@ -148,12 +148,14 @@ struct EdgeRefineParams {
 // is wider than a few pixels.
 struct HazeHorizonParams {
   bool enabled = false;
-  double sky_fraction = 0.10;        // profile length into the sky, × the image height
-  double ground_fraction = 0.35;     // and into the ground
-  double max_shift_fraction = 0.12;  // the horizon is searched this far (× height) toward the sky
-  double min_kappa_px = 4.0;         // thinner haze: the edge is the horizon
-  double min_r2 = 0.97;              // the model must explain the profile this well
-  void validate() const;             // throws horizon::Error
+  double sky_fraction = 0.10;         // profile length into the sky, × the image height
+  double ground_fraction = 0.35;      // and into the ground
+  double max_shift_fraction = 0.12;   // the horizon is searched this far (× height) toward the sky
+  double min_kappa_px = 4.0;          // thinner haze: the edge is the horizon
+  double min_r2 = 0.97;               // the model must explain the profile this well
+  double knee_reach_fraction = 0.20;  // a moved line's knee is then searched this far (× height) up
+  double max_turn_deg = 8.0;          // with the line turned up to this far; knee_reach 0: no search
+  void validate() const;              // throws horizon::Error
 };
 
 }  // namespace refine

@@ -1,5 +1,7 @@
 #include "refine/haze_horizon.hpp"
 
+#include "horizon/angles.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -12,34 +14,43 @@ void HazeHorizonParams::validate() const {
   if (!(max_shift_fraction > 0 && max_shift_fraction < 0.5)) fail("max_shift_fraction must be in (0, 0.5)");
   if (!(min_kappa_px >= 0)) fail("min_kappa_px must be >= 0");
   if (!(min_r2 >= 0 && min_r2 <= 1)) fail("min_r2 must be in [0, 1]");
+  if (!(knee_reach_fraction >= 0 && knee_reach_fraction < 0.5)) fail("knee_reach_fraction must be in [0, 0.5)");
+  if (!(max_turn_deg >= 0 && max_turn_deg <= 45)) fail("max_turn_deg must be in [0, 45]");
 }
 
 namespace {
 
 // The mean grey level at signed distances d = (k − n_sky)·step, k = 0 … n_sky + n_ground, from
-// the line (positive into the ground), averaged over 64 places along the line inside the frame
-// (nearest-pixel samples): profile[k], −1 where too few samples fell inside the frame.
-void mean_profile(const cv::Mat& g, const Line& line, int n_sky, int n_ground, double step, HazeHorizonWorkspace& ws) {
+// the chord p1–p2 of the line (positive into the ground, `down`), averaged over `n_along`
+// places along it inside the frame (nearest-pixel samples): profile[k], −1 where fewer than
+// n_along / 8 samples fell inside the frame.
+void mean_profile(const cv::Mat& g, cv::Point2d p1, cv::Point2d p2, cv::Point2d down, int n_along, int n_sky,
+                  int n_ground, double step, HazeHorizonWorkspace& ws) {
   const size_t n = size_t(n_sky + n_ground + 1);
   ws.sum.assign(n, 0.0);
   ws.count.assign(n, 0.0);
-  cv::Point2d p1, p2;
-  if (!clip_to_image(line, g.size(), p1, p2)) return;
-  const cv::Point2d down(-line.a, -line.b);  // into the ground
-  constexpr int kAlong = 64;
-  for (int i = 0; i < kAlong; ++i) {
-    const cv::Point2d q = p1 + (p2 - p1) * ((i + 0.5) / kAlong);
-    for (size_t k = 0; k < n; ++k) {
-      const cv::Point2d r = q + down * ((double(k) - n_sky) * step);
-      const int x = int(std::lround(r.x)), y = int(std::lround(r.y));
-      if (x < 0 || y < 0 || x >= g.cols || y >= g.rows) continue;
-      ws.sum[k] += g.ptr<uint8_t>(y)[x];
-      ws.count[k] += 1.0;
-    }
-  }
+  ws.sumsq.assign(n, 0.0);
   ws.profile.assign(n, -1.0);
-  for (size_t k = 0; k < n; ++k)
-    if (ws.count[k] >= 8) ws.profile[k] = ws.sum[k] / ws.count[k];
+  const double x_end = g.cols - 0.5, y_end = g.rows - 0.5;
+  const cv::Point2d along = (p2 - p1) * (1.0 / n_along);
+  for (size_t k = 0; k < n; ++k) {
+    const double d = (double(k) - n_sky) * step;
+    double sum = 0, sumsq = 0;
+    int count = 0;
+    for (int i = 0; i < n_along; ++i) {
+      const double t = i + 0.5, rx = p1.x + along.x * t + down.x * d, ry = p1.y + along.y * t + down.y * d;
+      // Nearest pixel (halves away from zero), inside the frame: rx rounds into [0, cols).
+      if (!(rx > -0.5 && ry > -0.5 && rx < x_end && ry < y_end)) continue;
+      const double v = g.ptr<uint8_t>(int(ry + 0.5))[int(rx + 0.5)];
+      sum += v;
+      sumsq += v * v;
+      ++count;
+    }
+    ws.sum[k] = sum;
+    ws.sumsq[k] = sumsq;
+    ws.count[k] = count;
+    if (count >= n_along / 8) ws.profile[k] = sum / count;
+  }
 }
 
 struct Fit {
@@ -115,55 +126,159 @@ double place_sigma(const std::vector<double>& sse_at, double best_sse, double n)
   return lo > hi ? 0.0 : 0.5 * double(hi - lo + 1);
 }
 
+// The profile's valid samples: their count n, their spread about the mean (SST) and yᵀy; false
+// when too few are valid or the profile is flat.
+struct ProfileStats {
+  double n = 0, sst = 0, yy = 0;
+};
+bool profile_stats(const std::vector<double>& prof, ProfileStats& st) {
+  double mean = 0;
+  for (double v : prof)
+    if (v >= 0) {
+      mean += v;
+      st.n += 1;
+    }
+  if (st.n < 16) return false;
+  mean /= st.n;
+  for (double v : prof)
+    if (v >= 0) {
+      st.sst += (v - mean) * (v - mean);
+      st.yy += v * v;
+    }
+  return st.sst > 1e-9;
+}
+
+// The grid search over the horizon's offset s0 ∈ [−up, down] samples from the line and κ from
+// kappa_lo up to kappa_hi by factors of 1.3 (one κ when they are equal), every `stride`-th
+// offset, on the profile in ws.profile with its prefix sums: the best fit, and the best SSE over
+// κ per offset in ws.sse_at.
+Fit search_offsets(HazeHorizonWorkspace& ws, int n_sky, int up, int down, double kappa_lo, double kappa_hi, double yy,
+                   int stride = 1) {
+  Fit best;
+  const size_t n_exp = ws.profile.size() + size_t(std::max(up, 0)) + 4;
+  ws.sse_at.assign(size_t(up + down + 1), 1e300);
+  for (double kappa = kappa_lo; kappa <= kappa_hi; kappa *= 1.3) {
+    if (ws.exp_k.size() != n_exp || ws.exp_kappa != kappa) {  // the knee search keeps one κ
+      ws.exp_k.resize(n_exp);
+      ws.exp_k[0] = 0.0;
+      for (size_t j = 1; j < n_exp; ++j) ws.exp_k[j] = std::exp(-kappa / double(j));
+      ws.exp_kappa = kappa;
+    }
+    for (int s0 = -up; s0 <= down; s0 += stride) {
+      const double sse = fit_sse(ws.profile, n_sky + s0, ws.exp_k, ws.prefix, yy);
+      double& at = ws.sse_at[size_t(s0 + up)];
+      at = std::min(at, sse);
+      if (sse < best.sse) best = {sse, double(s0), kappa};
+    }
+  }
+  return best;
+}
+
+// The samples across the line: step (pixels), and how many into the sky and into the ground.
+struct ProfileGrid {
+  double step = 1;
+  int n_sky = 0, n_ground = 0;
+};
+
+// The line turned by `angle_rad` about its chord's middle and moved `s0_px` into the ground.
+Line turned(const cv::Mat& g, const Line& line, double angle_rad, double s0_px) {
+  cv::Point2d q1, q2;
+  if (!clip_to_image(line, g.size(), q1, q2)) return line;
+  const cv::Point2d mid = 0.5 * (q1 + q2), sky(line.a, line.b);
+  Line l = Line::from_angle_point(std::atan2(line.a, -line.b) + angle_rad, mid).oriented_toward(mid + sky * 10.0);
+  l.c += s0_px;
+  return l;
+}
+
+// The line turned about its chord's middle by each angle in ±max_deg (steps of step_deg) from
+// the centre's angle, no further than ±limit_rad from the line, each turn's mean profile fitted
+// with κ given for the horizon's place from lo to hi samples (negative: toward the sky): the turn and place with the least residual
+// over every pixel sampled, that is the pixels' spread about their sample's mean plus the mean
+// profile's misfit (weighted by the mean count per sample). At the wrong angle a sample mixes
+// pixels from different depths, so the spread grows, and the knee at the horizon blurs.
+struct Turn {
+  double mse = 1e300, angle_rad = 0, s0 = 0;
+};
+constexpr int kTurnAlong = 32;  // places along the line per turn: the spread needs fewer than the place
+Turn best_turn(const cv::Mat& g, const Line& line, const ProfileGrid& pg, double kappa, int lo, int hi,
+               const Turn& centre, double max_deg, double step_deg, double limit_rad, int stride,
+               HazeHorizonWorkspace& ws) {
+  Turn best = centre;  // the centre's fit, from the coarser search, is not computed again
+  for (double d = -max_deg; d <= max_deg + 1e-9; d += step_deg) {
+    const double th = centre.angle_rad + deg_to_rad(d);
+    if (std::fabs(th) > limit_rad + 1e-9 || (centre.mse < 1e300 && std::fabs(d) < 1e-9)) continue;
+    const Line l = turned(g, line, th, 0.0);
+    cv::Point2d q1, q2;
+    if (!clip_to_image(l, g.size(), q1, q2)) continue;
+    mean_profile(g, q1, q2, cv::Point2d(-l.a, -l.b), kTurnAlong, pg.n_sky, pg.n_ground, pg.step, ws);
+    ProfileStats ps;
+    if (!profile_stats(ws.profile, ps)) continue;
+    sky_prefix(ws.profile, ws.prefix);
+    const Fit f = search_offsets(ws, pg.n_sky, -lo, hi, kappa, kappa, ps.yy, stride);
+    double spread = 0, pixels = 0;
+    for (size_t k = 0; k < ws.profile.size(); ++k)
+      if (ws.profile[k] >= 0) {
+        spread += ws.sumsq[k] - ws.sum[k] * ws.sum[k] / ws.count[k];
+        pixels += ws.count[k];
+      }
+    const double mse = (spread + f.sse * pixels / ps.n) / pixels;
+    if (mse < best.mse) best = {mse, th, f.s0};
+  }
+  return best;
+}
+
+// The knee in the plane: the horizon's angle and place found together, searched over turns
+// within ±max_turn_deg in steps of 2°, then by 0.5° and 0.25° around the best, and places from
+// knee_reach_fraction × height toward the sky to half the profile's sky run toward the ground,
+// κ kept from the placing fit. The line moves to the best.
+void find_knee(const cv::Mat& g, Line& line, const ProfileGrid& pg, double kappa, const HazeHorizonParams& p,
+               HazeHorizonWorkspace& ws, HazeHorizonResult& out) {
+  ProfileGrid knee = pg;
+  const int up = int(p.knee_reach_fraction * g.rows / pg.step), down = pg.n_sky / 2;
+  knee.n_sky += up;  // every place searched keeps the sky run beyond it
+  const double limit = deg_to_rad(p.max_turn_deg);
+  // A turn about the chord's middle hardly moves the place there: the finer turns search places
+  // near the coarse best only.
+  const auto near = [&](const Turn& t) {
+    return std::pair(std::max(-up, int(t.s0) - 4), std::min(down, int(t.s0) + 4));
+  };
+  const Turn coarse = best_turn(g, line, knee, kappa, -up, down, Turn{}, p.max_turn_deg, 2.0, limit, 2, ws);
+  const auto [lo1, hi1] = near(coarse);
+  const Turn mid = best_turn(g, line, knee, kappa, lo1, hi1, coarse, 1.0, 0.5, limit, 1, ws);
+  const auto [lo2, hi2] = near(mid);
+  const Turn fine = best_turn(g, line, knee, kappa, lo2, hi2, mid, 0.25, 0.25, limit, 1, ws);
+  if (!(fine.mse < 1e300)) return;
+  line = turned(g, line, fine.angle_rad, fine.s0 * pg.step);
+  out.shift_px -= fine.s0 * pg.step;
+  out.turn_deg = rad_to_deg(fine.angle_rad);
+}
+
 }  // namespace
 
 HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonParams& p, HazeHorizonWorkspace& ws,
                                 bool both_ways) {
   HazeHorizonResult out;
-  if (!p.enabled || g.empty() || !line.valid()) return out;
+  cv::Point2d p1, p2;
+  if (!p.enabled || g.empty() || !clip_to_image(line, g.size(), p1, p2)) return out;
   // At most ~120 samples across the profile, whatever the frame's size.
-  const double step = std::max(1.0, (p.sky_fraction + p.ground_fraction) * g.rows / 120.0);
-  const int n_sky = std::max(4, int(p.sky_fraction * g.rows / step));
-  const int n_ground = std::max(8, int(p.ground_fraction * g.rows / step));
-  mean_profile(g, line, n_sky, n_ground, step, ws);
-  double mean = 0, n = 0;
-  for (double v : ws.profile)
-    if (v >= 0) {
-      mean += v;
-      n += 1;
-    }
-  if (n < 16) return out;
-  mean /= n;
-  double sst = 0, yy = 0;
-  for (double v : ws.profile)
-    if (v >= 0) {
-      sst += (v - mean) * (v - mean);
-      yy += v * v;
-    }
-  if (sst <= 1e-9) return out;
+  ProfileGrid pg;
+  pg.step = std::max(1.0, (p.sky_fraction + p.ground_fraction) * g.rows / 120.0);
+  pg.n_sky = std::max(4, int(p.sky_fraction * g.rows / pg.step));
+  pg.n_ground = std::max(8, int(p.ground_fraction * g.rows / pg.step));
+  mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, pg.n_sky, pg.n_ground, pg.step, ws);
+  ProfileStats ps;
+  if (!profile_stats(ws.profile, ps)) return out;
   sky_prefix(ws.profile, ws.prefix);
-  Fit best;
-  const int max_shift = int(p.max_shift_fraction * g.rows / step);
-  const int max_down = both_ways ? max_shift : 2;
-  ws.exp_k.resize(ws.profile.size() + size_t(max_shift) + 4);
-  ws.sse_at.assign(size_t(max_shift + max_down + 1), 1e300);  // the best over κ, per s0
-  for (double kappa = 0.25; kappa <= 0.6 * n_ground; kappa *= 1.3) {
-    ws.exp_k[0] = 0.0;
-    for (size_t j = 1; j < ws.exp_k.size(); ++j) ws.exp_k[j] = std::exp(-kappa / double(j));
-    for (int s0 = -max_shift; s0 <= max_down; ++s0) {
-      const double sse = fit_sse(ws.profile, n_sky + s0, ws.exp_k, ws.prefix, yy);
-      double& at = ws.sse_at[size_t(s0 + max_shift)];
-      at = std::min(at, sse);
-      if (sse < best.sse) best = {sse, double(s0), kappa};
-    }
-  }
-  out.sigma_px = place_sigma(ws.sse_at, best.sse, n) * step;
-  out.kappa_px = best.kappa * step;
-  out.r2 = 1.0 - best.sse / sst;
+  const int max_shift = int(p.max_shift_fraction * g.rows / pg.step);
+  const Fit best = search_offsets(ws, pg.n_sky, max_shift, both_ways ? max_shift : 2, 0.25, 0.6 * pg.n_ground, ps.yy);
+  out.sigma_px = place_sigma(ws.sse_at, best.sse, ps.n) * pg.step;
+  out.kappa_px = best.kappa * pg.step;
+  out.r2 = 1.0 - best.sse / ps.sst;
   if (out.kappa_px < p.min_kappa_px || out.r2 < p.min_r2 || (both_ways ? best.s0 == 0 : best.s0 >= 0)) return out;
   out.moved = true;
-  out.shift_px = -best.s0 * step;
+  out.shift_px = -best.s0 * pg.step;
   line.c -= out.shift_px;  // toward the sky: the points p + shift·n are the new line
+  if (p.knee_reach_fraction > 0) find_knee(g, line, pg, best.kappa, p, ws, out);
   return out;
 }
 

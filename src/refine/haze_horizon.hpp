@@ -11,6 +11,12 @@
 // a grid of horizon offsets s0 and scales κ, with a, b, c by least squares, and the line moves
 // to the best s0. The move is kept only where the model explains the profile and the haze is
 // real (κ above a few pixels); a sharp edge fits κ ≈ 0 and stays where it is.
+//
+// The edge found in haze lies where the ground's contrast returns, and with the fields' contrast
+// that depth varies along the line: the line is low and turned, and a mean profile across a
+// turned line blurs the knee at the horizon. So, once moved, the line is turned about its
+// chord's middle and its place searched again further toward the sky, κ kept, and the turn and
+// place whose fit leaves the least residual over every pixel sampled are kept.
 #pragma once
 
 #include "horizon/detector.hpp"
@@ -24,15 +30,17 @@ namespace horizon::refine {
 
 struct HazeHorizonResult {
   bool moved = false;
-  double shift_px = 0;  // toward the sky
+  double shift_px = 0;  // toward the sky, at the chord's middle
+  double turn_deg = 0;  // the turn of the line about its chord's middle (the knee search)
   double kappa_px = 0;
   double r2 = 0;
   double sigma_px = 0;  // 1σ of the horizon's place along the normal (Δχ² = 1 over the offsets)
 };
 
 struct HazeHorizonWorkspace {  // reused across frames
-  std::vector<double> sum, count, profile, exp_k, sse_at;
+  std::vector<double> sum, sumsq, count, profile, exp_k, sse_at;
   std::vector<double> prefix;  // running sums of the sky side's terms, 5 per sample
+  double exp_kappa = -1;       // the κ exp_k holds
 };
 
 // `gray8`: the input frame's grey image; `line`: the horizon found (sky positive). Returns the

@@ -1,0 +1,111 @@
+// The horizon placed inside aerial haze (refine/haze_horizon.hpp), on rendered frames whose haze
+// grows with range (Koschmieder) and whose horizon is known exactly.
+#include "horizon/sim.hpp"
+#include "refine/haze_horizon.hpp"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+using namespace horizon;
+
+namespace {
+
+// The line turned by `turn_deg` about the middle of its chord in a `size` frame, and moved
+// `down_px` toward the ground.
+Line displaced(const Line& l, cv::Size size, double turn_deg, double down_px) {
+  cv::Point2d p1, p2;
+  EXPECT_TRUE(clip_to_image(l, size, p1, p2));
+  const cv::Point2d mid = 0.5 * (p1 + p2), sky(l.a, l.b);
+  Line out =
+      Line::from_angle_point(std::atan2(l.a, -l.b) + turn_deg * M_PI / 180.0, mid).oriented_toward(mid + sky * 10.0);
+  out.c += down_px;
+  return out;
+}
+
+struct Miss {
+  double angle_deg, offset_px;  // against the truth, at the middle of the truth's chord
+};
+Miss miss(const Line& found, const Line& truth, cv::Size size) {
+  cv::Point2d p1, p2;
+  EXPECT_TRUE(clip_to_image(truth, size, p1, p2));
+  double d = std::fabs(found.angle_deg() - truth.angle_deg());
+  d = std::min(d, 180.0 - d);
+  return {d, std::fabs(found.signed_distance(0.5 * (p1 + p2)))};
+}
+
+refine::HazeHorizonParams haze_params() {
+  refine::HazeHorizonParams p;
+  p.enabled = true;
+  return p;
+}
+
+SceneParams hazy_scene(uint64_t seed) {
+  SceneParams s;
+  s.visibility_m = 1200;
+  s.altitude_m = 50;
+  s.seed = seed;
+  return s;
+}
+
+}  // namespace
+
+// A line found on the hazy edge lies below the horizon and, where the ground's contrast varies
+// along it, at the wrong angle. The knee search turns and lifts it onto the horizon; the place
+// alone, without the turn, does not get there.
+TEST(HazeHorizon, TheKneeSearchTurnsAndLiftsAHazyLineOntoTheHorizon) {
+  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
+  refine::HazeHorizonParams no_knee = haze_params();
+  no_knee.knee_reach_fraction = 0;
+  refine::HazeHorizonWorkspace ws;
+  int close_with = 0, close_without = 0, n = 0;
+  for (int i = 0; i < 6; ++i, ++n) {
+    const Attitude truth{-15.0 + 6.0 * i, -10.0 + 2.0 * i};
+    const RenderedFrame fr = render_forward(cam, truth, 40.0 * i, {0, 0}, hazy_scene(30 + uint64_t(i)));
+    ASSERT_TRUE(fr.has_horizon);
+    cv::Mat gray;
+    cv::cvtColor(fr.bgr, gray, cv::COLOR_BGR2GRAY);
+    const Line start = displaced(fr.horizon, gray.size(), i % 2 ? 4.0 : -4.0, 30.0);
+    Line with = start, without = start;
+    const auto a = refine::place_in_haze(gray, with, haze_params(), ws);
+    const auto b = refine::place_in_haze(gray, without, no_knee, ws);
+    EXPECT_TRUE(a.moved && b.moved) << "frame " << i << " r2 " << a.r2 << " kappa " << a.kappa_px;
+    const Miss mw = miss(with, fr.horizon, gray.size()), mo = miss(without, fr.horizon, gray.size());
+    close_with += mw.angle_deg < 1.0 && mw.offset_px < 6.0;
+    close_without += mo.angle_deg < 1.0 && mo.offset_px < 6.0;
+    EXPECT_LT(mw.angle_deg, 2.0) << "frame " << i;
+    EXPECT_NEAR(a.turn_deg, i % 2 ? -4.0 : 4.0, 2.0) << "frame " << i;
+  }
+  EXPECT_GE(close_with, n - 1) << close_with << " of " << n;
+  EXPECT_LE(close_without, 1) << close_without << " of " << n;
+}
+
+// In clear air the edge is the horizon: the haze model fits no haze and the line stays.
+TEST(HazeHorizon, ASharpHorizonInClearAirStaysWhereItIs) {
+  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
+  refine::HazeHorizonWorkspace ws;
+  for (int i = 0; i < 4; ++i) {
+    SceneParams clear = hazy_scene(50 + uint64_t(i));
+    clear.visibility_m = 0;
+    const RenderedFrame fr = render_forward(cam, {-10.0 + 7.0 * i, -6.0 + 3.0 * i}, 50.0 * i, {0, 0}, clear);
+    cv::Mat gray;
+    cv::cvtColor(fr.bgr, gray, cv::COLOR_BGR2GRAY);
+    Line line = fr.horizon;
+    const auto r = refine::place_in_haze(gray, line, haze_params(), ws);
+    const Miss m = miss(line, fr.horizon, gray.size());
+    EXPECT_LT(m.offset_px, 2.0) << "frame " << i << " moved " << r.moved << " shift " << r.shift_px;
+    EXPECT_LT(m.angle_deg, 0.5) << "frame " << i;
+  }
+}
+
+// Bad parameters are refused with the field's name.
+TEST(HazeHorizon, ParametersAreValidated) {
+  refine::HazeHorizonParams p = haze_params();
+  p.knee_reach_fraction = 0.6;
+  EXPECT_THROW(p.validate(), Error);
+  p = haze_params();
+  p.max_turn_deg = -1;
+  EXPECT_THROW(p.validate(), Error);
+  EXPECT_NO_THROW(haze_params().validate());
+}
