@@ -217,6 +217,25 @@ TEST(Filters, EqualizeHistIsOpenCvs) {
   }
 }
 
+TEST(Filters, HistogramCountsEveryStrideThValue) {
+  // Against a plain count, for lengths that are and are not multiples of the four partial
+  // histograms, strides 1 and 2, and a run of one level; the counts are added to what is there.
+  cv::RNG rng(26);
+  cv::Mat row(1, 103, CV_8U);
+  rng.fill(row, cv::RNG::UNIFORM, 0, 256);
+  row.colRange(10, 60).setTo(200);
+  const uint8_t* p = row.ptr<uint8_t>();
+  for (const int stride : {1, 2})
+    for (const int n : {0, 1, 4, 7, 51}) {
+      int ours[256], plain[256];
+      std::fill_n(ours, 256, 3);
+      std::fill_n(plain, 256, 3);
+      horizon::add_histogram_u8(p, n, stride, ours);
+      for (int i = 0; i < n; ++i) ++plain[p[i * stride]];
+      EXPECT_TRUE(std::equal(ours, ours + 256, plain)) << "n " << n << " stride " << stride;
+    }
+}
+
 TEST(Filters, FloatAreaDownscaleIsOpenCvsInterArea) {
   // The dehazing front end's first step: a colour frame averaged to the working resolution in
   // whole grey levels, as float times the scale, against cv::resize(INTER_AREA) of the 8-bit

@@ -9,6 +9,7 @@
 #include "ghld/segment.hpp"
 #include "ghld/sky_grow.hpp"
 #include "image/dehaze.hpp"
+#include "image/filters.hpp"
 #include "image/processing.hpp"
 #include "refine/edge_refine.hpp"
 #include "refine/haze_horizon.hpp"
@@ -48,10 +49,7 @@ void reset_detection(Detection& det) {
 void normalise_exposure(cv::Mat& gray, const ExposureParams& p) {
   if (p.dark_level <= 0 || gray.empty()) return;
   int hist[256] = {0};
-  for (int y = 0; y < gray.rows; y += 2) {
-    const uint8_t* g = gray.ptr<uint8_t>(y);
-    for (int x = 0; x < gray.cols; x += 2) ++hist[g[x]];
-  }
+  for (int y = 0; y < gray.rows; y += 2) add_histogram_u8(gray.ptr<uint8_t>(y), (gray.cols + 1) / 2, 2, hist);
   int64_t n = 0;
   for (int v : hist) n += v;
   const double want = p.percentile * double(n);

@@ -141,6 +141,8 @@ void equalised_reflectance(const cv::Mat& bgr8, DehazeWorkspace& ws) {
 void recombine(const cv::Mat& bgr8, double weight, DehazeWorkspace& ws) {
   ws.out.create(bgr8.size(), CV_8UC3);
   const float gain_r = float(weight);
+  float eq_of[256];  // the equalised ratio of each 8-bit code
+  for (int v = 0; v < 256; ++v) eq_of[v] = float(v) / 127.5f;
   for (int y = 0; y < bgr8.rows; ++y) {
     const cv::Vec3b* I = bgr8.ptr<cv::Vec3b>(y);
     const cv::Vec3f* G = ws.gain.ptr<cv::Vec3f>(y);
@@ -148,8 +150,8 @@ void recombine(const cv::Mat& bgr8, double weight, DehazeWorkspace& ws) {
     const uint8_t* r8 = ws.y8.ptr<uint8_t>(y);
     cv::Vec3b* O = ws.out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < bgr8.cols; ++x) {
-      const float eq = r8[x] / 127.5f;
-      const float f = r[x] > 1e-4f ? (1.0f - gain_r) + gain_r * eq / r[x] : 1.0f;
+      // Without the equalised blend (weight 0) the factor is 1 and needs no division.
+      const float f = gain_r > 0 && r[x] > 1e-4f ? (1.0f - gain_r) + gain_r * eq_of[r8[x]] / r[x] : 1.0f;
       for (int c = 0; c < 3; ++c) O[x][c] = cv::saturate_cast<uint8_t>(I[x][c] * G[x][c] * f);
     }
   }

@@ -171,13 +171,25 @@ void resize_linear_f32(const cv::Mat& src, cv::Size size, cv::Mat& dst, FilterSc
   }
 }
 
+void add_histogram_u8(const uint8_t* p, int n, int stride, int hist[256]) {
+  // Four partial histograms: a run of one grey level (a smooth sky) would otherwise make each
+  // increment wait for the one before.
+  int part[4][256] = {};
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    ++part[0][p[size_t(i) * stride]];
+    ++part[1][p[size_t(i + 1) * stride]];
+    ++part[2][p[size_t(i + 2) * stride]];
+    ++part[3][p[size_t(i + 3) * stride]];
+  }
+  for (; i < n; ++i) ++part[0][p[size_t(i) * stride]];
+  for (int v = 0; v < 256; ++v) hist[v] += part[0][v] + part[1][v] + part[2][v] + part[3][v];
+}
+
 void equalize_hist_u8(cv::Mat& img) {
   if (img.empty() || img.type() != CV_8UC1) throw Error("equalize_hist_u8: expected a non-empty 8-bit grey image");
   int hist[256] = {0};
-  for (int y = 0; y < img.rows; ++y) {
-    const uint8_t* r = img.ptr<uint8_t>(y);
-    for (int x = 0; x < img.cols; ++x) ++hist[r[x]];
-  }
+  for (int y = 0; y < img.rows; ++y) add_histogram_u8(img.ptr<uint8_t>(y), img.cols, 1, hist);
   int i = 0;
   while (!hist[i]) ++i;
   const int total = int(img.total());

@@ -37,4 +37,7 @@ void resize_linear_f32(const cv::Mat& src, cv::Size size, cv::Mat& dst, FilterSc
 // cv::equalizeHist of a CV_8UC1 image, in place.
 void equalize_hist_u8(cv::Mat& img);
 
+// Adds the n values p[0], p[stride], … p[(n − 1)·stride] to the 256-bin histogram `hist`.
+void add_histogram_u8(const uint8_t* p, int n, int stride, int hist[256]);
+
 }  // namespace horizon
