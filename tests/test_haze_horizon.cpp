@@ -1,5 +1,6 @@
 // The horizon placed inside aerial haze (refine/haze_horizon.hpp), on rendered frames whose haze
 // grows with range (Koschmieder) and whose horizon is known exactly.
+#include "horizon/ghld.hpp"
 #include "horizon/sim.hpp"
 #include "refine/haze_horizon.hpp"
 
@@ -7,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
 
 using namespace horizon;
 
@@ -81,6 +84,36 @@ TEST(HazeHorizon, TheKneeSearchTurnsAndLiftsAHazyLineOntoTheHorizon) {
   EXPECT_LE(close_without, 1) << close_without << " of " << n;
 }
 
+// Over a hazy sea the water's wave streaks run across the horizon's far band. The knee search
+// reads only the haze's band; read over the whole profile, the streaks turn the line (the
+// detector end to end, random views as `horizon simulate` draws them).
+TEST(HazeHorizon, WaveStreaksBelowTheHazeDoNotTurnTheLine) {
+  const CameraModel cam = simulated_camera({480, 300}, 73.3, Lens::kPinhole);
+  ghld::GhldParams band = ghld::GhldParams::tuned(), whole = band;
+  whole.haze.knee_band_kappa = 10;  // the profile's whole ground side
+  ghld::GhldDetector with_band(band), with_whole(whole);
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double sum_band = 0, sum_whole = 0;
+  int n = 0;
+  for (int i = 0; i < 60; ++i) {
+    SceneParams sea = hazy_scene(4100 + uint64_t(i));
+    sea.surface = Surface::kSea;
+    sea.visibility_m = 1500;
+    const Attitude truth{60 * u(rng), 18 * u(rng)};
+    const RenderedFrame fr = render_forward(cam, truth, 180 * u(rng), {1000 * u(rng), 1000 * u(rng)}, sea);
+    const Detection a = with_band.detect(fr.bgr), b = with_whole.detect(fr.bgr);
+    if (!fr.has_horizon || !a.has_horizon || !b.has_horizon) continue;
+    sum_band += miss(a.line, fr.horizon, fr.bgr.size()).angle_deg;
+    sum_whole += miss(b.line, fr.horizon, fr.bgr.size()).angle_deg;
+    ++n;
+  }
+  ASSERT_GE(n, 30);
+  std::printf("mean angle error over %d lines: haze band %.3f°, whole profile %.3f°\n", n, sum_band / n, sum_whole / n);
+  EXPECT_LT(sum_band / n, 0.75);
+  EXPECT_LT(sum_band, 0.85 * sum_whole);
+}
+
 // In clear air the edge is the horizon: the haze model fits no haze and the line stays.
 TEST(HazeHorizon, ASharpHorizonInClearAirStaysWhereItIs) {
   const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
@@ -106,6 +139,9 @@ TEST(HazeHorizon, ParametersAreValidated) {
   EXPECT_THROW(p.validate(), Error);
   p = haze_params();
   p.max_turn_deg = -1;
+  EXPECT_THROW(p.validate(), Error);
+  p = haze_params();
+  p.knee_band_kappa = 0;
   EXPECT_THROW(p.validate(), Error);
   EXPECT_NO_THROW(haze_params().validate());
 }

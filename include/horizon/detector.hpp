@@ -155,6 +155,7 @@ struct HazeHorizonParams {
   double min_r2 = 0.97;               // the model must explain the profile this well
   double knee_reach_fraction = 0.20;  // a moved line's knee is then searched this far (× height) up
   double max_turn_deg = 8.0;          // with the line turned up to this far; knee_reach 0: no search
+  double knee_band_kappa = 1.0;       // and read to κ·this below the line: ground contrast ≤ e^−1
   void validate() const;              // throws horizon::Error
 };
 

@@ -16,6 +16,7 @@ void HazeHorizonParams::validate() const {
   if (!(min_r2 >= 0 && min_r2 <= 1)) fail("min_r2 must be in [0, 1]");
   if (!(knee_reach_fraction >= 0 && knee_reach_fraction < 0.5)) fail("knee_reach_fraction must be in [0, 0.5)");
   if (!(max_turn_deg >= 0 && max_turn_deg <= 45)) fail("max_turn_deg must be in [0, 45]");
+  if (!(knee_band_kappa > 0 && knee_band_kappa <= 10)) fail("knee_band_kappa must be in (0, 10]");
 }
 
 namespace {
@@ -230,12 +231,16 @@ Turn best_turn(const cv::Mat& g, const Line& line, const ProfileGrid& pg, double
 // The knee in the plane: the horizon's angle and place found together, searched over turns
 // within ±max_turn_deg in steps of 2°, then by 0.5° and 0.25° around the best, and places from
 // knee_reach_fraction × height toward the sky to half the profile's sky run toward the ground,
-// κ kept from the placing fit. The line moves to the best.
+// κ kept from the placing fit, the profile's ground side cut at knee_band_kappa·κ below the
+// placed line. The line moves to the best.
 void find_knee(const cv::Mat& g, Line& line, const ProfileGrid& pg, double kappa, const HazeHorizonParams& p,
                HazeHorizonWorkspace& ws, HazeHorizonResult& out) {
   ProfileGrid knee = pg;
   const int up = int(p.knee_reach_fraction * g.rows / pg.step), down = pg.n_sky / 2;
   knee.n_sky += up;  // every place searched keeps the sky run beyond it
+  // Only the haze's band: beyond it the ground's own texture (field edges, a sea's streaks)
+  // would set the turn.
+  knee.n_ground = std::clamp(int(p.knee_band_kappa * kappa) + 2, 8, pg.n_ground);
   const double limit = deg_to_rad(p.max_turn_deg);
   // A turn about the chord's middle hardly moves the place there: the finer turns search places
   // near the coarse best only.

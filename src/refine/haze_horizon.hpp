@@ -16,7 +16,10 @@
 // that depth varies along the line: the line is low and turned, and a mean profile across a
 // turned line blurs the knee at the horizon. So, once moved, the line is turned about its
 // chord's middle and its place searched again further toward the sky, κ kept, and the turn and
-// place whose fit leaves the least residual over every pixel sampled are kept.
+// place whose fit leaves the least residual over every pixel sampled are kept. That search reads
+// the ground only to κ below the line, where the haze sets the grey level (the ground's contrast
+// is at most e^−1 of its own there): further down the ground's own texture, such as field edges
+// or a sea's wave streaks, would set the turn.
 #pragma once
 
 #include "horizon/detector.hpp"
