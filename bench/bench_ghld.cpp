@@ -208,8 +208,7 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   for (auto& q : lr.boundary) boundary_in.push_back(scale.to_input(q));
   refine::EdgeRefineWorkspace ews;
   refine::EdgeRefineResult er;
-  refine::EdgeRefineWorkspace ews_once;
-  refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews_once, er);  // the line haze_place starts from
+  refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews, er);  // the line haze_place starts from
   refine::HazeHorizonWorkspace hws;
   // Each stage as the detector calls it, into reused buffers.
   std::function<void()> once;

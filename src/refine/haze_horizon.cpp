@@ -191,16 +191,19 @@ Line turned(const cv::Mat& g, const Line& line, double angle_rad, double s0_px) 
   return l;
 }
 
-// The line turned about its chord's middle by each angle in ±max_deg (steps of step_deg) from
-// the centre's angle, no further than ±limit_rad from the line, each turn's mean profile fitted
-// with κ given for the horizon's place from lo to hi samples (negative: toward the sky): the turn and place with the least residual
-// over every pixel sampled, that is the pixels' spread about their sample's mean plus the mean
-// profile's misfit (weighted by the mean count per sample). At the wrong angle a sample mixes
-// pixels from different depths, so the spread grows, and the knee at the horizon blurs.
+// A turn of the line: the least residual per pixel found for it, its angle, and its place.
 struct Turn {
   double mse = 1e300, angle_rad = 0, s0 = 0;
 };
 constexpr int kTurnAlong = 32;  // places along the line per turn: the spread needs fewer than the place
+
+// The line turned about its chord's middle by each angle in ±max_deg (steps of step_deg) from
+// the centre's angle, no further than ±limit_rad from the line, each turn's mean profile fitted
+// with κ given for the horizon's place from lo to hi samples (negative: toward the sky): the
+// turn and place with the least residual over every pixel sampled, that is the pixels' spread
+// about their sample's mean plus the mean profile's misfit (weighted by the mean count per
+// sample). At the wrong angle a sample mixes pixels from different depths, so the spread grows,
+// and the knee at the horizon blurs.
 Turn best_turn(const cv::Mat& g, const Line& line, const ProfileGrid& pg, double kappa, int lo, int hi,
                const Turn& centre, double max_deg, double step_deg, double limit_rad, int stride,
                HazeHorizonWorkspace& ws) {
