@@ -1,5 +1,6 @@
 // The horizon placed inside aerial haze (refine/haze_horizon.hpp), on rendered frames whose haze
 // grows with range (Koschmieder) and whose horizon is known exactly.
+#include "horizon/eval.hpp"
 #include "horizon/ghld.hpp"
 #include "horizon/sim.hpp"
 #include "refine/haze_horizon.hpp"
@@ -144,4 +145,42 @@ TEST(HazeHorizon, ParametersAreValidated) {
   p.knee_band_kappa = 0;
   EXPECT_THROW(p.validate(), Error);
   EXPECT_NO_THROW(haze_params().validate());
+}
+
+// At dusk the brightest component is often the glow: a band between the ground and a darker
+// upper sky. Its longer boundary may be the glow's upper side, a line with its sky below it.
+// Trying the band's other side as well puts more lines on the horizon, sky up, on random dusk
+// views in haze, and reports fewer upside down in the sky.
+TEST(HazeHorizon, AGlowBandAtDuskGivesTheHorizonNotItsUpperSide) {
+  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
+  ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
+  without.line.second_part_fraction = 0;
+  ghld::GhldDetector det_with(with), det_without(without);
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  SceneParams scene;
+  scene.dusk = true;
+  scene.visibility_m = 3000;
+  int wrong_with = 0, wrong_without = 0, pass_with = 0, pass_without = 0;
+  auto score = [&](const Detection& d, const RenderedFrame& fr, int& wrong, int& pass) {
+    if (!d.has_horizon) return;
+    const bool upright = d.line.a * fr.horizon.a + d.line.b * fr.horizon.b > 0;  // sky on the truth's sky side
+    const bool ok = upright && line_errors(d.line, fr.horizon, cam.size).pass;
+    pass += ok;
+    wrong += !ok;
+  };
+  const int n = 100;
+  for (int i = 0; i < n; ++i) {
+    const Attitude truth{60.0 * u(rng), 15.0 * u(rng)};
+    scene.seed = 500 + uint64_t(i);
+    const RenderedFrame fr = render_forward(cam, truth, 180.0 * u(rng), {0, 0}, scene);
+    if (!fr.has_horizon) continue;
+    score(det_with.detect(fr.bgr), fr, wrong_with, pass_with);
+    score(det_without.detect(fr.bgr), fr, wrong_without, pass_without);
+  }
+  std::printf("dusk views: with the band's other side %d passed, %d wrong; without %d passed, %d wrong\n", pass_with,
+              wrong_with, pass_without, wrong_without);
+  EXPECT_LT(wrong_with, wrong_without);
+  EXPECT_LE(wrong_with, 1);
+  EXPECT_GT(pass_with, pass_without);
 }

@@ -8,6 +8,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
+
 using namespace horizon;
 
 TEST(LineExtract, PaperAlgorithmRecoversAStraightMaskBoundary) {
@@ -36,6 +38,38 @@ TEST(LineExtract, AngleClusteringIgnoresASecondDirection) {
   const auto r = ghld::extract_horizon_line(m, ghld::LineParams{}, ws);
   ASSERT_TRUE(r.found);
   EXPECT_LT(line_errors(r.line, truth, s).angle_deg, 0.5);
+}
+
+TEST(LineExtract, ASkyBandHasTwoPartsAndTheSecondIsItsOtherSide) {
+  // A band of sky across the frame (a glow between the ground and a darker upper sky): its
+  // boundary has two parts, one on each side. Step 2 keeps the larger; kSecond keeps the other.
+  const cv::Size s(160, 100);
+  cv::Mat m = cv::Mat::zeros(s, CV_8U);
+  cv::rectangle(m, cv::Rect(0, 40, 160, 30), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(m, cv::Rect(30, 36, 20, 4), cv::Scalar(255), cv::FILLED);  // the upper part is longer
+  ghld::LineWorkspace ws;
+  const auto top = ghld::extract_horizon_line(m, ghld::LineParams{}, ws);
+  ASSERT_TRUE(top.found) << top.reason;
+  const auto bottom = ghld::extract_horizon_line(m, ghld::LineParams{}, ws, nullptr, ghld::BoundaryPart::kSecond);
+  ASSERT_TRUE(bottom.found) << bottom.reason;
+  EXPECT_GE(top.boundary.size(), bottom.boundary.size());
+  EXPECT_EQ(size_t(top.second_part_points), bottom.boundary.size());
+  const Line upper = Line::from_angle_point(0, {80, 39.5}).oriented_toward({80, 100});
+  const Line lower = Line::from_angle_point(0, {80, 69.5}).oriented_toward({80, 0});
+  EXPECT_LT(line_errors(top.line, upper, s).rho_px, 1.5);
+  EXPECT_LT(line_errors(bottom.line, lower, s).rho_px, 1.5);
+  // Each line has the band on its sky side: the mask alone cannot tell which side is the sky.
+  EXPECT_GT(top.line.signed_distance({80, 55}), 0);
+  EXPECT_GT(bottom.line.signed_distance({80, 55}), 0);
+  // A half-plane sky has one part only.
+  const auto one = ghld::extract_horizon_line(test::half_plane_mask(s, lower), ghld::LineParams{}, ws);
+  ASSERT_TRUE(one.found);
+  EXPECT_EQ(one.second_part_points, 0);
+  ghld::GhldParams bad = ghld::GhldParams::tuned();
+  for (double f : {-0.1, 1.5, std::nan("")}) {
+    bad.line.second_part_fraction = f;
+    EXPECT_THROW(ghld::GhldDetector{bad}, Error) << f;
+  }
 }
 
 TEST(LineExtract, CleanRenderedHorizonWithinATenthOfADegree) {

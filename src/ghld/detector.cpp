@@ -84,6 +84,7 @@ GhldParams GhldParams::tuned() {
   p.haze.enabled = true;                  // beyond the paper: see refine/haze_horizon.hpp
   p.auto_dehaze = true;                   // beyond the paper: see GhldParams::auto_dehaze
   p.cascade.thin_sky_fraction = 0.02;     // beyond the paper: see CascadeParams
+  p.line.second_part_fraction = 0.5;      // beyond the paper: a sky band's other side (LineParams)
   // Beyond the paper: the calibrated confidence (ConfidenceParams), fitted by
   // scripts/calibrate_confidence.py; the features' order is that of the comment there.
   p.confidence.calibrated = true;
@@ -153,12 +154,15 @@ struct GhldDetector::Impl {
   hsv::DehazeWorkspace dehaze_ws;
   Detection dehazed_det;  // the dehazed pass's result
   Detection rival_det;    // the rival sky's (CascadeResult::rival)
+  Detection other_det;    // the line on the sky band's other side (LineParams::second_part_fraction)
 
   void detect(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void run_pass(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void line_from_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
-                     Detection& det);
+                     Detection& det, BoundaryPart part = BoundaryPart::kLargest);
+  void try_other_side(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
+                      Detection& det);
   void try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                      Detection& det);
   bool find_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, Detection& det);
@@ -310,6 +314,7 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
   const ProcessingScale scale(bgr8.size(), work.size());
   if (!find_sky(bgr8, work, scale, det)) return;
   line_from_sky(bgr8, work, scale, prior, det);
+  try_other_side(bgr8, work, scale, prior, det);
   if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
     try_rival_sky(bgr8, work, scale, prior, det);
 }
@@ -317,16 +322,44 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
 // Stage 3 (III-D) on det.sky_mask, with the prior in processing pixels, then the line placed on
 // the input's edges and scored.
 void GhldDetector::Impl::line_from_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
-                                       const Line* prior, Detection& det) {
+                                       const Line* prior, Detection& det, BoundaryPart part) {
   std::optional<Line> prior_p;
   if (prior && prior->valid()) prior_p = scale.line_to_processing(*prior);
-  extract_horizon_line(det.sky_mask, params.line, line_ws, prior_p ? &*prior_p : nullptr, line);
+  extract_horizon_line(det.sky_mask, params.line, line_ws, prior_p ? &*prior_p : nullptr, line, part);
   if (!line.found) {
     no_horizon(det, line.reason_code, line.reason);
     return;
   }
   det.has_horizon = true;
   score_line(work, bgr8.size(), place_line(bgr8, scale, det), prior, det);
+}
+
+// A sky band (a hazy or glowing strip between the ground and a darker upper sky) has two long
+// boundary parts, one on each side. Step 2 keeps the longer, which may be the band's upper side;
+// the line on the other part is found and scored on the same mask, and kept when it is the more
+// confident. The mask cannot tell which side of a band is sky (a band of hazy ground under a
+// clear sky looks the same), so the other part's line must also be upright, its sky above it:
+// cameras fly upright far more often than inverted, and this only breaks the band's tie.
+void GhldDetector::Impl::try_other_side(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                                        const Line* prior, Detection& det) {
+  const double frac = params.line.second_part_fraction;
+  if (!det.has_horizon || frac <= 0 || line.second_part_points < frac * double(line.boundary.size())) return;
+  const bool was_hazy = hazy, was_placed = haze_placed;
+  const double was_sigma = haze_sigma_px;
+  reset_detection(other_det);
+  det.sky_mask.copyTo(other_det.sky_mask);
+  other_det.mask_scale = det.mask_scale;
+  other_det.sky_score = det.sky_score;
+  other_det.sky_darker = det.sky_darker;
+  other_det.sky_centroid_px = det.sky_centroid_px;
+  hazy = haze_placed = false;
+  line_from_sky(bgr8, work, scale, prior, other_det, BoundaryPart::kSecond);
+  const bool upright = other_det.line.b < 0;  // sky on the positive side: above the line
+  if (other_det.has_horizon && upright && other_det.confidence > det.confidence) {
+    std::swap(det, other_det);
+    return;
+  }
+  hazy = was_hazy, haze_placed = was_placed, haze_sigma_px = was_sigma;
 }
 
 // The cascade's rival sky (CascadeResult::rival), grown and its line found and scored like the

@@ -20,6 +20,7 @@ void LineParams::validate() const {
   if (ransac_max_hypotheses < 1) fail("ransac_max_hypotheses must be >= 1");
   if (refine_iterations < 0) fail("refine_iterations must be >= 0");
   if (!(refine_band_px > 0) || !(refine_min_band_px > 0)) fail("refine bands must be > 0");
+  if (!(second_part_fraction >= 0 && second_part_fraction <= 1)) fail("second_part_fraction must be in [0, 1]");
 }
 
 namespace {
@@ -134,21 +135,27 @@ int flood_boundary(LineWorkspace& ws, int start, uint8_t from, uint8_t to, cv::R
 }
 
 // Step 2: label the boundary 8-connected and keep the largest part (the first in raster order
-// among equals) in out.boundary and, as 255, in ws.boundary. Visited pixels are marked 1, the
-// kept part 2. Returns false (with the reason) when no part is long enough.
-bool keep_largest_boundary(const LineParams& p, LineWorkspace& ws, LineResult& out, cv::Rect& bb) {
+// among equals), or with `part` = kSecond the second largest, in out.boundary and, as 255, in
+// ws.boundary; out.second_part_points is the second largest part's size. Visited pixels are
+// marked 1, the kept part 2. Returns false (with the reason) when no part is long enough.
+bool keep_largest_boundary(const LineParams& p, BoundaryPart part, LineWorkspace& ws, LineResult& out, cv::Rect& bb) {
   const int n_px = ws.boundary.cols * ws.boundary.rows;
   const uint8_t* Bd = ws.boundary.data;
-  int best_seed = -1, best_area = 0;
+  int best_seed = -1, best_area = 0, second_seed = -1, second_area = 0;
   for (int i = 0; i < n_px; ++i)
     if (Bd[i] == 255) {
       cv::Rect unused;
       const int area = flood_boundary(ws, i, 255, 1, unused);
       if (area > best_area) {
+        second_seed = best_seed, second_area = best_area;
         best_area = area;
         best_seed = i;
+      } else if (area > second_area) {
+        second_seed = i, second_area = area;
       }
     }
+  out.second_part_points = second_area;
+  if (part == BoundaryPart::kSecond) best_seed = second_seed, best_area = second_area;
   if (best_seed < 0 || best_area < p.min_boundary_points) {
     out.reason_code = best_seed < 0 ? Reason::kNoBoundary : Reason::kBoundaryTooShort;
     out.reason =
@@ -325,17 +332,18 @@ void reset(LineResult& out) {
   out.cluster.clear();
   out.ransac_inliers.clear();
   out.support = 0;
+  out.second_part_points = 0;
 }
 
 }  // namespace
 
 void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWorkspace& ws, const Line* prior,
-                          LineResult& out) {
+                          LineResult& out, BoundaryPart part) {
   reset(out);
   outer_contour(sky_mask, ws.filled, ws.boundary, ws.stack);  // step 1
   cv::Rect bb;
-  if (!keep_largest_boundary(p, ws, out, bb)) return;  // step 2
-  segments_in_band(p, ws, bb, out);                    // step 3
+  if (!keep_largest_boundary(p, part, ws, out, bb)) return;  // step 2
+  segments_in_band(p, ws, bb, out);                          // step 3
   std::optional<Line> line;
   if (!out.segments.empty()) {
     best_angle_cluster(p, prior, ws, out);  // steps 4–5
@@ -358,10 +366,10 @@ void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWork
   out.found = true;
 }
 
-LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws,
-                                const Line* prior) {
+LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws, const Line* prior,
+                                BoundaryPart part) {
   LineResult out;
-  extract_horizon_line(sky_mask, params, ws, prior, out);
+  extract_horizon_line(sky_mask, params, ws, prior, out, part);
   return out;
 }
 

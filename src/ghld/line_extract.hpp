@@ -52,7 +52,12 @@ struct LineResult {
   std::vector<cv::Vec4f> segments;           // all LSD segments in the band
   std::vector<int> cluster, ransac_inliers;  // indices into `segments`
   double support = 0;                        // fraction of the boundary within 2 px of the line
+  int second_part_points = 0;                // size of the boundary's second largest part (step 2)
 };
+
+// Which part of the boundary step 2 keeps. A sky band (a hazy or glowing strip between the
+// ground and a darker upper sky) has two long parts, one on each side; only one is the horizon.
+enum class BoundaryPart { kLargest, kSecond };
 
 // Step 1's two sets without findContours: `filled` = the sky mask with its holes filled (255),
 // `boundary` = 255 at the pixels of its outer contour that are not on the image border. For an
@@ -65,8 +70,8 @@ void outer_contour(const cv::Mat& sky_mask, cv::Mat& filled, cv::Mat& boundary, 
 // 1 + prior_gain·exp(−½(ΔA/A_thr)²), ΔA = the centre's angle difference to the prior.
 // Fills `out`; its vectors keep their capacity across calls.
 void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws, const Line* prior,
-                          LineResult& out);
+                          LineResult& out, BoundaryPart part = BoundaryPart::kLargest);
 LineResult extract_horizon_line(const cv::Mat& sky_mask, const LineParams& params, LineWorkspace& ws,
-                                const Line* prior = nullptr);
+                                const Line* prior = nullptr, BoundaryPart part = BoundaryPart::kLargest);
 
 }  // namespace horizon::ghld
