@@ -8,6 +8,8 @@
 #include "horizon/sim.hpp"
 #include "test_util.hpp"
 
+#include <opencv2/imgcodecs.hpp>
+
 using namespace horizon;
 namespace fs = std::filesystem;
 
@@ -137,4 +139,25 @@ TEST(Confidence, MinConfidenceOutsideZeroOneIsRefused) {
     EXPECT_THROW(make_detector(o), Error) << bad;
   }
   EXPECT_THROW(make_detector({})->set_min_confidence(2.0), Error);
+}
+
+// The pass test reads the sky's side from the labelled mask: the same lines against masks with
+// sky and ground swapped are all upside down, and none passes, however close it lies.
+TEST(Confidence, ALineWithItsSkyUpsideDownFailsThePassTest) {
+  test::TempDir d("inverted");
+  const auto upright = rendered_eval(d.path, Views::kRandom, 73, 6);
+  const int passed = count(upright, [](const FrameEval& f) { return f.predicted_has && f.err.pass; });
+  EXPECT_GE(passed, 5);
+  EXPECT_EQ(count(upright, [](const FrameEval& f) { return f.inverted; }), 0);
+  EvalOptions e;
+  e.dataset = d.path.string();
+  e.pipeline.camera = CameraModel::from_yaml((d.path / "camera.yaml").string());
+  for (const auto& f : fs::directory_iterator(d.path / "masks" / "sky")) {
+    cv::Mat m = cv::imread(f.path().string(), cv::IMREAD_GRAYSCALE);
+    cv::imwrite(f.path().string(), 255 - m);
+  }
+  const auto swapped = evaluate_dataset(e);
+  EXPECT_EQ(count(swapped, [](const FrameEval& f) { return f.inverted; }), passed);
+  EXPECT_EQ(count(swapped, [](const FrameEval& f) { return f.predicted_has && f.err.pass; }), 0);
+  EXPECT_EQ(summarise(swapped).inverted, count(swapped, [](const FrameEval& f) { return f.predicted_has; }));
 }

@@ -85,6 +85,7 @@ void print_report(const EvalArgs& a, const EvalSummary& s) {
   std::printf("  %-28s %8.4f\n", "mean sky-mask IoU", s.mean_iou);
   std::printf("  %-28s TP %d  FN %d  FP %d  TN %d\n", "has-horizon confusion", s.tp, s.fn, s.fp, s.tn);
   std::printf("  %-28s %d\n", "confident wrong (conf≥0.5)", s.confident_wrong);
+  std::printf("  %-28s %d\n", "sky upside down", s.inverted);
   std::printf("  %-28s mean %.3f  median %.3f  p90 %.3f ms\n", "detection time", s.ms_mean, s.ms_median, s.ms_p90);
   if (s.decode_errors) std::printf("  %-28s %d\n", "unreadable frames", s.decode_errors);
   print_reliability(s.reliability);
@@ -114,6 +115,7 @@ nlohmann::json summary_json(const EvalArgs& a, const EvalSummary& s) {
                   {"mean_iou", num(s.mean_iou)},
                   {"confusion", {{"tp", s.tp}, {"fn", s.fn}, {"fp", s.fp}, {"tn", s.tn}}},
                   {"confident_wrong", s.confident_wrong},
+                  {"inverted", s.inverted},
                   {"decode_errors", s.decode_errors},
                   {"ms_mean", num(s.ms_mean)},
                   {"ms_median", num(s.ms_median)},
@@ -188,6 +190,7 @@ nlohmann::json per_frame_json(const std::vector<FrameEval>& frames) {
                    {"candidate", f.result.detection.candidate},
                    {"sky_darker", f.result.detection.sky_darker},
                    {"line_pass", f.truth_has && f.line_err.pass},
+                   {"inverted", f.inverted},
                    {"line_angle_deg", num(f.line_err.angle_deg)},
                    {"roll_deg", f.has_line ? num(f.result.attitude.roll_deg) : nullptr},  // of the line
                    {"pitch_deg", f.has_line ? num(f.result.attitude.pitch_deg) : nullptr},

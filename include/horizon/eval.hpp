@@ -45,6 +45,9 @@ struct FrameEval {
   bool has_line = false;  // a line was found: predicted_has, or a candidate under min_confidence
   LineErrors err;         // of the reported horizon (predicted_has)
   LineErrors line_err;    // of the line, reported or candidate (pass = false without a true horizon)
+  // The line's sky side holds less of the labelled sky (masks/sky/) than its ground side: its roll
+  // is 180° off, and it fails the pass test wherever it lies. False without a mask.
+  bool inverted = false;
   double iou = kNaN;
   double confidence = 0;  // of the line, reported or candidate
   double ms = 0;
@@ -81,6 +84,7 @@ struct EvalSummary {
   double mean_iou = kNaN;
   double ms_mean = 0, ms_median = 0, ms_p90 = 0;
   int confident_wrong = 0;  // pass fails while confidence ≥ 0.5
+  int inverted = 0;         // reported horizons with the sky on the wrong side (FrameEval::inverted)
   Reliability reliability;
 };
 

@@ -52,21 +52,39 @@ double blue_sky_fraction(const cv::Mat& bgr8, const cv::Mat& truth) {
 }
 
 namespace {
-// The sky-mask IoU against masks/sky/ (NaN without a mask).
-double frame_iou(const fs::path& root, const LineLabel& lab, const cv::Mat& img, const Detection& d) {
+// The labelled sky mask (CV_8U, 255 = sky) of a frame, empty without one of the frame's size.
+cv::Mat truth_sky(const fs::path& root, const LineLabel& lab, cv::Size size) {
   const fs::path mask_path = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
-  if (d.sky_mask.empty() || !fs::exists(mask_path)) return kNaN;
+  if (!fs::exists(mask_path)) return {};
   cv::Mat truth = cv::imread(mask_path.string(), cv::IMREAD_GRAYSCALE);
-  if (truth.empty() || truth.size() != img.size()) return kNaN;
+  if (truth.empty() || truth.size() != size) return {};
+  return truth > 127;
+}
+
+// The sky-mask IoU against the labelled mask (NaN without one).
+double frame_iou(const cv::Mat& truth, const cv::Mat& img, const Detection& d) {
+  if (d.sky_mask.empty() || truth.empty()) return kNaN;
   // The mask covers the active area (the whole frame without bars); outside it, no sky.
   const cv::Rect area = d.active_area_px.empty() ? cv::Rect(0, 0, img.cols, img.rows) : d.active_area_px;
   cv::Mat pred = cv::Mat::zeros(img.size(), CV_8U);
   cv::Mat inside = pred(area);
   cv::resize(d.sky_mask, inside, area.size(), 0, 0, cv::INTER_NEAREST);
-  return mask_iou(pred, truth > 127);
+  return mask_iou(pred, truth);
+}
+
+// Whether the labelled sky lies mostly on the line's ground side (every other pixel counted).
+bool sky_inverted(const Line& line, const cv::Mat& truth) {
+  long long on_sky_side = 0, on_ground_side = 0;
+  for (int y = 0; y < truth.rows; y += 2) {
+    const uint8_t* m = truth.ptr<uint8_t>(y);
+    for (int x = 0; x < truth.cols; x += 2)
+      if (m[x]) ++(line.signed_distance({double(x), double(y)}) > 0 ? on_sky_side : on_ground_side);
+  }
+  return on_ground_side > on_sky_side;
 }
 
 // The metrics of one processed frame: the line's errors (reported or candidate) and the IoU.
+// A line with the sky on the wrong side fails, however close it lies to the labelled line.
 void score_frame(const fs::path& root, const LineLabel& lab, const cv::Mat& img, FrameEval& fe) {
   const Detection& d = fe.result.detection;
   fe.predicted_has = d.has_horizon;
@@ -74,9 +92,14 @@ void score_frame(const fs::path& root, const LineLabel& lab, const cv::Mat& img,
   fe.has_line = d.has_horizon || d.candidate;
   fe.confidence = fe.has_line ? d.confidence : 0.0;
   fe.ms = fe.result.ms;
-  if (lab.has_horizon && fe.has_line) fe.line_err = line_errors(d.line, lab.line(img.size()), img.size());
+  const cv::Mat truth = truth_sky(root, lab, img.size());
+  if (lab.has_horizon && fe.has_line) {
+    fe.line_err = line_errors(d.line, lab.line(img.size()), img.size());
+    fe.inverted = !truth.empty() && sky_inverted(d.line, truth);
+    if (fe.inverted) fe.line_err.pass = false;
+  }
   if (d.has_horizon) fe.err = fe.line_err;
-  fe.iou = frame_iou(root, lab, img, d);
+  fe.iou = frame_iou(truth, img, d);
 }
 }  // namespace
 
@@ -132,6 +155,7 @@ EvalSummary summarise(const std::vector<FrameEval>& frames) {
         rho_rel.push_back(f.err.rho_rel);
         hlw.push_back(f.err.hlw);
         passed += f.err.pass;
+        s.inverted += f.inverted;
         if (!f.err.pass && f.confidence >= 0.5) ++s.confident_wrong;
       } else {
         hlw.push_back(std::numeric_limits<double>::infinity());
