@@ -134,6 +134,28 @@ TEST(PipelineSim, FisheyeAndWideLensesAreRectifiedBeforeDetection) {
   }
 }
 
+// The line in raw pixels is the curve's chord, and its positive side is the sky's even where the
+// curve bows far from its chord: above and below the centre, under both lenses.
+TEST(PipelineSim, TheRawChordKeepsTheSkyOnItsPositiveSide) {
+  for (Lens lens : {Lens::kFisheye, Lens::kWide}) {
+    const CameraModel cam = simulated_camera({480, 300}, lens == Lens::kFisheye ? 150 : 100, lens);
+    PipelineOptions o;
+    o.camera = cam;
+    Pipeline pipe(o);
+    for (double pitch : {-12.0, -6.0, 6.0, 12.0}) {
+      const RenderedFrame fr = render_forward(cam, {5, pitch}, 0, {0, 0}, test::clean_scene());
+      const FrameResult res = pipe.process(fr.bgr);
+      ASSERT_TRUE(res.has_attitude) << lens_name(lens) << " pitch " << pitch << ": " << res.detection.reason;
+      long long sky_side = 0, ground_side = 0;
+      for (int y = 0; y < fr.sky_mask.rows; ++y)
+        for (int x = 0; x < fr.sky_mask.cols; ++x)
+          if (fr.sky_mask.at<uint8_t>(y, x))
+            ++(res.detection.line.signed_distance({double(x), double(y)}) > 0 ? sky_side : ground_side);
+      EXPECT_GT(sky_side, 20 * ground_side) << lens_name(lens) << " pitch " << pitch;
+    }
+  }
+}
+
 TEST(PipelineSim, LensDistortionIsRemovedBeforeTheFit) {
   CameraModel cam = test::test_camera({480, 300}, 90);
   cam.dist = {-0.22, 0.05, 0, 0, 0};

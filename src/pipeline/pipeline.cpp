@@ -74,7 +74,12 @@ CameraModel ideal_pinhole(const CameraModel& cam) {
 void rectified_to_raw(const CameraModel& ideal, const CameraModel& cam, FrameResult& r) {
   Detection& d = r.detection;
   const auto raw = [&](cv::Point2d p) { return ideal_to_raw(ideal, cam, p); };
-  const cv::Point2d a = r.p1, b = r.p2, sky = 0.5 * (a + b) + 4.0 * cv::Point2d(d.line.a, d.line.b);
+  const cv::Point2d a = r.p1, b = r.p2, mid = 0.5 * (a + b);
+  // The sky's direction at the curve's middle, raw pixels. The chord's sky side is taken from
+  // this direction, not from a point beside the curve: the curve bows away from its chord by
+  // more than a few pixels under a wide lens, and a point a few pixels off it may lie on the
+  // chord's other side.
+  const cv::Point2d toward_sky = raw(mid + cv::Point2d(d.line.a, d.line.b)) - raw(mid);
   r.horizon_px.clear();
   constexpr int kSamples = 64;
   for (int i = 0; i <= kSamples; ++i) {
@@ -84,7 +89,7 @@ void rectified_to_raw(const CameraModel& ideal, const CameraModel& cam, FrameRes
   }
   if (r.horizon_px.size() < 2) r.horizon_px = {raw(a), raw(b)};
   if (const auto chord = fit_line_tls(r.horizon_px))
-    d.line = chord->signed_distance(raw(sky)) >= 0 ? *chord : chord->flipped();
+    d.line = chord->a * toward_sky.x + chord->b * toward_sky.y >= 0 ? *chord : chord->flipped();
   r.p1 = r.horizon_px.front();
   r.p2 = r.horizon_px.back();
   for (auto& p : d.boundary_px) p = raw(p);
