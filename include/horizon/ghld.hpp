@@ -95,8 +95,9 @@ struct LineParams {
   double refine_min_span_fraction = 0.08;  // the refit's points must span this fraction of the longer image side
   double prior_gain = 1.0;                 // III-E end: how strongly a prior line favours its cluster
   // Beyond the paper: a sky band. When the boundary's second largest part has at least this
-  // fraction of the largest part's points, the detector also fits a line to it and keeps the
-  // more confident of the two (0 = never: step 2 keeps the largest part only).
+  // fraction of the largest part's points (any size when the first line's sky lies below it),
+  // the detector also fits a line to it and keeps the upright or the more confident of the two
+  // (0 = never: step 2 keeps the largest part only).
   double second_part_fraction = 0.0;
   void validate() const;
 };

@@ -335,16 +335,22 @@ void GhldDetector::Impl::line_from_sky(const cv::Mat& bgr8, const cv::Mat& work,
 }
 
 // A sky band (a hazy or glowing strip between the ground and a darker upper sky) has two long
-// boundary parts, one on each side. Step 2 keeps the longer, which may be the band's upper side;
-// the line on the other part is found and scored on the same mask. The mask cannot tell which
-// side of a band is sky (a band of hazy ground under a clear sky looks the same), so uprightness
-// (the sky above the line) breaks the tie, since cameras fly upright far more often than
-// inverted: an upright line replaces an inverted one, and of two upright lines the more
-// confident is kept. An inverted line never replaces the first.
+// boundary parts, one on each side. Step 2 keeps the larger, which may be the band's upper side
+// (a ragged edge in a smooth gradient has more pixels than a straight horizon); the line on the
+// other part is found and scored on the same mask. The mask cannot tell which side of a band is
+// sky (a band of hazy ground under a clear sky looks the same), so uprightness (the sky above the
+// line) breaks the tie, since cameras fly upright far more often than inverted: an upright line
+// replaces an inverted one, and of two upright lines the more confident is kept. An inverted
+// first line tries any second part; an upright one only a part of second_part_fraction of its
+// size, a band's other side rather than a stray piece. An inverted line never replaces the first.
 void GhldDetector::Impl::try_other_side(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                                         const Line* prior, Detection& det) {
   const double frac = params.line.second_part_fraction;
-  if (!det.has_horizon || frac <= 0 || line.second_part_points < frac * double(line.boundary.size())) return;
+  const bool first_upright = det.line.b < 0;  // sky on the positive side: above the line
+  const bool large = line.second_part_points >= frac * double(line.boundary.size());
+  if (!det.has_horizon || frac <= 0 || line.second_part_points < params.line.min_boundary_points ||
+      (first_upright && !large))
+    return;
   const bool was_hazy = hazy, was_placed = haze_placed;
   const double was_sigma = haze_sigma_px;
   reset_detection(other_det);
@@ -355,8 +361,7 @@ void GhldDetector::Impl::try_other_side(const cv::Mat& bgr8, const cv::Mat& work
   other_det.sky_centroid_px = det.sky_centroid_px;
   hazy = haze_placed = false;
   line_from_sky(bgr8, work, scale, prior, other_det, BoundaryPart::kSecond);
-  // Sky on the positive side: above the line.
-  const bool upright = other_det.line.b < 0, first_upright = det.line.b < 0;
+  const bool upright = other_det.line.b < 0;
   if (other_det.has_horizon && upright && (!first_upright || other_det.confidence > det.confidence)) {
     std::swap(det, other_det);
     return;
