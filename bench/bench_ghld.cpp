@@ -60,7 +60,9 @@ cv::Mat dev_frame(cv::Size size) {
 // `thermal_sea`: the view in the thermal infrared over the sea (a cold sky, sky_darker).
 // `trees`: a tree line seen from 2 m up, whose skyline's floor is sought (fit_line_floor).
 // `sun`: the sun low in the frame, whose glare clips the sky and the ground beside it.
-enum class Input { rendered, dev, haze, thermal_sea, trees, sun };
+// `dusk`: dusk in 3 km haze, a view whose glow band's upper edge is the longer boundary at
+// 480×300, so that the band's other side is tried and taken (detector.cpp try_other_side).
+enum class Input { rendered, dev, haze, thermal_sea, trees, sun, dusk };
 
 // A rendered frame of the given kind (not `dev`), the same at every size.
 cv::Mat frame(cv::Size size, Input input) {
@@ -77,6 +79,12 @@ cv::Mat frame(cv::Size size, Input input) {
     sc.altitude_m = 2;
   }
   sc.sun_in_view = input == Input::sun;
+  if (input == Input::dusk) {
+    sc.dusk = true;
+    sc.visibility_m = 3000;
+    sc.seed = 503;
+    return render_forward(cam, {-53.6, -1.8}, -47.6, {0, 0}, sc).bgr;
+  }
   return render_forward(cam, {12, 3}, 40, {0, 0}, sc).bgr;
 }
 
@@ -412,6 +420,7 @@ BENCHMARK_CAPTURE(BM_Detect, default_thermal_sea, Path::fine, Input::thermal_sea
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_trees, Path::fine, Input::trees)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_sun, Path::fine, Input::sun)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, default_dusk, Path::fine, Input::dusk)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, full_resolution, Path::full_resolution, Input::rendered)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);
