@@ -164,7 +164,8 @@ double allocations_per_call(F&& f) {
   return double(bench::allocation_count() - a0) / 10.0;
 }
 
-enum class Path { fine, full_resolution, paper };
+// `one_side`: the default without the sky band's other side (LineParams::second_part_fraction 0).
+enum class Path { fine, full_resolution, paper, one_side };
 
 void BM_Detect(benchmark::State& st, Path path, Input input) {
   cv::setNumThreads(1);
@@ -173,6 +174,7 @@ void BM_Detect(benchmark::State& st, Path path, Input input) {
   if (f.empty()) return;
   ghld::GhldParams params = path == Path::paper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned();
   if (path == Path::full_resolution) params.process_max_side = 0;  // segment the input as it is
+  if (path == Path::one_side) params.line.second_part_fraction = 0;
   ghld::GhldDetector det(params);
   // The steady-state interface: one Detection reused frame after frame (detector.hpp).
   Detection out;
@@ -421,6 +423,9 @@ BENCHMARK_CAPTURE(BM_Detect, default_thermal_sea, Path::fine, Input::thermal_sea
 BENCHMARK_CAPTURE(BM_Detect, default_trees, Path::fine, Input::trees)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_sun, Path::fine, Input::sun)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_dusk, Path::fine, Input::dusk)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, one_side_dusk, Path::one_side, Input::dusk)
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, full_resolution, Path::full_resolution, Input::rendered)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);
