@@ -134,11 +134,11 @@ int flood_boundary(LineWorkspace& ws, int start, uint8_t from, uint8_t to, cv::R
   return n;
 }
 
-// Step 2: label the boundary 8-connected and keep the largest part (the first in raster order
+// Step 2: label the boundary 8-connected and keep its largest part (the first in raster order
 // among equals), or with `part` = kSecond the second largest, in out.boundary and, as 255, in
 // ws.boundary; out.second_part_points is the second largest part's size. Visited pixels are
 // marked 1, the kept part 2. Returns false (with the reason) when no part is long enough.
-bool keep_largest_boundary(const LineParams& p, BoundaryPart part, LineWorkspace& ws, LineResult& out, cv::Rect& bb) {
+bool keep_boundary_part(const LineParams& p, BoundaryPart part, LineWorkspace& ws, LineResult& out, cv::Rect& bb) {
   const int n_px = ws.boundary.cols * ws.boundary.rows;
   const uint8_t* Bd = ws.boundary.data;
   int best_seed = -1, best_area = 0, second_seed = -1, second_area = 0;
@@ -342,8 +342,8 @@ void extract_horizon_line(const cv::Mat& sky_mask, const LineParams& p, LineWork
   reset(out);
   outer_contour(sky_mask, ws.filled, ws.boundary, ws.stack);  // step 1
   cv::Rect bb;
-  if (!keep_largest_boundary(p, part, ws, out, bb)) return;  // step 2
-  segments_in_band(p, ws, bb, out);                          // step 3
+  if (!keep_boundary_part(p, part, ws, out, bb)) return;  // step 2
+  segments_in_band(p, ws, bb, out);                       // step 3
   std::optional<Line> line;
   if (!out.segments.empty()) {
     best_angle_cluster(p, prior, ws, out);  // steps 4–5

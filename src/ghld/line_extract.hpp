@@ -2,7 +2,8 @@
 //
 //   1. contours of the sky component, holes dropped (contours with a parent), the points on the
 //      image border removed;
-//   2. the remaining boundary labelled 8-connected, the largest part kept (spurious ones out);
+//   2. the remaining boundary labelled 8-connected, the largest part kept (spurious ones out;
+//      beyond the paper, a sky band's other side may be asked for: BoundaryPart);
 //   3. LSD on the binary sky mask, segments kept where they lie in the band around that boundary;
 //   4. angle A, length L and midpoint (mx, my) per segment;
 //   5. angle clustering: every segment's angle is a centre; segment q joins centre p when
