@@ -64,6 +64,9 @@ void normalise_exposure(cv::Mat& gray, const ExposureParams& p) {
   gray.convertTo(gray, -1, std::min(p.max_gain, p.target / std::max(level, 1)));  // saturating
 }
 
+// Whether a line (sky on its positive side) has its sky above it in the image: upright.
+bool sky_above(const Line& l) { return l.b < 0; }
+
 void no_horizon(Detection& det, Reason code, const std::string& why) {
   det.reason_code = code;
   det.reason = why;
@@ -146,11 +149,14 @@ struct GhldDetector::Impl {
   DownscaleScratch resize_scratch;
   std::vector<cv::Point2d> boundary_in;
   bool dehazed_pass = false;  // the pass runs on the dehazed frame (GhldParams::auto_dehaze)
-  bool hazy = false;          // the pass's line had a wide transition under a bright sky
-  bool haze_placed = false;   // and the haze's shape placed it
-  double haze_sigma_px = 0;   // the 1σ of that place
-  cv::Mat haze_gray;          // the grey image the haze fit reads: the input's, never the dehazed
-  cv::Mat gray_input;         // the input's grey image while the dehazed pass runs
+  // The haze's verdict on the pass's line; a rival line saves it and gives it back when it loses.
+  struct PassHaze {
+    bool hazy = false;    // the line had a wide transition under a bright sky
+    bool placed = false;  // and the haze's shape placed it
+    double sigma_px = 0;  // the 1σ of that place
+  } haze;
+  cv::Mat haze_gray;   // the grey image the haze fit reads: the input's, never the dehazed
+  cv::Mat gray_input;  // the input's grey image while the dehazed pass runs
   hsv::DehazeWorkspace dehaze_ws;
   Detection dehazed_det;  // the dehazed pass's result
   Detection rival_det;    // the rival sky's (CascadeResult::rival)
@@ -249,18 +255,18 @@ double GhldDetector::Impl::place_line(const cv::Mat& bgr8, const ProcessingScale
     }
     // A wide transition: the edge may lie in the haze below the horizon. On the dehazed frame
     // the haze's shape places the line whether or not an edge was found, either way.
-    hazy = !det.sky_darker && edge.found && edge.transition_px > kHazeTransitionFraction * bgr8.rows;
-    if (hazy || (dehazed_pass && !det.sky_darker)) {
+    haze.hazy = !det.sky_darker && edge.found && edge.transition_px > kHazeTransitionFraction * bgr8.rows;
+    if (haze.hazy || (dehazed_pass && !det.sky_darker)) {
       const auto fit = refine::place_in_haze(haze_gray, det.line, params.haze, haze_ws, dehazed_pass);
-      haze_placed = fit.moved;
-      haze_sigma_px = fit.sigma_px;
+      haze.placed = fit.moved;
+      haze.sigma_px = fit.sigma_px;
     }
     // No edge with contrast under the line: nothing in the image marks a horizon there. For the
     // haze model, a line placed in haze is as sharp as its place is certain: 2σ taken as the
     // transition's width (the other confidences keep the edge's).
     sharpness = edge.found ? refine::sharpness_factor(edge, params.edges, bgr8.size()) : 0.0;
-    if (haze_placed && params.confidence.calibrated && params.confidence.haze)
-      sharpness = std::clamp(1.0 - 2.0 * haze_sigma_px / (params.edges.width_tolerance * bgr8.rows), 0.0, 1.0);
+    if (haze.placed && params.confidence.calibrated && params.confidence.haze)
+      sharpness = std::clamp(1.0 - 2.0 * haze.sigma_px / (params.edges.width_tolerance * bgr8.rows), 0.0, 1.0);
   }
   if (det.boundary_px.empty())
     for (auto& p : line.inliers) det.boundary_px.push_back(scale.to_input(p));
@@ -290,7 +296,7 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
 // channel prior needs colour, so a grey frame without a sky is left as it is.
 void GhldDetector::Impl::dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* prior, Detection& det) {
   if (!params.auto_dehaze) return;
-  if (!(hazy || (!det.has_horizon && !is_grey_frame(bgr8)))) return;
+  if (!(haze.hazy || (!det.has_horizon && !is_grey_frame(bgr8)))) return;
   std::swap(gray, gray_input);
   const cv::Mat dehazed = hsv::dehaze(bgr8, hsv::DehazeParams{}, dehaze_ws);
   cv::cvtColor(dehazed, gray, cv::COLOR_BGR2GRAY);
@@ -309,7 +315,7 @@ void GhldDetector::Impl::dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* p
 
 // One pass of the stages over `bgr8` (the grey image in `gray`).
 void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detection& det) {
-  hazy = haze_placed = false;
+  haze = PassHaze{};
   const cv::Mat& work = to_processing_size(gray, params.process_max_side, small, resize_scratch);
   const ProcessingScale scale(bgr8.size(), work.size());
   if (!find_sky(bgr8, work, scale, det)) return;
@@ -346,35 +352,33 @@ void GhldDetector::Impl::line_from_sky(const cv::Mat& bgr8, const cv::Mat& work,
 void GhldDetector::Impl::try_other_side(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                                         const Line* prior, Detection& det) {
   const double frac = params.line.second_part_fraction;
-  const bool first_upright = det.line.b < 0;  // sky on the positive side: above the line
+  const bool first_upright = sky_above(det.line);
   const bool large = line.second_part_points >= frac * double(line.boundary.size());
   if (!det.has_horizon || frac <= 0 || line.second_part_points < params.line.min_boundary_points ||
       (first_upright && !large))
     return;
-  const bool was_hazy = hazy, was_placed = haze_placed;
-  const double was_sigma = haze_sigma_px;
+  const PassHaze was = haze;
   reset_detection(other_det);
   det.sky_mask.copyTo(other_det.sky_mask);
   other_det.mask_scale = det.mask_scale;
   other_det.sky_score = det.sky_score;
   other_det.sky_darker = det.sky_darker;
   other_det.sky_centroid_px = det.sky_centroid_px;
-  hazy = haze_placed = false;
+  haze = PassHaze{};
   line_from_sky(bgr8, work, scale, prior, other_det, BoundaryPart::kSecond);
-  const bool upright = other_det.line.b < 0;
-  if (other_det.has_horizon && upright && (!first_upright || other_det.confidence > det.confidence)) {
+  if (other_det.has_horizon && sky_above(other_det.line) && (!first_upright || other_det.confidence > det.confidence)) {
     std::swap(det, other_det);
     return;
   }
-  hazy = was_hazy, haze_placed = was_placed, haze_sigma_px = was_sigma;
+  haze = was;
 }
 
 // The cascade's rival sky (CascadeResult::rival), grown and its line found and scored like the
 // chosen one's: the line with the higher calibrated confidence is kept.
 void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                                        const Line* prior, Detection& det) {
-  const bool was_hazy = hazy, was_placed = haze_placed, was_thin = cascade.thin_sky;
-  const double was_sigma = haze_sigma_px;
+  const PassHaze was = haze;
+  const bool was_thin = cascade.thin_sky;
   reset_detection(rival_det);
   std::swap(cascade.sky, cascade.rival);
   cascade.thin_sky = cascade.sky.size < params.cascade.size_fraction * double(work.total());
@@ -382,7 +386,7 @@ void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work,
   rival_det.mask_scale = scale.sx;
   rival_det.sky_score = cascade.sky.score;
   rival_det.sky_centroid_px = scale.to_input(cascade.sky.centroid);
-  hazy = haze_placed = false;
+  haze = PassHaze{};
   line_from_sky(bgr8, work, scale, prior, rival_det);
   std::swap(cascade.sky, cascade.rival);
   cascade.thin_sky = was_thin;
@@ -390,7 +394,7 @@ void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work,
     std::swap(det, rival_det);
     return;
   }
-  hazy = was_hazy, haze_placed = was_placed, haze_sigma_px = was_sigma;
+  haze = was;
 }
 
 // The evidence behind the line and the confidence from it: how sky-like the component is (its
@@ -408,10 +412,10 @@ void GhldDetector::Impl::score_line(const cv::Mat& work, cv::Size input, double 
   ev.thin_sky = cascade.thin_sky;
   ev.sky_darker = det.sky_darker;
   ev.against_prior = prior && prior->valid() && !agrees_with_prior(det.line, *prior, input);
-  ev.haze_placed = haze_placed;
+  ev.haze_placed = haze.placed;
   // The boundary's geometry is measured against the band fit's line, the one the confidence's
   // model takes, not the floor under a ragged skyline.
-  measure_line_geometry(edge.found && !haze_placed ? edge.band_line : det.line, det.boundary_px, input, ev);
+  measure_line_geometry(edge.found && !haze.placed ? edge.band_line : det.line, det.boundary_px, input, ev);
   det.confidence = confidence_from_evidence(ev, params.confidence);
 }
 
