@@ -161,6 +161,14 @@ struct GhldDetector::Impl {
   Detection dehazed_det;  // the dehazed pass's result
   Detection rival_det;    // the rival sky's (CascadeResult::rival)
   Detection other_det;    // the line on the sky band's other side (LineParams::second_part_fraction)
+  // A Detection without a sky has no mask; its buffer is kept here for the next mask, so that the
+  // passes' Detections, swapped as lines win, allocate none at a steady size.
+  cv::Mat spare_mask;
+  void release_mask(Detection& det) {
+    if (det.sky_mask.empty()) return;
+    std::swap(det.sky_mask, spare_mask);
+    det.sky_mask.release();
+  }
 
   void detect(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void run_pass(const cv::Mat& bgr8, const Line* prior, Detection& det);
@@ -222,9 +230,10 @@ bool GhldDetector::Impl::find_sky(const cv::Mat& bgr8, const cv::Mat& work, cons
   const cv::Mat& sky_bright = choose_polarity(bgr8, work, det);
   if (!cascade.found) {
     no_horizon(det, cascade.reason_code, cascade.reason);
-    det.sky_mask.release();
+    release_mask(det);
     return false;
   }
+  if (det.sky_mask.empty()) std::swap(det.sky_mask, spare_mask);  // a released mask's buffer
   if (det.sky_darker && cascade_dark.found) {
     // A cold sky brightens towards the horizon as its path through the air lengthens, so its
     // darkest component stops short of the horizon; the sky is what the warm ground is not.
@@ -280,7 +289,7 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
   const std::string too_small = too_small_reason(bgr8.size());
   if (!too_small.empty()) {
     no_horizon(det, Reason::kImageTooSmall, too_small);
-    det.sky_mask.release();
+    release_mask(det);
     return;
   }
   cv::cvtColor(bgr8, gray, cv::COLOR_BGR2GRAY);
