@@ -62,7 +62,9 @@ cv::Mat dev_frame(cv::Size size) {
 // `sun`: the sun low in the frame, whose glare clips the sky and the ground beside it.
 // `dusk`: dusk in 3 km haze, a view whose glow band's upper edge is the longer boundary at
 // 480×300, so that the band's other side is tried and taken (detector.cpp try_other_side).
-enum class Input { rendered, dev, haze, thermal_sea, trees, sun, dusk };
+// `high`: the view from 300 m in 3 km haze, whose line is found deep in the fogged band and moved
+// up to the air-light's ridge on the dehazed pass (refine/haze_horizon.cpp ridge_above).
+enum class Input { rendered, dev, haze, thermal_sea, trees, sun, dusk, high };
 
 // A rendered frame of the given kind (not `dev`), the same at every size.
 cv::Mat frame(cv::Size size, Input input) {
@@ -79,6 +81,10 @@ cv::Mat frame(cv::Size size, Input input) {
     sc.altitude_m = 2;
   }
   sc.sun_in_view = input == Input::sun;
+  if (input == Input::high) {
+    sc.altitude_m = 300;
+    sc.visibility_m = 3000;
+  }
   if (input == Input::dusk) {
     sc.dusk = true;
     sc.visibility_m = 3000;
@@ -242,6 +248,11 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
     once = [&] {
       Line l = er.found ? er.line : line_in;
       benchmark::DoNotOptimize(refine::place_in_haze(gray, l, p.haze, hws));
+    };
+  else if (stage == "haze_place_ridge")  // as the dehazed pass calls it: the ridge first
+    once = [&] {
+      Line l = er.found ? er.line : line_in;
+      benchmark::DoNotOptimize(refine::place_in_haze(gray, l, p.haze, hws, true));
     };
   else if (stage == "confidence")  // the evidence behind the line and the calibrated model
     once = [&] {
@@ -422,6 +433,7 @@ BENCHMARK_CAPTURE(BM_Detect, default_thermal_sea, Path::fine, Input::thermal_sea
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_trees, Path::fine, Input::trees)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_sun, Path::fine, Input::sun)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Detect, default_high, Path::fine, Input::high)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, default_dusk, Path::fine, Input::dusk)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Detect, one_side_dusk, Path::one_side, Input::dusk)
     ->DenseRange(0, 2)
@@ -450,6 +462,9 @@ BENCHMARK_CAPTURE(BM_Stage, edge_refine_sun, std::string("edge_refine"), Input::
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);
 HORIZON_STAGE(BM_Stage, confidence);
+BENCHMARK_CAPTURE(BM_Stage, haze_place_high, std::string("haze_place_ridge"), Input::high)
+    ->DenseRange(0, 2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Stage, haze_place_haze, std::string("haze_place"), Input::haze)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);

@@ -144,6 +144,21 @@ TEST(HazeHorizon, ParametersAreValidated) {
   p = haze_params();
   p.knee_band_kappa = 0;
   EXPECT_THROW(p.validate(), Error);
+  p = haze_params();
+  p.ridge_reach_fraction = 1.0;
+  EXPECT_THROW(p.validate(), Error);
+  p = haze_params();
+  p.ridge_drop = 0;
+  EXPECT_THROW(p.validate(), Error);
+  p = haze_params();
+  p.ridge_spread_ratio = -1;
+  EXPECT_THROW(p.validate(), Error);
+  p = haze_params();
+  p.ridge_max_kappa_fraction = 0;
+  EXPECT_THROW(p.validate(), Error);
+  p = haze_params();
+  p.max_kappa_fraction = 11;
+  EXPECT_THROW(p.validate(), Error);
   EXPECT_NO_THROW(haze_params().validate());
 }
 
@@ -183,4 +198,72 @@ TEST(HazeHorizon, AGlowBandAtDuskGivesTheHorizonNotItsUpperSide) {
   EXPECT_LT(wrong_with, wrong_without);
   EXPECT_LE(wrong_with, 1);
   EXPECT_GT(pass_with, pass_without);
+}
+
+// From 300 m in 3 km haze the ground fades into the air-light over ~100 px under the horizon, and
+// a line found where its contrast returns lies that far too low: out of the placing fit's reach.
+// On the dehazed pass the line is first moved up to the air-light's ridge, and the fit placed
+// from there. Lines 60–110 px under the horizon are brought back within the pass test's 5 %.
+TEST(HazeHorizon, FromHighUpTheRidgeOfTheAirLightBringsADeepLineBack) {
+  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), depth(60.0, 110.0);
+  SceneParams scene;
+  scene.altitude_m = 300;
+  scene.visibility_m = 3000;
+  refine::HazeHorizonParams with = haze_params(), without = with;
+  without.ridge_reach_fraction = 0;
+  refine::HazeHorizonWorkspace ws;
+  int n = 0, pass_with = 0, pass_without = 0;
+  for (int i = 0; i < 12; ++i) {
+    const Attitude truth{30.0 * u(rng), 4.0 * u(rng)};
+    scene.seed = 700 + uint64_t(i);
+    const RenderedFrame fr = render_forward(cam, truth, 180.0 * u(rng), {0, 0}, scene);
+    if (!fr.has_horizon) continue;
+    cv::Mat gray;
+    cv::cvtColor(fr.bgr, gray, cv::COLOR_BGR2GRAY);
+    const Line start = displaced(fr.horizon, cam.size, 0.0, depth(rng));
+    Line a = start, b = start;
+    const auto fit = refine::place_in_haze(gray, a, with, ws, true);
+    refine::place_in_haze(gray, b, without, ws, true);
+    ++n;
+    pass_with += fit.moved && line_errors(a, fr.horizon, cam.size).pass;
+    pass_without += line_errors(b, fr.horizon, cam.size).pass;
+  }
+  std::printf("deep lines from 300 m: %d of %d placed on the horizon from the ridge, %d without\n", pass_with, n,
+              pass_without);
+  ASSERT_GE(n, 10);
+  EXPECT_GE(pass_with, n * 3 / 4);
+  EXPECT_GE(pass_with, pass_without + n / 2);
+}
+
+// Clutter is not haze: the mean profile across a line under a skyline of buildings brightens up
+// through the blocks' tops to the sky, a ridge the fogged band's would look like. The band
+// climbed is far less uniform along the line than the sky, so the ridge is not taken there, and
+// the detector's lines on random views of such a skyline are no worse for the ridge than without
+// the uniformity test.
+TEST(HazeHorizon, TheRidgeIsNotSoughtThroughClutter) {
+  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
+  ghld::GhldParams with = ghld::GhldParams::tuned(), ungated = with;
+  ungated.haze.ridge_spread_ratio = 1e9;
+  ghld::GhldDetector det_with(with), det_ungated(ungated);
+  std::mt19937_64 rng(37);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  SceneParams scene;
+  scene.altitude_m = 2;
+  scene.skyline = Skyline::kBuildings;
+  int wrong_with = 0, wrong_ungated = 0;
+  auto wrong = [&](const Detection& d, const RenderedFrame& fr) {
+    return d.has_horizon && !line_errors(d.line, fr.horizon, cam.size).pass;
+  };
+  for (int i = 0; i < 60; ++i) {
+    const Attitude truth{60.0 * u(rng), 15.0 * u(rng)};
+    scene.seed = 900 + uint64_t(i);
+    const RenderedFrame fr = render_forward(cam, truth, 180.0 * u(rng), {0, 0}, scene);
+    if (!fr.has_horizon) continue;
+    wrong_with += wrong(det_with.detect(fr.bgr), fr);
+    wrong_ungated += wrong(det_ungated.detect(fr.bgr), fr);
+  }
+  std::printf("buildings: %d wrong lines with the uniformity test, %d without\n", wrong_with, wrong_ungated);
+  EXPECT_LT(wrong_with, wrong_ungated);
 }

@@ -156,7 +156,13 @@ struct HazeHorizonParams {
   double knee_reach_fraction = 0.20;  // a moved line's knee is then searched this far (× height) up
   double max_turn_deg = 8.0;          // with the line turned up to this far; knee_reach 0: no search
   double knee_band_kappa = 1.0;       // and read to κ·this below the line: ground contrast ≤ e^−1
-  void validate() const;              // throws horizon::Error
+  double max_kappa_fraction = 0.6;    // κ is searched up to this × the profile's ground run
+  // Thick haze (the dehazed pass): the line is first moved up to the air-light's ridge.
+  double ridge_reach_fraction = 0.5;      // the ridge is sought this far (× height) up; 0: no ridge
+  double ridge_drop = 2.0;                // grey levels the mean profile must fall beyond the ridge
+  double ridge_spread_ratio = 3.0;        // the climbed band's spread along the line ≤ this × the sky's
+  double ridge_max_kappa_fraction = 1.2;  // max_kappa_fraction once on the ridge: κ = β·h·f is large
+  void validate() const;                  // throws horizon::Error
 };
 
 }  // namespace refine

@@ -17,6 +17,12 @@ void HazeHorizonParams::validate() const {
   if (!(knee_reach_fraction >= 0 && knee_reach_fraction < 0.5)) fail("knee_reach_fraction must be in [0, 0.5)");
   if (!(max_turn_deg >= 0 && max_turn_deg <= 45)) fail("max_turn_deg must be in [0, 45]");
   if (!(knee_band_kappa > 0 && knee_band_kappa <= 10)) fail("knee_band_kappa must be in (0, 10]");
+  if (!(max_kappa_fraction > 0 && max_kappa_fraction <= 10)) fail("max_kappa_fraction must be in (0, 10]");
+  if (!(ridge_reach_fraction >= 0 && ridge_reach_fraction < 1)) fail("ridge_reach_fraction must be in [0, 1)");
+  if (!(ridge_drop > 0)) fail("ridge_drop must be > 0");
+  if (!(ridge_spread_ratio > 0)) fail("ridge_spread_ratio must be > 0");
+  if (!(ridge_max_kappa_fraction > 0 && ridge_max_kappa_fraction <= 10))
+    fail("ridge_max_kappa_fraction must be in (0, 10]");
 }
 
 namespace {
@@ -261,6 +267,88 @@ void find_knee(const cv::Mat& g, Line& line, const ProfileGrid& pg, double kappa
   out.turn_deg = rad_to_deg(fine.angle_rad);
 }
 
+// The spread of sample k's pixels along the line (their standard deviation), 0 for fewer than 2.
+double sample_spread(const HazeHorizonWorkspace& ws, size_t k) {
+  if (ws.count[k] < 2) return 0.0;
+  const double mean = ws.sum[k] / ws.count[k];
+  return std::sqrt(std::max(0.0, ws.sumsq[k] / ws.count[k] - mean * mean));
+}
+
+double median_of(std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// The first ridge of the mean profile toward the sky, n_up samples above the line in ws.profile
+// (sample n_up − j lies j samples up): the highest level, each sample smoothed over ±2, before
+// the level falls ridge_drop below it; −1 where it never falls within the profile.
+int first_ridge(const HazeHorizonWorkspace& ws, int n_up, double drop) {
+  double top = -1;
+  int at = 0;
+  for (int j = 0; j <= n_up; ++j) {
+    const int k = n_up - j;
+    double v = 0;
+    int c = 0;
+    for (int i = std::max(0, k - 2); i <= std::min(n_up, k + 2); ++i)
+      if (ws.profile[size_t(i)] >= 0) {
+        v += ws.profile[size_t(i)];
+        ++c;
+      }
+    if (c == 0) return -1;  // the frame's edge
+    v /= c;
+    if (v > top) {
+      top = v;
+      at = j;
+    } else if (v < top - drop) {
+      return at;
+    }
+  }
+  return -1;
+}
+
+// Thick haze fades the ground into the horizon's air-light, the brightest level along the normal
+// in daylight (the sky darkens upward, the ground downward), and the sky mask may take in the
+// fogged band, so that the line lies far under the horizon. Returns how many samples above the
+// line that ridge lies, 0 where there is none or the band climbed is not haze: haze is uniform
+// along the line, so its spread there stays within ridge_spread_ratio × the sky's above the
+// ridge (+1 grey level for quantisation); clutter or clouds climbed through are not.
+int ridge_above(const cv::Mat& g, const Line& line, double step, const HazeHorizonParams& p, HazeHorizonWorkspace& ws) {
+  cv::Point2d p1, p2;
+  if (!clip_to_image(line, g.size(), p1, p2)) return 0;
+  const int n_up = int(p.ridge_reach_fraction * g.rows / step);
+  mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, n_up, 0, step, ws);
+  const int at = first_ridge(ws, n_up, p.ridge_drop);
+  if (at <= 0) return 0;
+  double band_max = 0;
+  for (int j = 0; j < at; ++j) band_max = std::max(band_max, sample_spread(ws, size_t(n_up - j)));
+  ws.spread.clear();
+  for (int j = at + 3; j < at + 13 && j <= n_up; ++j) ws.spread.push_back(sample_spread(ws, size_t(n_up - j)));
+  return band_max <= p.ridge_spread_ratio * (median_of(ws.spread) + 1.0) ? at : 0;
+}
+
+// The placing fit on the mean profile across `line`: offsets up to max_shift toward the sky (and
+// as far toward the ground on the dehazed pass, else 2 samples), κ up to kappa_fraction × the
+// ground run. Fills out's κ, R² and σ; true where the fit is kept: haze (κ ≥ min_kappa_px) that
+// the model explains (R² ≥ min_r2) and a move, or a line already moved to the ridge.
+bool placing_fit(const cv::Mat& g, const Line& line, const ProfileGrid& pg, const HazeHorizonParams& p,
+                 double kappa_fraction, bool both_ways, bool on_ridge, HazeHorizonWorkspace& ws, Fit& best,
+                 HazeHorizonResult& out) {
+  cv::Point2d p1, p2;
+  if (!clip_to_image(line, g.size(), p1, p2)) return false;
+  mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, pg.n_sky, pg.n_ground, pg.step, ws);
+  ProfileStats ps;
+  if (!profile_stats(ws.profile, ps)) return false;
+  sky_prefix(ws.profile, ws.prefix);
+  const int max_shift = int(p.max_shift_fraction * g.rows / pg.step);
+  best = search_offsets(ws, pg.n_sky, max_shift, both_ways ? max_shift : 2, 0.25, kappa_fraction * pg.n_ground, ps.yy);
+  out.sigma_px = place_sigma(ws.sse_at, best.sse, ps.n) * pg.step;
+  out.kappa_px = best.kappa * pg.step;
+  out.r2 = 1.0 - best.sse / ps.sst;
+  const bool moves = on_ridge || (both_ways ? best.s0 != 0 : best.s0 < 0);
+  return out.kappa_px >= p.min_kappa_px && out.r2 >= p.min_r2 && moves;
+}
+
 }  // namespace
 
 HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonParams& p, HazeHorizonWorkspace& ws,
@@ -273,19 +361,22 @@ HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonP
   pg.step = std::max(1.0, (p.sky_fraction + p.ground_fraction) * g.rows / 120.0);
   pg.n_sky = std::max(4, int(p.sky_fraction * g.rows / pg.step));
   pg.n_ground = std::max(8, int(p.ground_fraction * g.rows / pg.step));
-  mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, pg.n_sky, pg.n_ground, pg.step, ws);
-  ProfileStats ps;
-  if (!profile_stats(ws.profile, ps)) return out;
-  sky_prefix(ws.profile, ws.prefix);
-  const int max_shift = int(p.max_shift_fraction * g.rows / pg.step);
-  const Fit best = search_offsets(ws, pg.n_sky, max_shift, both_ways ? max_shift : 2, 0.25, 0.6 * pg.n_ground, ps.yy);
-  out.sigma_px = place_sigma(ws.sse_at, best.sse, ps.n) * pg.step;
-  out.kappa_px = best.kappa * pg.step;
-  out.r2 = 1.0 - best.sse / ps.sst;
-  if (out.kappa_px < p.min_kappa_px || out.r2 < p.min_r2 || (both_ways ? best.s0 == 0 : best.s0 >= 0)) return out;
+  // On the dehazed pass, from the air-light's ridge where there is one; where the model does not
+  // fit there, from the line as found.
+  const double ridge_px = both_ways && p.ridge_reach_fraction > 0 ? ridge_above(g, line, pg.step, p, ws) * pg.step : 0;
+  Fit best;
+  Line at = line;
+  at.c -= ridge_px;  // toward the sky
+  const bool on_ridge =
+      ridge_px > 0 && placing_fit(g, at, pg, p, p.ridge_max_kappa_fraction, both_ways, true, ws, best, out);
+  if (!on_ridge) {
+    at = line;
+    if (!placing_fit(g, at, pg, p, p.max_kappa_fraction, both_ways, false, ws, best, out)) return out;
+  }
   out.moved = true;
-  out.shift_px = -best.s0 * pg.step;
-  line.c -= out.shift_px;  // toward the sky: the points p + shift·n are the new line
+  out.shift_px = (on_ridge ? ridge_px : 0.0) - best.s0 * pg.step;
+  line = at;
+  line.c += best.s0 * pg.step;  // toward the sky for s0 < 0: the points p + shift·n are the new line
   if (p.knee_reach_fraction > 0) find_knee(g, line, pg, best.kappa, p, ws, out);
   return out;
 }

@@ -20,6 +20,17 @@
 // the ground only to κ below the line, where the haze sets the grey level (the ground's contrast
 // is at most e^−1 of its own there): further down the ground's own texture, such as field edges
 // or a sea's wave streaks, would set the turn.
+//
+// From high up in thick haze κ = β·h·f is large (~120 px from 300 m in 3 km haze), the ground
+// fades into the air-light over that depth, and the sky mask may take in the fogged band: the
+// line then lies far under the horizon, beyond the placing fit's window. In daylight the
+// air-light is the brightest level along the normal (the sky darkens upward, the ground
+// downward), so on the dehazed pass (`both_ways`) the line first climbs the mean profile to its
+// first ridge, and the fit is made from there with κ up to ridge_max_kappa_fraction × the ground
+// run; where the model does not fit there, from the line as found. A band climbed through must
+// be haze, uniform along the line: its pixels' spread along the line stays within
+// ridge_spread_ratio × the sky's above the ridge, which clutter (a skyline's blocks) or clouds
+// do not.
 #pragma once
 
 #include "horizon/detector.hpp"
@@ -43,11 +54,13 @@ struct HazeHorizonResult {
 struct HazeHorizonWorkspace {  // reused across frames
   std::vector<double> sum, sumsq, count, profile, exp_k, sse_at;
   std::vector<double> prefix;  // running sums of the sky side's terms, 5 per sample
+  std::vector<double> spread;  // the sky's spreads above a ridge (ridge_above)
   double exp_kappa = -1;       // the κ exp_k holds
 };
 
 // `gray8`: the input frame's grey image; `line`: the horizon found (sky positive). Returns the
-// fit; `line` is moved toward the sky when the result says so.
+// fit; `line` is moved toward the sky when the result says so (either way with `both_ways`, the
+// dehazed pass, which also climbs to the air-light's ridge first).
 HazeHorizonResult place_in_haze(const cv::Mat& gray8, Line& line, const HazeHorizonParams& params,
                                 HazeHorizonWorkspace& ws, bool both_ways = false);
 
