@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <random>
 
 using namespace horizon;
@@ -135,30 +136,22 @@ TEST(HazeHorizon, ASharpHorizonInClearAirStaysWhereItIs) {
 
 // Bad parameters are refused with the field's name.
 TEST(HazeHorizon, ParametersAreValidated) {
-  refine::HazeHorizonParams p = haze_params();
-  p.knee_reach_fraction = 0.6;
-  EXPECT_THROW(p.validate(), Error);
-  p = haze_params();
-  p.max_turn_deg = -1;
-  EXPECT_THROW(p.validate(), Error);
-  p = haze_params();
-  p.knee_band_kappa = 0;
-  EXPECT_THROW(p.validate(), Error);
-  p = haze_params();
-  p.ridge_reach_fraction = 1.0;
-  EXPECT_THROW(p.validate(), Error);
-  p = haze_params();
-  p.ridge_drop = 0;
-  EXPECT_THROW(p.validate(), Error);
-  p = haze_params();
-  p.ridge_spread_ratio = -1;
-  EXPECT_THROW(p.validate(), Error);
-  p = haze_params();
-  p.ridge_max_kappa_fraction = 0;
-  EXPECT_THROW(p.validate(), Error);
-  p = haze_params();
-  p.max_kappa_fraction = 11;
-  EXPECT_THROW(p.validate(), Error);
+  using P = refine::HazeHorizonParams;
+  const std::vector<std::function<void(P&)>> bad = {
+      [](P& p) { p.knee_reach_fraction = 0.6; },
+      [](P& p) { p.max_turn_deg = -1; },
+      [](P& p) { p.knee_band_kappa = 0; },
+      [](P& p) { p.ridge_reach_fraction = 1.0; },
+      [](P& p) { p.ridge_drop = 0; },
+      [](P& p) { p.ridge_spread_ratio = -1; },
+      [](P& p) { p.ridge_max_kappa_fraction = 0; },
+      [](P& p) { p.max_kappa_fraction = 11; },
+  };
+  for (size_t i = 0; i < bad.size(); ++i) {
+    P p = haze_params();
+    bad[i](p);
+    EXPECT_THROW(p.validate(), Error) << "bad parameter set " << i;
+  }
   EXPECT_NO_THROW(haze_params().validate());
 }
 

@@ -328,12 +328,11 @@ int ridge_above(const cv::Mat& g, const Line& line, double step, const HazeHoriz
 }
 
 // The placing fit on the mean profile across `line`: offsets up to max_shift toward the sky (and
-// as far toward the ground on the dehazed pass, else 2 samples), κ up to kappa_fraction × the
-// ground run. Fills out's κ, R² and σ; true where the fit is kept: haze (κ ≥ min_kappa_px) that
+// as far toward the ground on the dehazed pass, else 2 samples), κ up to max_kappa_fraction × the
+// ground run, or ridge_max_kappa_fraction on the ridge. Fills out's κ, R² and σ; true where the fit is kept: haze (κ ≥ min_kappa_px) that
 // the model explains (R² ≥ min_r2) and a move, or a line already moved to the ridge.
-bool placing_fit(const cv::Mat& g, const Line& line, const ProfileGrid& pg, const HazeHorizonParams& p,
-                 double kappa_fraction, bool both_ways, bool on_ridge, HazeHorizonWorkspace& ws, Fit& best,
-                 HazeHorizonResult& out) {
+bool placing_fit(const cv::Mat& g, const Line& line, const ProfileGrid& pg, const HazeHorizonParams& p, bool both_ways,
+                 bool on_ridge, HazeHorizonWorkspace& ws, Fit& best, HazeHorizonResult& out) {
   cv::Point2d p1, p2;
   if (!clip_to_image(line, g.size(), p1, p2)) return false;
   mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, pg.n_sky, pg.n_ground, pg.step, ws);
@@ -341,7 +340,8 @@ bool placing_fit(const cv::Mat& g, const Line& line, const ProfileGrid& pg, cons
   if (!profile_stats(ws.profile, ps)) return false;
   sky_prefix(ws.profile, ws.prefix);
   const int max_shift = int(p.max_shift_fraction * g.rows / pg.step);
-  best = search_offsets(ws, pg.n_sky, max_shift, both_ways ? max_shift : 2, 0.25, kappa_fraction * pg.n_ground, ps.yy);
+  const double kappa_top = (on_ridge ? p.ridge_max_kappa_fraction : p.max_kappa_fraction) * pg.n_ground;
+  best = search_offsets(ws, pg.n_sky, max_shift, both_ways ? max_shift : 2, 0.25, kappa_top, ps.yy);
   out.sigma_px = place_sigma(ws.sse_at, best.sse, ps.n) * pg.step;
   out.kappa_px = best.kappa * pg.step;
   out.r2 = 1.0 - best.sse / ps.sst;
@@ -367,11 +367,10 @@ HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonP
   Fit best;
   Line at = line;
   at.c -= ridge_px;  // toward the sky
-  const bool on_ridge =
-      ridge_px > 0 && placing_fit(g, at, pg, p, p.ridge_max_kappa_fraction, both_ways, true, ws, best, out);
+  const bool on_ridge = ridge_px > 0 && placing_fit(g, at, pg, p, both_ways, true, ws, best, out);
   if (!on_ridge) {
     at = line;
-    if (!placing_fit(g, at, pg, p, p.max_kappa_fraction, both_ways, false, ws, best, out)) return out;
+    if (!placing_fit(g, at, pg, p, both_ways, false, ws, best, out)) return out;
   }
   out.moved = true;
   out.shift_px = (on_ridge ? ridge_px : 0.0) - best.s0 * pg.step;
