@@ -230,6 +230,44 @@ TEST(HazeHorizon, FromHighUpTheRidgeOfTheAirLightBringsADeepLineBack) {
   EXPECT_GE(pass_with, pass_without + n / 2);
 }
 
+// A line that already lies at the air-light's ridge, or above it in the sky, is placed from there
+// as from a ridge climbed to: from 300 m the haze's scale κ = β·h·f (~125 px) lies beyond the
+// usual κ range, and a fit held to that range explains the ground's slow return with a smaller κ
+// and a horizon placed lower. Lines started on the horizon or up to 10 px above it stay within the
+// pass test's 5 % with the ridge's range; held to the usual range, most are taken down.
+TEST(HazeHorizon, FromHighUpALineAtTheRidgeIsFittedWithTheRidgesRange) {
+  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
+  std::mt19937_64 rng(79);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), above(0.0, 10.0);
+  SceneParams scene;
+  scene.altitude_m = 300;
+  scene.visibility_m = 3000;
+  refine::HazeHorizonParams with = haze_params(), without = with;
+  without.ridge_reach_fraction = 0;
+  refine::HazeHorizonWorkspace ws;
+  int n = 0, pass_with = 0, pass_without = 0;
+  for (int i = 0; i < 12; ++i) {
+    const Attitude truth{30.0 * u(rng), -12.0 + 4.0 * u(rng)};  // nose down: a short sky, a long ground run
+    scene.seed = 720 + uint64_t(i);
+    const RenderedFrame fr = render_forward(cam, truth, 180.0 * u(rng), {0, 0}, scene);
+    if (!fr.has_horizon) continue;
+    cv::Mat gray;
+    cv::cvtColor(fr.bgr, gray, cv::COLOR_BGR2GRAY);
+    const Line start = displaced(fr.horizon, cam.size, 0.0, -above(rng));
+    Line a = start, b = start;
+    const auto fit = refine::place_in_haze(gray, a, with, ws, true);
+    refine::place_in_haze(gray, b, without, ws, true);
+    ++n;
+    pass_with += fit.moved && line_errors(a, fr.horizon, cam.size).pass;
+    pass_without += line_errors(b, fr.horizon, cam.size).pass;
+  }
+  std::printf("lines at the ridge from 300 m: %d of %d on the horizon with the ridge's range, %d without\n", pass_with,
+              n, pass_without);
+  ASSERT_GE(n, 10);
+  EXPECT_GE(pass_with, n * 3 / 4);
+  EXPECT_GE(pass_with, pass_without + n / 3);
+}
+
 // Clutter is not haze: the mean profile across a line under a skyline of buildings brightens up
 // through the blocks' tops to the sky, a ridge the fogged band's would look like. The band
 // climbed is far less uniform along the line than the sky, so the ridge is not taken there, and

@@ -249,7 +249,9 @@ void find_knee(const cv::Mat& g, Line& line, const ProfileGrid& pg, double kappa
   knee.n_sky += up;  // every place searched keeps the sky run beyond it
   // Only the haze's band: beyond it the ground's own texture (field edges, a sea's streaks)
   // would set the turn.
-  knee.n_ground = std::clamp(int(p.knee_band_kappa * kappa) + 2, 8, pg.n_ground);
+  // A κ beyond the usual range (on the ridge) would take the band deep into the ground's texture.
+  const double band_kappa = std::min(kappa, p.max_kappa_fraction * pg.n_ground);
+  knee.n_ground = std::clamp(int(p.knee_band_kappa * band_kappa) + 2, 8, pg.n_ground);
   const double limit = deg_to_rad(p.max_turn_deg);
   // A turn about the chord's middle hardly moves the place there: the finer turns search places
   // near the coarse best only.
@@ -310,27 +312,29 @@ int first_ridge(const HazeHorizonWorkspace& ws, int n_up, double drop) {
 // Thick haze fades the ground into the horizon's air-light, the brightest level along the normal
 // in daylight (the sky darkens upward, the ground downward), and the sky mask may take in the
 // fogged band, so that the line lies far under the horizon. Returns how many samples above the
-// line that ridge lies, 0 where there is none or the band climbed is not haze: haze is uniform
-// along the line, so its spread there stays within ridge_spread_ratio × the sky's above the
-// ridge (+1 grey level for quantisation); clutter or clouds climbed through are not.
+// line that ridge lies (0: the line lies at it, or above it in the sky, where the level falls at
+// once), −1 where there is none or the band climbed is not haze: haze is uniform along the line,
+// so its spread there stays within ridge_spread_ratio × the sky's above the ridge (+1 grey level
+// for quantisation); clutter or clouds climbed through are not.
 int ridge_above(const cv::Mat& g, const Line& line, double step, const HazeHorizonParams& p, HazeHorizonWorkspace& ws) {
   cv::Point2d p1, p2;
-  if (!clip_to_image(line, g.size(), p1, p2)) return 0;
+  if (!clip_to_image(line, g.size(), p1, p2)) return -1;
   const int n_up = int(p.ridge_reach_fraction * g.rows / step);
   mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, n_up, 0, step, ws);
   const int at = first_ridge(ws, n_up, p.ridge_drop);
-  if (at <= 0) return 0;
+  if (at < 0) return -1;
   double band_max = 0;
   for (int j = 0; j < at; ++j) band_max = std::max(band_max, sample_spread(ws, size_t(n_up - j)));
   ws.spread.clear();
   for (int j = at + 3; j < at + 13 && j <= n_up; ++j) ws.spread.push_back(sample_spread(ws, size_t(n_up - j)));
-  return band_max <= p.ridge_spread_ratio * (median_of(ws.spread) + 1.0) ? at : 0;
+  return band_max <= p.ridge_spread_ratio * (median_of(ws.spread) + 1.0) ? at : -1;
 }
 
 // The placing fit on the mean profile across `line`: offsets up to max_shift toward the sky (and
 // as far toward the ground on the dehazed pass, else 2 samples), κ up to max_kappa_fraction × the
-// ground run, or ridge_max_kappa_fraction on the ridge. Fills out's κ, R² and σ; true where the fit is kept: haze (κ ≥ min_kappa_px) that
-// the model explains (R² ≥ min_r2) and a move, or a line already moved to the ridge.
+// ground run, or ridge_max_kappa_fraction on the ridge. Fills out's κ, R² and σ; true where the
+// fit is kept: haze (κ ≥ min_kappa_px) that the model explains (R² ≥ min_r2) and a move, or a
+// line on the ridge.
 bool placing_fit(const cv::Mat& g, const Line& line, const ProfileGrid& pg, const HazeHorizonParams& p, bool both_ways,
                  bool on_ridge, HazeHorizonWorkspace& ws, Fit& best, HazeHorizonResult& out) {
   cv::Point2d p1, p2;
@@ -361,13 +365,15 @@ HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonP
   pg.step = std::max(1.0, (p.sky_fraction + p.ground_fraction) * g.rows / 120.0);
   pg.n_sky = std::max(4, int(p.sky_fraction * g.rows / pg.step));
   pg.n_ground = std::max(8, int(p.ground_fraction * g.rows / pg.step));
-  // On the dehazed pass, from the air-light's ridge where there is one; where the model does not
+  // On the dehazed pass, from the air-light's ridge where there is one (the line itself, where it
+  // lies at the ridge or above it: from high up κ is large there too); where the model does not
   // fit there, from the line as found.
-  const double ridge_px = both_ways && p.ridge_reach_fraction > 0 ? ridge_above(g, line, pg.step, p, ws) * pg.step : 0;
+  const int ridge = both_ways && p.ridge_reach_fraction > 0 ? ridge_above(g, line, pg.step, p, ws) : -1;
+  const double ridge_px = std::max(ridge, 0) * pg.step;
   Fit best;
   Line at = line;
   at.c -= ridge_px;  // toward the sky
-  const bool on_ridge = ridge_px > 0 && placing_fit(g, at, pg, p, both_ways, true, ws, best, out);
+  const bool on_ridge = ridge >= 0 && placing_fit(g, at, pg, p, both_ways, true, ws, best, out);
   if (!on_ridge) {
     at = line;
     if (!placing_fit(g, at, pg, p, both_ways, false, ws, best, out)) return out;
