@@ -158,7 +158,8 @@ TEST(HazeHorizon, ParametersAreValidated) {
 // At dusk the brightest component is often the glow: a band between the ground and a darker
 // upper sky. Its longer boundary may be the glow's upper side, a line with its sky below it.
 // Trying the band's other side as well puts more lines on the horizon, sky up, on random dusk
-// views in haze, and reports fewer upside down in the sky.
+// views in haze, and reports no more upside down in the sky (those of the dehazed pass are not
+// taken either way: FromHighUpTheDehazedPassReportsNoLineUpsideDown).
 TEST(HazeHorizon, AGlowBandAtDuskGivesTheHorizonNotItsUpperSide) {
   const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
   ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
@@ -188,7 +189,7 @@ TEST(HazeHorizon, AGlowBandAtDuskGivesTheHorizonNotItsUpperSide) {
   }
   std::printf("dusk views: with the band's other side %d passed, %d wrong; without %d passed, %d wrong\n", pass_with,
               wrong_with, pass_without, wrong_without);
-  EXPECT_LT(wrong_with, wrong_without);
+  EXPECT_LE(wrong_with, wrong_without);
   EXPECT_LE(wrong_with, 1);
   EXPECT_GT(pass_with, pass_without);
 }
@@ -266,6 +267,38 @@ TEST(HazeHorizon, FromHighUpALineAtTheRidgeIsFittedWithTheRidgesRange) {
   ASSERT_GE(n, 10);
   EXPECT_GE(pass_with, n * 3 / 4);
   EXPECT_GE(pass_with, pass_without + n / 3);
+}
+
+// From 300 m in 3 km haze the first pass often finds no sky, and on the dehazed frame the sky is
+// the noisiest part (dehazing divides by its small transmission), so the brightest component
+// there may be the fogged ground under the horizon, its line read with the sky below it. Such a
+// line is not taken: on random views no line is reported upside down, and the upright lines
+// still are.
+TEST(HazeHorizon, FromHighUpTheDehazedPassReportsNoLineUpsideDown) {
+  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
+  ghld::GhldDetector det(ghld::GhldParams::tuned());
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  SceneParams scene;
+  scene.altitude_m = 300;
+  scene.visibility_m = 3000;
+  int n = 0, upright = 0, inverted = 0;
+  for (int i = 0; i < 100; ++i) {
+    const Attitude truth{60.0 * u(rng), 9.0 + 9.0 * u(rng)};  // nose up: the fogged band under more sky
+    scene.seed = 1000 + uint64_t(i);
+    const RenderedFrame fr = render_forward(cam, truth, 180.0 * u(rng), {0, 0}, scene);
+    if (!fr.has_horizon) continue;
+    ++n;
+    const Detection d = det.detect(fr.bgr);
+    if (!d.has_horizon) continue;
+    const bool up = d.line.a * fr.horizon.a + d.line.b * fr.horizon.b > 0;  // sky on the truth's sky side
+    upright += up;
+    inverted += !up;
+  }
+  std::printf("views from 300 m in haze: %d, lines reported upright %d, upside down %d\n", n, upright, inverted);
+  ASSERT_GE(n, 80);
+  EXPECT_EQ(inverted, 0);
+  EXPECT_GE(upright, n / 4);
 }
 
 // Clutter is not haze: the mean profile across a line under a skyline of buildings brightens up

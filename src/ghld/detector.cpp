@@ -316,8 +316,11 @@ void GhldDetector::Impl::dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* p
   dehazed_pass = false;
   std::swap(gray, gray_input);
   // Only the haze model was fitted on this pass's evidence, so only a line the haze placed can
-  // be scored against the first pass's.
-  if (dehazed_det.has_horizon && dehazed_det.evidence.haze_placed &&
+  // be scored against the first pass's. Dehazing divides by the transmission, which is least in
+  // the sky, so the dehazed sky is the frame's noisiest part and its brightest component is
+  // often the fogged band under the horizon, whose side the mask cannot tell: an inverted line
+  // from this pass is not taken, since cameras fly upright far more often (as in try_other_side).
+  if (dehazed_det.has_horizon && dehazed_det.evidence.haze_placed && sky_above(dehazed_det.line) &&
       (!det.has_horizon || dehazed_det.confidence > det.confidence))
     std::swap(det, dehazed_det);
 }
