@@ -194,79 +194,70 @@ TEST(HazeHorizon, AGlowBandAtDuskGivesTheHorizonNotItsUpperSide) {
   EXPECT_GT(pass_with, pass_without);
 }
 
+// Twelve views from 300 m in 3 km haze (roll within ±30°, pitch within pitch_deg ± 4°), each
+// line started start_down(rng) px under the horizon (negative: above it) and placed on the
+// dehazed pass with and without the ridge: how many of each pass.
+struct RidgeTrial {
+  int n = 0, pass_with = 0, pass_without = 0;
+};
+template <class Start>
+RidgeTrial ridge_trial(uint64_t rng_seed, uint64_t scene_seed, double pitch_deg, Start start_down) {
+  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
+  std::mt19937_64 rng(rng_seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  SceneParams scene;
+  scene.altitude_m = 300;
+  scene.visibility_m = 3000;
+  refine::HazeHorizonParams with = haze_params(), without = with;
+  without.ridge_reach_fraction = 0;
+  refine::HazeHorizonWorkspace ws;
+  RidgeTrial t;
+  for (int i = 0; i < 12; ++i) {
+    const Attitude truth{30.0 * u(rng), pitch_deg + 4.0 * u(rng)};
+    scene.seed = scene_seed + uint64_t(i);
+    const RenderedFrame fr = render_forward(cam, truth, 180.0 * u(rng), {0, 0}, scene);
+    if (!fr.has_horizon) continue;
+    cv::Mat gray;
+    cv::cvtColor(fr.bgr, gray, cv::COLOR_BGR2GRAY);
+    const Line start = displaced(fr.horizon, cam.size, 0.0, start_down(rng));
+    Line a = start, b = start;
+    const auto fit = refine::place_in_haze(gray, a, with, ws, true);
+    refine::place_in_haze(gray, b, without, ws, true);
+    ++t.n;
+    t.pass_with += fit.moved && line_errors(a, fr.horizon, cam.size).pass;
+    t.pass_without += line_errors(b, fr.horizon, cam.size).pass;
+  }
+  return t;
+}
+
 // From 300 m in 3 km haze the ground fades into the air-light over ~100 px under the horizon, and
 // a line found where its contrast returns lies that far too low: out of the placing fit's reach.
 // On the dehazed pass the line is first moved up to the air-light's ridge, and the fit placed
 // from there. Lines 60–110 px under the horizon are brought back within the pass test's 5 %.
 TEST(HazeHorizon, FromHighUpTheRidgeOfTheAirLightBringsADeepLineBack) {
-  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
-  std::mt19937_64 rng(77);
-  std::uniform_real_distribution<double> u(-1.0, 1.0), depth(60.0, 110.0);
-  SceneParams scene;
-  scene.altitude_m = 300;
-  scene.visibility_m = 3000;
-  refine::HazeHorizonParams with = haze_params(), without = with;
-  without.ridge_reach_fraction = 0;
-  refine::HazeHorizonWorkspace ws;
-  int n = 0, pass_with = 0, pass_without = 0;
-  for (int i = 0; i < 12; ++i) {
-    const Attitude truth{30.0 * u(rng), 4.0 * u(rng)};
-    scene.seed = 700 + uint64_t(i);
-    const RenderedFrame fr = render_forward(cam, truth, 180.0 * u(rng), {0, 0}, scene);
-    if (!fr.has_horizon) continue;
-    cv::Mat gray;
-    cv::cvtColor(fr.bgr, gray, cv::COLOR_BGR2GRAY);
-    const Line start = displaced(fr.horizon, cam.size, 0.0, depth(rng));
-    Line a = start, b = start;
-    const auto fit = refine::place_in_haze(gray, a, with, ws, true);
-    refine::place_in_haze(gray, b, without, ws, true);
-    ++n;
-    pass_with += fit.moved && line_errors(a, fr.horizon, cam.size).pass;
-    pass_without += line_errors(b, fr.horizon, cam.size).pass;
-  }
-  std::printf("deep lines from 300 m: %d of %d placed on the horizon from the ridge, %d without\n", pass_with, n,
-              pass_without);
-  ASSERT_GE(n, 10);
-  EXPECT_GE(pass_with, n * 3 / 4);
-  EXPECT_GE(pass_with, pass_without + n / 2);
+  std::uniform_real_distribution<double> depth(60.0, 110.0);
+  const RidgeTrial t = ridge_trial(77, 700, 0.0, [&](std::mt19937_64& rng) { return depth(rng); });
+  std::printf("deep lines from 300 m: %d of %d placed on the horizon from the ridge, %d without\n", t.pass_with, t.n,
+              t.pass_without);
+  ASSERT_GE(t.n, 10);
+  EXPECT_GE(t.pass_with, t.n * 3 / 4);
+  EXPECT_GE(t.pass_with, t.pass_without + t.n / 2);
 }
 
 // A line that already lies at the air-light's ridge, or above it in the sky, is placed from there
 // as from a ridge climbed to: from 300 m the haze's scale κ = β·h·f (~125 px) lies beyond the
 // usual κ range, and a fit held to that range explains the ground's slow return with a smaller κ
-// and a horizon placed lower. Lines started on the horizon or up to 10 px above it stay within the
-// pass test's 5 % with the ridge's range; held to the usual range, most are taken down.
+// and a horizon placed lower. Lines started on the horizon or up to 10 px above it, nose down (a
+// short sky, a long ground run), stay within the pass test's 5 % with the ridge's range; held to
+// the usual range, many are taken down.
 TEST(HazeHorizon, FromHighUpALineAtTheRidgeIsFittedWithTheRidgesRange) {
-  const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
-  std::mt19937_64 rng(79);
-  std::uniform_real_distribution<double> u(-1.0, 1.0), above(0.0, 10.0);
-  SceneParams scene;
-  scene.altitude_m = 300;
-  scene.visibility_m = 3000;
-  refine::HazeHorizonParams with = haze_params(), without = with;
-  without.ridge_reach_fraction = 0;
-  refine::HazeHorizonWorkspace ws;
-  int n = 0, pass_with = 0, pass_without = 0;
-  for (int i = 0; i < 12; ++i) {
-    const Attitude truth{30.0 * u(rng), -12.0 + 4.0 * u(rng)};  // nose down: a short sky, a long ground run
-    scene.seed = 720 + uint64_t(i);
-    const RenderedFrame fr = render_forward(cam, truth, 180.0 * u(rng), {0, 0}, scene);
-    if (!fr.has_horizon) continue;
-    cv::Mat gray;
-    cv::cvtColor(fr.bgr, gray, cv::COLOR_BGR2GRAY);
-    const Line start = displaced(fr.horizon, cam.size, 0.0, -above(rng));
-    Line a = start, b = start;
-    const auto fit = refine::place_in_haze(gray, a, with, ws, true);
-    refine::place_in_haze(gray, b, without, ws, true);
-    ++n;
-    pass_with += fit.moved && line_errors(a, fr.horizon, cam.size).pass;
-    pass_without += line_errors(b, fr.horizon, cam.size).pass;
-  }
-  std::printf("lines at the ridge from 300 m: %d of %d on the horizon with the ridge's range, %d without\n", pass_with,
-              n, pass_without);
-  ASSERT_GE(n, 10);
-  EXPECT_GE(pass_with, n * 3 / 4);
-  EXPECT_GE(pass_with, pass_without + n / 3);
+  std::uniform_real_distribution<double> above(0.0, 10.0);
+  const RidgeTrial t = ridge_trial(79, 720, -12.0, [&](std::mt19937_64& rng) { return -above(rng); });
+  std::printf("lines at the ridge from 300 m: %d of %d on the horizon with the ridge's range, %d without\n",
+              t.pass_with, t.n, t.pass_without);
+  ASSERT_GE(t.n, 10);
+  EXPECT_GE(t.pass_with, t.n * 3 / 4);
+  EXPECT_GE(t.pass_with, t.pass_without + t.n / 3);
 }
 
 // From 300 m in 3 km haze the first pass often finds no sky, and on the dehazed frame the sky is
