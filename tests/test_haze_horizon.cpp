@@ -273,7 +273,7 @@ TEST(HazeHorizon, FromHighUpTheDehazedPassReportsNoLineUpsideDown) {
   SceneParams scene;
   scene.altitude_m = 300;
   scene.visibility_m = 3000;
-  int n = 0, upright = 0, inverted = 0;
+  int n = 0, upright = 0, inverted = 0, refused = 0;
   for (int i = 0; i < 100; ++i) {
     const Attitude truth{60.0 * u(rng), 9.0 + 9.0 * u(rng)};  // nose up: the fogged band under more sky
     scene.seed = 1000 + uint64_t(i);
@@ -281,14 +281,20 @@ TEST(HazeHorizon, FromHighUpTheDehazedPassReportsNoLineUpsideDown) {
     if (!fr.has_horizon) continue;
     ++n;
     const Detection d = det.detect(fr.bgr);
+    if (d.reason_code == Reason::kInvertedInHaze) {  // the line refused is given as the candidate
+      EXPECT_TRUE(d.candidate && !d.has_horizon && d.line.valid() && !d.reason.empty());
+      refused += d.line.a * fr.horizon.a + d.line.b * fr.horizon.b <= 0;
+    }
     if (!d.has_horizon) continue;
     const bool up = d.line.a * fr.horizon.a + d.line.b * fr.horizon.b > 0;  // sky on the truth's sky side
     upright += up;
     inverted += !up;
   }
-  std::printf("views from 300 m in haze: %d, lines reported upright %d, upside down %d\n", n, upright, inverted);
+  std::printf("views from 300 m in haze: %d, lines reported upright %d, upside down %d; %d refused upside down\n", n,
+              upright, inverted, refused);
   ASSERT_GE(n, 80);
   EXPECT_EQ(inverted, 0);
+  EXPECT_GT(refused, 0);
   EXPECT_GE(upright, n / 4);
 }
 

@@ -86,7 +86,9 @@ class Detector {
   void set_min_confidence(double min_confidence);  // in [0, 1]; throws horizon::Error
 
  protected:
-  // The detector's best line with its confidence, before min_confidence is applied.
+  // The detector's best line with its confidence, before min_confidence is applied; a line the
+  // detector itself does not stand behind comes back with has_horizon = false, candidate = true
+  // and its reason.
   virtual void detect_line(const cv::Mat& bgr8, const Line* prior, Detection& out) = 0;
 
  private:

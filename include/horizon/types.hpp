@@ -61,10 +61,11 @@ struct LineEvidence {
 // has_horizon = true only when the detector stands behind the line: its confidence reaches the
 // detector's min_confidence. A line under it is kept as a candidate: has_horizon = false,
 // candidate = true, reason_code = kLowConfidence, and `line`, `confidence`, `evidence` and the
-// diagnostics describe it. Without any line, candidate = false and `line` is meaningless.
+// diagnostics describe it; so is a line the detector refuses for another reason, given in
+// reason_code (kInvertedInHaze). Without any line, candidate = false and `line` is meaningless.
 struct Detection {
   bool has_horizon = false;
-  bool candidate = false;              // a line was found but is under min_confidence
+  bool candidate = false;              // a line was found but is not stood behind (reason_code)
   Line line;                           // input pixels, sky on the positive side
   double confidence = 0.0;             // in [0, 1]; see the detector's documentation for its meaning
   Reason reason_code = Reason::kNone;  // why there is no horizon (kNone when has_horizon)

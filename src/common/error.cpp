@@ -21,6 +21,7 @@ const char* reason_name(Reason r) {
     case Reason::kSunBelowHorizon: return "sun_below_horizon";
     case Reason::kTooFewPixels: return "too_few_pixels";
     case Reason::kHeadingUncertain: return "heading_uncertain";
+    case Reason::kInvertedInHaze: return "inverted_in_haze";
   }
   return "unknown";
 }

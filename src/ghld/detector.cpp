@@ -320,9 +320,18 @@ void GhldDetector::Impl::dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* p
   // the sky, so the dehazed sky is the frame's noisiest part and its brightest component is
   // often the fogged band under the horizon, whose side the mask cannot tell: an inverted line
   // from this pass is not taken, since cameras fly upright far more often (as in try_other_side).
-  if (dehazed_det.has_horizon && dehazed_det.evidence.haze_placed && sky_above(dehazed_det.line) &&
-      (!det.has_horizon || dehazed_det.confidence > det.confidence))
+  // Where the first pass has no line it is the candidate.
+  if (!dehazed_det.has_horizon || !dehazed_det.evidence.haze_placed) return;
+  if (!sky_above(dehazed_det.line)) {
+    if (det.has_horizon || det.candidate) return;
     std::swap(det, dehazed_det);
+    det.has_horizon = false;
+    det.candidate = true;
+    det.reason_code = Reason::kInvertedInHaze;
+    det.reason = "the thick-haze pass's line has its sky below it, a side the dehazed frame cannot tell";
+    return;
+  }
+  if (!det.has_horizon || dehazed_det.confidence > det.confidence) std::swap(det, dehazed_det);
 }
 
 // One pass of the stages over `bgr8` (the grey image in `gray`).

@@ -57,8 +57,8 @@ void Detector::set_min_confidence(double c) {
 }
 
 void Detector::detect_into(const cv::Mat& bgr8, const Line* prior, Detection& out) {
-  detect_line(bgr8, prior, out);
   out.candidate = false;
+  detect_line(bgr8, prior, out);  // may give back a line it does not stand behind as a candidate
   if (!out.has_horizon || out.confidence >= min_confidence_) return;
   out.has_horizon = false;
   out.candidate = true;
