@@ -42,18 +42,30 @@ Result run(const std::string& args, const std::filesystem::path& dir) {
     test::expect_sane_csv(out.string());
   return r;
 }
+// One CSV line's cells, as RFC 4180 writes them: a quoted cell may hold commas and doubled quotes.
+std::vector<std::string> csv_cells(const std::string& line) {
+  std::vector<std::string> v(1);
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (quoted && ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      v.back() += '"';
+      ++i;
+    } else if (ch == '"') {
+      quoted = !quoted;
+    } else if (ch == ',' && !quoted) {
+      v.emplace_back();
+    } else {
+      v.back() += ch;
+    }
+  }
+  return v;
+}
 std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
   std::vector<std::vector<std::string>> rows;
   std::stringstream ss(text);
   std::string line;
-  while (std::getline(ss, line)) {
-    std::vector<std::string> v;
-    std::string cell;
-    std::stringstream ls(line);
-    while (std::getline(ls, cell, ',')) v.push_back(cell);
-    if (!line.empty() && line.back() == ',') v.emplace_back();
-    rows.push_back(v);
-  }
+  while (std::getline(ss, line)) rows.push_back(line.empty() ? std::vector<std::string>{} : csv_cells(line));
   return rows;
 }
 const std::vector<std::string> kContract{"source", "frame",    "has_horizon", "x1",         "y1", "x2",

@@ -328,7 +328,7 @@ void GhldDetector::Impl::dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* p
     det.has_horizon = false;
     det.candidate = true;
     det.reason_code = Reason::kInvertedInHaze;
-    det.reason = "the thick-haze pass's line has its sky below it, a side the dehazed frame cannot tell";
+    det.reason = "the thick-haze pass's line has its sky below it: the dehazed frame cannot tell its side";
     return;
   }
   if (!det.has_horizon || dehazed_det.confidence > det.confidence) std::swap(det, dehazed_det);
