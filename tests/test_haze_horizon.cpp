@@ -19,6 +19,9 @@ namespace {
 
 // The line turned by `turn_deg` about the middle of its chord in a `size` frame, and moved
 // `down_px` toward the ground.
+// Whether a line's sky side is the truth's (their normals, each toward its sky, agree).
+bool sky_side_of(const Line& line, const Line& truth) { return line.a * truth.a + line.b * truth.b > 0; }
+
 Line displaced(const Line& l, cv::Size size, double turn_deg, double down_px) {
   cv::Point2d p1, p2;
   EXPECT_TRUE(clip_to_image(l, size, p1, p2));
@@ -173,7 +176,7 @@ TEST(HazeHorizon, AGlowBandAtDuskGivesTheHorizonNotItsUpperSide) {
   int wrong_with = 0, wrong_without = 0, pass_with = 0, pass_without = 0;
   auto score = [&](const Detection& d, const RenderedFrame& fr, int& wrong, int& pass) {
     if (!d.has_horizon) return;
-    const bool upright = d.line.a * fr.horizon.a + d.line.b * fr.horizon.b > 0;  // sky on the truth's sky side
+    const bool upright = sky_side_of(d.line, fr.horizon);
     const bool ok = upright && line_errors(d.line, fr.horizon, cam.size).pass;
     pass += ok;
     wrong += !ok;
@@ -283,10 +286,10 @@ TEST(HazeHorizon, FromHighUpTheDehazedPassReportsNoLineUpsideDown) {
     const Detection d = det.detect(fr.bgr);
     if (d.reason_code == Reason::kInvertedInHaze) {  // the line refused is given as the candidate
       EXPECT_TRUE(d.candidate && !d.has_horizon && d.line.valid() && !d.reason.empty());
-      refused += d.line.a * fr.horizon.a + d.line.b * fr.horizon.b <= 0;
+      refused += !sky_side_of(d.line, fr.horizon);
     }
     if (!d.has_horizon) continue;
-    const bool up = d.line.a * fr.horizon.a + d.line.b * fr.horizon.b > 0;  // sky on the truth's sky side
+    const bool up = sky_side_of(d.line, fr.horizon);
     upright += up;
     inverted += !up;
   }

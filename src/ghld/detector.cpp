@@ -323,7 +323,7 @@ void GhldDetector::Impl::dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* p
   // Where the first pass has no line it is the candidate.
   if (!dehazed_det.has_horizon || !dehazed_det.evidence.haze_placed) return;
   if (!sky_above(dehazed_det.line)) {
-    if (det.has_horizon || det.candidate) return;
+    if (det.has_horizon) return;
     std::swap(det, dehazed_det);
     det.has_horizon = false;
     det.candidate = true;
