@@ -27,6 +27,8 @@ void HazeHorizonParams::validate() const {
 
 namespace {
 
+constexpr int kMaxAlong = 64;  // places along the line per profile sample, at most
+
 // The mean grey level at signed distances d = (k − n_sky)·step, k = 0 … n_sky + n_ground, from
 // the chord p1–p2 of the line (positive into the ground, `down`), averaged over `n_along`
 // places along it inside the frame (nearest-pixel samples): profile[k], −1 where fewer than
@@ -39,16 +41,22 @@ void mean_profile(const cv::Mat& g, cv::Point2d p1, cv::Point2d p2, cv::Point2d 
   ws.sumsq.assign(n, 0.0);
   ws.profile.assign(n, -1.0);
   const double x_end = g.cols - 0.5, y_end = g.rows - 0.5;
+  n_along = std::min(n_along, kMaxAlong);
   const cv::Point2d along = (p2 - p1) * (1.0 / n_along);
+  double base_x[kMaxAlong], base_y[kMaxAlong];  // the places along the chord
+  for (int i = 0; i < n_along; ++i) {
+    const double t = i + 0.5;
+    base_x[i] = p1.x + along.x * t;
+    base_y[i] = p1.y + along.y * t;
+  }
   for (size_t k = 0; k < n; ++k) {
-    const double d = (double(k) - n_sky) * step;
-    double sum = 0, sumsq = 0;
-    int count = 0;
+    const double d = (double(k) - n_sky) * step, dx = down.x * d, dy = down.y * d;
+    int sum = 0, sumsq = 0, count = 0;  // exact: at most kMaxAlong × 255²
     for (int i = 0; i < n_along; ++i) {
-      const double t = i + 0.5, rx = p1.x + along.x * t + down.x * d, ry = p1.y + along.y * t + down.y * d;
+      const double rx = base_x[i] + dx, ry = base_y[i] + dy;
       // Nearest pixel (halves away from zero), inside the frame: rx rounds into [0, cols).
       if (!(rx > -0.5 && ry > -0.5 && rx < x_end && ry < y_end)) continue;
-      const double v = g.ptr<uint8_t>(int(ry + 0.5))[int(rx + 0.5)];
+      const int v = g.ptr<uint8_t>(int(ry + 0.5))[int(rx + 0.5)];
       sum += v;
       sumsq += v * v;
       ++count;
@@ -56,7 +64,7 @@ void mean_profile(const cv::Mat& g, cv::Point2d p1, cv::Point2d p2, cv::Point2d 
     ws.sum[k] = sum;
     ws.sumsq[k] = sumsq;
     ws.count[k] = count;
-    if (count >= n_along / 8) ws.profile[k] = sum / count;
+    if (count >= n_along / 8) ws.profile[k] = double(sum) / count;
   }
 }
 
@@ -70,36 +78,65 @@ double det3(const double m[3][3]) {
 }
 
 // Running sums over the samples k < K of the sky side's terms (1, k, k², y, y·k), K = 0 … n:
-// prefix[5K + t]. The sky side of s0 = i has u_c = i − k, so its sums follow from these.
-void sky_prefix(const std::vector<double>& prof, std::vector<double>& prefix) {
-  prefix.assign(5 * (prof.size() + 1), 0.0);
+// prefix[5K + t]. The sky side of s0 = i has u_c = i − k, so its sums follow from these. Also each
+// sample's weight (1 where valid) and level (0 where not), for the ground side's loop.
+void sky_prefix(HazeHorizonWorkspace& ws) {
+  const std::vector<double>& prof = ws.profile;
+  ws.prefix.assign(5 * (prof.size() + 1), 0.0);
+  ws.weight.resize(prof.size());
+  ws.level.resize(prof.size());
   for (size_t k = 0; k < prof.size(); ++k) {
     const double y = prof[k] >= 0 ? prof[k] : 0.0, w = prof[k] >= 0 ? 1.0 : 0.0, kk = double(k);
+    ws.weight[k] = w;
+    ws.level[k] = y;
     const double add[5] = {w, w * kk, w * kk * kk, y, y * kk};
-    for (int t = 0; t < 5; ++t) prefix[5 * (k + 1) + t] = prefix[5 * k + t] + add[t];
+    for (int t = 0; t < 5; ++t) ws.prefix[5 * (k + 1) + t] = ws.prefix[5 * k + t] + add[t];
   }
 }
 
+// The ground side's sums Σw·e, Σw·e², Σy·e over samples k = K … n − 1, e = exp_k[k − i]: four
+// accumulators each, so that the additions do not wait on one another.
+void ground_sums(const HazeHorizonWorkspace& ws, size_t K, int i, double& e1, double& e2, double& ey) {
+  e1 = e2 = ey = 0;
+  if (K >= ws.profile.size()) return;
+  const size_t m = ws.profile.size() - K;  // samples on the ground side
+  const double *W = ws.weight.data() + K, *Y = ws.level.data() + K;
+  const double* E = ws.exp_k.data() + (ptrdiff_t(K) - i);  // E[j] = exp_k[K + j − i]
+  double a[4] = {0, 0, 0, 0}, b[4] = {0, 0, 0, 0}, c[4] = {0, 0, 0, 0};
+  size_t j = 0;
+  for (; j + 4 <= m; j += 4)
+    for (size_t t = 0; t < 4; ++t) {
+      const double e = E[j + t], we = W[j + t] * e;
+      a[t] += we;
+      b[t] += we * e;
+      c[t] += Y[j + t] * e;
+    }
+  for (; j < m; ++j) {
+    const double e = E[j], we = W[j] * e;
+    a[0] += we;
+    b[0] += we * e;
+    c[0] += Y[j] * e;
+  }
+  e1 = (a[0] + a[1]) + (a[2] + a[3]);
+  e2 = (b[0] + b[1]) + (b[2] + b[3]);
+  ey = (c[0] + c[1]) + (c[2] + c[3]);
+}
+
 // Least squares of a + b·exp(−κ/(s − s0)) (s > s0) and a + c·(s0 − s) (s ≤ s0) for one (s0, κ),
-// s and s0 in samples (s0 = sample i), exp_k[j] = exp(−κ/j): the 3 × 3 normal equations in
-// (a, b, c), whose b–c term is 0 (no sample has both), solved by Cramer's rule; returns the SSE.
-double fit_sse(const std::vector<double>& prof, int i, const std::vector<double>& exp_k,
-               const std::vector<double>& prefix, double yy) {
-  const size_t K = size_t(std::clamp(i + 1, 0, int(prof.size())));  // samples k ≤ i: the sky side
-  const double* P = &prefix[5 * K];
+// s and s0 in samples (s0 = sample i), on ws.profile with sky_prefix's sums and
+// ws.exp_k[j] = exp(−κ/j): the 3 × 3 normal equations in (a, b, c), whose b–c term is 0 (no
+// sample has both), solved by Cramer's rule; returns the SSE.
+double fit_sse(const HazeHorizonWorkspace& ws, int i, double yy) {
+  const size_t n = ws.profile.size();
+  const size_t K = size_t(std::clamp(i + 1, 0, int(n)));  // samples k ≤ i: the sky side
+  const double* P = &ws.prefix[5 * K];
+  const double* T = &ws.prefix[5 * n];  // every sample's sums
   const double n_s = P[0], sk = P[1], skk = P[2], sy = P[3], syk = P[4];
   // Sky: u_c = i − k: Σu_c = i·n − Σk, Σu_c² = i²n − 2iΣk + Σk², Σy·u_c = iΣy − Σyk.
   const double c1 = i * n_s - sk, c2 = double(i) * i * n_s - 2.0 * i * sk + skk, cy = i * sy - syk;
-  double n_g = 0, e1 = 0, e2 = 0, gy = 0, ey = 0;
-  for (size_t k = K; k < prof.size(); ++k) {
-    if (prof[k] < 0) continue;
-    const double e = exp_k[k - size_t(i)];
-    n_g += 1;
-    e1 += e;
-    e2 += e * e;
-    gy += prof[k];
-    ey += e * prof[k];
-  }
+  const double n_g = T[0] - n_s, gy = T[3] - sy;
+  double e1, e2, ey;
+  ground_sums(ws, K, i, e1, e2, ey);
   const double S[3][3] = {{n_s + n_g, e1, c1}, {e1, e2, 0}, {c1, 0, c2}};
   const double r[3] = {sy + gy, ey, cy};
   const double D = det3(S);
@@ -172,7 +209,7 @@ Fit search_offsets(HazeHorizonWorkspace& ws, int n_sky, int up, int down, double
       ws.exp_kappa = kappa;
     }
     for (int s0 = -up; s0 <= down; s0 += stride) {
-      const double sse = fit_sse(ws.profile, n_sky + s0, ws.exp_k, ws.prefix, yy);
+      const double sse = fit_sse(ws, n_sky + s0, yy);
       double& at = ws.sse_at[size_t(s0 + up)];
       at = std::min(at, sse);
       if (sse < best.sse) best = {sse, double(s0), kappa};
@@ -223,7 +260,7 @@ Turn best_turn(const cv::Mat& g, const Line& line, const ProfileGrid& pg, double
     mean_profile(g, q1, q2, cv::Point2d(-l.a, -l.b), kTurnAlong, pg.n_sky, pg.n_ground, pg.step, ws);
     ProfileStats ps;
     if (!profile_stats(ws.profile, ps)) continue;
-    sky_prefix(ws.profile, ws.prefix);
+    sky_prefix(ws);
     const Fit f = search_offsets(ws, pg.n_sky, -lo, hi, kappa, kappa, ps.yy, stride);
     double spread = 0, pixels = 0;
     for (size_t k = 0; k < ws.profile.size(); ++k)
@@ -342,7 +379,7 @@ bool placing_fit(const cv::Mat& g, const Line& line, const ProfileGrid& pg, cons
   mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, pg.n_sky, pg.n_ground, pg.step, ws);
   ProfileStats ps;
   if (!profile_stats(ws.profile, ps)) return false;
-  sky_prefix(ws.profile, ws.prefix);
+  sky_prefix(ws);
   const int max_shift = int(p.max_shift_fraction * g.rows / pg.step);
   const double kappa_top = (on_ridge ? p.ridge_max_kappa_fraction : p.max_kappa_fraction) * pg.n_ground;
   best = search_offsets(ws, pg.n_sky, max_shift, both_ways ? max_shift : 2, 0.25, kappa_top, ps.yy);

@@ -53,9 +53,10 @@ struct HazeHorizonResult {
 
 struct HazeHorizonWorkspace {  // reused across frames
   std::vector<double> sum, sumsq, count, profile, exp_k, sse_at;
-  std::vector<double> prefix;  // running sums of the sky side's terms, 5 per sample
-  std::vector<double> spread;  // the sky's spreads above a ridge (ridge_above)
-  double exp_kappa = -1;       // the κ exp_k holds
+  std::vector<double> prefix;         // running sums of the sky side's terms, 5 per sample
+  std::vector<double> weight, level;  // per sample: 1 and the level where valid, else 0
+  std::vector<double> spread;         // the sky's spreads above a ridge (ridge_above)
+  double exp_kappa = -1;              // the κ exp_k holds
 };
 
 // `gray8`: the input frame's grey image; `line`: the horizon found (sky positive). Returns the
