@@ -199,12 +199,14 @@ TEST(HazeHorizon, AGlowBandAtDuskGivesTheHorizonNotItsUpperSide) {
 
 // Twelve views from 300 m in 3 km haze (roll within ±30°, pitch within pitch_deg ± 4°), each
 // line started start_down(rng) px under the horizon (negative: above it) and placed on the
-// dehazed pass with and without the ridge: how many of each pass.
+// dehazed pass (or the first, `both_ways` false) with and without the ridge: how many of each
+// pass.
 struct RidgeTrial {
   int n = 0, pass_with = 0, pass_without = 0;
 };
 template <class Start>
-RidgeTrial ridge_trial(uint64_t rng_seed, uint64_t scene_seed, double pitch_deg, Start start_down) {
+RidgeTrial ridge_trial(uint64_t rng_seed, uint64_t scene_seed, double pitch_deg, Start start_down,
+                       bool both_ways = true) {
   const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
   std::mt19937_64 rng(rng_seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -224,8 +226,8 @@ RidgeTrial ridge_trial(uint64_t rng_seed, uint64_t scene_seed, double pitch_deg,
     cv::cvtColor(fr.bgr, gray, cv::COLOR_BGR2GRAY);
     const Line start = displaced(fr.horizon, cam.size, 0.0, start_down(rng));
     Line a = start, b = start;
-    const auto fit = refine::place_in_haze(gray, a, with, ws, true);
-    refine::place_in_haze(gray, b, without, ws, true);
+    const auto fit = refine::place_in_haze(gray, a, with, ws, both_ways);
+    refine::place_in_haze(gray, b, without, ws, both_ways);
     ++t.n;
     t.pass_with += fit.moved && line_errors(a, fr.horizon, cam.size).pass;
     t.pass_without += line_errors(b, fr.horizon, cam.size).pass;
@@ -242,6 +244,20 @@ TEST(HazeHorizon, FromHighUpTheRidgeOfTheAirLightBringsADeepLineBack) {
   const RidgeTrial t = ridge_trial(77, 700, 0.0, [&](std::mt19937_64& rng) { return depth(rng); });
   std::printf("deep lines from 300 m: %d of %d placed on the horizon from the ridge, %d without\n", t.pass_with, t.n,
               t.pass_without);
+  ASSERT_GE(t.n, 10);
+  EXPECT_GE(t.pass_with, t.n * 3 / 4);
+  EXPECT_GE(t.pass_with, t.pass_without + t.n / 2);
+}
+
+// The first pass's sky mask may take in the fogged band too, its edge found where the ground's
+// contrast returns. The ridge is sought there as well, so such a line is brought back without the
+// dehazed pass.
+TEST(HazeHorizon, FromHighUpTheFirstPassBringsADeepLineBackToo) {
+  std::uniform_real_distribution<double> depth(60.0, 110.0);
+  const RidgeTrial t = ridge_trial(
+      78, 710, 0.0, [&](std::mt19937_64& rng) { return depth(rng); }, false);
+  std::printf("deep lines from 300 m, first pass: %d of %d placed on the horizon from the ridge, %d without\n",
+              t.pass_with, t.n, t.pass_without);
   ASSERT_GE(t.n, 10);
   EXPECT_GE(t.pass_with, t.n * 3 / 4);
   EXPECT_GE(t.pass_with, t.pass_without + t.n / 2);
@@ -330,4 +346,44 @@ TEST(HazeHorizon, TheRidgeIsNotSoughtThroughClutter) {
   }
   std::printf("buildings: %d wrong lines with the uniformity test, %d without\n", wrong_with, wrong_ungated);
   EXPECT_LT(wrong_with, wrong_ungated);
+}
+
+// A sky brightest some way above the horizon (the sun's side, a bright haze layer) is a ridge
+// with a uniform band under it, as the fogged ground's is. Here the horizon is where the line was
+// found: a blurred step into a textured ground under light haze (κ = 15 px), under a sky that
+// brightens by 10–20 grey levels over 50–80 px above it (beyond the placing fit's reach) and
+// darkens above that. The ridge's fit from there cannot make that step as well as the line's
+// fit, so the line stays on the horizon (taking the ridge whenever its fit is good enough, about
+// two thirds of these lines are lifted into the sky).
+TEST(HazeHorizon, ABrightBandOfSkyAboveTheHorizonDoesNotLiftTheLine) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  refine::HazeHorizonWorkspace ws;
+  const cv::Size size(480, 300);
+  int n = 0, stayed = 0;
+  for (int i = 0; i < 20; ++i) {
+    const double roll_deg = 25.0 * u(rng), band_px = 65.0 + 15.0 * u(rng), rise = 15.0 + 5.0 * u(rng);
+    const cv::Point2d mid(240.0 + 40.0 * u(rng), 150.0 + 40.0 * u(rng));
+    const Line truth = Line::from_angle_point(roll_deg * M_PI / 180.0, mid).oriented_toward(mid - cv::Point2d(0, 50));
+    cv::Mat ground(size.height / 12 + 1, size.width / 12 + 1, CV_32F);
+    cv::randu(ground, 90.0, 170.0);
+    cv::resize(ground, ground, size, 0, 0, cv::INTER_NEAREST);
+    cv::Mat gray(size, CV_8U);
+    const double air = 195.0, kappa = 15.0;
+    for (int y = 0; y < size.height; ++y)
+      for (int x = 0; x < size.width; ++x) {
+        const double s = -truth.signed_distance({double(x), double(y)});  // into the ground
+        const double up = std::min(-s, band_px);                          // into the band
+        const double sky = air + rise * (1.0 - std::exp(-3.0 * up / band_px)) - 0.15 * std::max(0.0, -s - band_px);
+        const double v = s <= 0 ? sky : air + (ground.at<float>(y, x) - air) * std::exp(-kappa / s);
+        gray.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(v);
+      }
+    cv::GaussianBlur(gray, gray, cv::Size(0, 0), 3.0);
+    Line line = truth;
+    refine::place_in_haze(gray, line, haze_params(), ws, false);
+    ++n;
+    stayed += line_errors(line, truth, size).pass;
+  }
+  std::printf("horizons under a bright sky band: %d of %d stay on the horizon\n", stayed, n);
+  EXPECT_GE(stayed, n * 9 / 10);
 }

@@ -390,6 +390,34 @@ bool placing_fit(const cv::Mat& g, const Line& line, const ProfileGrid& pg, cons
   return out.kappa_px >= p.min_kappa_px && out.r2 >= p.min_r2 && moves;
 }
 
+// Two places of the horizon compared on the same samples: the fit from the ridge (`ridge`
+// samples above `line`, its offset from there) and the fit from the line as found, each with the
+// a, b, c that fit best at its (s0, κ), over the mean profile across `line` from the ridge's sky
+// run to the line's ground run. Both have the same five parameters, so the smaller SSE is the
+// better explanation. True where the ridge's is smaller: the band climbed is the fogged ground
+// (a slow return of contrast that only a large κ from the ridge explains), not a bright band of
+// the sky above a horizon found where it is (a sharp step that only the line's fit explains).
+bool ridge_explains_better(const cv::Mat& g, const Line& line, const ProfileGrid& pg, int ridge, const Fit& from_ridge,
+                           const Fit& from_line, HazeHorizonWorkspace& ws) {
+  cv::Point2d p1, p2;
+  if (!clip_to_image(line, g.size(), p1, p2)) return false;
+  const int n_sky = pg.n_sky + ridge;
+  mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, n_sky, pg.n_ground, pg.step, ws);
+  ProfileStats ps;
+  if (!profile_stats(ws.profile, ps)) return false;
+  sky_prefix(ws);
+  const auto sse = [&](double s0, double kappa) {
+    const int i = n_sky + int(s0);
+    if (i < 0 || i >= int(ws.profile.size())) return 1e300;
+    ws.exp_k.resize(ws.profile.size() + 4);
+    ws.exp_k[0] = 0.0;
+    for (size_t j = 1; j < ws.exp_k.size(); ++j) ws.exp_k[j] = std::exp(-kappa / double(j));
+    ws.exp_kappa = kappa;
+    return fit_sse(ws, i, ps.yy);
+  };
+  return sse(from_ridge.s0 - ridge, from_ridge.kappa) < sse(from_line.s0, from_line.kappa);
+}
+
 }  // namespace
 
 HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonParams& p, HazeHorizonWorkspace& ws,
@@ -402,19 +430,27 @@ HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonP
   pg.step = std::max(1.0, (p.sky_fraction + p.ground_fraction) * g.rows / 120.0);
   pg.n_sky = std::max(4, int(p.sky_fraction * g.rows / pg.step));
   pg.n_ground = std::max(8, int(p.ground_fraction * g.rows / pg.step));
-  // On the dehazed pass, from the air-light's ridge where there is one (the line itself, where it
-  // lies at the ridge or above it: from high up κ is large there too); where the model does not
-  // fit there, from the line as found.
-  const int ridge = both_ways && p.ridge_reach_fraction > 0 ? ridge_above(g, line, pg.step, p, ws) : -1;
+  // From the air-light's ridge where there is one: the line itself where it lies at the ridge or
+  // above it (from high up κ is large there too), or the ridge climbed to. Within the placing
+  // fit's reach the first pass needs no ridge, its own fit reaching as far, and the dehazed pass
+  // takes it; beyond, the ridge's fit must explain the profile better than the line's.
+  const int reach = int(p.max_shift_fraction * g.rows / pg.step);
+  int ridge = p.ridge_reach_fraction > 0 ? ridge_above(g, line, pg.step, p, ws) : -1;
+  if (!both_ways && ridge <= reach) ridge = -1;
+  const bool weigh = ridge > reach;
   const double ridge_px = std::max(ridge, 0) * pg.step;
-  Fit best;
   Line at = line;
   at.c -= ridge_px;  // toward the sky
-  const bool on_ridge = ridge >= 0 && placing_fit(g, at, pg, p, both_ways, true, ws, best, out);
-  if (!on_ridge) {
-    at = line;
-    if (!placing_fit(g, at, pg, p, both_ways, false, ws, best, out)) return out;
-  }
+  Fit from_ridge, from_line;
+  HazeHorizonResult ridge_out, line_out;
+  const bool ridge_fits = ridge >= 0 && placing_fit(g, at, pg, p, both_ways, true, ws, from_ridge, ridge_out);
+  const bool line_fits =
+      !(ridge_fits && !weigh) && placing_fit(g, line, pg, p, both_ways, false, ws, from_line, line_out);
+  const bool on_ridge = ridge_fits && (!weigh || ridge_explains_better(g, line, pg, ridge, from_ridge, from_line, ws));
+  if (!on_ridge && !line_fits) return line_out;
+  if (!on_ridge) at = line;
+  const Fit& best = on_ridge ? from_ridge : from_line;
+  out = on_ridge ? ridge_out : line_out;
   out.moved = true;
   out.shift_px = (on_ridge ? ridge_px : 0.0) - best.s0 * pg.step;
   line = at;

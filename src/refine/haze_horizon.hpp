@@ -25,12 +25,19 @@
 // fades into the air-light over that depth, and the sky mask may take in the fogged band: the
 // line then lies far under the horizon, beyond the placing fit's window. In daylight the
 // air-light is the brightest level along the normal (the sky darkens upward, the ground
-// downward), so on the dehazed pass (`both_ways`) the line first climbs the mean profile to its
-// first ridge, and the fit is made from there with κ up to ridge_max_kappa_fraction × the ground
-// run; where the model does not fit there, from the line as found. A band climbed through must
+// downward), so the line first climbs the mean profile to its first ridge, and the fit is made
+// from there with κ up to ridge_max_kappa_fraction × the ground run. A band climbed through must
 // be haze, uniform along the line: its pixels' spread along the line stays within
 // ridge_spread_ratio × the sky's above the ridge, which clutter (a skyline's blocks) or clouds
-// do not.
+// do not. On the dehazed pass (`both_ways`) the ridge is always sought; on the first pass only
+// beyond the placing fit's reach (max_shift_fraction), which its own fit covers. A ridge that far
+// up may also be a sky's own bright band above a horizon found where it is, which passes the
+// uniformity test too, so there the two places are weighed against each other: the fit from the
+// ridge and the fit from the line as found, each at its own (s0, κ), on the same samples across
+// the line. Fogged ground returns its contrast slowly, which only the ridge's large κ explains; a
+// horizon found where it is is a step, which only the line's fit explains. The ridge is taken
+// only where its fit leaves the smaller residual; where the model does not fit from the ridge,
+// from the line as found.
 #pragma once
 
 #include "horizon/detector.hpp"
