@@ -68,7 +68,7 @@ struct HazeHorizonWorkspace {  // reused across frames
 
 // `gray8`: the input frame's grey image; `line`: the horizon found (sky positive). Returns the
 // fit; `line` is moved toward the sky when the result says so (either way with `both_ways`, the
-// dehazed pass, which also climbs to the air-light's ridge first).
+// dehazed pass), from the air-light's ridge where one is taken (see above).
 HazeHorizonResult place_in_haze(const cv::Mat& gray8, Line& line, const HazeHorizonParams& params,
                                 HazeHorizonWorkspace& ws, bool both_ways = false);
 
