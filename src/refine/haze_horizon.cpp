@@ -192,6 +192,16 @@ bool profile_stats(const std::vector<double>& prof, ProfileStats& st) {
   return st.sst > 1e-9;
 }
 
+// ws.exp_k[j] = exp(−κ/j), j = 0 … n_exp − 1 (0 at j = 0), kept where it already holds that κ
+// and size (the knee search keeps one κ).
+void exp_table(HazeHorizonWorkspace& ws, double kappa, size_t n_exp) {
+  if (ws.exp_k.size() == n_exp && ws.exp_kappa == kappa) return;
+  ws.exp_k.resize(n_exp);
+  ws.exp_k[0] = 0.0;
+  for (size_t j = 1; j < n_exp; ++j) ws.exp_k[j] = std::exp(-kappa / double(j));
+  ws.exp_kappa = kappa;
+}
+
 // The grid search over the horizon's offset s0 ∈ [−up, down] samples from the line and κ from
 // kappa_lo up to kappa_hi by factors of 1.3 (one κ when they are equal), every `stride`-th
 // offset, on the profile in ws.profile with its prefix sums: the best fit, and the best SSE over
@@ -202,12 +212,7 @@ Fit search_offsets(HazeHorizonWorkspace& ws, int n_sky, int up, int down, double
   const size_t n_exp = ws.profile.size() + size_t(std::max(up, 0)) + 4;
   ws.sse_at.assign(size_t(up + down + 1), 1e300);
   for (double kappa = kappa_lo; kappa <= kappa_hi; kappa *= 1.3) {
-    if (ws.exp_k.size() != n_exp || ws.exp_kappa != kappa) {  // the knee search keeps one κ
-      ws.exp_k.resize(n_exp);
-      ws.exp_k[0] = 0.0;
-      for (size_t j = 1; j < n_exp; ++j) ws.exp_k[j] = std::exp(-kappa / double(j));
-      ws.exp_kappa = kappa;
-    }
+    exp_table(ws, kappa, n_exp);
     for (int s0 = -up; s0 <= down; s0 += stride) {
       const double sse = fit_sse(ws, n_sky + s0, yy);
       double& at = ws.sse_at[size_t(s0 + up)];
@@ -367,6 +372,19 @@ int ridge_above(const cv::Mat& g, const Line& line, double step, const HazeHoriz
   return band_max <= p.ridge_spread_ratio * (median_of(ws.spread) + 1.0) ? at : -1;
 }
 
+// The mean profile across `line` (64 places along it), n_sky samples into the sky and the grid's
+// run into the ground, with its statistics and sky_prefix's sums; false where the line misses the
+// frame or the profile is too short or flat to fit.
+bool profile_across(const cv::Mat& g, const Line& line, int n_sky, const ProfileGrid& pg, HazeHorizonWorkspace& ws,
+                    ProfileStats& ps) {
+  cv::Point2d p1, p2;
+  if (!clip_to_image(line, g.size(), p1, p2)) return false;
+  mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, n_sky, pg.n_ground, pg.step, ws);
+  if (!profile_stats(ws.profile, ps)) return false;
+  sky_prefix(ws);
+  return true;
+}
+
 // The placing fit on the mean profile across `line`: offsets up to max_shift toward the sky (and
 // as far toward the ground on the dehazed pass, else 2 samples), κ up to max_kappa_fraction × the
 // ground run, or ridge_max_kappa_fraction on the ridge. Fills out's κ, R² and σ; true where the
@@ -374,12 +392,8 @@ int ridge_above(const cv::Mat& g, const Line& line, double step, const HazeHoriz
 // line on the ridge.
 bool placing_fit(const cv::Mat& g, const Line& line, const ProfileGrid& pg, const HazeHorizonParams& p, bool both_ways,
                  bool on_ridge, HazeHorizonWorkspace& ws, Fit& best, HazeHorizonResult& out) {
-  cv::Point2d p1, p2;
-  if (!clip_to_image(line, g.size(), p1, p2)) return false;
-  mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, pg.n_sky, pg.n_ground, pg.step, ws);
   ProfileStats ps;
-  if (!profile_stats(ws.profile, ps)) return false;
-  sky_prefix(ws);
+  if (!profile_across(g, line, pg.n_sky, pg, ws, ps)) return false;
   const int max_shift = int(p.max_shift_fraction * g.rows / pg.step);
   const double kappa_top = (on_ridge ? p.ridge_max_kappa_fraction : p.max_kappa_fraction) * pg.n_ground;
   best = search_offsets(ws, pg.n_sky, max_shift, both_ways ? max_shift : 2, 0.25, kappa_top, ps.yy);
@@ -399,20 +413,13 @@ bool placing_fit(const cv::Mat& g, const Line& line, const ProfileGrid& pg, cons
 // the sky above a horizon found where it is (a sharp step that only the line's fit explains).
 bool ridge_explains_better(const cv::Mat& g, const Line& line, const ProfileGrid& pg, int ridge, const Fit& from_ridge,
                            const Fit& from_line, HazeHorizonWorkspace& ws) {
-  cv::Point2d p1, p2;
-  if (!clip_to_image(line, g.size(), p1, p2)) return false;
   const int n_sky = pg.n_sky + ridge;
-  mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, n_sky, pg.n_ground, pg.step, ws);
   ProfileStats ps;
-  if (!profile_stats(ws.profile, ps)) return false;
-  sky_prefix(ws);
+  if (!profile_across(g, line, n_sky, pg, ws, ps)) return false;
   const auto sse = [&](double s0, double kappa) {
     const int i = n_sky + int(s0);
     if (i < 0 || i >= int(ws.profile.size())) return 1e300;
-    ws.exp_k.resize(ws.profile.size() + 4);
-    ws.exp_k[0] = 0.0;
-    for (size_t j = 1; j < ws.exp_k.size(); ++j) ws.exp_k[j] = std::exp(-kappa / double(j));
-    ws.exp_kappa = kappa;
+    exp_table(ws, kappa, ws.profile.size() + 4);
     return fit_sse(ws, i, ps.yy);
   };
   return sse(from_ridge.s0 - ridge, from_ridge.kappa) < sse(from_line.s0, from_line.kappa);
@@ -444,8 +451,8 @@ HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonP
   Fit from_ridge, from_line;
   HazeHorizonResult ridge_out, line_out;
   const bool ridge_fits = ridge >= 0 && placing_fit(g, at, pg, p, both_ways, true, ws, from_ridge, ridge_out);
-  const bool line_fits =
-      !(ridge_fits && !weigh) && placing_fit(g, line, pg, p, both_ways, false, ws, from_line, line_out);
+  const bool need_line = !ridge_fits || weigh;  // a near ridge that fits is taken without the line's fit
+  const bool line_fits = need_line && placing_fit(g, line, pg, p, both_ways, false, ws, from_line, line_out);
   const bool on_ridge = ridge_fits && (!weigh || ridge_explains_better(g, line, pg, ridge, from_ridge, from_line, ws));
   if (!on_ridge && !line_fits) return line_out;
   if (!on_ridge) at = line;
