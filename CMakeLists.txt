@@ -57,6 +57,7 @@ add_library(horizon
   src/geometry/line_fit.cpp
   src/geometry/camera.cpp
   src/geometry/attitude.cpp
+  src/geometry/horizon_curve.cpp
   src/image/image.cpp
   src/image/processing.cpp
   src/image/active_area.cpp

@@ -221,6 +221,29 @@ TEST(Camera, DistortionRoundTrip) {
   }
 }
 
+// A ray's raw pixel: the distortion of its pinhole pixel while the radial map still grows, and
+// nothing past the fold (k1 alone: the distorted radius r·(1 + k1·r²) peaks at r = 1/√(3|k1|)),
+// behind the lens, or past a fisheye's 90°.
+TEST(Camera, RaysProjectUntilTheLensModelFolds) {
+  CameraModel c = CameraModel::from_hfov({640, 480}, 90);
+  c.dist = {-0.3, 0, 0, 0, 0};
+  const double fold = 1.0 / std::sqrt(0.9);
+  for (double r : {0.2, 0.6, 0.95 * fold}) {
+    const auto p = c.project_ray({r, 0.0, 1.0});
+    ASSERT_TRUE(p) << r;
+    EXPECT_NEAR(p->x, c.distort_point({c.fx * r + c.cx, c.cy}).x, 1e-9);
+  }
+  EXPECT_FALSE(c.project_ray({1.05 * fold, 0.0, 1.0}));
+  EXPECT_FALSE(c.project_ray({2.0, 0.0, 1.0}));  // would land back inside the frame
+  const double folded_x = c.distort_point({c.fx * 2.0 + c.cx, c.cy}).x;
+  EXPECT_TRUE(folded_x > 0 && folded_x < 640) << folded_x;
+  EXPECT_FALSE(c.project_ray({0.1, 0.0, -1.0}));
+  const CameraModel f = CameraModel::fisheye_from_hfov({480, 300}, 150);
+  ASSERT_TRUE(f.project_ray({std::tan(80 * kPi / 180), 0.0, 1.0}));
+  EXPECT_NEAR(f.project_ray({std::tan(80 * kPi / 180), 0.0, 1.0})->x - f.cx, f.fx * 80 * kPi / 180, 1e-6);
+  EXPECT_FALSE(f.project_ray({1.0, 0.0, 0.0}));
+}
+
 TEST(Camera, FisheyeFromRosAndKalibr) {
   test::TempDir d("fisheye");
   const auto ros =

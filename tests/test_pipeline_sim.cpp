@@ -5,6 +5,7 @@
 #include "horizon/sim.hpp"
 #include "test_util.hpp"
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -132,6 +133,39 @@ TEST(PipelineSim, FisheyeAndWideLensesAreRectifiedBeforeDetection) {
     const cv::Point q(std::clamp(int(std::lround(p.x)), 0, 479), std::clamp(int(std::lround(p.y)), 0, 299));
     EXPECT_LT(dist_to_edge.at<float>(q), 3.0f) << p;
   }
+  // It runs the whole horizon in view, past the rectified view's ±60° to the frame's sides, as the
+  // mask's edge does: the chord compares with a label drawn on the frame.
+  EXPECT_LT(std::min(res.horizon_px.front().x, res.horizon_px.back().x), 4.0);
+  EXPECT_GT(std::max(res.horizon_px.front().x, res.horizon_px.back().x), 475.0);
+}
+
+// A wide lens recorded with bars (a 4:3 sensor in a 16:9 stream): the bars are found in the raw
+// frame, where their edges are straight, and only the sensor's image is rectified. The lines are
+// those of the frame's labels, thin skies along the curved top of the image included.
+TEST(PipelineSim, BarsAroundADistortedImageAreFoundBeforeItIsRectified) {
+  test::TempDir dir("wide_bars");
+  SimOptions o;
+  o.frames = 8;
+  o.seed = 31;
+  o.views = Views::kThinSky;
+  o.lens = Lens::kWide;
+  o.hfov_deg = 95;
+  o.letterbox = true;
+  o.scene.supersample = 1;
+  const auto rows = simulate_dataset(dir.path.string(), o);
+  PipelineOptions po;
+  po.camera = CameraModel::from_yaml((dir.path / "camera.yaml").string());
+  const cv::Rect sensor(int(std::lround(po.camera->cx - 239.5)), int(std::lround(po.camera->cy - 149.5)), 480, 300);
+  Pipeline pipe(po);
+  const auto labels = read_labels((dir.path / "label.csv").string());
+  int passed = 0;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const cv::Mat img = cv::imread((dir.path / "images" / rows[i].filename).string());
+    const FrameResult r = pipe.process(img);
+    EXPECT_EQ(r.detection.active_area_px, sensor) << rows[i].filename;
+    passed += r.has_attitude && line_errors(r.detection.line, labels[i].line(img.size()), img.size()).pass;
+  }
+  EXPECT_GE(passed, int(rows.size()) - 1);
 }
 
 // The line in raw pixels is the curve's chord, and its positive side is the sky's even where the

@@ -51,6 +51,67 @@ TEST(Sim, NoHorizonViewsAreGroundOnlyAndSkyOnly) {
   for (const auto& l : labels) EXPECT_FALSE(l.has_horizon);
 }
 
+// Under a lens that bends the horizon, the views and the labels follow the frame, not the
+// pinhole: a fisheye sees a horizon in its corners that the pinhole of the same focal length would
+// not, and a thin sky along a curved horizon has a label that is the curve's chord.
+TEST(Sim, UnderAFisheyeNoHorizonViewsShowNoHorizonAnywhereInTheFrame) {
+  test::TempDir d("fisheye_nohorizon");
+  SimOptions o = small_set(Views::kNoHorizon, 7);
+  o.frames = 24;
+  o.size = {160, 100};
+  o.lens = Lens::kFisheye;
+  o.hfov_deg = 140;
+  const auto rows = simulate_dataset(d.path.string(), o);
+  for (const auto& t : rows) {
+    EXPECT_FALSE(t.has_horizon) << t.filename;
+    EXPECT_EQ(mask_fraction(d.path, t), t.frame % 2 == 0 ? 0.0 : 1.0) << t.filename;
+  }
+}
+
+namespace {
+// The total-least-squares line through the sky mask's edge pixels (sky beside ground).
+std::optional<Line> mask_edge_line(const cv::Mat& m) {
+  std::vector<cv::Point2d> pts;
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x) {
+      if (!m.at<uint8_t>(y, x)) continue;
+      const bool edge = (x > 0 && !m.at<uint8_t>(y, x - 1)) || (x + 1 < m.cols && !m.at<uint8_t>(y, x + 1)) ||
+                        (y > 0 && !m.at<uint8_t>(y - 1, x)) || (y + 1 < m.rows && !m.at<uint8_t>(y + 1, x));
+      if (edge) pts.emplace_back(x, y);
+    }
+  if (pts.size() < 2) return std::nullopt;
+  cv::Vec4d l;
+  cv::fitLine(pts, l, cv::DIST_L2, 0, 0.01, 0.01);
+  return Line::through({l[2], l[3]}, {l[2] + l[0], l[3] + l[1]});
+}
+}  // namespace
+
+TEST(Sim, UnderBendingLensesThinSkyLabelsAreTheChordOfTheSkysEdge) {
+  for (Lens lens : {Lens::kWide, Lens::kFisheye}) {
+    test::TempDir d("lens_thin");
+    SimOptions o = small_set(Views::kThinSky, 8);
+    o.size = {320, 200};
+    o.lens = lens;
+    o.hfov_deg = lens == Lens::kWide ? 95 : 120;
+    const auto rows = simulate_dataset(d.path.string(), o);
+    const auto labels = read_labels((d.path / "label.csv").string());
+    ASSERT_EQ(labels.size(), rows.size());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const SimTruth& t = rows[i];
+      ASSERT_TRUE(t.has_horizon) << lens_name(lens) << " " << t.filename;
+      const double f = mask_fraction(d.path, t);
+      EXPECT_GE(f, 0.015) << lens_name(lens) << " " << t.filename;
+      EXPECT_LE(f, 0.105) << lens_name(lens) << " " << t.filename;
+      const cv::Mat m = cv::imread((d.path / "masks" / "sky" / t.filename).string(), cv::IMREAD_GRAYSCALE);
+      const auto edge = mask_edge_line(m);
+      ASSERT_TRUE(edge) << t.filename;
+      const LineErrors e = line_errors(labels[i].line(m.size()), *edge, m.size());
+      EXPECT_LT(e.angle_deg, 1.5) << lens_name(lens) << " " << t.filename;
+      EXPECT_LT(e.rho_px, 0.015 * m.rows) << lens_name(lens) << " " << t.filename;
+    }
+  }
+}
+
 TEST(Sim, LetterboxPadsTo16By9AndTheCameraFileDescribesThePaddedFrame) {
   test::TempDir d("letterbox");
   SimOptions o = small_set(Views::kRandom, 5);

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include <array>
+#include <optional>
 #include <string>
 
 namespace horizon {
@@ -76,6 +77,11 @@ struct CameraModel {
   std::vector<cv::Point2d> undistort_points(const std::vector<cv::Point2d>& raw_px) const;
   // Apply lens distortion to ideal pixel coordinates (the inverse of undistort_points).
   cv::Point2d distort_point(cv::Point2d ideal_px) const;
+  // The raw pixel that sees a ray (camera axes, any length; it need not fall in the frame).
+  // Empty for a ray at or behind the lens's plane, and for one beyond the radius where the lens
+  // model stops growing outward: past it the polynomial folds back and would place the ray on
+  // pixels that see other rays.
+  std::optional<cv::Point2d> project_ray(const cv::Vec3d& ray_cam) const;
 
   // Write as ROS camera_info YAML (what `horizon simulate` writes beside its frames).
   void write_camera_info(const std::string& path, const std::string& camera_name = "horizon_sim") const;

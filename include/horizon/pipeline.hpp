@@ -8,6 +8,7 @@
 #include "horizon/camera.hpp"
 #include "horizon/detector.hpp"
 
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
@@ -87,20 +88,22 @@ class Pipeline {
   const PipelineOptions& options() const { return options_; }
 
  private:
-  // The ideal pinhole a distorted camera's frames are remapped to, and the map (per frame size).
+  // The ideal pinhole a distorted camera's active area is remapped to, and the map (per frame
+  // size and active area).
   struct Rectification {
-    CameraModel ideal;
-    cv::Mat map_x, map_y;  // where each ideal pixel lies in the input frame (cv::remap's fixed-point maps)
+    CameraModel raw;       // the camera of the active area's raw pixels
+    CameraModel ideal;     // the pinhole of its rectified pixels
+    cv::Mat map_x, map_y;  // where each ideal pixel lies in the active area (cv::remap's fixed-point maps)
   };
-  const Rectification& rectification_for(const CameraModel& camera);
+  const Rectification& rectification_for(const CameraModel& frame_camera, cv::Rect area);
   cv::Rect active_area_of(const cv::Mat& bgr8);
   void detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d);
   PipelineOptions options_;
   std::unique_ptr<Detector> detector_;
   std::map<std::pair<int, int>, CameraModel> cameras_;
-  std::map<std::pair<int, int>, Rectification> rectifications_;
-  cv::Mat rectified_;  // the frame remapped to the ideal pinhole
-  cv::Rect area_;      // the active area last found, in frames of area_frame_
+  std::map<std::array<int, 6>, Rectification> rectifications_;  // by frame size and active area
+  cv::Mat rectified_;                                           // the frame remapped to the ideal pinhole
+  cv::Rect area_;                                               // the active area last found, in frames of area_frame_
   cv::Size area_frame_;
   int area_age_ = 0;  // frames since it was searched for (0: none yet)
 };

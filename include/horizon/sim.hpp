@@ -77,11 +77,14 @@ struct SceneParams {
 };
 
 struct RenderedFrame {
-  cv::Mat bgr;               // CV_8UC3 (thermal: raw16 through to_bgr8's stretch)
-  cv::Mat raw16;             // CV_16U radiometric counts of a thermal frame; empty for visible light
-  cv::Mat sky_mask;          // CV_8U, 255 where the pixel's ray meets neither the Earth nor clutter
-  Line horizon;              // visible horizon in ideal pixels (sky on the positive side); invalid if none
-  bool has_horizon = false;  // the true horizon crosses the image
+  cv::Mat bgr;       // CV_8UC3 (thermal: raw16 through to_bgr8's stretch)
+  cv::Mat raw16;     // CV_16U radiometric counts of a thermal frame; empty for visible light
+  cv::Mat sky_mask;  // CV_8U, 255 where the pixel's ray meets neither the Earth nor clutter
+  Line horizon;      // visible horizon in ideal pixels (sky on the positive side); invalid if none
+  // The visible horizon as the frame shows it (sky on the positive side): under a distorting lens
+  // the chord of its curve in raw pixels, else `horizon`. Invalid if none.
+  Line horizon_raw;
+  bool has_horizon = false;  // the true horizon's image crosses the frame
 };
 
 // Render one frame. `yaw_deg` turns the ground texture and clouds; `north_east_m` moves the camera.
@@ -96,7 +99,7 @@ struct SimTruth {
   double yaw_deg = 0, altitude_m = 0;
   bool has_horizon = false;
   cv::Point2d p1, p2;  // true horizon at the image border
-  Line horizon;
+  Line horizon;        // RenderedFrame::horizon_raw: the line the frame shows
 };
 
 // The lens of a rendered set.

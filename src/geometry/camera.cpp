@@ -362,6 +362,35 @@ cv::Point2d CameraModel::distort_point(cv::Point2d p) const {
   return {fx * xd + cx, fy * yd + cy};
 }
 
+namespace {
+// The radial map grows outward over [0, x]: its derivative, a polynomial in the squared radius
+// (plumb_bob: 1 + 3k1·r² + 5k2·r⁴ + 7k3·r⁶ in the pinhole radius r; equidistant: 1 + 3k1·θ² + …
+// + 9k4·θ⁸ in the angle θ), is positive at evenly spaced radii up to x. A fold starts where the
+// derivative first reaches zero.
+bool radial_map_grows_to(double x, const std::array<double, 5>& k, bool equidistant) {
+  constexpr int kSteps = 16;
+  for (int i = 1; i <= kSteps; ++i) {
+    const double s = x * x * (double(i) / kSteps) * (double(i) / kSteps);
+    const double d = equidistant ? 1 + s * (3 * k[0] + s * (5 * k[1] + s * (7 * k[2] + s * 9 * k[3])))
+                                 : 1 + s * (3 * k[0] + s * (5 * k[1] + s * 7 * k[4]));
+    if (!(d > 0)) return false;
+  }
+  return true;
+}
+}  // namespace
+
+std::optional<cv::Point2d> CameraModel::project_ray(const cv::Vec3d& ray) const {
+  const double n = cv::norm(ray);
+  if (!(n > 0) || !(ray[2] > 1e-6 * n)) return std::nullopt;
+  const double x = ray[0] / ray[2], y = ray[1] / ray[2];
+  if (has_distortion()) {
+    const double r = std::hypot(x, y);
+    const bool fisheye = lens == LensModel::kEquidistant;
+    if (!radial_map_grows_to(fisheye ? std::atan(r) : r, dist, fisheye)) return std::nullopt;
+  }
+  return distort_point({fx * x + cx, fy * y + cy});
+}
+
 void CameraModel::write_camera_info(const std::string& path, const std::string& name) const {
   std::ofstream f(path);
   if (!f) throw Error(path + ": cannot write the camera file");

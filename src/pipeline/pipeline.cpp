@@ -1,5 +1,6 @@
 #include "horizon/pipeline.hpp"
 
+#include "geometry/horizon_curve.hpp"
 #include "geometry/line_fit.hpp"
 #include "image/active_area.hpp"
 
@@ -71,25 +72,22 @@ CameraModel ideal_pinhole(const CameraModel& cam) {
 
 // A detection on the rectified frame (ideal pixels) moved to the input frame: its points, and the
 // line as the curve it is there (FrameResult::horizon_px) with its chord and border crossings.
+// The curve is the line's plane of rays traced through the lens across the whole frame, beyond
+// the rectified view's ±60° where a fisheye still sees: a label drawn on the frame, or a line fit
+// across it, spans all of the horizon in view.
 void rectified_to_raw(const CameraModel& ideal, const CameraModel& cam, FrameResult& r) {
   Detection& d = r.detection;
   const auto raw = [&](cv::Point2d p) { return ideal_to_raw(ideal, cam, p); };
-  const cv::Point2d a = r.p1, b = r.p2, mid = 0.5 * (a + b);
-  // The sky's direction at the curve's middle, raw pixels. The chord's sky side is taken from
-  // this direction, not from a point beside the curve: the curve bows away from its chord by
-  // more than a few pixels under a wide lens, and a point a few pixels off it may lie on the
-  // chord's other side.
-  const cv::Point2d toward_sky = raw(mid + cv::Point2d(d.line.a, d.line.b)) - raw(mid);
-  r.horizon_px.clear();
-  constexpr int kSamples = 64;
-  for (int i = 0; i <= kSamples; ++i) {
-    const cv::Point2d q = raw(a + (b - a) * (double(i) / kSamples));
-    if (q.x >= -0.5 && q.y >= -0.5 && q.x <= cam.size.width - 0.5 && q.y <= cam.size.height - 0.5)
-      r.horizon_px.push_back(q);
+  constexpr int kCurveSamples = 360;  // one a degree of azimuth
+  if (const auto chord = horizon_curve_px(up_in_camera(d.line, ideal), 0.0, cam, kCurveSamples, r.horizon_px)) {
+    d.line = *chord;
+  } else {  // the lens model maps too little of the plane into the frame: the rectified view's stretch
+    r.horizon_px = {raw(r.p1), raw(r.p2)};
+    if (const auto l = fit_line_tls(r.horizon_px)) {
+      const cv::Point2d mid = 0.5 * (r.p1 + r.p2), toward_sky = raw(mid + cv::Point2d(d.line.a, d.line.b)) - raw(mid);
+      d.line = l->a * toward_sky.x + l->b * toward_sky.y >= 0 ? *l : l->flipped();
+    }
   }
-  if (r.horizon_px.size() < 2) r.horizon_px = {raw(a), raw(b)};
-  if (const auto chord = fit_line_tls(r.horizon_px))
-    d.line = chord->a * toward_sky.x + chord->b * toward_sky.y >= 0 ? *chord : chord->flipped();
   r.p1 = r.horizon_px.front();
   r.p2 = r.horizon_px.back();
   for (auto& p : d.boundary_px) p = raw(p);
@@ -109,13 +107,40 @@ void to_full_frame(const cv::Rect& a, Detection& d) {
   for (auto& s : d.segments_px) s += cv::Vec4f(float(x0), float(y0), float(x0), float(y0));
   d.sky_centroid_px += cv::Point2d(x0, y0);
 }
+
+// A result found in the active area `a` of a frame of `frame_size`, moved to the frame's pixels.
+void area_to_full_frame(const cv::Rect& a, cv::Size frame_size, FrameResult& r) {
+  if (a == cv::Rect({0, 0}, frame_size)) {
+    r.detection.active_area_px = cv::Rect();
+    return;
+  }
+  to_full_frame(a, r.detection);
+  if (r.horizon_px.empty()) return;  // no line crossed the area
+  const cv::Point2d o(a.x, a.y);
+  r.p1 += o;
+  r.p2 += o;
+  for (auto& p : r.horizon_px) p += o;
+}
+
+// The camera of a part of the frame: the same lens and mounting, its principal point in the
+// part's pixels.
+CameraModel cropped_camera(CameraModel cam, cv::Rect part) {
+  cam.size = part.size();
+  cam.cx -= part.x;
+  cam.cy -= part.y;
+  return cam;
+}
 }  // namespace
 
-const Pipeline::Rectification& Pipeline::rectification_for(const CameraModel& cam) {
-  const auto key = std::make_pair(cam.size.width, cam.size.height);
+const Pipeline::Rectification& Pipeline::rectification_for(const CameraModel& frame_cam, cv::Rect area) {
+  const std::array<int, 6> key{frame_cam.size.width, frame_cam.size.height, area.x, area.y, area.width, area.height};
   auto it = rectifications_.find(key);
   if (it != rectifications_.end()) return it->second;
+  constexpr size_t kMaxKept = 8;  // a folder of mixed sources: keep the memory bounded
+  if (rectifications_.size() >= kMaxKept) rectifications_.clear();
   Rectification rc;
+  rc.raw = cropped_camera(frame_cam, area);
+  const CameraModel& cam = rc.raw;
   rc.ideal = ideal_pinhole(cam);
   rc.map_x.create(cam.size, CV_32F);
   rc.map_y.create(cam.size, CV_32F);
@@ -203,14 +228,21 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   r.roll_sigma_deg = r.pitch_sigma_deg = 0;
   r.dip_deg = options_.altitude_m ? horizon_dip_deg(*options_.altitude_m, options_.refraction_k) : 0.0;
   const CameraModel& cam = camera_for(bgr8.size());  // may throw on a mismatched camera file
-  // Under distortion, detection runs on the frame remapped to an ideal pinhole.
-  const Rectification* rect = options_.rectify && cam.has_distortion() ? &rectification_for(cam) : nullptr;
+  // Under distortion, detection runs on the active area remapped to an ideal pinhole. The area is
+  // found in the raw frame, where a recorder's bars are straight; the lens bends their edges.
+  const bool rectify = options_.rectify && cam.has_distortion();
+  const cv::Rect area = rectify ? active_area_of(bgr8) : cv::Rect();
+  const Rectification* rect = rectify ? &rectification_for(cam, area) : nullptr;
   const CameraModel& det_cam = rect ? rect->ideal : cam;
-  if (rect) cv::remap(bgr8, rectified_, rect->map_x, rect->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  if (rect) cv::remap(bgr8(area), rectified_, rect->map_x, rect->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   const cv::Mat& frame = rect ? rectified_ : bgr8;
   Line prior;
   if (predicted) prior = dipped_line_from_attitude(*predicted, det_cam, r.dip_deg);
-  detect_in_active_area(frame, predicted && prior.valid() ? &prior : nullptr, r.detection);
+  const Line* prior_or_null = predicted && prior.valid() ? &prior : nullptr;
+  if (rect)
+    detector_->detect_into(frame, prior_or_null, r.detection);
+  else
+    detect_in_active_area(frame, prior_or_null, r.detection);
   Detection& d = r.detection;
   const bool has_line = d.has_horizon || d.candidate;
   if (has_line && clip_to_image(d.line, frame.size(), r.p1, r.p2)) {
@@ -223,7 +255,7 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
     r.attitude_paper.pitch_deg -= r.dip_deg;  // the line sits the dip low: the nose reads that much high
     r.attitude = options_.attitude_model == AttitudeModel::kPaper ? r.attitude_paper : r.attitude_pinhole;
     r.has_attitude = d.has_horizon;
-    if (rect) rectified_to_raw(rect->ideal, cam, r);
+    if (rect) rectified_to_raw(rect->ideal, rect->raw, r);
   } else if (d.has_horizon) {
     d.has_horizon = false;  // a line that misses the image is no horizon
     d.reason_code = Reason::kLineOutsideImage;
@@ -231,6 +263,7 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   } else {
     d.candidate = false;  // nor a candidate
   }
+  if (rect) area_to_full_frame(area, bgr8.size(), r);
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 

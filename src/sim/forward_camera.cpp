@@ -4,6 +4,8 @@
 #include "horizon/image.hpp"
 #include "horizon/sim.hpp"
 
+#include "geometry/horizon_curve.hpp"
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -491,6 +493,14 @@ cv::Mat thermal_counts(const cv::Mat& L, const SceneParams& sc) {
 }
 }  // namespace
 
+// Azimuths at which the true horizon's curve is traced under a distorting lens: every 0.25°.
+constexpr int kTruthCurveSamples = 1440;
+
+// The dip of the scene's visible horizon below the horizontal, degrees (0 over the flat plane).
+double scene_dip_deg(const SceneParams& sc) {
+  return sc.earth_radius_m > 0 ? horizon_dip_deg(sc.altitude_m, sc.refraction_k, sc.earth_radius_m) : 0.0;
+}
+
 RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double yaw_deg, cv::Point2d ne,
                              const SceneParams& sc) {
   sc.validate();
@@ -533,8 +543,18 @@ RenderedFrame render_forward(const CameraModel& cam, const Attitude& att, double
     }
     img.convertTo(out.bgr, CV_8UC3);  // saturating
   }
-  const double dip = sc.earth_radius_m > 0 ? horizon_dip_deg(sc.altitude_m, sc.refraction_k, sc.earth_radius_m) : 0.0;
+  const double dip = scene_dip_deg(sc);
   out.horizon = dipped_line_from_attitude(att, cam, dip);
+  if (cam.has_distortion()) {
+    // The lens bends the horizon: the frame shows the curve of the cone δ below the horizontal,
+    // wherever the lens maps it, and a straight label is that curve's chord.
+    std::vector<cv::Point2d> curve;
+    const auto chord = horizon_curve_px(up_in_camera(att, cam), dip * kRadPerDeg, cam, kTruthCurveSamples, curve);
+    out.horizon_raw = chord.value_or(Line{0, 0, 0});
+    out.has_horizon = chord.has_value();
+    return out;
+  }
+  out.horizon_raw = out.horizon;
   cv::Point2d p1, p2;
   out.has_horizon = out.horizon.valid() && clip_to_image(out.horizon, cam.size, p1, p2);
   return out;
@@ -567,8 +587,8 @@ void write_frame(const fs::path& root, int index, const RenderedFrame& fr, SimTr
   if (jpeg_quality > 0) std::snprintf(name, sizeof name, "frame_%06d.jpg", index);
   t.filename = name;
   t.has_horizon = fr.has_horizon;
-  t.horizon = fr.horizon;
-  if (t.has_horizon) clip_to_image(fr.horizon, fr.bgr.size(), t.p1, t.p2);
+  t.horizon = fr.horizon_raw;
+  if (t.has_horizon) clip_to_image(fr.horizon_raw, fr.bgr.size(), t.p1, t.p2);
   if (jpeg_quality > 0)
     cv::imwrite((root / "images" / name).string(), fr.bgr, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality});
   else
@@ -576,8 +596,9 @@ void write_frame(const fs::path& root, int index, const RenderedFrame& fr, SimTr
   cv::imwrite((root / "masks" / "sky" / mask_name).string(), fr.sky_mask);
   labels << name << ',' << (t.has_horizon ? 1 : 0) << ',';
   if (t.has_horizon) {
-    const double b = std::fabs(fr.horizon.b) > 1e-9 ? fr.horizon.b : std::copysign(1e-9, fr.horizon.b);
-    labels << -fr.horizon.a / b << ',' << (-fr.horizon.c / b) / fr.bgr.rows << '\n';
+    const Line& l = fr.horizon_raw;
+    const double b = std::fabs(l.b) > 1e-9 ? l.b : std::copysign(1e-9, l.b);
+    labels << -l.a / b << ',' << (-l.c / b) / fr.bgr.rows << '\n';
   } else {
     labels << ",\n";
   }
@@ -591,10 +612,55 @@ double sky_fraction(const CameraModel& cam, const Attitude& att) {
   return area_on_positive_side(l, cam.size) / area;
 }
 
+// Where the horizon of an attitude lies in the frame: whether it crosses the frame, and the
+// fraction of the frame above it. Under a pinhole, the horizontal's line (the views of earlier
+// versions). Under a distorting lens, the visible horizon exactly as render_forward traces it,
+// `dip_deg` below the horizontal, and the fraction counts the rays of a grid of raw pixels that
+// point above it.
+class ViewOfHorizon {
+ public:
+  ViewOfHorizon(const CameraModel& cam, double dip_deg) : cam_(cam), dip_rad_(dip_deg * kRadPerDeg) {
+    if (!cam.has_distortion()) return;
+    constexpr int kStep = 4;  // pixels between grid points
+    std::vector<cv::Point2d> raw;
+    for (int y = kStep / 2; y < cam.size.height; y += kStep)
+      for (int x = kStep / 2; x < cam.size.width; x += kStep) raw.emplace_back(x, y);
+    for (const cv::Point2d& p : cam.undistort_points(raw))
+      rays_.emplace_back((p.x - cam.cx) / cam.fx, (p.y - cam.cy) / cam.fy, 1.0);
+  }
+  struct Sky {
+    bool crosses = false;
+    double fraction = 0;
+  };
+  Sky operator()(const Attitude& a) const {
+    Sky s;
+    if (rays_.empty()) {
+      cv::Point2d p1, p2;
+      const Line l = line_from_attitude(a, cam_);
+      s.crosses = l.valid() && clip_to_image(l, cam_.size, p1, p2);
+      s.fraction = sky_fraction(cam_, a);
+      return s;
+    }
+    const cv::Vec3d up = up_in_camera(a, cam_);
+    s.crosses = horizon_curve_px(up, dip_rad_, cam_, kTruthCurveSamples, curve_).has_value();
+    const double sin_dip = std::sin(dip_rad_);
+    size_t above = 0;
+    for (const cv::Vec3d& r : rays_) above += r.dot(up) > -sin_dip * cv::norm(r);
+    s.fraction = double(above) / double(rays_.size());
+    return s;
+  }
+
+ private:
+  CameraModel cam_;
+  double dip_rad_;
+  std::vector<cv::Vec3d> rays_;  // distorting lens: the ray of each grid pixel (z = 1)
+  mutable std::vector<cv::Point2d> curve_;
+};
+
 // Roll and pitch for one frame of the set. The random views draw exactly what earlier versions
-// drew, so that a seed renders the same set.
-Attitude draw_attitude(const SimOptions& o, const CameraModel& cam, int frame, std::mt19937_64& rng,
-                       std::uniform_real_distribution<double>& u) {
+// drew, so that a seed renders the same set (and so do the other views under a pinhole).
+Attitude draw_attitude(const SimOptions& o, const ViewOfHorizon& view, const CameraModel& cam, int frame,
+                       std::mt19937_64& rng, std::uniform_real_distribution<double>& u) {
   if (o.views == Views::kRandom) {
     const double roll = o.max_roll_deg * u(rng);
     return {roll, o.max_pitch_deg * u(rng)};
@@ -604,12 +670,10 @@ Attitude draw_attitude(const SimOptions& o, const CameraModel& cam, int frame, s
     const double roll = thin ? o.max_roll_deg * u(rng) : 180.0 * u(rng);
     const double pitch = thin ? -0.5 * cam.vfov_deg() * (1.0 + 0.5 * (u(rng) + 1.0)) + 1.0 : 90.0 * u(rng);
     const Attitude a{roll, pitch};
-    const double f = sky_fraction(cam, a);
-    cv::Point2d p1, p2;
-    const Line l = line_from_attitude(a, cam);
-    const bool crosses = l.valid() && clip_to_image(l, cam.size, p1, p2);
-    if (thin && crosses && f >= 0.02 && f <= 0.10) return a;
-    if (!thin && !crosses && (frame % 2 == 0 ? f == 0.0 : f == 1.0)) return a;  // ground-only, sky-only
+    const ViewOfHorizon::Sky s = view(a);
+    if (thin && s.crosses && s.fraction >= 0.02 && s.fraction <= 0.10) return a;
+    if (!thin && !s.crosses && (frame % 2 == 0 ? s.fraction == 0.0 : s.fraction == 1.0))
+      return a;  // ground-only, sky-only
   }
   throw Error("simulation: found no attitude for the requested views");
 }
@@ -646,6 +710,7 @@ void pad_frame(RenderedFrame& fr, const Bars& b) {
   cv::copyMakeBorder(fr.bgr, fr.bgr, b.top, b.bottom, b.left, b.right, cv::BORDER_CONSTANT, b.colour);
   cv::copyMakeBorder(fr.sky_mask, fr.sky_mask, b.top, b.bottom, b.left, b.right, cv::BORDER_CONSTANT, 0);
   if (fr.horizon.valid()) fr.horizon = fr.horizon.mapped(1.0, b.left, 1.0, b.top);
+  if (fr.horizon_raw.valid()) fr.horizon_raw = fr.horizon_raw.mapped(1.0, b.left, 1.0, b.top);
 }
 
 CameraModel padded_camera(CameraModel cam, const Bars& b) {
@@ -709,6 +774,7 @@ std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOpti
   const Bars bars = o.letterbox ? letterbox_bars(o.size, o.seed) : Bars{};
   const CameraModel frame_cam = o.letterbox ? padded_camera(cam, bars) : cam;
   frame_cam.write_camera_info((root / "camera.yaml").string());
+  const ViewOfHorizon view(cam, scene_dip_deg(o.scene));
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<SimTruth> rows;
@@ -720,7 +786,7 @@ std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOpti
     SimTruth t;
     t.frame = i;
     t.t_s = i / o.fps;
-    t.attitude = draw_attitude(o, cam, i, rng, u);
+    t.attitude = draw_attitude(o, view, cam, i, rng, u);
     t.yaw_deg = 180.0 * u(rng);
     t.altitude_m = o.scene.altitude_m;
     const cv::Point2d ne(2000.0 * u(rng), 2000.0 * u(rng));

@@ -1,0 +1,86 @@
+#include "geometry/horizon_curve.hpp"
+
+#include "geometry/line_fit.hpp"
+#include "horizon/angles.hpp"
+
+#include <cmath>
+
+namespace horizon {
+
+namespace {
+bool in_frame(cv::Point2d p, cv::Size s) {
+  return p.x >= -0.5 && p.y >= -0.5 && p.x <= s.width - 0.5 && p.y <= s.height - 0.5;
+}
+
+// The total-least-squares line of a polyline taken as a curve, every unit of its length weighing
+// the same (a lens that squeezes the frame's edges would otherwise weigh them more, its samples
+// crowding there): each segment adds its length times its own mean and scatter, d·dᵀ/12 about
+// its midpoint for the direction d.
+struct ArcMoments {
+  double length = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  void add(cv::Point2d p, cv::Point2d q) {
+    const cv::Point2d m = 0.5 * (p + q), d = q - p;
+    const double l = std::hypot(d.x, d.y);
+    length += l;
+    sx += l * m.x;
+    sy += l * m.y;
+    sxx += l * (m.x * m.x + d.x * d.x / 12);
+    sxy += l * (m.x * m.y + d.x * d.y / 12);
+    syy += l * (m.y * m.y + d.y * d.y / 12);
+  }
+  std::optional<Line> line() const {
+    const double mx = sx / length, my = sy / length;
+    const double cxx = sxx / length - mx * mx, cxy = sxy / length - mx * my, cyy = syy / length - my * my;
+    if (cxx + cyy <= 1e-12) return std::nullopt;
+    return Line::from_angle_point(0.5 * std::atan2(2 * cxy, cxx - cyy), {mx, my});
+  }
+};
+
+// A horizontal basis for `up`: the optical axis made perpendicular to it (any perpendicular when
+// the camera looks along the vertical), and the axis that completes the right-handed triad.
+void horizontal_basis(const cv::Vec3d& up, cv::Vec3d& forward, cv::Vec3d& side) {
+  cv::Vec3d w = cv::Vec3d(0, 0, 1) - up[2] * up;
+  if (cv::norm(w) < 1e-9) w = cv::Vec3d(1, 0, 0) - up[0] * up;
+  forward = w / cv::norm(w);
+  side = up.cross(forward);
+}
+}  // namespace
+
+std::optional<Line> horizon_curve_px(const cv::Vec3d& up_cam, double dip_rad, const CameraModel& cam, int samples,
+                                     std::vector<cv::Point2d>& curve_px) {
+  curve_px.clear();
+  const double un = cv::norm(up_cam);
+  if (!(un > 0) || samples < 2) return std::nullopt;
+  const cv::Vec3d up = up_cam / un;
+  cv::Vec3d fwd, side;
+  horizontal_basis(up, fwd, side);
+  const double cd = std::cos(dip_rad), sd = std::sin(dip_rad);
+  const auto direction = [&](double az) { return cd * (std::cos(az) * fwd + std::sin(az) * side) - sd * up; };
+  double az_first = 0, az_last = 0;
+  ArcMoments arc;
+  bool previous_in = false;
+  for (int i = 0; i < samples; ++i) {
+    const double az = -kPi + 2 * kPi * (i + 0.5) / samples;  // from behind the camera round to behind it
+    const auto p = cam.project_ray(direction(az));
+    const bool in = p && in_frame(*p, cam.size);
+    if (in && previous_in) arc.add(curve_px.back(), *p);
+    previous_in = in;
+    if (!in) continue;
+    if (curve_px.empty()) az_first = az;
+    az_last = az;
+    curve_px.push_back(*p);
+  }
+  if (curve_px.size() < 2) return std::nullopt;
+  const std::optional<Line> chord = arc.length > 0 ? arc.line() : fit_line_tls(curve_px);
+  if (!chord) return std::nullopt;
+  // The sky side at the middle of the curve: the pixel of a ray a little above it. The side is
+  // taken from a direction, not from a pixel beside the chord: under a wide lens the curve bows
+  // away from its chord by more than a few pixels.
+  const cv::Vec3d mid = direction(0.5 * (az_first + az_last));
+  const auto on = cam.project_ray(mid), above = cam.project_ray(mid + 0.01 * up);
+  if (!on || !above) return std::nullopt;
+  const cv::Point2d toward_sky = *above - *on;
+  return chord->a * toward_sky.x + chord->b * toward_sky.y >= 0 ? *chord : chord->flipped();
+}
+
+}  // namespace horizon
