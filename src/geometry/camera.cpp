@@ -383,11 +383,13 @@ std::optional<cv::Point2d> CameraModel::project_ray(const cv::Vec3d& ray) const 
   const double n = cv::norm(ray);
   if (!(n > 0) || !(ray[2] > 1e-6 * n)) return std::nullopt;
   const double x = ray[0] / ray[2], y = ray[1] / ray[2];
-  if (has_distortion()) {
-    const double r = std::hypot(x, y);
-    const bool fisheye = lens == LensModel::kEquidistant;
-    if (!radial_map_grows_to(fisheye ? std::atan(r) : r, dist, fisheye)) return std::nullopt;
+  if (lens == LensModel::kEquidistant) {  // distort_point's map, with θ computed once
+    const double r = std::sqrt(x * x + y * y), theta = std::atan(r);
+    if (!radial_map_grows_to(theta, dist, true)) return std::nullopt;
+    const double s = r > 1e-12 ? equidistant_theta_d(theta, dist) / r : 1.0;
+    return cv::Point2d(fx * x * s + cx, fy * y * s + cy);
   }
+  if (has_distortion() && !radial_map_grows_to(std::sqrt(x * x + y * y), dist, false)) return std::nullopt;
   return distort_point({fx * x + cx, fy * y + cy});
 }
 

@@ -4,6 +4,8 @@
 #include "horizon/angles.hpp"
 
 #include <cmath>
+#include <tuple>
+#include <utility>
 
 namespace horizon {
 
@@ -55,18 +57,47 @@ std::optional<Line> horizon_curve_px(const cv::Vec3d& up_cam, double dip_rad, co
   cv::Vec3d fwd, side;
   horizontal_basis(up, fwd, side);
   const double cd = std::cos(dip_rad), sd = std::sin(dip_rad);
-  const auto direction = [&](double az) { return cd * (std::cos(az) * fwd + std::sin(az) * side) - sd * up; };
-  double az_first = 0, az_last = 0;
+  const auto direction = [&](double c, double s) { return cd * (c * fwd + s * side) - sd * up; };
+  const auto in_view = [&](double c, double s) -> std::optional<cv::Point2d> {
+    const auto p = cam.project_ray(direction(c, s));
+    return p && in_frame(*p, cam.size) ? p : std::nullopt;
+  };
+  // The frame's border between an azimuth in view (its pixel `last_in`) and one out of it: the last
+  // pixel in view, by bisection, so that the curve ends on the border whatever the sampling.
+  const auto border_point = [&](double az_in, double az_out, cv::Point2d last_in) {
+    constexpr int kBisections = 8;
+    for (int k = 0; k < kBisections; ++k) {
+      const double az = 0.5 * (az_in + az_out);
+      if (const auto q = in_view(std::cos(az), std::sin(az))) {
+        az_in = az;
+        last_in = *q;
+      } else {
+        az_out = az;
+      }
+    }
+    return last_in;
+  };
+  // Azimuth az_i = −π + 2π·(i + ½)/samples, from behind the camera round to behind it; its cosine
+  // and sine by rotation, one step at a time.
+  const double step = 2 * kPi / samples, cs = std::cos(step), ss = std::sin(step);
+  double c = std::cos(-kPi + 0.5 * step), s = std::sin(-kPi + 0.5 * step);
+  double az_first = 0, az_last = 0;  // of the samples in view
+  bool any_in = false, previous_in = false;
   ArcMoments arc;
-  bool previous_in = false;
-  for (int i = 0; i < samples; ++i) {
-    const double az = -kPi + 2 * kPi * (i + 0.5) / samples;  // from behind the camera round to behind it
-    const auto p = cam.project_ray(direction(az));
-    const bool in = p && in_frame(*p, cam.size);
-    if (in && previous_in) arc.add(curve_px.back(), *p);
-    previous_in = in;
-    if (!in) continue;
-    if (curve_px.empty()) az_first = az;
+  for (int i = 0; i < samples; ++i, std::tie(c, s) = std::make_pair(c * cs - s * ss, s * cs + c * ss)) {
+    const double az = -kPi + (i + 0.5) * step;
+    const auto p = in_view(c, s);
+    if (i > 0 && p && !previous_in) curve_px.push_back(border_point(az, az - step, *p));  // entering the frame
+    if (i > 0 && !p && previous_in) {                                                     // leaving it
+      const cv::Point2d end = border_point(az - step, az, curve_px.back());
+      arc.add(curve_px.back(), end);
+      curve_px.push_back(end);
+    }
+    previous_in = p.has_value();
+    if (!p) continue;
+    if (i > 0) arc.add(curve_px.back(), *p);
+    if (!any_in) az_first = az;
+    any_in = true;
     az_last = az;
     curve_px.push_back(*p);
   }
@@ -76,7 +107,8 @@ std::optional<Line> horizon_curve_px(const cv::Vec3d& up_cam, double dip_rad, co
   // The sky side at the middle of the curve: the pixel of a ray a little above it. The side is
   // taken from a direction, not from a pixel beside the chord: under a wide lens the curve bows
   // away from its chord by more than a few pixels.
-  const cv::Vec3d mid = direction(0.5 * (az_first + az_last));
+  const double az_mid = 0.5 * (az_first + az_last);
+  const cv::Vec3d mid = direction(std::cos(az_mid), std::sin(az_mid));
   const auto on = cam.project_ray(mid), above = cam.project_ray(mid + 0.01 * up);
   if (!on || !above) return std::nullopt;
   const cv::Point2d toward_sky = *above - *on;

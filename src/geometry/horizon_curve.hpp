@@ -14,7 +14,8 @@ namespace horizon {
 
 // The directions dip_rad below the plane whose up is `up_cam` (unit, camera axes), at `samples`
 // azimuths evenly over the circle, projected through the lens model (CameraModel::project_ray).
-// The circle starts behind the camera, so the points in view come in order along the curve.
+// The circle starts behind the camera, so the points in view come in order along the curve; where
+// the curve leaves or enters the frame its end is found on the border by bisection.
 // `curve_px` receives the raw pixels that fall in the frame (it is cleared first; no allocation
 // once its capacity holds them). Returns the curve's chord, its total-least-squares line with every
 // unit of its length weighing alike (as a fit to the sky's edge pixels does), with the sky on its

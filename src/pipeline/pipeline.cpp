@@ -78,7 +78,7 @@ CameraModel ideal_pinhole(const CameraModel& cam) {
 void rectified_to_raw(const CameraModel& ideal, const CameraModel& cam, FrameResult& r) {
   Detection& d = r.detection;
   const auto raw = [&](cv::Point2d p) { return ideal_to_raw(ideal, cam, p); };
-  constexpr int kCurveSamples = 360;  // one a degree of azimuth
+  constexpr int kCurveSamples = 180;  // one every 2° of azimuth
   if (const auto chord = horizon_curve_px(up_in_camera(d.line, ideal), 0.0, cam, kCurveSamples, r.horizon_px)) {
     d.line = *chord;
   } else {  // the lens model maps too little of the plane into the frame: the rectified view's stretch
