@@ -56,3 +56,6 @@ set_row "thermal (LWIR), land" 39 --thermal
 set_row "thermal (LWIR), sea" 40 --thermal --surface sea
 set_row "sun in view (glare, flare)" 41 --sun-in-view
 set_row "dusk, haze (3 km visibility)" 42 --dusk --visibility 3000
+set_row "wide lens 95°: thin sky, bars" 45 --lens wide --hfov 95 --thin-sky --letterbox
+set_row "fisheye 140°: OSD, bars, JPEG 60" 46 --lens fisheye --hfov 140 --osd --letterbox --jpeg-quality 60
+set_row "fisheye 140°: no horizon, OSD" 47 --lens fisheye --hfov 140 --no-horizon --osd
