@@ -4,8 +4,10 @@
 #include "horizon/ghld.hpp"
 #include "horizon/sim.hpp"
 #include "refine/haze_horizon.hpp"
+#include "test_util.hpp"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -66,6 +68,7 @@ TEST(HazeHorizon, TheKneeSearchTurnsAndLiftsAHazyLineOntoTheHorizon) {
   const CameraModel cam = simulated_camera({480, 300}, 73.4, Lens::kPinhole);
   refine::HazeHorizonParams no_knee = haze_params();
   no_knee.knee_reach_fraction = 0;
+  no_knee.max_sky_below = 0;  // a turned line has sky under one end, as a skyline's top has
   refine::HazeHorizonWorkspace ws;
   int close_with = 0, close_without = 0, n = 0;
   for (int i = 0; i < 6; ++i, ++n) {
@@ -386,4 +389,36 @@ TEST(HazeHorizon, ABrightBandOfSkyAboveTheHorizonDoesNotLiftTheLine) {
   }
   std::printf("horizons under a bright sky band: %d of %d stay on the horizon\n", stayed, n);
   EXPECT_GE(stayed, n * 9 / 10);
+}
+
+// Clutter's top is not a horizon in haze: over a skyline of buildings seen from 2 m up, the mean
+// profile across the line brightens through the blocks' tops to the sky as a fogged band's does,
+// and the placing fit may put the horizon there, tens of pixels above the blocks' floor. Under
+// such a line sky and blocks alternate along it, which haze never makes (it dims the ground's
+// texture and its contrast alike), so the move is not kept: fewer wrong lines than without the
+// test. Seed 205 is the set (`horizon simulate --skyline buildings --seed 205`) on which these
+// lines were found; the ratio's limit lies between haze's and clutter's (docs/design.md, 9).
+TEST(HazeHorizon, ALineOnTheClutterTopIsNotTakenForHaze) {
+  test::TempDir dir("clutter_top");
+  SimOptions o;
+  o.frames = 60;
+  o.seed = o.scene.seed = 205;  // as `horizon simulate --seed` sets them
+  o.scene.altitude_m = 2;
+  o.scene.skyline = Skyline::kBuildings;
+  const auto rows = simulate_dataset(dir.path.string(), o);
+  ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
+  without.haze.max_sky_below = 0;
+  ghld::GhldDetector det_with(with), det_without(without);
+  int wrong_with = 0, wrong_without = 0, n = 0;
+  for (const auto& r : rows) {
+    if (!r.has_horizon) continue;
+    const cv::Mat bgr = cv::imread((dir.path / "images" / r.filename).string());
+    ASSERT_FALSE(bgr.empty()) << r.filename;
+    auto wrong = [&](const Detection& d) { return d.has_horizon && !line_errors(d.line, r.horizon, bgr.size()).pass; };
+    ++n;
+    wrong_with += wrong(det_with.detect(bgr));
+    wrong_without += wrong(det_without.detect(bgr));
+  }
+  std::printf("buildings: %d of %d lines wrong with the clutter test, %d without\n", wrong_with, n, wrong_without);
+  EXPECT_LT(wrong_with, wrong_without);
 }

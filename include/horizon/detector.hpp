@@ -164,7 +164,11 @@ struct HazeHorizonParams {
   double ridge_drop = 2.0;                // grey levels the mean profile must fall beyond the ridge
   double ridge_spread_ratio = 3.0;        // the climbed band's spread along the line ≤ this × the sky's
   double ridge_max_kappa_fraction = 1.2;  // max_kappa_fraction once on the ridge: κ = β·h·f is large
-  void validate() const;                  // throws horizon::Error
+  // Clutter, not haze: a placed line is kept only while the share of pixels as bright as the sky
+  // under it (where the profile has left the sky's level) stays under this; sky never shows
+  // below the horizon, but does between blocks or crowns on the ground. 0: no test.
+  double max_sky_below = 0.1;
+  void validate() const;  // throws horizon::Error
 };
 
 }  // namespace refine

@@ -23,6 +23,7 @@ void HazeHorizonParams::validate() const {
   if (!(ridge_spread_ratio > 0)) fail("ridge_spread_ratio must be > 0");
   if (!(ridge_max_kappa_fraction > 0 && ridge_max_kappa_fraction <= 10))
     fail("ridge_max_kappa_fraction must be in (0, 10]");
+  if (!(max_sky_below >= 0 && max_sky_below <= 1)) fail("max_sky_below must be in [0, 1]");
 }
 
 namespace {
@@ -32,11 +33,14 @@ constexpr int kMaxAlong = 64;  // places along the line per profile sample, at m
 // The mean grey level at signed distances d = (k − n_sky)·step, k = 0 … n_sky + n_ground, from
 // the chord p1–p2 of the line (positive into the ground, `down`), averaged over `n_along`
 // places along it inside the frame (nearest-pixel samples): profile[k], −1 where fewer than
-// n_along / 8 samples fell inside the frame.
+// n_along / 8 samples fell inside the frame. With kCountAbove, ws.above[k]: how many of them are at
+// least `level`.
+template <bool kCountAbove = false>
 void mean_profile(const cv::Mat& g, cv::Point2d p1, cv::Point2d p2, cv::Point2d down, int n_along, int n_sky,
-                  int n_ground, double step, HazeHorizonWorkspace& ws) {
+                  int n_ground, double step, HazeHorizonWorkspace& ws, int level = 256) {
   const size_t n = size_t(n_sky + n_ground + 1);
   ws.sum.assign(n, 0.0);
+  if constexpr (kCountAbove) ws.above.assign(n, 0.0);
   ws.count.assign(n, 0.0);
   ws.sumsq.assign(n, 0.0);
   ws.profile.assign(n, -1.0);
@@ -51,7 +55,7 @@ void mean_profile(const cv::Mat& g, cv::Point2d p1, cv::Point2d p2, cv::Point2d 
   }
   for (size_t k = 0; k < n; ++k) {
     const double d = (double(k) - n_sky) * step, dx = down.x * d, dy = down.y * d;
-    int sum = 0, sumsq = 0, count = 0;  // exact: at most kMaxAlong × 255²
+    int sum = 0, sumsq = 0, count = 0, above = 0;  // exact: at most kMaxAlong × 255²
     for (int i = 0; i < n_along; ++i) {
       const double rx = base_x[i] + dx, ry = base_y[i] + dy;
       // Nearest pixel (halves away from zero), inside the frame: rx rounds into [0, cols).
@@ -60,8 +64,10 @@ void mean_profile(const cv::Mat& g, cv::Point2d p1, cv::Point2d p2, cv::Point2d 
       sum += v;
       sumsq += v * v;
       ++count;
+      if constexpr (kCountAbove) above += int(v >= level);
     }
     ws.sum[k] = sum;
+    if constexpr (kCountAbove) ws.above[k] = above;
     ws.sumsq[k] = sumsq;
     ws.count[k] = count;
     if (count >= n_along / 8) ws.profile[k] = double(sum) / count;
@@ -425,6 +431,41 @@ bool ridge_explains_better(const cv::Mat& g, const Line& line, const ProfileGrid
   return sse(from_ridge.s0 - ridge, from_ridge.kappa) < sse(from_line.s0, from_line.kappa);
 }
 
+// Sky never shows below the horizon; clutter standing on the ground (blocks, crowns) shows it
+// in its gaps. In haze the fogged ground nears the sky's level only close to the horizon, where
+// the haze's air-light covers it, so below a line placed in haze, at the depths whose mean has
+// left the sky's level (by 4 × the sky's spread + 1), hardly a pixel is as bright as the sky
+// (its level less 3 × its spread + 1); below a line on the clutter's top, sky and clutter
+// alternate along it. Returns the median share of such pixels over those depths, down to
+// kBelowDepthFraction × height, −1 where no depth has left the sky's level.
+constexpr double kBelowDepthFraction = 0.12;
+constexpr int kBelowSkySamples = 13;  // the sky's level and spread: samples 3 … 13 above the line
+double sky_share_below(const cv::Mat& g, const Line& line, double step, HazeHorizonWorkspace& ws) {
+  cv::Point2d p1, p2;
+  if (!clip_to_image(line, g.size(), p1, p2)) return -1;
+  const cv::Point2d down(-line.a, -line.b);
+  mean_profile(g, p1, p2, down, 64, kBelowSkySamples, 0, step, ws);
+  double sky_sum = 0, sky_n = 0;
+  ws.spread.clear();
+  for (int k = 0; k + 3 <= kBelowSkySamples; ++k)
+    if (ws.count[size_t(k)] >= 2) {
+      sky_sum += ws.sum[size_t(k)];
+      sky_n += ws.count[size_t(k)];
+      ws.spread.push_back(sample_spread(ws, size_t(k)));
+    }
+  if (sky_n == 0) return -1;
+  const double sky_level = sky_sum / sky_n, sky_spread = median_of(ws.spread);
+  const int n_ground = std::max(2, int(kBelowDepthFraction * g.rows / step));
+  mean_profile<true>(g, p1, p2, down, 64, 0, n_ground, step, ws, int(std::ceil(sky_level - 3.0 * sky_spread - 1.0)));
+  ws.shares.clear();
+  for (int k = 1; k <= n_ground; ++k) {
+    const double c = ws.count[size_t(k)];
+    if (c >= 2 && sky_level - ws.sum[size_t(k)] / c > 4.0 * (sky_spread + 1.0))
+      ws.shares.push_back(ws.above[size_t(k)] / c);
+  }
+  return ws.shares.empty() ? -1.0 : median_of(ws.shares);
+}
+
 }  // namespace
 
 HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonParams& p, HazeHorizonWorkspace& ws,
@@ -432,6 +473,7 @@ HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonP
   HazeHorizonResult out;
   cv::Point2d p1, p2;
   if (!p.enabled || g.empty() || !clip_to_image(line, g.size(), p1, p2)) return out;
+  const Line found = line;
   // At most ~120 samples across the profile, whatever the frame's size.
   ProfileGrid pg;
   pg.step = std::max(1.0, (p.sky_fraction + p.ground_fraction) * g.rows / 120.0);
@@ -463,6 +505,10 @@ HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonP
   line = at;
   line.c += best.s0 * pg.step;  // toward the sky for s0 < 0: the points p + shift·n are the new line
   if (p.knee_reach_fraction > 0) find_knee(g, line, pg, best.kappa, p, ws, out);
+  if (p.max_sky_below > 0 && sky_share_below(g, line, pg.step, ws) >= p.max_sky_below) {
+    line = found;  // the profile's knee is the clutter's top, not a horizon in haze
+    return HazeHorizonResult{};
+  }
   return out;
 }
 

@@ -38,6 +38,13 @@
 // horizon found where it is is a step, which only the line's fit explains. The ridge is taken
 // only where its fit leaves the smaller residual; where the model does not fit from the ridge,
 // from the line as found.
+//
+// Clutter on the skyline (blocks, crowns) seen from low down makes the mean profile brighten
+// through its top to the sky as a fogged band's does, and the fit may place the horizon on that
+// top. Sky never shows below the horizon, and in haze the fogged ground only nears the sky's level
+// close to the horizon, so a placed line is kept only where, at the depths under it whose mean
+// has left the sky's level, hardly any pixel is as bright as the sky (`max_sky_below`); between
+// the blocks of a skyline under its top, sky shows. Otherwise the line stays as found.
 #pragma once
 
 #include "horizon/detector.hpp"
@@ -59,10 +66,11 @@ struct HazeHorizonResult {
 };
 
 struct HazeHorizonWorkspace {  // reused across frames
-  std::vector<double> sum, sumsq, count, profile, exp_k, sse_at;
+  std::vector<double> sum, sumsq, count, above, profile, exp_k, sse_at;
   std::vector<double> prefix;         // running sums of the sky side's terms, 5 per sample
   std::vector<double> weight, level;  // per sample: 1 and the level where valid, else 0
-  std::vector<double> spread;         // the sky's spreads above a ridge (ridge_above)
+  std::vector<double> spread;         // the sky's spreads above a ridge or a placed line
+  std::vector<double> shares;         // per depth under a placed line: the share as bright as the sky
   double exp_kappa = -1;              // the κ exp_k holds
 };
 
