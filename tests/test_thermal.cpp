@@ -1,5 +1,6 @@
 // Thermal infrared and the sky's polarity; the Earth's curvature and the horizon's dip; the
 // edge's refinements in haze, glare and low light.
+#include "ghld/cascade.hpp"
 #include "horizon/attitude.hpp"
 #include "horizon/detector.hpp"
 #include "horizon/ghld.hpp"
@@ -9,9 +10,12 @@
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <vector>
 
 using namespace horizon;
@@ -163,6 +167,45 @@ TEST(GlareEdge, APocketNearOneEndDoesNotTiltTheLine) {
   EXPECT_LT(std::fabs(out.line.angle_deg()), 0.01);
   p.glare_pocket_sigmas = 1e9;  // the band fit takes the pocket in
   EXPECT_GT(std::fabs(refine_glare(f, p).line.angle_deg()), 0.04);
+}
+
+// A thermal camera's image under an OSD drawn in colour (an FPV goggle's or a DVR's) is still a
+// grey camera's: its text, gauges and recording dot colour a few per cent of the frame, so the
+// cold sky is still found as the dark side. Read as a colour frame, its sky would be the warm
+// ground, upside down. Here yellow text, a green gauge and a red dot cover about 4 % of each
+// frame; the renderer's own OSD (`horizon simulate --thermal --osd`) is checked end to end too.
+TEST(Thermal, AColourOverlayOverAThermalImageKeepsTheColdSky) {
+  const CameraModel cam = test::test_camera();
+  auto det = make_detector({});
+  int upright = 0, n = 0;
+  for (Surface s : {Surface::kLand, Surface::kSea})
+    for (int i = 0; i < 4; ++i, ++n) {
+      const Attitude truth{-30.0 + 20.0 * i, -5.0 + 3.0 * i};
+      cv::Mat bgr = render_forward(cam, truth, 40.0 * i, {0, 0}, thermal_scene(s, 80 + uint64_t(i))).bgr.clone();
+      const int W = bgr.cols, H = bgr.rows;
+      for (int row = 0; row < 3; ++row)
+        cv::putText(bgr, "ALT 120m  SPD 14  4S 15.2V", {W / 20, H / 10 + row * H / 8}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                    {0, 230, 255}, 2);
+      cv::rectangle(bgr, cv::Rect(W * 3 / 4, H * 4 / 5, W / 6, H / 40), {40, 220, 40}, cv::FILLED);
+      cv::circle(bgr, {W - W / 12, H / 12}, H / 40, {30, 30, 230}, cv::FILLED);
+      EXPECT_TRUE(ghld::is_grey_frame(bgr)) << surface_name(s) << " frame " << i;
+      const Detection d = det->detect(bgr);
+      upright += (d.has_horizon || d.candidate) && d.sky_darker &&
+                 roll_error_deg(attitude_from_line(d.line, cam).roll_deg, truth.roll_deg) < 10.0;
+    }
+  EXPECT_EQ(upright, n) << "lines with the cold sky on their sky side, roll within 10°";
+  // The renderer's OSD over thermal views, and over daylight views, whose frames stay colour.
+  for (bool thermal : {true, false}) {
+    test::TempDir dir(thermal ? "thermal_osd" : "daylight_osd");
+    SimOptions o;
+    o.frames = 12;
+    o.seed = o.scene.seed = 4801;
+    o.scene.thermal = thermal;
+    o.osd = true;
+    simulate_dataset(dir.path.string(), o);
+    for (const auto& f : std::filesystem::directory_iterator(dir.path / "images"))
+      EXPECT_EQ(ghld::is_grey_frame(cv::imread(f.path().string())), thermal) << f.path().filename();
+  }
 }
 
 // Over a rendered sea the line is placed at the sea-sky line itself, not in the sea below it.

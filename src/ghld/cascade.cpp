@@ -190,15 +190,20 @@ CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, cons
 }
 
 bool is_grey_frame(const cv::Mat& bgr8) {
-  constexpr int kStride = 7;        // a sample of the pixels is enough for a frame-wide mean
-  constexpr double kMaxChroma = 2;  // mean |B − G| + |G − R|, grey levels: JPEG and noise stay under it
-  int64_t sum = 0, n = 0;
+  constexpr int kStride = 7;  // a sample of the pixels is enough for a frame-wide share
+  // A pixel has colour when |B − G| + |G − R| reaches this (grey levels): a grey camera's noise
+  // and JPEG stay under it.
+  constexpr int kMinChroma = 6;
+  // An overlay drawn in colour over a grey camera's image (an OSD's text, gauges, a recording
+  // dot) covers a few per cent of the frame; a colour camera's scene has colour over most of it.
+  constexpr double kMaxColourShare = 0.10;
+  int64_t coloured = 0, n = 0;
   for (int y = 0; y < bgr8.rows; y += kStride) {
     const cv::Vec3b* row = bgr8.ptr<cv::Vec3b>(y);
     for (int x = 0; x < bgr8.cols; x += kStride, ++n)
-      sum += std::abs(int(row[x][0]) - int(row[x][1])) + std::abs(int(row[x][1]) - int(row[x][2]));
+      coloured += std::abs(int(row[x][0]) - int(row[x][1])) + std::abs(int(row[x][1]) - int(row[x][2])) >= kMinChroma;
   }
-  return n > 0 && double(sum) < kMaxChroma * double(n);
+  return n > 0 && double(coloured) < kMaxColourShare * double(n);
 }
 
 }  // namespace horizon::ghld

@@ -65,8 +65,9 @@ void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const Cascade
 CascadeResult cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const CascadeParams& params);
 
 // Beyond the paper (GhldParams::sky_polarity = kAuto): whether an 8-bit BGR frame has (almost)
-// no colour, as a thermal or monochrome camera gives. A colour camera sees daylight, whose sky is
-// the bright side; a grey frame's sky may be the dark side.
+// no colour, as a thermal or monochrome camera gives, perhaps under an overlay drawn in colour
+// (under a tenth of the frame has colour). A colour camera sees daylight, whose sky is the bright
+// side; a grey frame's sky may be the dark side.
 bool is_grey_frame(const cv::Mat& bgr8);
 
 }  // namespace horizon::ghld
