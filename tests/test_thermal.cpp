@@ -3,6 +3,7 @@
 #include "ghld/cascade.hpp"
 #include "horizon/attitude.hpp"
 #include "horizon/detector.hpp"
+#include "horizon/eval.hpp"
 #include "horizon/ghld.hpp"
 #include "horizon/image.hpp"
 #include "horizon/sim.hpp"
@@ -206,6 +207,47 @@ TEST(Thermal, AColourOverlayOverAThermalImageKeepsTheColdSky) {
     for (const auto& f : std::filesystem::directory_iterator(dir.path / "images"))
       EXPECT_EQ(ghld::is_grey_frame(cv::imread(f.path().string())), thermal) << f.path().filename();
   }
+}
+
+// A grey frame's line with its sky below it is given as the candidate: the frame alone cannot
+// tell a camera flying inverted from the other polarity upright. Over thin thermal skies (the
+// cold sky 2–10 % of the frame, which the dark side's filters may miss) the warm ground was taken
+// for the sky, upside down, at up to 0.94; now no reported line has its sky below it. A
+// polarity fixed by the caller is trusted: a grey daylight view turned upside down keeps its
+// inverted line with `--sky-polarity bright`.
+TEST(Thermal, AGreyFramesLineWithItsSkyBelowIsACandidate) {
+  test::TempDir dir("thermal_thin");
+  SimOptions o;
+  o.frames = 30;
+  o.seed = o.scene.seed = 5321;
+  o.scene.thermal = true;
+  o.views = Views::kThinSky;
+  simulate_dataset(dir.path.string(), o);
+  EvalOptions e;
+  e.dataset = dir.path.string();
+  e.pipeline.camera = CameraModel::from_yaml((dir.path / "camera.yaml").string());
+  int sky_below = 0, refused = 0, reported = 0;
+  for (const auto& f : evaluate_dataset(e)) {
+    reported += f.predicted_has;
+    sky_below += f.predicted_has && f.result.detection.line.b > 0;
+    refused += f.result.detection.reason_code == Reason::kInvertedGrey;
+  }
+  EXPECT_EQ(sky_below, 0) << "of " << reported << " lines reported over 30 thin thermal skies";
+  EXPECT_GE(refused, 2) << "lines given as candidates for their side";
+
+  const CameraModel cam = test::test_camera();
+  cv::Mat grey;
+  cv::cvtColor(render_forward(cam, {10, 0}, 0, {0, 0}, test::clean_scene()).bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
+  cv::rotate(grey, grey, cv::ROTATE_180);  // flying inverted: the bright sky below
+  const Detection automatic = make_detector({})->detect(grey);
+  EXPECT_FALSE(automatic.has_horizon && !automatic.line.valid()) << automatic.reason;
+  if (automatic.has_horizon) EXPECT_GT(-automatic.line.b, 0.0) << "a reported line has its sky above it";
+  DetectorOptions bright;
+  bright.sky_polarity = SkyPolarity::kBright;
+  const Detection fixed = make_detector(bright)->detect(grey);
+  ASSERT_TRUE(fixed.has_horizon) << fixed.reason;
+  EXPECT_GT(fixed.line.b, 0.0) << "the sky below the line, as the caller's polarity says";
 }
 
 // Over a rendered sea the line is placed at the sea-sky line itself, not in the sea below it.

@@ -37,6 +37,7 @@ enum class Reason : uint8_t {
   kTooFewPixels,       // heading: too few valid, polarized pixels
   kHeadingUncertain,   // heading: its 1σ exceeds HeadingParams::max_sigma_deg (a sun near the zenith)
   kInvertedInHaze,     // GHLD: the thick-haze pass's line has its sky below it, a side not trusted
+  kInvertedGrey,       // GHLD, polarity auto: a grey frame's line has its sky below it, a side not trusted
 };
 
 // A stable identifier for a Reason ("image_too_small", ...), for logs and machine readers.

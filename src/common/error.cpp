@@ -22,6 +22,7 @@ const char* reason_name(Reason r) {
     case Reason::kTooFewPixels: return "too_few_pixels";
     case Reason::kHeadingUncertain: return "heading_uncertain";
     case Reason::kInvertedInHaze: return "inverted_in_haze";
+    case Reason::kInvertedGrey: return "inverted_grey";
   }
   return "unknown";
 }

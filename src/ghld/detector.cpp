@@ -179,6 +179,7 @@ struct GhldDetector::Impl {
                       Detection& det);
   void try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                      Detection& det);
+  void refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const;
   bool find_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, Detection& det);
   const cv::Mat& choose_polarity(const cv::Mat& bgr8, const cv::Mat& work, Detection& det);
   double place_line(const cv::Mat& bgr8, const ProcessingScale& scale, Detection& det);
@@ -297,6 +298,23 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
   haze_gray = gray;
   run_pass(bgr8, prior, det);
   dehazed_pass_if_hazy(bgr8, prior, det);
+  refuse_inverted_grey(bgr8, det);
+}
+
+// A grey frame's sky side is read from the frame alone (choose_polarity), and its line with the
+// sky below it means a camera flying inverted only under that reading: under the other polarity
+// (a thin cold sky above warm ground that the dark side's filters missed, or a bright sky over
+// dark ground) the sky lies above the same boundary. Cameras fly upright far more often (as in
+// try_other_side), so such a line is given as the candidate. A colour frame's bright sky is
+// daylight's, and its inverted lines (a roll past 90°) stand; so do lines of a polarity the
+// caller fixed.
+void GhldDetector::Impl::refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const {
+  if (params.sky_polarity != SkyPolarity::kAuto || !det.has_horizon || sky_above(det.line) || !is_grey_frame(bgr8))
+    return;
+  det.has_horizon = false;
+  det.candidate = true;
+  det.reason_code = Reason::kInvertedGrey;
+  det.reason = "a grey frame's line has its sky below it: the frame alone cannot tell its side";
 }
 
 // Haze (GhldParams::auto_dehaze): where the line's transition is wide, or a colour frame shows no
