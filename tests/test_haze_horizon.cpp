@@ -152,6 +152,7 @@ TEST(HazeHorizon, ParametersAreValidated) {
       [](P& p) { p.ridge_spread_ratio = -1; },
       [](P& p) { p.ridge_max_kappa_fraction = 0; },
       [](P& p) { p.max_kappa_fraction = 11; },
+      [](P& p) { p.max_rise_below = -1; },
   };
   for (size_t i = 0; i < bad.size(); ++i) {
     P p = haze_params();
@@ -421,4 +422,41 @@ TEST(HazeHorizon, ALineOnTheClutterTopIsNotTakenForHaze) {
   }
   std::printf("buildings: %d of %d lines wrong with the clutter test, %d without\n", wrong_with, n, wrong_without);
   EXPECT_LT(wrong_with, wrong_without);
+}
+
+// A sea in clear air mirrors the sky ever more brightly toward grazing, so its brightness falls
+// smoothly away from the horizon as fogged ground's does, and the haze's shape fits it from 15–20
+// px too high, in the sky. The horizon is the brightest level along the normal, both for the
+// fogged ground and for the sea, so a line placed above that ridge comes down to it: over
+// rendered seas in clear air, under a blue and an overcast sky, fewer wrong lines than without
+// the test and nine in ten pass.
+TEST(HazeHorizon, OverASeaInClearAirTheLineIsNotLiftedIntoTheSky) {
+  ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
+  without.haze.max_rise_below = 0;
+  ghld::GhldDetector det_with(with), det_without(without);
+  int wrong_with = 0, wrong_without = 0, pass_with = 0, n = 0;
+  for (const bool overcast : {false, true}) {
+    test::TempDir dir(overcast ? "sea_overcast" : "sea_clear");
+    SimOptions o;
+    o.frames = 30;
+    o.seed = o.scene.seed = overcast ? 813 : 812;  // as `horizon simulate --seed` sets them
+    o.scene.surface = Surface::kSea;
+    o.scene.overcast = overcast;
+    const auto rows = simulate_dataset(dir.path.string(), o);
+    for (const auto& r : rows) {
+      if (!r.has_horizon) continue;
+      const cv::Mat bgr = cv::imread((dir.path / "images" / r.filename).string());
+      ASSERT_FALSE(bgr.empty()) << r.filename;
+      const auto pass = [&](const Detection& d) { return line_errors(d.line, r.horizon, bgr.size()).pass; };
+      const Detection a = det_with.detect(bgr), b = det_without.detect(bgr);
+      ++n;
+      pass_with += a.has_horizon && pass(a);
+      wrong_with += a.has_horizon && !pass(a);
+      wrong_without += b.has_horizon && !pass(b);
+    }
+  }
+  std::printf("sea in clear air: %d of %d pass, %d wrong lines with the ridge test, %d without\n", pass_with, n,
+              wrong_with, wrong_without);
+  EXPECT_LT(wrong_with, wrong_without);
+  EXPECT_GE(pass_with, 0.9 * n);
 }

@@ -242,7 +242,7 @@ TEST(Thermal, AGreyFramesLineWithItsSkyBelowIsACandidate) {
   cv::rotate(grey, grey, cv::ROTATE_180);  // flying inverted: the bright sky below
   const Detection automatic = make_detector({})->detect(grey);
   EXPECT_FALSE(automatic.has_horizon && !automatic.line.valid()) << automatic.reason;
-  if (automatic.has_horizon) EXPECT_GT(-automatic.line.b, 0.0) << "a reported line has its sky above it";
+  if (automatic.has_horizon) { EXPECT_GT(-automatic.line.b, 0.0) << "a reported line has its sky above it"; }
   DetectorOptions bright;
   bright.sky_polarity = SkyPolarity::kBright;
   const Detection fixed = make_detector(bright)->detect(grey);

@@ -168,6 +168,11 @@ struct HazeHorizonParams {
   // under it (where the profile has left the sky's level) stays under this; sky never shows
   // below the horizon, but does between blocks or crowns on the ground. 0: no test.
   double max_sky_below = 0.1;
+  // The air-light's ridge, not above it: in daylight the horizon is the brightest level along the
+  // normal, so where the mean profile under a placed line rises more than this (grey levels), the
+  // line is moved down to the ridge's top (a sea in clear air mirrors the sky ever more brightly
+  // toward the horizon, which the haze's shape fits from too high up). 0: no test.
+  double max_rise_below = 3.0;
   void validate() const;  // throws horizon::Error
 };
 

@@ -24,6 +24,7 @@ void HazeHorizonParams::validate() const {
   if (!(ridge_max_kappa_fraction > 0 && ridge_max_kappa_fraction <= 10))
     fail("ridge_max_kappa_fraction must be in (0, 10]");
   if (!(max_sky_below >= 0 && max_sky_below <= 1)) fail("max_sky_below must be in [0, 1]");
+  if (!(max_rise_below >= 0)) fail("max_rise_below must be >= 0");
 }
 
 namespace {
@@ -466,6 +467,48 @@ double sky_share_below(const cv::Mat& g, const Line& line, double step, HazeHori
   return ws.shares.empty() ? -1.0 : median_of(ws.shares);
 }
 
+// In daylight the horizon is the brightest level along the normal: the sky darkens upward, and
+// the ground downward, whether fogged (its air-light is the horizon's) or a sea mirroring the sky
+// (its reflectance rises toward grazing, so its brightness falls away from the horizon). Where
+// the mean profile under a placed line, to `depth` samples down, rises more than `rise` over its
+// level at the line, the line lies in the sky above that ridge. Returns how many samples down the
+// ridge's top lies (the first sample within rise / 2 of its highest level, each smoothed over
+// ±1), 0 where the profile does not rise that much.
+int ridge_below(const cv::Mat& g, const Line& line, double step, int depth, double rise, HazeHorizonWorkspace& ws) {
+  cv::Point2d p1, p2;
+  if (depth < 1 || !clip_to_image(line, g.size(), p1, p2)) return 0;
+  constexpr int kHalf = 1;  // the smoothing's half-width, and the samples read above the line
+  mean_profile(g, p1, p2, cv::Point2d(-line.a, -line.b), 64, kHalf, depth + kHalf, step, ws);
+  const auto level = [&](int j) {  // j samples under the line; ws.profile[k] is k − kHalf under it
+    double v = 0, c = 0;
+    for (int k = j; k <= j + 2 * kHalf; ++k)
+      if (ws.profile[size_t(k)] >= 0) {
+        v += ws.profile[size_t(k)];
+        c += 1;
+      }
+    return c > 0 ? v / c : -1.0;
+  };
+  const double at = level(0);
+  if (at < 0) return 0;
+  double top = at;
+  for (int j = 1; j <= depth; ++j) top = std::max(top, level(j));
+  if (top - at <= rise) return 0;
+  int j = 1;
+  while (level(j) < top - 0.5 * rise) ++j;
+  return j;
+}
+
+// place_in_haze's ridge test on the placed `line`, down to the line as found (`out.shift_px`
+// above it) and 2 samples past: the line moved down to the ridge's top. Returns whether it moved.
+bool settle_on_ridge(const cv::Mat& g, Line& line, double step, const HazeHorizonParams& p, HazeHorizonWorkspace& ws,
+                     HazeHorizonResult& out) {
+  if (p.max_rise_below <= 0) return false;
+  const int depth = int(std::max(out.shift_px, 0.0) / step) + 2;
+  const int down = ridge_below(g, line, step, depth, p.max_rise_below, ws);
+  line.c += down * step;  // toward the ground
+  out.shift_px -= down * step;
+  return down > 0;
+}
 }  // namespace
 
 HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonParams& p, HazeHorizonWorkspace& ws,
@@ -504,7 +547,13 @@ HazeHorizonResult place_in_haze(const cv::Mat& g, Line& line, const HazeHorizonP
   out.shift_px = (on_ridge ? ridge_px : 0.0) - best.s0 * pg.step;
   line = at;
   line.c += best.s0 * pg.step;  // toward the sky for s0 < 0: the points p + shift·n are the new line
-  if (p.knee_reach_fraction > 0) find_knee(g, line, pg, best.kappa, p, ws, out);
+  // A line the fit placed above the ridge is not in haze's shape: the knee search, which reads
+  // that shape further toward the sky, is not made, and a knee found above the ridge comes down.
+  const bool settled = settle_on_ridge(g, line, pg.step, p, ws, out);
+  if (p.knee_reach_fraction > 0 && !settled) {
+    find_knee(g, line, pg, best.kappa, p, ws, out);
+    settle_on_ridge(g, line, pg.step, p, ws, out);
+  }
   if (p.max_sky_below > 0 && sky_share_below(g, line, pg.step, ws) >= p.max_sky_below) {
     line = found;  // the profile's knee is the clutter's top, not a horizon in haze
     return HazeHorizonResult{};
