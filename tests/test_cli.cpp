@@ -592,8 +592,8 @@ TEST(Cli, EveryRowsNumbersAreFiniteAndInRange) {
         char* end = nullptr;
         const double x = std::strtod(v.c_str(), &end);
         ASSERT_TRUE(end && *end == '\0' && std::isfinite(x)) << name << " = '" << v << "' in row " << i;
-        if (name.find("roll") != std::string::npos) EXPECT_TRUE(x > -180 && x <= 180) << name << " = " << x;
-        if (name.find("pitch") != std::string::npos) EXPECT_TRUE(x >= -90 && x <= 90) << name << " = " << x;
+        if (name.find("roll") != std::string::npos) { EXPECT_TRUE(x > -180 && x <= 180) << name << " = " << x; }
+        if (name.find("pitch") != std::string::npos) { EXPECT_TRUE(x >= -90 && x <= 90) << name << " = " << x; }
         ++checked;
       }
   }

@@ -4,6 +4,7 @@
 #include "horizon/attitude.hpp"
 #include "horizon/detector.hpp"
 #include "horizon/eval.hpp"
+#include "horizon/frame_source.hpp"
 #include "horizon/ghld.hpp"
 #include "horizon/image.hpp"
 #include "horizon/sim.hpp"
@@ -441,4 +442,57 @@ TEST(Exposure, DarkFramesAreScaledBeforeSegmentation) {
   }
   EXPECT_GE(found_gained, 7);
   EXPECT_LT(found_plain, found_gained);
+}
+
+// Overcast (SceneParams::overcast): a stratus deck overhead is warmer than a clear sky's zenith
+// and far more even, and the moist air under it still warms the sky toward the horizon; the sky
+// stays colder than the ground.
+TEST(Thermal, AnOvercastSkyIsWarmerAndMoreEvenThanAClearOne) {
+  const CameraModel cam = test::test_camera();
+  SceneParams clear = thermal_scene(Surface::kLand, 5), overcast = clear;
+  overcast.overcast = true;
+  const Attitude nose_up{0, 12};  // the horizon low in the frame, a tall sky above it
+  const RenderedFrame c = render_forward(cam, nose_up, 0, {0, 0}, clear);
+  const RenderedFrame o = render_forward(cam, nose_up, 0, {0, 0}, overcast);
+  const auto sky_stats = [](const RenderedFrame& f, double& top, double& low, double& ground) {
+    cv::Mat counts;
+    f.raw16.convertTo(counts, CV_64F);
+    top = cv::mean(counts.row(2))[0];
+    int y = 0;  // the last sky row at the frame's middle column
+    while (y + 1 < f.sky_mask.rows && f.sky_mask.at<uint8_t>(y + 1, f.sky_mask.cols / 2)) ++y;
+    low = cv::mean(counts.row(std::max(0, y - 3)))[0];
+    ground = cv::mean(counts, ~f.sky_mask)[0];
+  };
+  double c_top, c_low, c_ground, o_top, o_low, o_ground;
+  sky_stats(c, c_top, c_low, c_ground);
+  sky_stats(o, o_top, o_low, o_ground);
+  EXPECT_GT(o_top, c_top + 100) << "the deck is warmer than a clear sky up there";
+  EXPECT_LT(o_low - o_top, 0.5 * (c_low - c_top)) << "and more even";
+  EXPECT_GT(o_low, o_top) << "the air under the deck warms the sky toward the horizon";
+  EXPECT_LT(o_low, o_ground) << "the sky stays colder than the ground";
+}
+
+// The cold sky is what the warm ground is not, but only where it connects to the sky: looking
+// down at thin skies, fields beyond the warm ground's component (nearer, other temperatures) are
+// cut off from the sky by it and stay out of the mask, which is one connected region.
+TEST(Thermal, TheColdSkysMaskTakesNoFieldsBeyondTheWarmGround) {
+  test::TempDir dir("thermal_thin");
+  SimOptions o;
+  o.frames = 30;
+  o.seed = o.scene.seed = 541;  // as `horizon simulate --seed` sets them
+  o.scene.thermal = true;
+  o.views = Views::kThinSky;
+  const auto rows = simulate_dataset(dir.path.string(), o);
+  auto det = make_detector({});
+  int dark = 0, in_pieces = 0;
+  cv::Mat labels;
+  for (const auto& r : rows) {
+    const Detection d = det->detect(read_image_bgr8((dir.path / "images" / r.filename).string()));
+    if (!d.sky_darker || d.sky_mask.empty()) continue;
+    ++dark;
+    in_pieces += cv::connectedComponents(d.sky_mask, labels, 4) > 2;  // the background and one region
+  }
+  std::printf("thin thermal skies: %d masks of the cold sky, %d in pieces\n", dark, in_pieces);
+  EXPECT_GE(dark, 20);
+  EXPECT_EQ(in_pieces, 0);
 }

@@ -132,7 +132,8 @@ Runner add_simulate(CLI::App& app) {
           ->capture_default_str();
   c->add_option("--noise", a->o.scene.noise_sigma, "Sensor noise sigma, grey levels")->capture_default_str();
   c->add_option("--brightness", a->o.scene.brightness, "Exposure factor (< 1 = low light)")->capture_default_str();
-  c->add_flag("--overcast", a->o.scene.overcast, "Grey sky without blue");
+  c->add_flag("--overcast", a->o.scene.overcast,
+              "Grey sky without blue (thermal: a stratus deck, warmer and more even than a clear sky)");
   c->add_flag("--dusk", a->o.scene.dusk, "Dusk: an orange-to-blue sky over a ground in twilight");
   c->add_flag("--thin-sky", a->thin_sky, "Attitudes that leave 2-10 % of the frame as sky");
   c->add_flag("--no-horizon", a->no_horizon, "Views without a horizon: ground-only and sky-only, alternately");

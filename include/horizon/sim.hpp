@@ -48,7 +48,7 @@ struct SceneParams {
   double cloud_cover = 0.35;      // fraction of the sky with clouds, [0, 1]
   double noise_sigma = 2.0;       // sensor noise, grey levels (8-bit)
   double brightness = 1.0;        // global exposure factor (low light < 1)
-  bool overcast = false;          // grey sky without blue
+  bool overcast = false;          // grey sky without blue; thermal: a stratus deck overhead
   bool dusk = false;              // the sun just set: an orange-to-blue sky over a ground in twilight
   int supersample = 2;            // rays per pixel side (anti-aliasing)
   Skyline skyline = Skyline::kNone;

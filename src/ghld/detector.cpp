@@ -236,10 +236,7 @@ bool GhldDetector::Impl::find_sky(const cv::Mat& bgr8, const cv::Mat& work, cons
   }
   if (det.sky_mask.empty()) std::swap(det.sky_mask, spare_mask);  // a released mask's buffer
   if (det.sky_darker && cascade_dark.found) {
-    // A cold sky brightens towards the horizon as its path through the air lengthens, so its
-    // darkest component stops short of the horizon; the sky is what the warm ground is not.
-    det.sky_mask.create(seg.labels.size(), CV_8U);
-    cv::compare(seg.labels, cv::Scalar(cascade_dark.sky.label), det.sky_mask, cv::CMP_NE);
+    sky_short_of_ground(seg, sky_bright, cascade, cascade_dark.sky.label, grow_ws, det.sky_mask);
   } else {
     grow_sky(seg, sky_bright, cascade, params.grow, grow_ws, det.sky_mask);
   }

@@ -23,7 +23,9 @@ void write_mask(const Segmentation& seg, const uint8_t* sky, cv::Mat& mask) {
   }
 }
 
-// Texture per component and the label pairs across every pixel edge, in one pass.
+// Texture per component (without kTexture, none) and the label pairs across every pixel edge,
+// in one pass.
+template <bool kTexture = true>
 void texture_and_pairs(const Segmentation& seg, const cv::Mat& gray8, SkyGrowWorkspace& ws) {
   const int n = seg.count, W = gray8.cols, H = gray8.rows;
   ws.tex_sum.assign(size_t(n), 0);
@@ -46,18 +48,20 @@ void texture_and_pairs(const Segmentation& seg, const cv::Mat& gray8, SkyGrowWor
     for (int x = 0; x < W; ++x) {
       const int l = L[x];
       if (x + 1 < W) {
-        if (L[x + 1] == l) {
+        if (L[x + 1] != l)
+          link(uint32_t(l), uint32_t(L[x + 1]));
+        else if constexpr (kTexture) {
           tex_sum[l] += uint64_t(std::abs(int(G[x + 1]) - int(G[x])));
           ++tex_n[l];
-        } else
-          link(uint32_t(l), uint32_t(L[x + 1]));
+        }
       }
       if (Ld) {
-        if (Ld[x] == l) {
+        if (Ld[x] != l)
+          link(uint32_t(l), uint32_t(Ld[x]));
+        else if constexpr (kTexture) {
           tex_sum[l] += uint64_t(std::abs(int(Gd[x]) - int(G[x])));
           ++tex_n[l];
-        } else
-          link(uint32_t(l), uint32_t(Ld[x]));
+        }
       }
     }
   }
@@ -109,7 +113,38 @@ void absorb_neighbours(const CascadeResult& cas, const SkyGrowParams& p, double 
   }
 }
 
+// From the chosen component, every component reached without crossing `ground`.
+void reach_around(int from, uint32_t ground, SkyGrowWorkspace& ws) {
+  const uint32_t* start = ws.adj_start.data();
+  uint8_t* sky = ws.sky.data();
+  ws.stack.clear();
+  ws.stack.push_back(from);
+  while (!ws.stack.empty()) {
+    const int c = ws.stack.back();
+    ws.stack.pop_back();
+    for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
+      const uint32_t nb = ws.adj[k];
+      if (sky[nb] || nb == ground) continue;
+      sky[nb] = 1;
+      ws.stack.push_back(int(nb));
+    }
+  }
+}
+
 }  // namespace
+
+void sky_short_of_ground(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, int ground_label,
+                         SkyGrowWorkspace& ws, cv::Mat& mask) {
+  mask.create(gray8.rows, gray8.cols, CV_8U);
+  ws.sky.assign(size_t(std::max(seg.count, 0)), 0);
+  if (cas.found) {
+    ws.sky[size_t(cas.sky.label)] = 1;
+    texture_and_pairs<false>(seg, gray8, ws);
+    build_adjacency(seg.count, ws);
+    reach_around(cas.sky.label, uint32_t(ground_label), ws);
+  }
+  write_mask(seg, ws.sky.data(), mask);
+}
 
 void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, const SkyGrowParams& p,
               SkyGrowWorkspace& ws, cv::Mat& mask) {

@@ -36,4 +36,13 @@ struct SkyGrowWorkspace {
 void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade, const SkyGrowParams& params,
               SkyGrowWorkspace& ws, cv::Mat& mask);
 
+// A cold sky over warm ground (the sky darker, GhldParams::sky_polarity): the sky brightens
+// toward the horizon as its path through the air lengthens, so its darkest component stops short
+// of the horizon, and the sky is what the warm ground (component `ground_label`) is not. Only
+// what is connected to the sky's component counts, through any components but the ground's:
+// fields and roads beyond the warm ground, cut off from the sky by it, are not sky. Writes the
+// mask (CV_8U, 255 = sky) into `mask`, its buffer reused at a steady size.
+void sky_short_of_ground(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade, int ground_label,
+                         SkyGrowWorkspace& ws, cv::Mat& mask);
+
 }  // namespace horizon::ghld

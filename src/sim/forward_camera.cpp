@@ -308,8 +308,20 @@ Rgb ray_colour(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc, const 
 constexpr double kAirK = 288.15;
 inline double radiance(double T_k) { return std::pow(T_k / kAirK, 4.0); }
 
+// Overcast (`overcast`): a deck of stratus whose base, 1500 m up, is a black body at the air's
+// temperature less the lapse rate's 6.5 K/km; the moist air under it emits along the ray with
+// an optical depth of 0.25 at the zenith (1 − exp(−0.25 / sin(elevation))) at its mean
+// temperature, 5 K under the ground's air. So the sky warms from ≈ 279 K overhead to the
+// sub-cloud air's ≈ 283 K at the horizon, with far less range than a clear sky's.
+double overcast_sky_radiance(double el_rad) {
+  const double eps_air = 1.0 - std::exp(-0.25 / std::max(std::sin(el_rad), 1e-3));
+  return eps_air * radiance(kAirK - 5.0) + (1.0 - eps_air) * radiance(kAirK - 6.5 * 1.5);
+}
+
 double sky_radiance(const cv::Vec3d& d, cv::Point2d ne, const SceneParams& sc) {
-  const double el_deg = std::asin(std::clamp(-d[2], 0.0, 1.0)) * kDegPerRad;
+  const double el_rad = std::asin(std::clamp(-d[2], 0.0, 1.0));
+  if (sc.overcast) return overcast_sky_radiance(el_rad);
+  const double el_deg = el_rad * kDegPerRad;
   const double eps = 0.35 + 0.58 * std::exp(-el_deg / 8.0);
   double L = eps;  // the air's emission along the path
   const CloudHit cloud = cloud_along(d, ne, sc);
