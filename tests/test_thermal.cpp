@@ -496,3 +496,47 @@ TEST(Thermal, TheColdSkysMaskTakesNoFieldsBeyondTheWarmGround) {
   EXPECT_GE(dark, 20);
   EXPECT_EQ(in_pieces, 0);
 }
+
+// Under an overcast deck the infrared sky is even and nearly as warm as the far ground, whose
+// pieces along the horizon the warm ground's complement takes in: the line is ragged and scored
+// low. Where the sky hardly warms toward the line (GhldParams::even_sky_ramp), the mask is also
+// split from the ground by seeded growing, and most overcast views pass; clear skies, which warm
+// steeply toward the horizon, lose no line to it.
+TEST(Thermal, UnderAnOvercastSkyTheMaskIsSplitFromTheGround) {
+  ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
+  without.even_sky_ramp = 0;
+  ghld::GhldDetector det_with(with), det_without(without);
+  for (const bool overcast : {true, false}) {
+    test::TempDir dir(overcast ? "thermal_overcast" : "thermal_clear");
+    SimOptions o;
+    o.frames = 30;
+    o.seed = o.scene.seed = overcast ? 907 : 908;  // as `horizon simulate --seed` sets them
+    o.scene.thermal = true;
+    o.scene.overcast = overcast;
+    const auto rows = simulate_dataset(dir.path.string(), o);
+    int pass_with = 0, pass_without = 0, wrong_with = 0, wrong_without = 0;
+    for (const auto& r : rows) {
+      const cv::Mat bgr = read_image_bgr8((dir.path / "images" / r.filename).string());
+      const Detection a = det_with.detect(bgr), b = det_without.detect(bgr);
+      const auto pass = [&](const Detection& d) { return line_errors(d.line, r.horizon, bgr.size()).pass; };
+      pass_with += a.has_horizon && pass(a);
+      pass_without += b.has_horizon && pass(b);
+      wrong_with += a.has_horizon && !pass(a);
+      wrong_without += b.has_horizon && !pass(b);
+    }
+    std::printf("thermal, %s: %d and %d of 30 pass with and without the split, %d and %d wrong\n",
+                overcast ? "overcast" : "clear", pass_with, pass_without, wrong_with, wrong_without);
+    if (overcast) {
+      EXPECT_GE(pass_with, 24);
+      EXPECT_LT(pass_without, pass_with);
+    } else {
+      EXPECT_GE(pass_with, pass_without);
+    }
+    EXPECT_LE(wrong_with, wrong_without);
+  }
+  ghld::GhldParams bad = with;
+  for (double r : {-0.1, 1.5, std::nan("")}) {
+    bad.even_sky_ramp = r;
+    EXPECT_THROW(ghld::GhldDetector{bad}, Error) << r;
+  }
+}

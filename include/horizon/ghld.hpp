@@ -155,6 +155,14 @@ struct GhldParams {
   // is the sky when it lies above the brighter one, as a cold sky over warm ground or sea does in
   // thermal infrared, or when it is the only one.
   SkyPolarity sky_polarity = SkyPolarity::kBright;
+  // Beyond the paper, with the sky darker: a clear sky warms steeply toward the horizon (its
+  // emissivity rises with the path through the air), and its mask is what the warm ground is not
+  // (sky_grow.hpp sky_short_of_ground). Where the sky's mean level rises toward the line, from
+  // 0.08–0.13 × the height away to 0.01–0.02 × the height, by less than this share of the frame's
+  // 1–99 % range, the sky is even (an overcast deck) and nearly as warm as the far ground, whose
+  // pieces along the horizon that complement takes in: the mask is then also split from the
+  // ground by seeded growing over the components, and the more confident line kept. 0: never.
+  double even_sky_ramp = 0.0;
   // Beyond the paper: has_horizon only at this confidence (Detector::min_confidence). The paper
   // reports every line it finds: 0.
   double min_confidence = 0.0;

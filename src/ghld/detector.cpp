@@ -104,6 +104,7 @@ GhldParams GhldParams::tuned() {
   p.process_max_side = 160;
   p.sky_polarity = SkyPolarity::kAuto;  // beyond the paper: see GhldParams::sky_polarity
   p.exposure.dark_level = 100;          // beyond the paper: see ExposureParams
+  p.even_sky_ramp = 0.2;                // beyond the paper: see GhldParams::even_sky_ramp
   return p;
 }
 
@@ -126,6 +127,7 @@ void GhldParams::validate() const {
   if (sky_polarity != SkyPolarity::kAuto && sky_polarity != SkyPolarity::kBright && sky_polarity != SkyPolarity::kDark)
     throw Error("GHLD parameters: unknown sky_polarity code " + std::to_string(int(sky_polarity)));
   if (!(min_confidence >= 0 && min_confidence <= 1)) throw Error("GHLD parameters: min_confidence must be in [0, 1]");
+  if (!(even_sky_ramp >= 0 && even_sky_ramp <= 1)) throw Error("GHLD parameters: even_sky_ramp must be in [0, 1]");
   if (process_max_side < 0) throw Error("GHLD parameters: process_max_side must be >= 0 (0 = full resolution)");
 }
 
@@ -180,6 +182,9 @@ struct GhldDetector::Impl {
   void try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                      Detection& det);
   void refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const;
+  void try_even_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
+                    Detection& det);
+  Detection even_det;
   bool find_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, Detection& det);
   const cv::Mat& choose_polarity(const cv::Mat& bgr8, const cv::Mat& work, Detection& det);
   double place_line(const cv::Mat& bgr8, const ProcessingScale& scale, Detection& det);
@@ -357,6 +362,7 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
   if (!find_sky(bgr8, work, scale, det)) return;
   line_from_sky(bgr8, work, scale, prior, det);
   try_other_side(bgr8, work, scale, prior, det);
+  if (det.sky_darker && cascade_dark.found && params.even_sky_ramp > 0) try_even_sky(bgr8, work, scale, prior, det);
   if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
     try_rival_sky(bgr8, work, scale, prior, det);
 }
@@ -428,6 +434,76 @@ void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work,
   cascade.thin_sky = was_thin;
   if (rival_det.has_horizon && (!det.has_horizon || rival_det.confidence > det.confidence)) {
     std::swap(det, rival_det);
+    return;
+  }
+  haze = was;
+}
+
+namespace {
+// The mean grey level of `g` over the band d0 … d1 px (every 2 px) from the chord p1–p2 toward
+// `sky`, at 32 places along it; NaN where fewer than 2 samples per row of the band fall inside.
+double band_mean(const cv::Mat& g, cv::Point2d p1, cv::Point2d p2, cv::Point2d sky, double d0, double d1) {
+  constexpr int kAlong = 32;
+  const double ax = (p2.x - p1.x) / kAlong, ay = (p2.y - p1.y) / kAlong;
+  const double x_end = g.cols - 0.5, y_end = g.rows - 0.5;
+  int sum = 0, n = 0, rows = 0;
+  for (double d = d0; d <= d1; d += 2.0, ++rows) {
+    const double x0 = p1.x + 0.5 * ax + sky.x * d, y0 = p1.y + 0.5 * ay + sky.y * d;
+    for (int i = 0; i < kAlong; ++i) {
+      const double x = x0 + ax * i, y = y0 + ay * i;
+      if (!(x > -0.5 && y > -0.5 && x < x_end && y < y_end)) continue;
+      sum += g.ptr<uint8_t>(int(y + 0.5))[int(x + 0.5)];  // nearest pixel
+      ++n;
+    }
+  }
+  return n >= 2 * rows ? double(sum) / n : std::nan("");
+}
+
+// The spread between the grey levels under which 1 % and 99 % of the frame's pixels lie (every
+// eighth row and column), at least 1.
+int level_spread(const cv::Mat& g) {
+  int hist[256] = {0};
+  for (int y = 0; y < g.rows; y += 8) add_histogram_u8(g.ptr<uint8_t>(y), (g.cols + 7) / 8, 8, hist);
+  int64_t n = 0;
+  for (int v : hist) n += v;
+  int lo = -1, hi = 0;
+  int64_t acc = 0;
+  for (int v = 0; v < 256; ++v) {
+    acc += hist[v];
+    if (lo < 0 && acc >= n / 100) lo = v;
+    if (acc <= n - n / 100) hi = v;
+  }
+  return std::max(1, hi - std::max(lo, 0));
+}
+
+// GhldParams::even_sky_ramp: how much a cold sky's mean level rises toward `line` (sky
+// positive), over the frame's spread; NaN where the far band leaves the frame (a thin sky).
+double sky_ramp(const cv::Mat& g, const Line& line) {
+  cv::Point2d p1, p2;
+  if (!clip_to_image(line, g.size(), p1, p2)) return std::nan("");
+  const cv::Point2d sky(line.a, line.b);
+  const double h = g.rows;
+  return (band_mean(g, p1, p2, sky, 0.01 * h, 0.02 * h) - band_mean(g, p1, p2, sky, 0.08 * h, 0.13 * h)) /
+         level_spread(g);
+}
+}  // namespace
+
+// GhldParams::even_sky_ramp: under an even sky the mask is also split from the ground by seeded
+// growing (sky_grow.hpp split_sky_from_ground), and the more confident line is kept.
+void GhldDetector::Impl::try_even_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                                      const Line* prior, Detection& det) {
+  if (!det.has_horizon || !(sky_ramp(gray, det.line) < params.even_sky_ramp)) return;
+  const PassHaze was = haze;
+  reset_detection(even_det);
+  even_det.sky_darker = true;
+  split_sky_from_ground(seg, negative, cascade, cascade_dark.sky.label, grow_ws, even_det.sky_mask);
+  even_det.mask_scale = scale.sx;
+  even_det.sky_score = cascade.sky.score;
+  even_det.sky_centroid_px = scale.to_input(cascade.sky.centroid);
+  haze = PassHaze{};
+  line_from_sky(bgr8, work, scale, prior, even_det);
+  if (even_det.has_horizon && even_det.confidence > det.confidence) {
+    std::swap(det, even_det);
     return;
   }
   haze = was;

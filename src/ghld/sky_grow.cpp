@@ -131,19 +131,60 @@ void reach_around(int from, uint32_t ground, SkyGrowWorkspace& ws) {
   }
 }
 
-}  // namespace
+void split_sky_ground(const CascadeResult& cas, int ground, SkyGrowWorkspace& ws) {
+  const uint32_t* start = ws.adj_start.data();
+  uint8_t* side = ws.sky.data();
+  ws.heap.clear();
+  const auto push_neighbours = [&](int c) {
+    for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
+      const int nb = int(ws.adj[k]);
+      if (side[nb]) continue;
+      const double step =
+          std::fabs(cas.components[size_t(nb)].mean_intensity - cas.components[size_t(c)].mean_intensity);
+      ws.heap.push_back({step, nb, side[c]});
+      std::push_heap(ws.heap.begin(), ws.heap.end());
+    }
+  };
+  side[ground] = 2;
+  push_neighbours(cas.sky.label);
+  push_neighbours(ground);
+  while (!ws.heap.empty()) {
+    std::pop_heap(ws.heap.begin(), ws.heap.end());
+    const auto f = ws.heap.back();
+    ws.heap.pop_back();
+    if (side[f.component]) continue;
+    side[f.component] = f.side;
+    push_neighbours(f.component);
+  }
+  for (size_t c = 0; c < ws.sky.size(); ++c) side[c] = side[c] == 1;
+}
 
-void sky_short_of_ground(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, int ground_label,
-                         SkyGrowWorkspace& ws, cv::Mat& mask) {
+// The sky's side of the component graph from `side_of` (given the graph, the sky's component and
+// the ground's label), written as the mask.
+template <typename SideOf>
+void mask_from_graph(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, SkyGrowWorkspace& ws,
+                     cv::Mat& mask, SideOf side_of) {
   mask.create(gray8.rows, gray8.cols, CV_8U);
   ws.sky.assign(size_t(std::max(seg.count, 0)), 0);
   if (cas.found) {
     ws.sky[size_t(cas.sky.label)] = 1;
     texture_and_pairs<false>(seg, gray8, ws);
     build_adjacency(seg.count, ws);
-    reach_around(cas.sky.label, uint32_t(ground_label), ws);
+    side_of();
   }
   write_mask(seg, ws.sky.data(), mask);
+}
+
+}  // namespace
+
+void split_sky_from_ground(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, int ground_label,
+                           SkyGrowWorkspace& ws, cv::Mat& mask) {
+  mask_from_graph(seg, gray8, cas, ws, mask, [&] { split_sky_ground(cas, ground_label, ws); });
+}
+
+void sky_short_of_ground(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, int ground_label,
+                         SkyGrowWorkspace& ws, cv::Mat& mask) {
+  mask_from_graph(seg, gray8, cas, ws, mask, [&] { reach_around(cas.sky.label, uint32_t(ground_label), ws); });
 }
 
 void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cas, const SkyGrowParams& p,

@@ -29,6 +29,13 @@ struct SkyGrowWorkspace {
   std::vector<uint32_t> adj;
   std::vector<uint8_t> sky;
   std::vector<int> stack;
+  struct Frontier {  // split_sky_from_ground's heap entries
+    double step;     // |mean grey level − its labelled neighbour's|
+    int component;
+    uint8_t side;                                                      // 1 sky, 2 ground
+    bool operator<(const Frontier& o) const { return step > o.step; }  // a min-heap by step
+  };
+  std::vector<Frontier> heap;
 };
 
 // Writes the sky mask (CV_8U, 255 = sky) of the chosen component and the components it absorbed
@@ -44,5 +51,13 @@ void grow_sky(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult
 // mask (CV_8U, 255 = sky) into `mask`, its buffer reused at a steady size.
 void sky_short_of_ground(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade, int ground_label,
                          SkyGrowWorkspace& ws, cv::Mat& mask);
+// Under an even cold sky (an overcast deck, GhldParams::even_sky_ramp) the sky is nearly as warm
+// as the far ground, and the ground's pieces along the horizon that are not the warm ground's
+// component touch the sky. Seeded region growing on the component graph (Adams and Bischof,
+// over components): from the sky's component and the ground's, the unlabelled component with
+// the least step in mean grey level to a labelled neighbour takes that neighbour's side, until
+// every component reached is labelled. Writes the sky's side as the mask, as above.
+void split_sky_from_ground(const Segmentation& seg, const cv::Mat& gray8, const CascadeResult& cascade,
+                           int ground_label, SkyGrowWorkspace& ws, cv::Mat& mask);
 
 }  // namespace horizon::ghld
