@@ -56,6 +56,7 @@ set_row "thermal (LWIR), land" 39 --thermal
 set_row "thermal (LWIR), sea" 40 --thermal --surface sea
 set_row "thermal (LWIR), OSD" 48 --thermal --osd
 set_row "thermal (LWIR), overcast" 51 --thermal --overcast
+set_row "thermal (LWIR), no horizon" 52 --thermal --no-horizon
 set_row "sea, clear air" 49 --surface sea
 set_row "sea, overcast, thin sky" 50 --surface sea --overcast --thin-sky
 set_row "sun in view (glare, flare)" 41 --sun-in-view

@@ -540,3 +540,58 @@ TEST(Thermal, UnderAnOvercastSkyTheMaskIsSplitFromTheGround) {
     EXPECT_THROW(ghld::GhldDetector{bad}, Error) << r;
   }
 }
+
+// A cold sky's radiance depends on the elevation only, so along the horizon it is even; a cool
+// field seen from above varies along its boundary as much as across it. Where the dark side
+// hardly rises toward the line (GhldParams::even_sky_ramp) and varies along it
+// (GhldParams::max_sky_unevenness), the line is a candidate (Reason::kUnevenSky): thermal views of
+// the ground alone report fewer lines, and views of the horizon, clear or overcast, lose none.
+TEST(Thermal, AFieldThatVariesAlongItsEdgeIsNotAnEvenSky) {
+  ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
+  without.max_sky_unevenness = 0;
+  ghld::GhldDetector det_with(with), det_without(without);
+  struct Set {
+    uint64_t seed;
+    bool overcast;
+    Views views;
+  };
+  for (const Set& s : {Set{941, false, Views::kNoHorizon}, Set{942, true, Views::kNoHorizon},
+                       Set{943, true, Views::kRandom}, Set{944, false, Views::kThinSky}}) {
+    test::TempDir dir("thermal_uneven");
+    SimOptions o;
+    o.frames = 40;
+    o.seed = o.scene.seed = s.seed;  // as `horizon simulate --seed` sets them
+    o.scene.thermal = true;
+    o.scene.overcast = s.overcast;
+    o.views = s.views;
+    const auto rows = simulate_dataset(dir.path.string(), o);
+    int reported_with = 0, reported_without = 0, pass_with = 0, pass_without = 0, refused = 0;
+    for (const auto& r : rows) {
+      const cv::Mat bgr = read_image_bgr8((dir.path / "images" / r.filename).string());
+      const Detection a = det_with.detect(bgr), b = det_without.detect(bgr);
+      const auto reported = [&](const Detection& d) { return d.has_horizon && d.confidence >= with.min_confidence; };
+      const auto pass = [&](const Detection& d) {
+        return reported(d) && r.has_horizon && line_errors(d.line, r.horizon, bgr.size()).pass;
+      };
+      reported_with += reported(a);
+      reported_without += reported(b);
+      pass_with += pass(a);
+      pass_without += pass(b);
+      if (a.reason_code == Reason::kUnevenSky) {
+        ++refused;
+        EXPECT_TRUE(a.candidate && !a.has_horizon && a.sky_darker) << r.filename;
+        EXPECT_NE(a.reason.find("not an even sky"), std::string::npos) << a.reason;
+      }
+    }
+    std::printf("thermal seed %d: %d and %d lines reported with and without, %d and %d pass, %d refused\n", int(s.seed),
+                reported_with, reported_without, pass_with, pass_without, refused);
+    EXPECT_EQ(pass_with, pass_without);
+    EXPECT_LE(reported_with, reported_without);
+    if (s.views == Views::kNoHorizon) EXPECT_LE(reported_with, reported_without - 4);
+  }
+  ghld::GhldParams bad = with;
+  for (double u : {-0.01, 1.5, std::nan("")}) {
+    bad.max_sky_unevenness = u;
+    EXPECT_THROW(ghld::GhldDetector{bad}, Error) << u;
+  }
+}

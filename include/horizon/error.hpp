@@ -38,6 +38,7 @@ enum class Reason : uint8_t {
   kHeadingUncertain,   // heading: its 1σ exceeds HeadingParams::max_sigma_deg (a sun near the zenith)
   kInvertedInHaze,     // GHLD: the thick-haze pass's line has its sky below it, a side not trusted
   kInvertedGrey,       // GHLD, polarity auto: a grey frame's line has its sky below it, a side not trusted
+  kUnevenSky,          // GHLD: a dark sky side varies along the line and does not rise toward it
 };
 
 // A stable identifier for a Reason ("image_too_small", ...), for logs and machine readers.

@@ -163,6 +163,13 @@ struct GhldParams {
   // pieces along the horizon that complement takes in: the mask is then also split from the
   // ground by seeded growing over the components, and the more confident line kept. 0: never.
   double even_sky_ramp = 0.0;
+  // Beyond the paper, with the sky darker: a cold sky's radiance depends on the elevation, not on
+  // the place along the horizon. A line whose sky side rises toward it by less than even_sky_ramp
+  // and whose level along it (16 cells of the sky mask 0.02–0.10 × the height from the line, less
+  // a quadratic trend: detector.cpp sky_unevenness) varies by more than this share of the frame's
+  // 1–99 % range (1.4826 × the median absolute deviation) is a cool field's boundary seen from
+  // above: it is the candidate, with Reason::kUnevenSky. 0: never.
+  double max_sky_unevenness = 0.0;
   // Beyond the paper: has_horizon only at this confidence (Detector::min_confidence). The paper
   // reports every line it finds: 0.
   double min_confidence = 0.0;

@@ -23,6 +23,7 @@ const char* reason_name(Reason r) {
     case Reason::kHeadingUncertain: return "heading_uncertain";
     case Reason::kInvertedInHaze: return "inverted_in_haze";
     case Reason::kInvertedGrey: return "inverted_grey";
+    case Reason::kUnevenSky: return "uneven_sky";
   }
   return "unknown";
 }

@@ -17,12 +17,16 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 
 namespace horizon::ghld {
 
 namespace {
+double sky_ramp(const cv::Mat& g, const Line& line);
+double sky_unevenness(const cv::Mat& g, const cv::Mat& mask, double mask_scale, const Line& line);
 
 // Transitions wider than this fraction of the height are looked at for haze
 // (refine/haze_horizon.hpp): 15 px at 480 × 300; sharper edges are left as they are.
@@ -105,6 +109,7 @@ GhldParams GhldParams::tuned() {
   p.sky_polarity = SkyPolarity::kAuto;  // beyond the paper: see GhldParams::sky_polarity
   p.exposure.dark_level = 100;          // beyond the paper: see ExposureParams
   p.even_sky_ramp = 0.2;                // beyond the paper: see GhldParams::even_sky_ramp
+  p.max_sky_unevenness = 0.01;          // beyond the paper: see GhldParams::max_sky_unevenness
   return p;
 }
 
@@ -128,6 +133,8 @@ void GhldParams::validate() const {
     throw Error("GHLD parameters: unknown sky_polarity code " + std::to_string(int(sky_polarity)));
   if (!(min_confidence >= 0 && min_confidence <= 1)) throw Error("GHLD parameters: min_confidence must be in [0, 1]");
   if (!(even_sky_ramp >= 0 && even_sky_ramp <= 1)) throw Error("GHLD parameters: even_sky_ramp must be in [0, 1]");
+  if (!(max_sky_unevenness >= 0 && max_sky_unevenness <= 1))
+    throw Error("GHLD parameters: max_sky_unevenness must be in [0, 1]");
   if (process_max_side < 0) throw Error("GHLD parameters: process_max_side must be >= 0 (0 = full resolution)");
 }
 
@@ -182,6 +189,7 @@ struct GhldDetector::Impl {
   void try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                      Detection& det);
   void refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const;
+  void refuse_uneven_cold_sky(Detection& det) const;
   void try_even_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                     Detection& det);
   Detection even_det;
@@ -301,6 +309,7 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
   run_pass(bgr8, prior, det);
   dehazed_pass_if_hazy(bgr8, prior, det);
   refuse_inverted_grey(bgr8, det);
+  refuse_uneven_cold_sky(det);
 }
 
 // A grey frame's sky side is read from the frame alone (choose_polarity), and its line with the
@@ -317,6 +326,26 @@ void GhldDetector::Impl::refuse_inverted_grey(const cv::Mat& bgr8, Detection& de
   det.candidate = true;
   det.reason_code = Reason::kInvertedGrey;
   det.reason = "a grey frame's line has its sky below it: the frame alone cannot tell its side";
+}
+
+// GhldParams::max_sky_unevenness: a cold sky's radiance depends on the elevation, not on the
+// place along the horizon, so a dark side that varies along the line while it hardly rises
+// toward it is a cool field seen from above, not an even sky. A bright sky is left to the
+// cascade and the calibrated confidence: daylight's sun glare and clouds vary along the horizon.
+void GhldDetector::Impl::refuse_uneven_cold_sky(Detection& det) const {
+  if (params.max_sky_unevenness <= 0 || params.even_sky_ramp <= 0 || !det.has_horizon || !det.sky_darker) return;
+  if (!(sky_ramp(gray, det.line) < params.even_sky_ramp)) return;
+  const double uneven = sky_unevenness(gray, det.sky_mask, det.mask_scale, det.line);
+  if (!(uneven > params.max_sky_unevenness)) return;
+  det.has_horizon = false;
+  det.candidate = true;
+  det.reason_code = Reason::kUnevenSky;
+  char why[160];
+  std::snprintf(why, sizeof why,
+                "the sky side varies along the line (%.3f > %.3f of the range) without rising toward it: a field, "
+                "not an even sky",
+                uneven, params.max_sky_unevenness);
+  det.reason = why;
 }
 
 // Haze (GhldParams::auto_dehaze): where the line's transition is wide, or a colour frame shows no
@@ -474,6 +503,63 @@ int level_spread(const cv::Mat& g) {
     if (acc <= n - n / 100) hi = v;
   }
   return std::max(1, hi - std::max(lo, 0));
+}
+
+// The median of the first n values of `v` (reordered).
+template <typename T, size_t N>
+double median_of(std::array<T, N>& v, int n) {
+  std::nth_element(v.begin(), v.begin() + n / 2, v.begin() + n);
+  return double(v[size_t(n / 2)]);
+}
+
+// GhldParams::max_sky_unevenness: how much the sky side's level varies along `line` beyond a
+// quadratic trend, over the frame's spread. The band 0.02–0.10 × the height into the sky is cut
+// into 16 cells along the chord; each cell's level is the median of its samples on the sky mask
+// (so glyphs and clutter the mask left out do not count), the cells' levels are detrended by a
+// least-squares quadratic, and the spread of the residuals is their median absolute deviation
+// (×1.4826, σ for Gaussian residuals). NaN with fewer than 8 cells half on the mask.
+double sky_unevenness(const cv::Mat& g, const cv::Mat& mask, double mask_scale, const Line& line) {
+  cv::Point2d p1, p2;
+  if (!clip_to_image(line, g.size(), p1, p2) || mask.empty()) return std::nan("");
+  constexpr int kCells = 16, kAlong = 8, kDeep = 12, kSamples = kAlong * kDeep;
+  const cv::Point2d sky(line.a, line.b), along = p2 - p1;
+  const double h = g.rows, inv = 1.0 / mask_scale;
+  std::array<uint8_t, kSamples> cell{};
+  std::array<double, kCells> k{}, level{}, residual{};
+  int cells = 0;
+  for (int c = 0; c < kCells; ++c) {
+    int n = 0;
+    for (int i = 0; i < kAlong; ++i) {
+      const cv::Point2d q = p1 + along * (0.05 + 0.9 * (c * kAlong + i + 0.5) / (kCells * kAlong));
+      for (int j = 0; j < kDeep; ++j) {
+        const cv::Point2d s = q + sky * (h * (0.02 + 0.08 * (j + 0.5) / kDeep));
+        const int x = int(std::lround(s.x)), y = int(std::lround(s.y));
+        const int mx = int(s.x * inv), my = int(s.y * inv);
+        if (x < 0 || y < 0 || x >= g.cols || y >= g.rows || mx >= mask.cols || my >= mask.rows) continue;
+        if (mask.ptr<uint8_t>(my)[mx] == 0) continue;
+        cell[size_t(n++)] = g.ptr<uint8_t>(y)[x];
+      }
+    }
+    if (2 * n < kSamples) continue;
+    k[size_t(cells)] = c;
+    level[size_t(cells++)] = median_of(cell, n);
+  }
+  if (2 * cells < kCells) return std::nan("");
+  cv::Matx33d ata = cv::Matx33d::zeros();
+  cv::Vec3d atb(0, 0, 0);
+  for (int i = 0; i < cells; ++i) {
+    const cv::Vec3d r(1.0, k[size_t(i)], k[size_t(i)] * k[size_t(i)]);
+    ata += r * r.t();
+    atb += r * level[size_t(i)];
+  }
+  const cv::Vec3d q = ata.solve(atb, cv::DECOMP_CHOLESKY);
+  for (int i = 0; i < cells; ++i) {
+    const double x = k[size_t(i)];
+    residual[size_t(i)] = level[size_t(i)] - (q[0] + q[1] * x + q[2] * x * x);
+  }
+  const double mid = median_of(residual, cells);
+  for (int i = 0; i < cells; ++i) residual[size_t(i)] = std::abs(residual[size_t(i)] - mid);
+  return 1.4826 * median_of(residual, cells) / level_spread(g);
 }
 
 // GhldParams::even_sky_ramp: how much a cold sky's mean level rises toward `line` (sky
