@@ -595,3 +595,49 @@ TEST(Thermal, AFieldThatVariesAlongItsEdgeIsNotAnEvenSky) {
     EXPECT_THROW(ghld::GhldDetector{bad}, Error) << u;
   }
 }
+
+// Under a narrow lens a clear sky's warming toward the horizon fills much of the frame, and the
+// segmentation cuts it into bands along the horizon: with the horizon low in the frame the warm
+// side the cascade picks may be such a band, and the line lies in the sky. The warmest border
+// component tried as the ground (GhldParams::warm_band_max_angle_deg) places more of those lines
+// at the horizon; at the renderer's usual lens nothing changes.
+TEST(Thermal, UnderANarrowLensTheSkysWarmBandsAreNotTheGround) {
+  ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
+  without.warm_band_max_angle_deg = 0;
+  ghld::GhldDetector det_with(with), det_without(without);
+  for (const double hfov_deg : {40.0, 73.3}) {
+    test::TempDir dir("thermal_narrow");
+    SimOptions o;
+    o.frames = hfov_deg < 50 ? 100 : 40;
+    o.seed = o.scene.seed = 973;  // as `horizon simulate --seed` sets them
+    o.hfov_deg = hfov_deg;
+    o.scene.thermal = true;
+    const auto rows = simulate_dataset(dir.path.string(), o);
+    int pass_with = 0, pass_without = 0, wrong_with = 0, wrong_without = 0;
+    for (const auto& r : rows) {
+      if (!r.has_horizon) continue;
+      const cv::Mat bgr = read_image_bgr8((dir.path / "images" / r.filename).string());
+      const Detection a = det_with.detect(bgr), b = det_without.detect(bgr);
+      const auto reported = [&](const Detection& d) { return d.has_horizon && d.confidence >= with.min_confidence; };
+      const auto pass = [&](const Detection& d) { return line_errors(d.line, r.horizon, bgr.size()).pass; };
+      pass_with += reported(a) && pass(a);
+      pass_without += reported(b) && pass(b);
+      wrong_with += reported(a) && !pass(a);
+      wrong_without += reported(b) && !pass(b);
+    }
+    std::printf("thermal, hfov %.1f°: %d and %d pass with and without, %d and %d wrong\n", hfov_deg, pass_with,
+                pass_without, wrong_with, wrong_without);
+    if (hfov_deg < 50) {
+      EXPECT_GE(pass_with, pass_without + 2);
+      EXPECT_LE(wrong_with, wrong_without);
+    } else {
+      EXPECT_EQ(pass_with, pass_without);
+      EXPECT_EQ(wrong_with, wrong_without);
+    }
+  }
+  ghld::GhldParams bad = with;
+  for (double a : {-1.0, 90.0, std::nan("")}) {
+    bad.warm_band_max_angle_deg = a;
+    EXPECT_THROW(ghld::GhldDetector{bad}, Error) << a;
+  }
+}

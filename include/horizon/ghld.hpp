@@ -170,6 +170,13 @@ struct GhldParams {
   // 1–99 % range (1.4826 × the median absolute deviation) is a cool field's boundary seen from
   // above: it is the candidate, with Reason::kUnevenSky. 0: never.
   double max_sky_unevenness = 0.0;
+  // Beyond the paper, with the sky darker: under a narrow lens a clear sky's warming toward the
+  // horizon fills much of the frame and is segmented into bands along it, and the warm side the
+  // cascade picks may be such a band, leaving the line in the sky. The warmest border component
+  // (the warm side's CascadeResult::rival) is then tried as the ground, and its line kept where it
+  // is more confident, on the first line's ground side and within this angle of it (the sky's
+  // bands follow the horizon), degrees. 0: never.
+  double warm_band_max_angle_deg = 0.0;
   // Beyond the paper: has_horizon only at this confidence (Detector::min_confidence). The paper
   // reports every line it finds: 0.
   double min_confidence = 0.0;

@@ -110,6 +110,7 @@ GhldParams GhldParams::tuned() {
   p.exposure.dark_level = 100;          // beyond the paper: see ExposureParams
   p.even_sky_ramp = 0.2;                // beyond the paper: see GhldParams::even_sky_ramp
   p.max_sky_unevenness = 0.01;          // beyond the paper: see GhldParams::max_sky_unevenness
+  p.warm_band_max_angle_deg = 10;       // beyond the paper: see GhldParams::warm_band_max_angle_deg
   return p;
 }
 
@@ -135,6 +136,8 @@ void GhldParams::validate() const {
   if (!(even_sky_ramp >= 0 && even_sky_ramp <= 1)) throw Error("GHLD parameters: even_sky_ramp must be in [0, 1]");
   if (!(max_sky_unevenness >= 0 && max_sky_unevenness <= 1))
     throw Error("GHLD parameters: max_sky_unevenness must be in [0, 1]");
+  if (!(warm_band_max_angle_deg >= 0 && warm_band_max_angle_deg < 90))
+    throw Error("GHLD parameters: warm_band_max_angle_deg must be in [0, 90)");
   if (process_max_side < 0) throw Error("GHLD parameters: process_max_side must be >= 0 (0 = full resolution)");
 }
 
@@ -190,6 +193,10 @@ struct GhldDetector::Impl {
                      Detection& det);
   void refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const;
   void refuse_uneven_cold_sky(Detection& det) const;
+  void try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
+                         Detection& det);
+  void line_on_cold_mask(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
+                         Detection& alt);
   void try_even_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                     Detection& det);
   Detection even_det;
@@ -392,6 +399,8 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
   line_from_sky(bgr8, work, scale, prior, det);
   try_other_side(bgr8, work, scale, prior, det);
   if (det.sky_darker && cascade_dark.found && params.even_sky_ramp > 0) try_even_sky(bgr8, work, scale, prior, det);
+  if (det.sky_darker && cascade_dark.found && cascade_dark.rival_found && params.warm_band_max_angle_deg > 0)
+    try_warmer_ground(bgr8, work, scale, prior, det);
   if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
     try_rival_sky(bgr8, work, scale, prior, det);
 }
@@ -581,14 +590,45 @@ void GhldDetector::Impl::try_even_sky(const cv::Mat& bgr8, const cv::Mat& work, 
   if (!det.has_horizon || !(sky_ramp(gray, det.line) < params.even_sky_ramp)) return;
   const PassHaze was = haze;
   reset_detection(even_det);
-  even_det.sky_darker = true;
   split_sky_from_ground(seg, negative, cascade, cascade_dark.sky.label, grow_ws, even_det.sky_mask);
-  even_det.mask_scale = scale.sx;
-  even_det.sky_score = cascade.sky.score;
-  even_det.sky_centroid_px = scale.to_input(cascade.sky.centroid);
-  haze = PassHaze{};
-  line_from_sky(bgr8, work, scale, prior, even_det);
+  line_on_cold_mask(bgr8, work, scale, prior, even_det);
   if (even_det.has_horizon && even_det.confidence > det.confidence) {
+    std::swap(det, even_det);
+    return;
+  }
+  haze = was;
+}
+
+// The line of a second cold-sky mask, already in `alt.sky_mask`, found and scored as the first's.
+void GhldDetector::Impl::line_on_cold_mask(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                                           const Line* prior, Detection& alt) {
+  alt.sky_darker = true;
+  alt.mask_scale = scale.sx;
+  alt.sky_score = cascade.sky.score;
+  alt.sky_centroid_px = scale.to_input(cascade.sky.centroid);
+  haze = PassHaze{};
+  line_from_sky(bgr8, work, scale, prior, alt);
+}
+
+// GhldParams::warm_band_max_angle_deg: under a narrow lens a clear sky's warming toward the horizon
+// spans much of the frame, and the segmentation cuts it into bands along the horizon; the
+// cascade's warm side may then be such a band, the cold sky's mask stops above it and its line
+// lies in the sky. The warmest border component (CascadeResult::rival of the warm side) is
+// tried as the ground: a line parallel to the first within the limit, on its ground side (a band
+// of the sky's ramp follows the horizon) and more confident, is kept.
+void GhldDetector::Impl::try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                                           const Line* prior, Detection& det) {
+  if (!det.has_horizon) return;
+  const PassHaze was = haze;
+  reset_detection(even_det);
+  sky_short_of_ground(seg, negative, cascade, cascade_dark.rival.label, grow_ws, even_det.sky_mask);
+  line_on_cold_mask(bgr8, work, scale, prior, even_det);
+  const Line &first = det.line, &warm = even_det.line;
+  cv::Point2d p1, p2;
+  const bool along = even_det.has_horizon && clip_to_image(warm, bgr8.size(), p1, p2) &&
+                     first.a * warm.a + first.b * warm.b > std::cos(params.warm_band_max_angle_deg * CV_PI / 180.0) &&
+                     first.signed_distance(0.5 * (p1 + p2)) < 0;
+  if (along && even_det.confidence > det.confidence) {
     std::swap(det, even_det);
     return;
   }
