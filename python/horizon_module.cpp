@@ -49,14 +49,24 @@ horizon::Preset parse_preset(const std::string& s) {
   throw horizon::Error("preset '" + s + "': expected default or paper");
 }
 
+// "auto", "bright" or "dark" (horizon::sky_polarity_name).
+horizon::SkyPolarity parse_sky_polarity(const std::string& s) {
+  for (horizon::SkyPolarity p :
+       {horizon::SkyPolarity::kAuto, horizon::SkyPolarity::kBright, horizon::SkyPolarity::kDark})
+    if (s == horizon::sky_polarity_name(p)) return p;
+  throw horizon::Error("sky_polarity '" + s + "': expected auto, bright or dark");
+}
+
 horizon::PipelineOptions pipeline_options(const std::string& method, const std::string& preset, double hfov_deg,
                                           const std::string& camera_file, bool dehaze,
-                                          std::optional<double> min_confidence) {
+                                          std::optional<double> min_confidence,
+                                          const std::optional<std::string>& sky_polarity) {
   horizon::PipelineOptions o;
   o.detector.method = parse_method(method);
   o.detector.preset = parse_preset(preset);
   o.detector.dehaze = dehaze;
   if (min_confidence) o.detector.min_confidence = *min_confidence;  // checked by the library
+  if (sky_polarity) o.detector.sky_polarity = parse_sky_polarity(*sky_polarity);
   o.hfov_deg = hfov_deg;
   if (!camera_file.empty()) o.camera = horizon::CameraModel::from_yaml(camera_file);
   return o;
@@ -166,11 +176,15 @@ PYBIND11_MODULE(horizon, m) {
 
   py::class_<horizon::Pipeline>(m, "Pipeline", "One frame from pixels to roll and pitch. One instance per thread.")
       .def(py::init([](const std::string& method, const std::string& preset, double hfov_deg, const std::string& camera,
-                       bool dehaze, std::optional<double> min_confidence) {
-             return horizon::Pipeline(pipeline_options(method, preset, hfov_deg, camera, dehaze, min_confidence));
+                       bool dehaze, std::optional<double> min_confidence, std::optional<std::string> sky_polarity) {
+             return horizon::Pipeline(
+                 pipeline_options(method, preset, hfov_deg, camera, dehaze, min_confidence, sky_polarity));
            }),
            py::arg("method") = "ghld", py::arg("preset") = "default", py::arg("hfov_deg") = 73.3,
-           py::arg("camera") = "", py::arg("dehaze") = false, py::arg("min_confidence") = py::none())
+           py::arg("camera") = "", py::arg("dehaze") = false, py::arg("min_confidence") = py::none(),
+           py::arg("sky_polarity") = py::none(),
+           "sky_polarity: 'auto', 'bright' or 'dark' (a thermal camera: its cold sky is the dark side); "
+           "None for the preset's own.")
       .def(
           "process",
           [](horizon::Pipeline& p, const py::array& image) {

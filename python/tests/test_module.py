@@ -46,6 +46,18 @@ def test_a_line_under_min_confidence_is_a_candidate():
         horizon.Pipeline(min_confidence=1.5)
 
 
+def test_a_thermal_cameras_cold_sky_is_the_dark_side():
+    # A cold sky over warm ground, as a white-hot thermal camera shows it.
+    frame = 255 - example.synthetic_frame(12.0)
+    r = horizon.Pipeline(sky_polarity="dark").process(frame)
+    assert r["has_horizon"], r["reason"]
+    assert abs(r["roll_deg"] - 12.0) < 0.5
+    r = horizon.Pipeline(sky_polarity="bright").process(frame)
+    assert not (r["has_horizon"] and abs(r["roll_deg"] - 12.0) < 0.5)
+    with pytest.raises(ValueError, match="sky_polarity 'infrared'"):
+        horizon.Pipeline(sky_polarity="infrared")
+
+
 def test_bad_input_raises_value_error_naming_it():
     with pytest.raises(ValueError, match="H × W × 3"):
         horizon.Pipeline().process(np.zeros((10, 10, 4), np.uint8))
