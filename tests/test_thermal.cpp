@@ -497,6 +497,19 @@ TEST(Thermal, TheColdSkysMaskTakesNoFieldsBeyondTheWarmGround) {
   EXPECT_EQ(in_pieces, 0);
 }
 
+namespace {
+// Renders `o` into a temporary folder and gives each frame's truth, both detectors' results and
+// the frame's size to `f`: a step switched on and off over the same views.
+template <typename F>
+void on_both(const SimOptions& o, ghld::GhldDetector& with, ghld::GhldDetector& without, F f) {
+  test::TempDir dir("thermal_ab");
+  for (const auto& r : simulate_dataset(dir.path.string(), o)) {
+    const cv::Mat bgr = read_image_bgr8((dir.path / "images" / r.filename).string());
+    f(r, with.detect(bgr), without.detect(bgr), bgr.size());
+  }
+}
+}  // namespace
+
 // Under an overcast deck the infrared sky is even and nearly as warm as the far ground, whose
 // pieces along the horizon the warm ground's complement takes in: the line is ragged and scored
 // low. Where the sky hardly warms toward the line (GhldParams::even_sky_ramp), the mask is also
@@ -507,23 +520,19 @@ TEST(Thermal, UnderAnOvercastSkyTheMaskIsSplitFromTheGround) {
   without.even_sky_ramp = 0;
   ghld::GhldDetector det_with(with), det_without(without);
   for (const bool overcast : {true, false}) {
-    test::TempDir dir(overcast ? "thermal_overcast" : "thermal_clear");
     SimOptions o;
     o.frames = 30;
     o.seed = o.scene.seed = overcast ? 907 : 908;  // as `horizon simulate --seed` sets them
     o.scene.thermal = true;
     o.scene.overcast = overcast;
-    const auto rows = simulate_dataset(dir.path.string(), o);
     int pass_with = 0, pass_without = 0, wrong_with = 0, wrong_without = 0;
-    for (const auto& r : rows) {
-      const cv::Mat bgr = read_image_bgr8((dir.path / "images" / r.filename).string());
-      const Detection a = det_with.detect(bgr), b = det_without.detect(bgr);
-      const auto pass = [&](const Detection& d) { return line_errors(d.line, r.horizon, bgr.size()).pass; };
+    on_both(o, det_with, det_without, [&](const SimTruth& r, const Detection& a, const Detection& b, cv::Size size) {
+      const auto pass = [&](const Detection& d) { return line_errors(d.line, r.horizon, size).pass; };
       pass_with += a.has_horizon && pass(a);
       pass_without += b.has_horizon && pass(b);
       wrong_with += a.has_horizon && !pass(a);
       wrong_without += b.has_horizon && !pass(b);
-    }
+    });
     std::printf("thermal, %s: %d and %d of 30 pass with and without the split, %d and %d wrong\n",
                 overcast ? "overcast" : "clear", pass_with, pass_without, wrong_with, wrong_without);
     if (overcast) {
@@ -557,21 +566,17 @@ TEST(Thermal, AFieldThatVariesAlongItsEdgeIsNotAnEvenSky) {
   };
   for (const Set& s : {Set{941, false, Views::kNoHorizon}, Set{942, true, Views::kNoHorizon},
                        Set{943, true, Views::kRandom}, Set{944, false, Views::kThinSky}}) {
-    test::TempDir dir("thermal_uneven");
     SimOptions o;
     o.frames = 40;
     o.seed = o.scene.seed = s.seed;  // as `horizon simulate --seed` sets them
     o.scene.thermal = true;
     o.scene.overcast = s.overcast;
     o.views = s.views;
-    const auto rows = simulate_dataset(dir.path.string(), o);
     int reported_with = 0, reported_without = 0, pass_with = 0, pass_without = 0, refused = 0;
-    for (const auto& r : rows) {
-      const cv::Mat bgr = read_image_bgr8((dir.path / "images" / r.filename).string());
-      const Detection a = det_with.detect(bgr), b = det_without.detect(bgr);
+    on_both(o, det_with, det_without, [&](const SimTruth& r, const Detection& a, const Detection& b, cv::Size size) {
       const auto reported = [&](const Detection& d) { return d.has_horizon && d.confidence >= with.min_confidence; };
       const auto pass = [&](const Detection& d) {
-        return reported(d) && r.has_horizon && line_errors(d.line, r.horizon, bgr.size()).pass;
+        return reported(d) && r.has_horizon && line_errors(d.line, r.horizon, size).pass;
       };
       reported_with += reported(a);
       reported_without += reported(b);
@@ -582,7 +587,7 @@ TEST(Thermal, AFieldThatVariesAlongItsEdgeIsNotAnEvenSky) {
         EXPECT_TRUE(a.candidate && !a.has_horizon && a.sky_darker) << r.filename;
         EXPECT_NE(a.reason.find("not an even sky"), std::string::npos) << a.reason;
       }
-    }
+    });
     std::printf("thermal seed %d: %d and %d lines reported with and without, %d and %d pass, %d refused\n", int(s.seed),
                 reported_with, reported_without, pass_with, pass_without, refused);
     EXPECT_EQ(pass_with, pass_without);
@@ -606,25 +611,21 @@ TEST(Thermal, UnderANarrowLensTheSkysWarmBandsAreNotTheGround) {
   without.warm_band_max_angle_deg = 0;
   ghld::GhldDetector det_with(with), det_without(without);
   for (const double hfov_deg : {40.0, 73.3}) {
-    test::TempDir dir("thermal_narrow");
     SimOptions o;
     o.frames = hfov_deg < 50 ? 100 : 40;
     o.seed = o.scene.seed = 973;  // as `horizon simulate --seed` sets them
     o.hfov_deg = hfov_deg;
     o.scene.thermal = true;
-    const auto rows = simulate_dataset(dir.path.string(), o);
     int pass_with = 0, pass_without = 0, wrong_with = 0, wrong_without = 0;
-    for (const auto& r : rows) {
-      if (!r.has_horizon) continue;
-      const cv::Mat bgr = read_image_bgr8((dir.path / "images" / r.filename).string());
-      const Detection a = det_with.detect(bgr), b = det_without.detect(bgr);
+    on_both(o, det_with, det_without, [&](const SimTruth& r, const Detection& a, const Detection& b, cv::Size size) {
+      if (!r.has_horizon) return;
       const auto reported = [&](const Detection& d) { return d.has_horizon && d.confidence >= with.min_confidence; };
-      const auto pass = [&](const Detection& d) { return line_errors(d.line, r.horizon, bgr.size()).pass; };
+      const auto pass = [&](const Detection& d) { return line_errors(d.line, r.horizon, size).pass; };
       pass_with += reported(a) && pass(a);
       pass_without += reported(b) && pass(b);
       wrong_with += reported(a) && !pass(a);
       wrong_without += reported(b) && !pass(b);
-    }
+    });
     std::printf("thermal, hfov %.1f°: %d and %d pass with and without, %d and %d wrong\n", hfov_deg, pass_with,
                 pass_without, wrong_with, wrong_without);
     if (hfov_deg < 50) {
