@@ -2,13 +2,14 @@
 """Fit the GHLD confidence model (ConfidenceParams in include/horizon/ghld.hpp).
 
     scripts/calibrate_confidence.py [--build build] [--dev DIR] [--out out/calibration] [--frames N]
-                                    [--reuse-renders]
+                                    [--reuse-renders] [--refit daylight,dark,haze|none]
 
-Renders the training views with `horizon simulate` (seeds 101-111, none of them used by
+Renders the training views with `horizon simulate` (seeds 101-116, none of them used by
 scripts/stress_table.sh), runs `horizon eval` on them and on the dev set, and fits a logistic
 model of "the line passes" (angle error < 5 deg, |drho| < 5 % of H) on the evidence of every line,
 reported or candidate. Prints:
-  * the weights, as the C++ lines of GhldParams::tuned();
+  * the weights, as the C++ lines of GhldParams::tuned() (the models not named by --refit are the
+    build's own, read from eval.json "confidence_model", and every table scores those);
   * a flight-disjoint check: fitted on dev flights a/b/c + renders, scored on d/da/e, and back;
   * per set and threshold: lines kept, passing lines lost, failing lines kept;
   * the largest difference between this script's probability and the C++ one under the model
@@ -38,6 +39,18 @@ DARK_SETS = [
     ("thermal_sea", 107, ["--thermal", "--surface", "sea"]),
     ("thermal_no_horizon", 108, ["--thermal", "--no-horizon"]),
 ]
+# Seeds 112-116: thermal cores often carry a narrow lens (30-50 deg), under which the sky's warming
+# toward the horizon fills much of the frame and the horizon often lies near the frame's edge; an
+# overcast deck is a common sky. The thermal skylines are there because the dark model sees no real
+# frame: without them the only horizons it learnt from were straight to the pixel, and it took any
+# ragged line for a wrong one (a tree line, a roofline).
+DARK_SETS += [
+    ("thermal_narrow_lens", 112, ["--thermal", "--hfov", "40"]),
+    ("thermal_narrow_lens_sea", 113, ["--thermal", "--hfov", "45", "--surface", "sea"]),
+    ("thermal_overcast", 114, ["--thermal", "--overcast"]),
+    ("thermal_trees", 115, ["--thermal", "--skyline", "trees"]),
+    ("thermal_hills", 116, ["--thermal", "--skyline", "hills"]),
+]
 # The hazy views (seeds 109-111): the lines the haze's shape placed (evidence "haze_placed") get a
 # model of their own (ConfidenceParams::haze), fitted on every such line, the dev set's too.
 HAZE_SETS = [
@@ -45,9 +58,11 @@ HAZE_SETS = [
     ("haze_2500", 110, ["--visibility", "2500"]),
     ("haze_no_horizon", 111, ["--visibility", "1200", "--no-horizon"]),
 ]
-# Not fitted on: skylines (trees, buildings, hills). Their lines are the clutter's top, right in
-# roll and biased in pitch by the clutter's height, so whether one "passes" against the true
-# horizon says how tall the clutter is, which nothing in one frame measures.
+# The daylight model is not fitted on skylines (trees, buildings, hills): their lines are the
+# clutter's top, right in roll and biased in pitch by the clutter's height, so whether one "passes"
+# against the true horizon says how tall the clutter is, which nothing in one frame measures; the
+# dev set's real horizons show it ragged lines that pass. The dark model has no real frames, so it
+# takes the thermal skylines above despite that.
 AGAINST_PRIOR_WEIGHT = -math.log(2.0)  # fixed: eval has no prior; disagreeing halves the odds
 L2 = 1.0
 THRESHOLDS = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
@@ -73,6 +88,12 @@ def features(e):
 FITTED = 8  # the first 8 features are fitted; thin_sky is held at 0 and against_prior fixed
 DARK_FITTED = 7  # the dark model's lines all have sky_darker = 1: that weight is the bias's
 SKY_DARKER = 7
+RESIDUAL = 5
+# The dark model takes the daylight model's residual weight instead of fitting its own: the
+# thermal renders' horizons are straight to the pixel (every passing line off a skyline has the
+# least residual the histogram measures), so fitted on them the weight learns that any residual
+# marks a wrong line, and a real thermal horizon, as ragged as the dev set's, would pay for it.
+# Only the daylight fit sees real frames.
 
 
 def sigmoid(z):
@@ -113,16 +134,21 @@ def solve(a, b):
     return x
 
 
-def fit(samples, fitted=FITTED):
-    """samples: (features, passed). Returns (bias, weights) with the fixed weights in place."""
-    d = fitted + 1
-    beta = [0.0] * d
+def fit(samples, fitted=FITTED, fixed=None):
+    """samples: (features, passed). Fits the bias and the first `fitted` weights but those held at
+    the values `fixed` gives ({index: weight}). Returns (bias, weights) with the fixed weights in
+    place."""
+    fixed = fixed or {}
+    free = [i for i in range(fitted) if i not in fixed]
+    d = len(free) + 1
+    held = [sum(w * x[i] for i, w in fixed.items()) + AGAINST_PRIOR_WEIGHT * x[-1] for x, _ in samples]
+    beta = [-sum(held) / len(held)] + [0.0] * (d - 1)  # start where the held weights cancel on average
     for _ in range(100):
         g = [0.0] * d
         h = [[0.0] * d for _ in range(d)]
-        for x, y in samples:
-            a = [1.0] + x[:fitted]
-            p = sigmoid(sum(b * v for b, v in zip(beta, a)) + AGAINST_PRIOR_WEIGHT * x[-1])
+        for (x, y), offset in zip(samples, held):
+            a = [1.0] + [x[i] for i in free]
+            p = sigmoid(sum(b * v for b, v in zip(beta, a)) + offset)
             for i in range(d):
                 g[i] += (p - y) * a[i]
                 for j in range(d):
@@ -134,7 +160,11 @@ def fit(samples, fitted=FITTED):
         beta = [b - s for b, s in zip(beta, step)]
         if max(abs(s) for s in step) < 1e-10:
             break
-    weights = beta[1:] + [0.0] * (len(samples[0][0]) - 1 - fitted)
+    weights = [0.0] * (len(samples[0][0]) - 1)
+    for i, b in zip(free, beta[1:]):
+        weights[i] = b
+    for i, w in fixed.items():
+        weights[i] = w
     return beta[0], weights + [AGAINST_PRIOR_WEIGHT]
 
 
@@ -172,9 +202,10 @@ def flight(filename):
     return filename.split("-")[0].rstrip("0123456789")
 
 
-def table(sets, bias, weights):
-    print("| set | lines | " + " | ".join(f"≥ {t:.1f}: kept / pass lost / fail kept" for t in THRESHOLDS) + " |")
-    print("|---|---|" + "---|" * len(THRESHOLDS))
+def table(sets, bias, weights, header=True):
+    if header:
+        print("| set | lines | " + " | ".join(f"≥ {t:.1f}: kept / pass lost / fail kept" for t in THRESHOLDS) + " |")
+        print("|---|---|" + "---|" * len(THRESHOLDS))
     for name, lines in sets:
         cells = []
         for t in THRESHOLDS:
@@ -201,7 +232,12 @@ def main():
     ap.add_argument("--out", default="out/calibration")
     ap.add_argument("--frames", type=int, default=200)
     ap.add_argument("--reuse-renders", action="store_true", help="keep views already rendered in --out")
+    ap.add_argument("--refit", default="daylight,dark,haze",
+                    help="the models to fit, comma-separated, or none; the others are the build's own")
     a = ap.parse_args()
+    refit = set(a.refit.split(",")) - {"none"}
+    if not refit <= {"daylight", "dark", "haze"}:
+        sys.exit(f"calibrate_confidence: --refit {a.refit}: the models are daylight, dark and haze")
     horizon = os.path.join(a.build, "horizon")
     if not os.path.isdir(a.dev):
         sys.exit(f"calibrate_confidence: {a.dev}: the dev set is not there")
@@ -218,13 +254,19 @@ def main():
         sets.append((name, lines_of(j, os.path.join(d, "truth.csv"))))
 
     samples = [(x, y) for _, lines in sets for _, x, y, _ in lines if not x[SKY_DARKER] and not x.haze]
-    bias, weights = fit(samples)
     dark_samples = [(x, y) for _, lines in sets for _, x, y, _ in lines if x[SKY_DARKER]]
-    dark_bias, dark_weights = fit(dark_samples, DARK_FITTED)
     haze_samples = [(x, y) for _, lines in sets for _, x, y, _ in lines if x.haze]
-    haze_bias, haze_weights = fit(haze_samples)
-    print("Fitted on the dev set and every training view (the dark model on lines of a dark sky, the "
-          "haze model on lines placed in haze):\n")
+    kept = refit != {"daylight", "dark", "haze"}
+    if kept and not (model and model.get("calibrated") and "dark" in model and "haze" in model):
+        sys.exit("calibrate_confidence: --refit: the build carries no calibrated model to keep")
+    bias, weights = fit(samples) if "daylight" in refit else (model["bias"], model["weights"])
+    dark_fixed = {RESIDUAL: weights[RESIDUAL]}
+    dark_bias, dark_weights = (fit(dark_samples, DARK_FITTED, dark_fixed) if "dark" in refit else
+                               (model["dark"]["bias"], model["dark"]["weights"]))
+    haze_bias, haze_weights = fit(haze_samples) if "haze" in refit else (model["haze"]["bias"], model["haze"]["weights"])
+    print(f"Fitted on the dev set and every training view: {', '.join(sorted(refit))} (the dark model on "
+          "lines of a dark sky, the haze model on lines placed in haze)" +
+          ("; the others are the build's" if kept else "") + ":\n")
     print(f"  p.confidence.calibrated = true;\n  p.confidence.bias = {bias:.4f};")
     print("  p.confidence.weights = {" + ", ".join(f"{w:.4f}" for w in weights) + "};")
     print(f"  p.confidence.dark = ConfidenceModel{{{dark_bias:.4f}, {{" +
@@ -242,9 +284,24 @@ def main():
     for name, lines in sets:
         reliability(name, lines, bias, weights)
 
+    if "dark" in refit:
+        print("\nThe dark model, each thermal set held out (fitted on the lines of a dark sky of the others):\n")
+        dark_names = {name for name, _, _ in DARK_SETS}
+        first = True
+        for name, lines in sets:
+            if name not in dark_names:
+                continue
+            rest = [(x, y) for other, ls in sets if other != name for _, x, y, _ in ls if x[SKY_DARKER]]
+            DARK_MODEL = fit(rest, DARK_FITTED, dark_fixed)
+            table([(name + " (held out)", lines)], bias, weights, header=first)
+            first = False
+        DARK_MODEL = (dark_bias, dark_weights)
+
     dev_lines = sets[0][1]
     renders = [(x, y) for _, lines in sets[1:] for _, x, y, _ in lines if not x[SKY_DARKER] and not x.haze]
     for train, test in (({"a", "b", "c"}, {"d", "da", "e"}), ({"d", "da", "e"}, {"a", "b", "c"})):
+        if "daylight" not in refit:
+            break
         tr = [(x, y) for f, x, y, _ in dev_lines if flight(f) in train] + renders
         b, w = fit(tr)
         held = [l for l in dev_lines if flight(l[0]) in test]

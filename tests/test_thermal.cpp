@@ -498,15 +498,39 @@ TEST(Thermal, TheColdSkysMaskTakesNoFieldsBeyondTheWarmGround) {
 }
 
 namespace {
-// Renders `o` into a temporary folder and gives each frame's truth, both detectors' results and
-// the frame's size to `f`: a step switched on and off over the same views.
+// Renders `o` into a temporary folder and gives each frame's truth and 8-bit image to `f`.
+template <typename F>
+void on_frames(const SimOptions& o, F f) {
+  test::TempDir dir("thermal_ab");
+  for (const auto& r : simulate_dataset(dir.path.string(), o))
+    f(r, read_image_bgr8((dir.path / "images" / r.filename).string()));
+}
+
+// Gives each frame's truth, both detectors' results and the frame's size to `f`: a step switched
+// on and off over the same views.
 template <typename F>
 void on_both(const SimOptions& o, ghld::GhldDetector& with, ghld::GhldDetector& without, F f) {
-  test::TempDir dir("thermal_ab");
-  for (const auto& r : simulate_dataset(dir.path.string(), o)) {
-    const cv::Mat bgr = read_image_bgr8((dir.path / "images" / r.filename).string());
-    f(r, with.detect(bgr), without.detect(bgr), bgr.size());
-  }
+  on_frames(o, [&](const SimTruth& r, const cv::Mat& bgr) { f(r, with.detect(bgr), without.detect(bgr), bgr.size()); });
+}
+
+// Lines reported by the default detector over the thermal views `o`, those that pass, and those
+// refused for a sky side uneven along them.
+struct Tally {
+  int pass = 0, wrong = 0, uneven = 0;
+};
+Tally tally_thermal(const SimOptions& o) {
+  const ghld::GhldParams p = ghld::GhldParams::tuned();
+  ghld::GhldDetector det(p);
+  Tally t;
+  on_frames(o, [&](const SimTruth& r, const cv::Mat& bgr) {
+    const Detection d = det.detect(bgr);
+    const bool reported = d.has_horizon && d.confidence >= p.min_confidence;
+    const bool pass = r.has_horizon && line_errors(d.line, r.horizon, bgr.size()).pass;
+    t.pass += reported && pass;
+    t.wrong += reported && !pass;
+    t.uneven += d.reason_code == Reason::kUnevenSky;
+  });
+  return t;
 }
 }  // namespace
 
@@ -641,4 +665,36 @@ TEST(Thermal, UnderANarrowLensTheSkysWarmBandsAreNotTheGround) {
     bad.warm_band_max_angle_deg = a;
     EXPECT_THROW(ghld::GhldDetector{bad}, Error) << a;
   }
+}
+
+// Of two lines of a cold sky (the overcast split from the ground, the warmer ground under a
+// narrow lens), the one the final checks let stand is kept: a first line they would refuse (in a
+// grey frame its sky below it, or a sky side uneven along it) gives way to an alternative they let
+// stand, however confident the first. Under an overcast deck such first lines are common.
+TEST(Thermal, ALineTheFinalChecksWouldRefuseGivesWayToOneTheyLetStand) {
+  SimOptions o;
+  o.frames = 90;
+  o.seed = o.scene.seed = 1020;  // as `horizon simulate --seed` sets them
+  o.scene.thermal = true;
+  o.scene.overcast = true;
+  const Tally t = tally_thermal(o);
+  std::printf("thermal, overcast: %d of 90 pass, %d wrong, %d refused as uneven\n", t.pass, t.wrong, t.uneven);
+  EXPECT_GE(t.pass, 80);
+  EXPECT_EQ(t.wrong, 0);
+  EXPECT_LE(t.uneven, 1);
+}
+
+// Under a narrow lens the horizon often lies near the frame's edge, and the sky's warming toward
+// it fills much of the frame. The dark-sky model (ConfidenceParams::dark), fitted with such views
+// among its training sets, stands behind most of those horizons and few of the lines in the sky.
+TEST(Thermal, UnderANarrowLensTheDarkModelStandsBehindTheHorizonAtTheEdge) {
+  SimOptions o;
+  o.frames = 60;
+  o.seed = o.scene.seed = 1031;  // as `horizon simulate --seed` sets them
+  o.hfov_deg = 40;
+  o.scene.thermal = true;
+  const Tally t = tally_thermal(o);
+  std::printf("thermal, hfov 40°: %d of 60 pass, %d wrong\n", t.pass, t.wrong);
+  EXPECT_GE(t.pass, 47);
+  EXPECT_LE(t.wrong, 3);
 }

@@ -161,7 +161,9 @@ struct GhldParams {
   // 0.08–0.13 × the height away to 0.01–0.02 × the height, by less than this share of the frame's
   // 1–99 % range, the sky is even (an overcast deck) and nearly as warm as the far ground, whose
   // pieces along the horizon that complement takes in: the mask is then also split from the
-  // ground by seeded growing over the components, and the more confident line kept. 0: never.
+  // ground by seeded growing over the components, and the more confident line kept (a line the
+  // final checks would refuse, its sky below it in a grey frame or its sky uneven along it, never
+  // wins over one they let stand). 0: never.
   double even_sky_ramp = 0.0;
   // Beyond the paper, with the sky darker: a cold sky's radiance depends on the elevation, not on
   // the place along the horizon. A line whose sky side rises toward it by less than even_sky_ramp
@@ -174,8 +176,9 @@ struct GhldParams {
   // horizon fills much of the frame and is segmented into bands along it, and the warm side the
   // cascade picks may be such a band, leaving the line in the sky. The warmest border component
   // (the warm side's CascadeResult::rival) is then tried as the ground, and its line kept where it
-  // is more confident, on the first line's ground side and within this angle of it (the sky's
-  // bands follow the horizon), degrees. 0: never.
+  // is more confident (as for even_sky_ramp, a line the final checks let stand first), on the
+  // first line's ground side and within this angle of it (the sky's bands follow the horizon),
+  // degrees. 0: never.
   double warm_band_max_angle_deg = 0.0;
   // Beyond the paper: has_horizon only at this confidence (Detector::min_confidence). The paper
   // reports every line it finds: 0.

@@ -99,7 +99,7 @@ GhldParams GhldParams::tuned() {
   p.confidence.bias = -2.8635;
   p.confidence.weights = {-0.0123, 1.5467, 0.0116, 1.9112, 0.4108, -1.5563, 0.5027, 0.0000, 0.0000, -0.6931};
   p.confidence.dark =
-      ConfidenceModel{-1.2877, {0.3862, 2.3531, -0.0198, -0.1650, 1.4016, -0.6652, 2.9802, 0.0000, 0.0000, -0.6931}};
+      ConfidenceModel{-6.0938, {1.0410, 1.9611, -0.2097, 0.9563, 0.4020, -1.5563, 5.4763, 0.0000, 0.0000, -0.6931}};
   p.confidence.haze =
       ConfidenceModel{4.9598, {-0.1183, 3.2758, 0.9152, 0.0785, 0.8263, 0.1457, 1.1619, 0.0000, 0.0000, -0.6931}};
   // Coarse to fine: segment at 160 px and place the line on the input frame's own edges. The
@@ -191,6 +191,10 @@ struct GhldDetector::Impl {
                       Detection& det);
   void try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                      Detection& det);
+  bool inverted_grey(const cv::Mat& bgr8, const Detection& det) const;
+  bool uneven_cold_sky(const Detection& det, double* uneven = nullptr) const;
+  bool stands(const cv::Mat& bgr8, const Detection& det) const;
+  bool prefer(const cv::Mat& bgr8, const Detection& alt, const Detection& det) const;
   void refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const;
   void refuse_uneven_cold_sky(Detection& det) const;
   void try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
@@ -326,9 +330,12 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
 // try_other_side), so such a line is given as the candidate. A colour frame's bright sky is
 // daylight's, and its inverted lines (a roll past 90°) stand; so do lines of a polarity the
 // caller fixed.
+bool GhldDetector::Impl::inverted_grey(const cv::Mat& bgr8, const Detection& det) const {
+  return params.sky_polarity == SkyPolarity::kAuto && det.has_horizon && !sky_above(det.line) && is_grey_frame(bgr8);
+}
+
 void GhldDetector::Impl::refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const {
-  if (params.sky_polarity != SkyPolarity::kAuto || !det.has_horizon || sky_above(det.line) || !is_grey_frame(bgr8))
-    return;
+  if (!inverted_grey(bgr8, det)) return;
   det.has_horizon = false;
   det.candidate = true;
   det.reason_code = Reason::kInvertedGrey;
@@ -339,11 +346,32 @@ void GhldDetector::Impl::refuse_inverted_grey(const cv::Mat& bgr8, Detection& de
 // place along the horizon, so a dark side that varies along the line while it hardly rises
 // toward it is a cool field seen from above, not an even sky. A bright sky is left to the
 // cascade and the calibrated confidence: daylight's sun glare and clouds vary along the horizon.
+bool GhldDetector::Impl::uneven_cold_sky(const Detection& det, double* uneven) const {
+  if (params.max_sky_unevenness <= 0 || params.even_sky_ramp <= 0 || !det.has_horizon || !det.sky_darker) return false;
+  if (!(sky_ramp(gray, det.line) < params.even_sky_ramp)) return false;
+  const double u = sky_unevenness(gray, det.sky_mask, det.mask_scale, det.line);
+  if (uneven) *uneven = u;
+  return u > params.max_sky_unevenness;
+}
+
+// Whether the final checks (refuse_inverted_grey, refuse_uneven_cold_sky) let a line stand.
+bool GhldDetector::Impl::stands(const cv::Mat& bgr8, const Detection& det) const {
+  return det.has_horizon && !inverted_grey(bgr8, det) && !uneven_cold_sky(det);
+}
+
+// Of two lines of a cold sky, `alt` replaces `det` when the final checks let it stand and not
+// `det`, or when they treat both alike and `alt` is the more confident: a line they would refuse
+// never wins over one they let stand, however confident.
+bool GhldDetector::Impl::prefer(const cv::Mat& bgr8, const Detection& alt, const Detection& det) const {
+  if (!alt.has_horizon) return false;
+  // Each check measures the sky along a line: ask only what can change the answer.
+  if (alt.confidence > det.confidence) return stands(bgr8, alt) || !stands(bgr8, det);
+  return !stands(bgr8, det) && stands(bgr8, alt);
+}
+
 void GhldDetector::Impl::refuse_uneven_cold_sky(Detection& det) const {
-  if (params.max_sky_unevenness <= 0 || params.even_sky_ramp <= 0 || !det.has_horizon || !det.sky_darker) return;
-  if (!(sky_ramp(gray, det.line) < params.even_sky_ramp)) return;
-  const double uneven = sky_unevenness(gray, det.sky_mask, det.mask_scale, det.line);
-  if (!(uneven > params.max_sky_unevenness)) return;
+  double uneven = 0;
+  if (!uneven_cold_sky(det, &uneven)) return;
   det.has_horizon = false;
   det.candidate = true;
   det.reason_code = Reason::kUnevenSky;
@@ -584,7 +612,7 @@ double sky_ramp(const cv::Mat& g, const Line& line) {
 }  // namespace
 
 // GhldParams::even_sky_ramp: under an even sky the mask is also split from the ground by seeded
-// growing (sky_grow.hpp split_sky_from_ground), and the more confident line is kept.
+// growing (sky_grow.hpp split_sky_from_ground), and the line `prefer` picks is kept.
 void GhldDetector::Impl::try_even_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                                       const Line* prior, Detection& det) {
   if (!det.has_horizon || !(sky_ramp(gray, det.line) < params.even_sky_ramp)) return;
@@ -592,7 +620,7 @@ void GhldDetector::Impl::try_even_sky(const cv::Mat& bgr8, const cv::Mat& work, 
   reset_detection(even_det);
   split_sky_from_ground(seg, negative, cascade, cascade_dark.sky.label, grow_ws, even_det.sky_mask);
   line_on_cold_mask(bgr8, work, scale, prior, even_det);
-  if (even_det.has_horizon && even_det.confidence > det.confidence) {
+  if (prefer(bgr8, even_det, det)) {
     std::swap(det, even_det);
     return;
   }
@@ -615,7 +643,7 @@ void GhldDetector::Impl::line_on_cold_mask(const cv::Mat& bgr8, const cv::Mat& w
 // cascade's warm side may then be such a band, the cold sky's mask stops above it and its line
 // lies in the sky. The warmest border component (CascadeResult::rival of the warm side) is
 // tried as the ground: a line parallel to the first within the limit, on its ground side (a band
-// of the sky's ramp follows the horizon) and more confident, is kept.
+// of the sky's ramp follows the horizon) and the one `prefer` picks, is kept.
 void GhldDetector::Impl::try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                                            const Line* prior, Detection& det) {
   if (!det.has_horizon) return;
@@ -628,7 +656,7 @@ void GhldDetector::Impl::try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& w
   const bool along = even_det.has_horizon && clip_to_image(warm, bgr8.size(), p1, p2) &&
                      first.a * warm.a + first.b * warm.b > std::cos(params.warm_band_max_angle_deg * CV_PI / 180.0) &&
                      first.signed_distance(0.5 * (p1 + p2)) < 0;
-  if (along && even_det.confidence > det.confidence) {
+  if (along && prefer(bgr8, even_det, det)) {
     std::swap(det, even_det);
     return;
   }
