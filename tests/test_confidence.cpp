@@ -53,11 +53,15 @@ TEST(Confidence, ViewsWithoutAHorizonGiveNoHorizon) {
   const auto frames = rendered_eval(d.path, Views::kNoHorizon, 72, 40);
   const int reported = count(frames, [](const FrameEval& f) { return f.predicted_has; });
   EXPECT_LE(reported, 1) << "of 40 ground-only and sky-only views";
-  for (const auto& f : frames)  // a line under the threshold, or one the thick-haze pass read inverted
-    if (f.has_line && !f.predicted_has && f.result.detection.reason_code != Reason::kInvertedInHaze) {
-      EXPECT_EQ(f.result.detection.reason_code, Reason::kLowConfidence) << f.filename;
+  // A line under the threshold, one the thick-haze pass read inverted, or one with sky on its
+  // ground side.
+  for (const auto& f : frames) {
+    const Reason why = f.result.detection.reason_code;
+    if (f.has_line && !f.predicted_has && why != Reason::kInvertedInHaze && why != Reason::kSkyBelowLine) {
+      EXPECT_EQ(why, Reason::kLowConfidence) << f.filename;
       EXPECT_LT(f.confidence, ghld::GhldParams::tuned().min_confidence) << f.filename;
     }
+  }
 }
 
 TEST(Confidence, ReportedLinesPassAndConfidenceRisesWithPassing) {
@@ -160,4 +164,56 @@ TEST(Confidence, ALineWithItsSkyUpsideDownFailsThePassTest) {
   EXPECT_EQ(count(swapped, [](const FrameEval& f) { return f.inverted; }), passed);
   EXPECT_EQ(count(swapped, [](const FrameEval& f) { return f.predicted_has && f.err.pass; }), 0);
   EXPECT_EQ(summarise(swapped).inverted, count(swapped, [](const FrameEval& f) { return f.predicted_has; }));
+}
+
+// A sky seen alone under a fisheye lens, an OSD's text along its bottom: the sky mask leaves out
+// only the glyphs, and a line through them has sky on its ground side too. Such a line is the
+// candidate (GhldParams::min_ground_share, Reason::kSkyBelowLine); views with a horizon, thin
+// skies under the same OSD among them, lose none to it.
+TEST(Confidence, ALineWithSkyOnItsGroundSideIsACandidate) {
+  struct Set {
+    uint64_t seed;
+    Views views;
+    int frames;
+  };
+  for (const Set& s : {Set{1044, Views::kNoHorizon, 50}, Set{1057, Views::kThinSky, 40}}) {
+    test::TempDir d("ground_side");
+    SimOptions o;
+    o.frames = s.frames;
+    o.seed = o.scene.seed = s.seed;  // as `horizon simulate --seed` sets them
+    o.views = s.views;
+    o.osd = true;
+    if (s.views == Views::kNoHorizon) {
+      o.lens = Lens::kFisheye;
+      o.hfov_deg = 150;
+    }
+    simulate_dataset(d.path.string(), o);
+    EvalOptions e;
+    e.dataset = d.path.string();
+    e.pipeline.camera = CameraModel::from_yaml((d.path / "camera.yaml").string());
+    int reported = 0, refused = 0, passing = 0;
+    for (const auto& f : evaluate_dataset(e)) {
+      reported += f.predicted_has;
+      passing += f.predicted_has && f.err.pass;
+      if (f.result.detection.reason_code != Reason::kSkyBelowLine) continue;
+      ++refused;
+      EXPECT_TRUE(f.result.detection.candidate && !f.result.detection.has_horizon) << f.filename;
+      EXPECT_NE(f.result.detection.reason.find("splits no sky from ground"), std::string::npos)
+          << f.result.detection.reason;
+    }
+    std::printf("seed %d: %d lines reported, %d pass, %d refused for sky on the ground side\n", int(s.seed), reported,
+                passing, refused);
+    if (s.views == Views::kNoHorizon) {
+      EXPECT_GE(refused, 2);
+      EXPECT_LE(reported, 3) << "of 50 fisheye views of the ground or the sky alone";
+    } else {
+      EXPECT_EQ(refused, 0);
+      EXPECT_GE(passing, 36) << "of 40 thin skies under an OSD";
+    }
+  }
+  ghld::GhldParams bad = ghld::GhldParams::tuned();
+  for (double g : {-0.1, 1.0, std::nan("")}) {
+    bad.min_ground_share = g;
+    EXPECT_THROW(ghld::GhldDetector{bad}, Error) << g;
+  }
 }

@@ -39,6 +39,7 @@ enum class Reason : uint8_t {
   kInvertedInHaze,     // GHLD: the thick-haze pass's line has its sky below it, a side not trusted
   kInvertedGrey,       // GHLD, polarity auto: a grey frame's line has its sky below it, a side not trusted
   kUnevenSky,          // GHLD: a dark sky side varies along the line and does not rise toward it
+  kSkyBelowLine,       // GHLD: the line's ground side is mostly sky mask: it splits no sky from ground
 };
 
 // A stable identifier for a Reason ("image_too_small", ...), for logs and machine readers.

@@ -180,6 +180,13 @@ struct GhldParams {
   // first line's ground side and within this angle of it (the sky's bands follow the horizon),
   // degrees. 0: never.
   double warm_band_max_angle_deg = 0.0;
+  // Beyond the paper: a horizon splits the sky from the ground, so beyond a band of 2 % of the
+  // height from the line most of its ground side lies off the sky mask. A line whose ground side
+  // is sky mask for more than 1 − this share explains a few pieces of the mask's edge (an
+  // overlay's glyphs over a sky seen alone, a corner) and is the candidate, with
+  // Reason::kSkyBelowLine. Lines placed in haze are not tested (the fogged ground under them is
+  // in the mask), nor lines with no mask pixel beyond that band. 0: never.
+  double min_ground_share = 0.0;
   // Beyond the paper: has_horizon only at this confidence (Detector::min_confidence). The paper
   // reports every line it finds: 0.
   double min_confidence = 0.0;

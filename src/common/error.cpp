@@ -24,6 +24,7 @@ const char* reason_name(Reason r) {
     case Reason::kInvertedInHaze: return "inverted_in_haze";
     case Reason::kInvertedGrey: return "inverted_grey";
     case Reason::kUnevenSky: return "uneven_sky";
+    case Reason::kSkyBelowLine: return "sky_below_line";
   }
   return "unknown";
 }

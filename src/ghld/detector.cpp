@@ -76,6 +76,13 @@ void no_horizon(Detection& det, Reason code, const std::string& why) {
   det.reason = why;
 }
 
+// A line the detector found but does not stand behind, for `code`: the candidate.
+void refuse(Detection& det, Reason code, const std::string& why) {
+  det.has_horizon = false;
+  det.candidate = true;
+  no_horizon(det, code, why);
+}
+
 }  // namespace
 
 GhldParams GhldParams::paper() { return GhldParams{}; }
@@ -111,6 +118,7 @@ GhldParams GhldParams::tuned() {
   p.even_sky_ramp = 0.2;                // beyond the paper: see GhldParams::even_sky_ramp
   p.max_sky_unevenness = 0.01;          // beyond the paper: see GhldParams::max_sky_unevenness
   p.warm_band_max_angle_deg = 10;       // beyond the paper: see GhldParams::warm_band_max_angle_deg
+  p.min_ground_share = 0.4;             // beyond the paper: see GhldParams::min_ground_share
   return p;
 }
 
@@ -138,6 +146,8 @@ void GhldParams::validate() const {
     throw Error("GHLD parameters: max_sky_unevenness must be in [0, 1]");
   if (!(warm_band_max_angle_deg >= 0 && warm_band_max_angle_deg < 90))
     throw Error("GHLD parameters: warm_band_max_angle_deg must be in [0, 90)");
+  if (!(min_ground_share >= 0 && min_ground_share < 1))
+    throw Error("GHLD parameters: min_ground_share must be in [0, 1)");
   if (process_max_side < 0) throw Error("GHLD parameters: process_max_side must be >= 0 (0 = full resolution)");
 }
 
@@ -193,10 +203,12 @@ struct GhldDetector::Impl {
                      Detection& det);
   bool inverted_grey(const cv::Mat& bgr8, const Detection& det) const;
   bool uneven_cold_sky(const Detection& det, double* uneven = nullptr) const;
+  bool sky_below_line(const Detection& det, double* ground_share = nullptr) const;
   bool stands(const cv::Mat& bgr8, const Detection& det) const;
   bool prefer(const cv::Mat& bgr8, const Detection& alt, const Detection& det) const;
   void refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const;
   void refuse_uneven_cold_sky(Detection& det) const;
+  void refuse_sky_below_line(Detection& det) const;
   void try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                          Detection& det);
   void line_on_cold_mask(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
@@ -321,6 +333,7 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
   dehazed_pass_if_hazy(bgr8, prior, det);
   refuse_inverted_grey(bgr8, det);
   refuse_uneven_cold_sky(det);
+  refuse_sky_below_line(det);
 }
 
 // A grey frame's sky side is read from the frame alone (choose_polarity), and its line with the
@@ -336,10 +349,7 @@ bool GhldDetector::Impl::inverted_grey(const cv::Mat& bgr8, const Detection& det
 
 void GhldDetector::Impl::refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const {
   if (!inverted_grey(bgr8, det)) return;
-  det.has_horizon = false;
-  det.candidate = true;
-  det.reason_code = Reason::kInvertedGrey;
-  det.reason = "a grey frame's line has its sky below it: the frame alone cannot tell its side";
+  refuse(det, Reason::kInvertedGrey, "a grey frame's line has its sky below it: the frame alone cannot tell its side");
 }
 
 // GhldParams::max_sky_unevenness: a cold sky's radiance depends on the elevation, not on the
@@ -354,9 +364,10 @@ bool GhldDetector::Impl::uneven_cold_sky(const Detection& det, double* uneven) c
   return u > params.max_sky_unevenness;
 }
 
-// Whether the final checks (refuse_inverted_grey, refuse_uneven_cold_sky) let a line stand.
+// Whether the final checks (refuse_inverted_grey, refuse_uneven_cold_sky, refuse_sky_below_line)
+// let a line stand.
 bool GhldDetector::Impl::stands(const cv::Mat& bgr8, const Detection& det) const {
-  return det.has_horizon && !inverted_grey(bgr8, det) && !uneven_cold_sky(det);
+  return det.has_horizon && !inverted_grey(bgr8, det) && !uneven_cold_sky(det) && !sky_below_line(det);
 }
 
 // Of two lines of a cold sky, `alt` replaces `det` when the final checks let it stand and not
@@ -372,15 +383,54 @@ bool GhldDetector::Impl::prefer(const cv::Mat& bgr8, const Detection& alt, const
 void GhldDetector::Impl::refuse_uneven_cold_sky(Detection& det) const {
   double uneven = 0;
   if (!uneven_cold_sky(det, &uneven)) return;
-  det.has_horizon = false;
-  det.candidate = true;
-  det.reason_code = Reason::kUnevenSky;
   char why[160];
   std::snprintf(why, sizeof why,
                 "the sky side varies along the line (%.3f > %.3f of the range) without rising toward it: a field, "
                 "not an even sky",
                 uneven, params.max_sky_unevenness);
-  det.reason = why;
+  refuse(det, Reason::kUnevenSky, why);
+}
+
+// GhldParams::min_ground_share: the share of the line's ground side, beyond 2 % of the input's
+// height from it, that the sky mask leaves out. Row by row on the mask, the ground side is the
+// run of columns on one side of the line's crossing (the line is straight there).
+bool GhldDetector::Impl::sky_below_line(const Detection& det, double* ground_share) const {
+  if (params.min_ground_share <= 0 || !det.has_horizon || det.evidence.haze_placed || det.sky_mask.empty())
+    return false;
+  const Line& l = det.line;
+  const double s = det.mask_scale, band = 0.02 * det.sky_mask.rows * s;
+  const int w = det.sky_mask.cols;
+  int64_t ground = 0, sky = 0;
+  for (int y = 0; y < det.sky_mask.rows; ++y) {
+    // Input x where the distance reaches −band on this row, in mask columns: the ground side is
+    // x below it where a > 0, above it where a < 0 (a = 0: the whole row or none of it).
+    const double t = -band - l.b * ((y + 0.5) * s - 0.5) - l.c;
+    int x0 = 0, x1 = w;
+    if (l.a > 0) {
+      x1 = int(std::clamp(std::ceil((t / l.a + 0.5) / s - 0.5), 0.0, double(w)));
+    } else if (l.a < 0) {
+      x0 = int(std::clamp(std::floor((t / l.a + 0.5) / s - 0.5) + 1.0, 0.0, double(w)));
+    } else if (!(t > 0)) {
+      continue;
+    }
+    const uint8_t* m = det.sky_mask.ptr<uint8_t>(y);
+    ground += std::max(0, x1 - x0);
+    for (int x = x0; x < x1; ++x) sky += m[x] != 0;
+  }
+  if (ground == 0) return false;
+  const double share = 1.0 - double(sky) / double(ground);
+  if (ground_share) *ground_share = share;
+  return share < params.min_ground_share;
+}
+
+void GhldDetector::Impl::refuse_sky_below_line(Detection& det) const {
+  double share = 1;
+  if (!sky_below_line(det, &share)) return;
+  char why[160];
+  std::snprintf(why, sizeof why,
+                "the line's ground side is %.0f %% sky (under %.0f %% ground): it splits no sky from ground",
+                100.0 * (1.0 - share), 100.0 * params.min_ground_share);
+  refuse(det, Reason::kSkyBelowLine, why);
 }
 
 // Haze (GhldParams::auto_dehaze): where the line's transition is wide, or a colour frame shows no
@@ -409,10 +459,8 @@ void GhldDetector::Impl::dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* p
   if (!sky_above(dehazed_det.line)) {
     if (det.has_horizon) return;
     std::swap(det, dehazed_det);
-    det.has_horizon = false;
-    det.candidate = true;
-    det.reason_code = Reason::kInvertedInHaze;
-    det.reason = "the thick-haze pass's line has its sky below it: the dehazed frame cannot tell its side";
+    refuse(det, Reason::kInvertedInHaze,
+           "the thick-haze pass's line has its sky below it: the dehazed frame cannot tell its side");
     return;
   }
   if (!det.has_horizon || dehazed_det.confidence > det.confidence) std::swap(det, dehazed_det);
