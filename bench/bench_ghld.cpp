@@ -291,14 +291,16 @@ void BM_ActiveArea(benchmark::State& st, bool check) {
   st.SetLabel(std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " (bars " + std::to_string(bar) + " px)");
 }
 // The whole Pipeline (active area, detection, attitude) on a rendered frame, with a pinhole
-// camera or with a lens model, whose frames are remapped to an ideal pinhole first.
-void BM_PipelineLens(benchmark::State& st, Lens lens) {
+// camera or with a lens model, whose frames are remapped to an ideal pinhole first. `rim`: nose
+// down, so that the only sky lies at the fisheye's rim past the rectified view, which finds no
+// horizon; the raw frame is then searched whole.
+void BM_PipelineLens(benchmark::State& st, Lens lens, bool rim) {
   cv::setNumThreads(1);
   const cv::Size s = kSizes[st.range(0)];
   const CameraModel cam = simulated_camera(s, lens == Lens::kFisheye ? 150.0 : 73.3, lens);
   SceneParams sc;
   sc.seed = 5;
-  const cv::Mat frame = render_forward(cam, {12, 3}, 0, {0, 0}, sc).bgr;
+  const cv::Mat frame = render_forward(cam, rim ? Attitude{25, -64} : Attitude{12, 3}, 0, {0, 0}, sc).bgr;
   PipelineOptions o;
   o.camera = cam;
   Pipeline pipe(o);
@@ -309,7 +311,8 @@ void BM_PipelineLens(benchmark::State& st, Lens lens) {
     pipe.process_into(frame, nullptr, r);
     benchmark::DoNotOptimize(r.attitude);
   }
-  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " " + lens_name(lens));
+  st.SetLabel(std::to_string(s.width) + "x" + std::to_string(s.height) + " " + lens_name(lens) +
+              (rim ? " rim sky" : ""));
 }
 void BM_Dehaze(benchmark::State& st, Input input) {
   cv::setNumThreads(1);
@@ -470,9 +473,10 @@ BENCHMARK_CAPTURE(BM_Stage, haze_place_haze, std::string("haze_place"), Input::h
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ActiveArea, search, false)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ActiveArea, check, true)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PipelineLens, pinhole, Lens::kPinhole)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PipelineLens, wide, Lens::kWide)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PipelineLens, fisheye, Lens::kFisheye)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineLens, pinhole, Lens::kPinhole, false)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineLens, wide, Lens::kWide, false)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineLens, fisheye, Lens::kFisheye, false)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PipelineLens, fisheye_rim, Lens::kFisheye, true)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 HORIZON_STAGE(BM_HsvStage, downscale);
 HORIZON_STAGE(BM_HsvStage, segment);
 HORIZON_STAGE(BM_HsvStage, canny);

@@ -64,4 +64,5 @@ set_row "sun in view (glare, flare)" 41 --sun-in-view
 set_row "dusk, haze (3 km visibility)" 42 --dusk --visibility 3000
 set_row "wide lens 95°: thin sky, bars" 45 --lens wide --hfov 95 --thin-sky --letterbox
 set_row "fisheye 140°: OSD, bars, JPEG 60" 46 --lens fisheye --hfov 140 --osd --letterbox --jpeg-quality 60
+set_row "fisheye 140°: thin sky, OSD" 54 --lens fisheye --hfov 140 --thin-sky --osd
 set_row "fisheye 140°: no horizon, OSD" 47 --lens fisheye --hfov 140 --no-horizon --osd

@@ -562,9 +562,13 @@ TEST(Cli, TheSunInViewOfAThermalCameraIsRefused) {
 // (−180, 180] and its pitch in [−90, 90], raw, filtered and candidate alike.
 TEST(Cli, EveryRowsNumbersAreFiniteAndInRange) {
   test::TempDir d("ranges");
-  const std::vector<std::string> sets{"--thermal --surface sea",   "--no-horizon",
-                                      "--lens fisheye --hfov 150", "--thin-sky --osd --letterbox",
-                                      "--sun-in-view --dusk",      "--flight --fps 30"};
+  const std::vector<std::string> sets{"--thermal --surface sea",
+                                      "--no-horizon",
+                                      "--lens fisheye --hfov 150",
+                                      "--thin-sky --osd --letterbox",
+                                      "--sun-in-view --dusk",
+                                      "--flight --fps 30",
+                                      "--lens fisheye --hfov 160 --thin-sky"};
   std::vector<std::string> outputs;
   for (size_t k = 0; k < sets.size(); ++k) {
     const auto dir = d.path / ("s" + std::to_string(k));

@@ -1,4 +1,5 @@
 // Lines in the image: construction, orientation, clipping, areas, resolution maps.
+#include "geometry/horizon_curve.hpp"
 #include "geometry/line_fit.hpp"
 #include "horizon/attitude.hpp"
 #include "horizon/types.hpp"
@@ -283,4 +284,36 @@ TEST(LineFit, JackknifeSigmaIgnoresTheBendAndNeedsPoints) {
   // Fewer than two points per block, or all of them at one place: no σ.
   EXPECT_FALSE(line_fit_sigma(std::vector<cv::Point2d>(arc.begin(), arc.begin() + 20), *fit).valid);
   EXPECT_FALSE(line_fit_sigma(std::vector<cv::Point2d>(50, cv::Point2d(3, 4)), *fit).valid);
+}
+
+// The horizon's plane from the rays of its boundary on a fisheye's raw frame: exact from an arc at
+// the rim, past the ±60° a pinhole view keeps and nearly to 90°; its sign from the line's sky
+// side; nothing from too few rays.
+TEST(HorizonPlane, TheUpOfABoundaryAtAFisheyesRimIsThatOfItsRays) {
+  const CameraModel cam = CameraModel::fisheye_from_hfov({480, 300}, 160);
+  for (const Attitude att : {Attitude{20, -62}, Attitude{-35, -55}, Attitude{150, 58}, Attitude{5, -3}}) {
+    const cv::Vec3d up = up_in_camera(att, cam);
+    std::vector<cv::Point2d> curve;
+    const std::optional<Line> chord = horizon_curve_px(up, 0.0, cam, 720, curve);
+    ASSERT_TRUE(chord) << att.roll_deg << " " << att.pitch_deg;
+    // The quarter of the curve at one end: a short arc near the frame's border.
+    const std::vector<cv::Point2d> arc(curve.begin(), curve.begin() + std::max<size_t>(curve.size() / 4, 8));
+    double max_off_axis_deg = 0;
+    for (const cv::Point2d& p : arc) {
+      const cv::Point2d q = cam.undistort_points({p})[0];
+      max_off_axis_deg = std::max(max_off_axis_deg,
+                                  std::atan(std::hypot((q.x - cam.cx) / cam.fx, (q.y - cam.cy) / cam.fy)) * kDegPerRad);
+    }
+    if (att.pitch_deg < -50) { EXPECT_GT(max_off_axis_deg, 70.0) << "the arc lies at the rim"; }
+    const std::optional<cv::Vec3d> found = horizon_up_from_boundary(arc, *chord, cam);
+    ASSERT_TRUE(found) << att.roll_deg << " " << att.pitch_deg;
+    EXPECT_GT(found->dot(up), std::cos(0.01 * kRadPerDeg)) << att.roll_deg << " " << att.pitch_deg;
+    const std::optional<cv::Vec3d> flipped = horizon_up_from_boundary(arc, chord->flipped(), cam);
+    ASSERT_TRUE(flipped);
+    EXPECT_LT(flipped->dot(up), -std::cos(0.01 * kRadPerDeg)) << "the sky side follows the line's";
+  }
+  const std::vector<cv::Point2d> few{{10, 10}, {20, 12}, {30, 15}};
+  EXPECT_FALSE(horizon_up_from_boundary(few, Line{0, -1, 12}, cam));
+  const std::vector<cv::Point2d> one_ray(20, cv::Point2d(100, 80));
+  EXPECT_FALSE(horizon_up_from_boundary(one_ray, Line{0, -1, 80}, cam)) << "rays along one direction span no plane";
 }

@@ -139,19 +139,27 @@ TEST(PipelineSim, FisheyeAndWideLensesAreRectifiedBeforeDetection) {
   EXPECT_GT(std::max(res.horizon_px.front().x, res.horizon_px.back().x), 475.0);
 }
 
+namespace {
+// A rendered set through a lens, without supersampling (the tests' renders stay quick).
+SimOptions lens_set(Lens lens, double hfov_deg, Views views, uint64_t seed, int frames) {
+  SimOptions o;
+  o.frames = frames;
+  o.seed = seed;
+  o.views = views;
+  o.lens = lens;
+  o.hfov_deg = hfov_deg;
+  o.scene.supersample = 1;
+  return o;
+}
+}  // namespace
+
 // A wide lens recorded with bars (a 4:3 sensor in a 16:9 stream): the bars are found in the raw
 // frame, where their edges are straight, and only the sensor's image is rectified. The lines are
 // those of the frame's labels, thin skies along the curved top of the image included.
 TEST(PipelineSim, BarsAroundADistortedImageAreFoundBeforeItIsRectified) {
   test::TempDir dir("wide_bars");
-  SimOptions o;
-  o.frames = 8;
-  o.seed = 31;
-  o.views = Views::kThinSky;
-  o.lens = Lens::kWide;
-  o.hfov_deg = 95;
+  SimOptions o = lens_set(Lens::kWide, 95, Views::kThinSky, 31, 8);
   o.letterbox = true;
-  o.scene.supersample = 1;
   const auto rows = simulate_dataset(dir.path.string(), o);
   PipelineOptions po;
   po.camera = CameraModel::from_yaml((dir.path / "camera.yaml").string());
@@ -166,6 +174,34 @@ TEST(PipelineSim, BarsAroundADistortedImageAreFoundBeforeItIsRectified) {
     passed += r.has_attitude && line_errors(r.detection.line, labels[i].line(img.size()), img.size()).pass;
   }
   EXPECT_GE(passed, int(rows.size()) - 1);
+}
+
+// A thin sky at a 140° fisheye's rim, past the rectified view's ±60°: the view finds nothing, and
+// the raw frame, searched whole, finds it. With rectification off every frame is detected raw, and
+// the line is the curve of the plane its boundary's rays span, so the chord is the label's.
+TEST(PipelineSim, AThinSkyAtAFisheyesRimIsFoundOnTheWholeFrame) {
+  test::TempDir dir("fisheye_rim");
+  const SimOptions o = lens_set(Lens::kFisheye, 140, Views::kThinSky, 1081, 30);
+  const auto rows = simulate_dataset(dir.path.string(), o);
+  const auto labels = read_labels((dir.path / "label.csv").string());
+  for (bool rectify : {true, false}) {
+    PipelineOptions po;
+    po.camera = CameraModel::from_yaml((dir.path / "camera.yaml").string());
+    po.rectify = rectify;
+    Pipeline pipe(po);
+    int passed = 0, reported = 0, roll_within_1deg = 0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const cv::Mat img = cv::imread((dir.path / "images" / rows[i].filename).string());
+      const FrameResult r = pipe.process(img);
+      if (!r.has_attitude) continue;
+      ++reported;
+      passed += line_errors(r.detection.line, labels[i].line(img.size()), img.size()).pass;
+      roll_within_1deg += std::fabs(wrap_deg_180(r.attitude.roll_deg - rows[i].attitude.roll_deg)) < 1.0;
+    }
+    EXPECT_GE(passed, 22) << "rectify " << rectify;
+    EXPECT_LE(reported - passed, 2) << "rectify " << rectify;
+    EXPECT_GE(roll_within_1deg, passed - 1) << "rectify " << rectify;
+  }
 }
 
 // The line in raw pixels is the curve's chord, and its positive side is the sky's even where the

@@ -616,7 +616,7 @@ TEST(Thermal, AFieldThatVariesAlongItsEdgeIsNotAnEvenSky) {
                 reported_with, reported_without, pass_with, pass_without, refused);
     EXPECT_EQ(pass_with, pass_without);
     EXPECT_LE(reported_with, reported_without);
-    if (s.views == Views::kNoHorizon) EXPECT_LE(reported_with, reported_without - 4);
+    if (s.views == Views::kNoHorizon) { EXPECT_LE(reported_with, reported_without - 4); }
   }
   ghld::GhldParams bad = with;
   for (double u : {-0.01, 1.5, std::nan("")}) {

@@ -43,8 +43,11 @@ struct PipelineOptions {
   // ideal pinhole (a map built once per frame size), where the horizon is a straight line, so
   // that segmentation, RANSAC and the line fit see it straight. The pinhole keeps the frame's size
   // and principal point, its focal length chosen so that the frame's edges stay in view (at most
-  // ±60° from the axis). false: detect on the raw frame and remove the distortion from the line's
-  // boundary points afterwards.
+  // ±60° from the axis). Where the lens sees more than that view (a fisheye's rim), a frame the
+  // view finds no horizon in is searched again on the raw frame, whose rim may hold a thin sky.
+  // false: detect on the raw frame only. On the raw frame the horizon is the plane of rays that
+  // fits the line's boundary points best (its pitch and roll do not depend on how far off the
+  // axis they lie), and the curve that plane draws through the lens.
   bool rectify = true;
   double refraction_k = kStandardRefraction;  // of horizon_dip_deg, in [0, 1)
   void validate() const;                      // throws horizon::Error
@@ -65,7 +68,7 @@ struct FrameResult {
   // of the edge. has_sigma is false where the boundary is too short to tell, or there is no line.
   bool has_sigma = false;
   double roll_sigma_deg = 0, pitch_sigma_deg = 0;
-  // Under lens distortion (PipelineOptions::rectify) the horizon is a curve in the frame: points
+  // Under lens distortion the horizon is a curve in the frame: points
   // along it from border to border, input pixels (Detection::line is the straight chord through
   // them). Empty otherwise.
   std::vector<cv::Point2d> horizon_px;
@@ -94,15 +97,20 @@ class Pipeline {
     CameraModel raw;       // the camera of the active area's raw pixels
     CameraModel ideal;     // the pinhole of its rectified pixels
     cv::Mat map_x, map_y;  // where each ideal pixel lies in the active area (cv::remap's fixed-point maps)
+    // The share of the active area's pixels whose rays the rectified view leaves out (a fisheye's
+    // periphery past the view's ±60°, or corners a barrel lens bends outward).
+    double unseen_share = 0;
   };
   const Rectification& rectification_for(const CameraModel& frame_camera, cv::Rect area);
   cv::Rect active_area_of(const cv::Mat& bgr8);
   void detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d);
+  bool detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection& d);
   PipelineOptions options_;
   std::unique_ptr<Detector> detector_;
   std::map<std::pair<int, int>, CameraModel> cameras_;
   std::map<std::array<int, 6>, Rectification> rectifications_;  // by frame size and active area
   cv::Mat rectified_;                                           // the frame remapped to the ideal pinhole
+  Detection whole_field_;                                       // detect_whole_field's detection
   cv::Rect area_;                                               // the active area last found, in frames of area_frame_
   cv::Size area_frame_;
   int area_age_ = 0;  // frames since it was searched for (0: none yet)

@@ -115,4 +115,52 @@ std::optional<Line> horizon_curve_px(const cv::Vec3d& up_cam, double dip_rad, co
   return chord->a * toward_sky.x + chord->b * toward_sky.y >= 0 ? *chord : chord->flipped();
 }
 
+namespace {
+// The unit ray a raw pixel sees, when the lens gives the pixel back for it (within 1 % of a pixel
+// per pixel of radius, the inverse's convergence).
+std::optional<cv::Vec3d> ray_of_pixel(const CameraModel& cam, cv::Point2d raw_px, cv::Point2d ideal_px) {
+  const cv::Vec3d ray((ideal_px.x - cam.cx) / cam.fx, (ideal_px.y - cam.cy) / cam.fy, 1.0);
+  const auto back = cam.project_ray(ray);
+  if (!back || cv::norm(*back - raw_px) > 0.5 + 0.01 * cv::norm(raw_px - cv::Point2d(cam.cx, cam.cy)))
+    return std::nullopt;
+  return ray / cv::norm(ray);
+}
+}  // namespace
+
+std::optional<cv::Vec3d> horizon_up_from_boundary(const std::vector<cv::Point2d>& boundary_px, const Line& line_px,
+                                                  const CameraModel& cam, int min_rays) {
+  if (boundary_px.empty()) return std::nullopt;
+  const std::vector<cv::Point2d> ideal = cam.undistort_points(boundary_px);
+  cv::Matx33d M = cv::Matx33d::zeros();
+  int n = 0;
+  for (size_t i = 0; i < boundary_px.size(); ++i) {
+    const auto r = ray_of_pixel(cam, boundary_px[i], ideal[i]);
+    if (!r) continue;
+    M += (*r) * r->t();
+    ++n;
+  }
+  if (n < min_rays) return std::nullopt;
+  cv::Matx31d values;
+  cv::Matx33d vectors;
+  cv::eigen(M, values, vectors);                     // descending eigenvalues, eigenvectors in rows
+  if (!(values(1) > 1e-9 * n)) return std::nullopt;  // the rays lie along one direction
+  cv::Vec3d up(vectors(2, 0), vectors(2, 1), vectors(2, 2));
+  // The side: rays 3 px toward the line's sky normal from every 8th boundary point, against the
+  // rays of the points themselves.
+  const cv::Point2d toward_sky(line_px.a, line_px.b);
+  std::vector<cv::Point2d> raw, moved;
+  for (size_t i = 0; i < boundary_px.size(); i += 8) {
+    raw.push_back(boundary_px[i]);
+    moved.push_back(boundary_px[i] + 3.0 * toward_sky);
+  }
+  const std::vector<cv::Point2d> ideal_raw = cam.undistort_points(raw), ideal_moved = cam.undistort_points(moved);
+  double side = 0;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const auto a = ray_of_pixel(cam, raw[i], ideal_raw[i]), b = ray_of_pixel(cam, moved[i], ideal_moved[i]);
+    if (a && b) side += up.dot(*b - *a);
+  }
+  if (side == 0) return std::nullopt;
+  return side > 0 ? up : -up;
+}
+
 }  // namespace horizon

@@ -23,4 +23,14 @@ namespace horizon {
 std::optional<Line> horizon_curve_px(const cv::Vec3d& up_cam, double dip_rad, const CameraModel& cam, int samples,
                                      std::vector<cv::Point2d>& curve_px);
 
+// The world's up (unit, camera axes) behind a horizon found on a distorting lens's raw frame: the
+// normal of the plane through the camera centre that fits the rays of `boundary_px` best (least
+// squares on unit rays: the eigenvector of Σ r·rᵀ with the least eigenvalue), signed so that the
+// rays a few pixels along `line_px`'s sky normal lie above it. A plane, not a line of the pinhole,
+// because under a fisheye the boundary may lie near or past 90° from the axis, where the pinhole's
+// coordinates run off to infinity. Pixels without a ray (CameraModel::project_ray gives them no
+// pixel back) are left out. Empty with fewer than `min_rays` rays, or rays that span no plane.
+std::optional<cv::Vec3d> horizon_up_from_boundary(const std::vector<cv::Point2d>& boundary_px, const Line& line_px,
+                                                  const CameraModel& cam, int min_rays = 8);
+
 }  // namespace horizon

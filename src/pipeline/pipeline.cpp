@@ -70,6 +70,8 @@ CameraModel ideal_pinhole(const CameraModel& cam) {
   return ideal;
 }
 
+constexpr int kCurveSamples = 180;  // the horizon curve's samples: one every 2° of azimuth
+
 // A detection on the rectified frame (ideal pixels) moved to the input frame: its points, and the
 // line as the curve it is there (FrameResult::horizon_px) with its chord and border crossings.
 // The curve is the line's plane of rays traced through the lens across the whole frame, beyond
@@ -78,7 +80,6 @@ CameraModel ideal_pinhole(const CameraModel& cam) {
 void rectified_to_raw(const CameraModel& ideal, const CameraModel& cam, FrameResult& r) {
   Detection& d = r.detection;
   const auto raw = [&](cv::Point2d p) { return ideal_to_raw(ideal, cam, p); };
-  constexpr int kCurveSamples = 180;  // one every 2° of azimuth
   if (const auto chord = horizon_curve_px(up_in_camera(d.line, ideal), 0.0, cam, kCurveSamples, r.horizon_px)) {
     d.line = *chord;
   } else {  // the lens model maps too little of the plane into the frame: the rectified view's stretch
@@ -96,6 +97,53 @@ void rectified_to_raw(const CameraModel& ideal, const CameraModel& cam, FrameRes
     s = cv::Vec4f(float(u.x), float(u.y), float(v.x), float(v.y));
   }
   d.sky_centroid_px = raw(d.sky_centroid_px);
+}
+
+// The line, in the pinhole pixels of the camera's K, that the attitude of a detection on the raw
+// frame of a distorting lens is taken from: that of the plane of rays fitting its boundary best
+// (`up` receives the plane's up), else the line through its undistorted boundary points. Without
+// distortion, the detector's line.
+Line raw_lens_line(const CameraModel& cam, const Detection& d, std::optional<cv::Vec3d>& up) {
+  up.reset();
+  if (!cam.has_distortion()) return d.line;
+  const std::optional<cv::Vec3d> u = horizon_up_from_boundary(d.boundary_px, d.line, cam);
+  const cv::Vec3d l = u ? cam.K().inv().t() * (*u) : cv::Vec3d(0, 0, 0);  // r = K⁻¹p above iff pᵀK⁻ᵀu > 0
+  const double n = std::hypot(l[0], l[1]);
+  if (!(n > 1e-12)) return undistort_line(d.line, d.boundary_px, cam);  // no plane, or one at infinity
+  up = u;
+  return {l[0] / n, l[1] / n, l[2] / n};
+}
+
+// The line of a raw-frame detection moved onto the curve its plane (up, camera axes) draws
+// through the lens: the curve, its chord and its border crossings.
+void raw_lens_curve(const cv::Vec3d& up, const CameraModel& cam, FrameResult& r) {
+  const auto chord = horizon_curve_px(up, 0.0, cam, kCurveSamples, r.horizon_px);
+  if (!chord) {
+    r.horizon_px.clear();
+    return;
+  }
+  r.detection.line = *chord;
+  r.p1 = r.horizon_px.front();
+  r.p2 = r.horizon_px.back();
+}
+
+// The share of `cam`'s pixels (sampled every 4 px) whose rays the pinhole `ideal` (same axes)
+// does not see: rays at or behind its plane, or imaged off its frame.
+double unseen_share(const CameraModel& ideal, const CameraModel& cam) {
+  std::vector<cv::Point2d> raw;
+  for (int y = 0; y < cam.size.height; y += 4)
+    for (int x = 0; x < cam.size.width; x += 4) raw.emplace_back(x, y);
+  if (raw.empty()) return 0.0;
+  const std::vector<cv::Point2d> pin = cam.undistort_points(raw);
+  int unseen = 0;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const cv::Vec3d ray((pin[i].x - cam.cx) / cam.fx, (pin[i].y - cam.cy) / cam.fy, 1.0);
+    const auto back = cam.project_ray(ray);  // a ray the inverse could not find sees no raw pixel
+    const bool has_ray = back && cv::norm(*back - raw[i]) <= 1.0;
+    const cv::Point2d q(ideal.fx * ray[0] + ideal.cx, ideal.fy * ray[1] + ideal.cy);
+    unseen += !has_ray || q.x < -0.5 || q.y < -0.5 || q.x > ideal.size.width - 0.5 || q.y > ideal.size.height - 0.5;
+  }
+  return double(unseen) / double(raw.size());
 }
 
 // The detection made in the active area `a`, moved to the full frame's pixels.
@@ -151,6 +199,7 @@ const Pipeline::Rectification& Pipeline::rectification_for(const CameraModel& fr
       rc.map_y.at<float>(y, x) = float(q.y);
     }
   cv::convertMaps(rc.map_x.clone(), rc.map_y.clone(), rc.map_x, rc.map_y, CV_16SC2);  // fixed point: faster remap
+  rc.unseen_share = unseen_share(rc.ideal, cam);
   return rectifications_.emplace(key, std::move(rc)).first->second;
 }
 
@@ -218,6 +267,21 @@ FrameResult Pipeline::process(const cv::Mat& bgr8, const Attitude* predicted) {
   return r;
 }
 
+// The share of the raw frame a rectified view may leave unseen before a frame it finds no horizon
+// in is searched whole: a thin sky takes 2 % of the frame, and may lie all in the unseen part.
+constexpr double kMaxUnseenShare = 0.02;
+
+bool Pipeline::detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection& d) {
+  detector_->detect_into(bgr8(area), nullptr, whole_field_);
+  if (!whole_field_.has_horizon) return false;
+  if (area == cv::Rect(0, 0, bgr8.cols, bgr8.rows))
+    whole_field_.active_area_px = cv::Rect();
+  else
+    to_full_frame(area, whole_field_);
+  std::swap(d, whole_field_);
+  return true;
+}
+
 void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, FrameResult& r) {
   const auto t0 = std::chrono::steady_clock::now();
   r.has_attitude = false;
@@ -233,21 +297,25 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   const bool rectify = options_.rectify && cam.has_distortion();
   const cv::Rect area = rectify ? active_area_of(bgr8) : cv::Rect();
   const Rectification* rect = rectify ? &rectification_for(cam, area) : nullptr;
-  const CameraModel& det_cam = rect ? rect->ideal : cam;
   if (rect) cv::remap(bgr8(area), rectified_, rect->map_x, rect->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  const cv::Mat& frame = rect ? rectified_ : bgr8;
   Line prior;
-  if (predicted) prior = dipped_line_from_attitude(*predicted, det_cam, r.dip_deg);
+  if (predicted) prior = dipped_line_from_attitude(*predicted, rect ? rect->ideal : cam, r.dip_deg);
   const Line* prior_or_null = predicted && prior.valid() ? &prior : nullptr;
-  if (rect)
-    detector_->detect_into(frame, prior_or_null, r.detection);
-  else
-    detect_in_active_area(frame, prior_or_null, r.detection);
   Detection& d = r.detection;
+  bool on_view = rect != nullptr;  // the detection is in the rectified view's pixels (else the frame's)
+  if (rect)
+    detector_->detect_into(rectified_, prior_or_null, d);
+  else
+    detect_in_active_area(bgr8, prior_or_null, d);
+  // A fisheye's rim past the view may hold the only sky: the raw frame is searched whole then.
+  if (rect && !d.has_horizon && rect->unseen_share > kMaxUnseenShare && detect_whole_field(bgr8, area, d))
+    on_view = false;
+  const cv::Mat& frame = on_view ? rectified_ : bgr8;
+  const CameraModel& det_cam = on_view ? rect->ideal : cam;
   const bool has_line = d.has_horizon || d.candidate;
   if (has_line && clip_to_image(d.line, frame.size(), r.p1, r.p2)) {
-    // Without rectification lens distortion is removed from the boundary points before the fit.
-    const Line ideal = rect ? d.line : undistort_line(d.line, d.boundary_px, cam);
+    std::optional<cv::Vec3d> up;  // the plane's up, for a detection on a distorting lens's raw frame
+    const Line ideal = on_view ? d.line : raw_lens_line(cam, d, up);
     r.attitude_pinhole = attitude_from_dipped_line(ideal, det_cam, r.dip_deg);
     attitude_sigma(ideal, det_cam, r);
     r.attitude_paper = rectify_paper(attitude_paper_model(d.line, d.sky_centroid_px, frame.size(), det_cam.vfov_deg()),
@@ -255,7 +323,8 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
     r.attitude_paper.pitch_deg -= r.dip_deg;  // the line sits the dip low: the nose reads that much high
     r.attitude = options_.attitude_model == AttitudeModel::kPaper ? r.attitude_paper : r.attitude_pinhole;
     r.has_attitude = d.has_horizon;
-    if (rect) rectified_to_raw(rect->ideal, rect->raw, r);
+    if (on_view) rectified_to_raw(rect->ideal, rect->raw, r);
+    if (up) raw_lens_curve(*up, cam, r);
   } else if (d.has_horizon) {
     d.has_horizon = false;  // a line that misses the image is no horizon
     d.reason_code = Reason::kLineOutsideImage;
@@ -263,7 +332,7 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   } else {
     d.candidate = false;  // nor a candidate
   }
-  if (rect) area_to_full_frame(area, bgr8.size(), r);
+  if (on_view) area_to_full_frame(area, bgr8.size(), r);
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
