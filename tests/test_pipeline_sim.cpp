@@ -178,29 +178,33 @@ TEST(PipelineSim, BarsAroundADistortedImageAreFoundBeforeItIsRectified) {
 
 // A thin sky at a 140° fisheye's rim, past the rectified view's ±60°: the view finds nothing, and
 // the raw frame, searched whole, finds it. With rectification off every frame is detected raw, and
-// the line is the curve of the plane its boundary's rays span, so the chord is the label's.
+// the line is the curve of the plane its boundary's rays span, so the chord is the label's. With
+// bars, the curve is the sensor image's, in the frame's pixels.
 TEST(PipelineSim, AThinSkyAtAFisheyesRimIsFoundOnTheWholeFrame) {
-  test::TempDir dir("fisheye_rim");
-  const SimOptions o = lens_set(Lens::kFisheye, 140, Views::kThinSky, 1081, 30);
-  const auto rows = simulate_dataset(dir.path.string(), o);
-  const auto labels = read_labels((dir.path / "label.csv").string());
-  for (bool rectify : {true, false}) {
-    PipelineOptions po;
-    po.camera = CameraModel::from_yaml((dir.path / "camera.yaml").string());
-    po.rectify = rectify;
-    Pipeline pipe(po);
-    int passed = 0, reported = 0, roll_within_1deg = 0;
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const cv::Mat img = cv::imread((dir.path / "images" / rows[i].filename).string());
-      const FrameResult r = pipe.process(img);
-      if (!r.has_attitude) continue;
-      ++reported;
-      passed += line_errors(r.detection.line, labels[i].line(img.size()), img.size()).pass;
-      roll_within_1deg += std::fabs(wrap_deg_180(r.attitude.roll_deg - rows[i].attitude.roll_deg)) < 1.0;
+  for (bool bars : {false, true}) {
+    test::TempDir dir(bars ? "fisheye_rim_bars" : "fisheye_rim");
+    SimOptions o = lens_set(Lens::kFisheye, 140, Views::kThinSky, 1081, 30);
+    o.letterbox = bars;
+    const auto rows = simulate_dataset(dir.path.string(), o);
+    const auto labels = read_labels((dir.path / "label.csv").string());
+    for (bool rectify : {true, false}) {
+      PipelineOptions po;
+      po.camera = CameraModel::from_yaml((dir.path / "camera.yaml").string());
+      po.rectify = rectify;
+      Pipeline pipe(po);
+      int passed = 0, reported = 0, roll_within_1deg = 0;
+      for (size_t i = 0; i < rows.size(); ++i) {
+        const cv::Mat img = cv::imread((dir.path / "images" / rows[i].filename).string());
+        const FrameResult r = pipe.process(img);
+        if (!r.has_attitude) continue;
+        ++reported;
+        passed += line_errors(r.detection.line, labels[i].line(img.size()), img.size()).pass;
+        roll_within_1deg += std::fabs(wrap_deg_180(r.attitude.roll_deg - rows[i].attitude.roll_deg)) < 1.0;
+      }
+      EXPECT_GE(passed, 22) << "bars " << bars << ", rectify " << rectify;
+      EXPECT_LE(reported - passed, 2) << "bars " << bars << ", rectify " << rectify;
+      EXPECT_GE(roll_within_1deg, passed - 1) << "bars " << bars << ", rectify " << rectify;
     }
-    EXPECT_GE(passed, 22) << "rectify " << rectify;
-    EXPECT_LE(reported - passed, 2) << "rectify " << rectify;
-    EXPECT_GE(roll_within_1deg, passed - 1) << "rectify " << rectify;
   }
 }
 

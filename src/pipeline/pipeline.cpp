@@ -114,15 +114,28 @@ Line raw_lens_line(const CameraModel& cam, const Detection& d, std::optional<cv:
   return {l[0] / n, l[1] / n, l[2] / n};
 }
 
+// The camera of a part of the frame: the same lens and mounting, its principal point in the
+// part's pixels.
+CameraModel cropped_camera(CameraModel cam, cv::Rect part) {
+  cam.size = part.size();
+  cam.cx -= part.x;
+  cam.cy -= part.y;
+  return cam;
+}
+
 // The line of a raw-frame detection moved onto the curve its plane (up, camera axes) draws
-// through the lens: the curve, its chord and its border crossings.
+// through the lens, over the detection's active area (the bars see nothing): the curve, its chord
+// and its border crossings, in the frame's pixels.
 void raw_lens_curve(const cv::Vec3d& up, const CameraModel& cam, FrameResult& r) {
-  const auto chord = horizon_curve_px(up, 0.0, cam, kCurveSamples, r.horizon_px);
+  const cv::Rect a = r.detection.active_area_px;  // empty: the whole frame
+  const auto chord = horizon_curve_px(up, 0.0, a.empty() ? cam : cropped_camera(cam, a), kCurveSamples, r.horizon_px);
   if (!chord) {
     r.horizon_px.clear();
     return;
   }
-  r.detection.line = *chord;
+  const cv::Point2d o(a.x, a.y);
+  for (auto& p : r.horizon_px) p += o;
+  r.detection.line = chord->mapped(1.0, o.x, 1.0, o.y);
   r.p1 = r.horizon_px.front();
   r.p2 = r.horizon_px.back();
 }
@@ -170,14 +183,6 @@ void area_to_full_frame(const cv::Rect& a, cv::Size frame_size, FrameResult& r) 
   for (auto& p : r.horizon_px) p += o;
 }
 
-// The camera of a part of the frame: the same lens and mounting, its principal point in the
-// part's pixels.
-CameraModel cropped_camera(CameraModel cam, cv::Rect part) {
-  cam.size = part.size();
-  cam.cx -= part.x;
-  cam.cy -= part.y;
-  return cam;
-}
 }  // namespace
 
 const Pipeline::Rectification& Pipeline::rectification_for(const CameraModel& frame_cam, cv::Rect area) {
