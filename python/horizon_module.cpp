@@ -60,7 +60,8 @@ horizon::SkyPolarity parse_sky_polarity(const std::string& s) {
 horizon::PipelineOptions pipeline_options(const std::string& method, const std::string& preset, double hfov_deg,
                                           const std::string& camera_file, bool dehaze,
                                           std::optional<double> min_confidence,
-                                          const std::optional<std::string>& sky_polarity) {
+                                          const std::optional<std::string>& sky_polarity,
+                                          std::optional<double> altitude_m, bool rectify) {
   horizon::PipelineOptions o;
   o.detector.method = parse_method(method);
   o.detector.preset = parse_preset(preset);
@@ -69,6 +70,8 @@ horizon::PipelineOptions pipeline_options(const std::string& method, const std::
   if (sky_polarity) o.detector.sky_polarity = parse_sky_polarity(*sky_polarity);
   o.hfov_deg = hfov_deg;
   if (!camera_file.empty()) o.camera = horizon::CameraModel::from_yaml(camera_file);
+  o.altitude_m = altitude_m;  // checked by the library
+  o.rectify = rectify;
   return o;
 }
 
@@ -80,7 +83,10 @@ struct PyResult {
   double confidence = 0;
   std::array<double, 3> line{0, 0, 0};  // a, b, c of a·x + b·y + c = 0, sky positive
   std::string reason, reason_code;
-  py::object candidate = py::none();  // the line under min_confidence, or None
+  py::object candidate = py::none();                  // the line under min_confidence, or None
+  py::object p1 = py::none(), p2 = py::none();        // (x, y) where the line meets the border, or None
+  std::vector<std::pair<double, double>> horizon_px;  // the curve under lens distortion, else empty
+  double dip_deg = 0;
   double ms = 0;
 };
 
@@ -107,6 +113,12 @@ PyResult to_result(const horizon::FrameResult& r) {
     c["confidence"] = r.detection.confidence;
     o.candidate = c;
   }
+  if (r.detection.has_horizon || r.detection.candidate) {
+    o.p1 = py::make_tuple(r.p1.x, r.p1.y);
+    o.p2 = py::make_tuple(r.p2.x, r.p2.y);
+  }
+  for (const cv::Point2d& q : r.horizon_px) o.horizon_px.emplace_back(q.x, q.y);
+  o.dip_deg = r.dip_deg;
   o.ms = r.ms;
   return o;
 }
@@ -166,6 +178,10 @@ PYBIND11_MODULE(horizon, m) {
       .def_readonly("reason", &PyResult::reason)
       .def_readonly("reason_code", &PyResult::reason_code)
       .def_readonly("candidate", &PyResult::candidate)
+      .def_readonly("p1", &PyResult::p1)
+      .def_readonly("p2", &PyResult::p2)
+      .def_readonly("horizon_px", &PyResult::horizon_px)
+      .def_readonly("dip_deg", &PyResult::dip_deg)
       .def_readonly("ms", &PyResult::ms)
       .def("__getitem__", [](py::object self, const std::string& key) { return self.attr(key.c_str()); })
       .def("__repr__", [](const PyResult& r) {
@@ -176,15 +192,18 @@ PYBIND11_MODULE(horizon, m) {
 
   py::class_<horizon::Pipeline>(m, "Pipeline", "One frame from pixels to roll and pitch. One instance per thread.")
       .def(py::init([](const std::string& method, const std::string& preset, double hfov_deg, const std::string& camera,
-                       bool dehaze, std::optional<double> min_confidence, std::optional<std::string> sky_polarity) {
-             return horizon::Pipeline(
-                 pipeline_options(method, preset, hfov_deg, camera, dehaze, min_confidence, sky_polarity));
+                       bool dehaze, std::optional<double> min_confidence, std::optional<std::string> sky_polarity,
+                       std::optional<double> altitude_m, bool rectify) {
+             return horizon::Pipeline(pipeline_options(method, preset, hfov_deg, camera, dehaze, min_confidence,
+                                                       sky_polarity, altitude_m, rectify));
            }),
            py::arg("method") = "ghld", py::arg("preset") = "default", py::arg("hfov_deg") = 73.3,
            py::arg("camera") = "", py::arg("dehaze") = false, py::arg("min_confidence") = py::none(),
-           py::arg("sky_polarity") = py::none(),
+           py::arg("sky_polarity") = py::none(), py::arg("altitude_m") = py::none(), py::arg("rectify") = true,
            "sky_polarity: 'auto', 'bright' or 'dark' (a thermal camera: its cold sky is the dark side); "
-           "None for the preset's own.")
+           "None for the preset's own. altitude_m: the camera's height over the horizon's surface, m, for the "
+           "dip correction (None: none). rectify: with a distorting lens, detect on the frame remapped to a "
+           "pinhole (False: on the raw frame).")
       .def(
           "process",
           [](horizon::Pipeline& p, const py::array& image) {
@@ -199,7 +218,8 @@ PYBIND11_MODULE(horizon, m) {
           },
           py::arg("image"),
           "Detect the horizon in an H × W × 3 uint8 BGR or H × W grey image. Returns a Result: "
-          "has_horizon, roll_deg, pitch_deg, confidence, line (a, b, c), reason, reason_code, candidate, ms "
+          "has_horizon, roll_deg, pitch_deg, confidence, line (a, b, c), reason, reason_code, candidate, p1 and "
+          "p2 (where the line meets the border), horizon_px (its curve under lens distortion), dip_deg, ms "
           "(attributes, or r['roll_deg']).");
 
   py::class_<horizon::Tracker>(m, "Tracker",

@@ -149,3 +149,55 @@ def test_heading_of_a_rendered_sky_mosaic(tmp_path):
         assert abs(h["sun_elevation_deg"] - float(t["sun_elevation_deg"])) < 0.1
     with pytest.raises(ValueError, match="mosaic"):
         horizon.heading(np.zeros((8, 8, 3), np.uint8), "2026-06-21T10:00:00Z", 0.0, 0.0)
+
+
+def test_the_altitude_corrects_the_dip():
+    frame = example.synthetic_frame(0.0)
+    level = horizon.Pipeline().process(frame)
+    high = horizon.Pipeline(altitude_m=1000.0).process(frame)
+    assert level.dip_deg == 0.0
+    assert 0.9 < high.dip_deg < 1.1  # acos(R' / (R' + h)) at 1000 m, refraction 0.13
+    # The line sits the dip below the horizontal: told the height, the nose reads that much lower
+    # (within a tenth of a degree: a line fitted across the frame is a chord of the dipped cone).
+    assert high.pitch_deg == pytest.approx(level.pitch_deg - high.dip_deg, abs=0.1)
+    with pytest.raises(ValueError, match="altitude"):
+        horizon.Pipeline(altitude_m=float("nan"))
+
+
+def test_a_straight_line_has_border_points_and_no_curve():
+    r = horizon.Pipeline().process(example.synthetic_frame(8.0))
+    assert r.has_horizon
+    assert r.horizon_px == []
+    (x1, y1), (x2, y2) = r.p1, r.p2
+    a, b, c = r.line
+    assert abs(a * x1 + b * y1 + c) < 1e-6 and abs(a * x2 + b * y2 + c) < 1e-6
+    assert horizon.Pipeline().process(np.full((120, 160, 3), 128, np.uint8)).p1 is None
+
+
+def test_a_fisheyes_thin_sky_at_the_rim_and_its_curve(tmp_path):
+    import csv
+    import os
+    import subprocess
+
+    import matplotlib.image
+
+    cli = os.environ.get("HORIZON_CLI")
+    if not cli:
+        pytest.skip("HORIZON_CLI (the horizon binary, to render fisheye frames) is not set")
+    d = tmp_path / "fisheye"
+    subprocess.run([cli, "simulate", str(d), "--frames", "12", "--seed", "1081", "--lens", "fisheye", "--hfov", "140",
+                    "--thin-sky"], check=True, stdout=subprocess.DEVNULL)
+    truth = list(csv.DictReader(open(d / "truth.csv")))
+    for rectify in (True, False):
+        pipeline = horizon.Pipeline(camera=str(d / "camera.yaml"), rectify=rectify)
+        right = 0
+        for t in truth:
+            rgb = matplotlib.image.imread(d / "images" / t["filename"])
+            r = pipeline.process((rgb[..., 2::-1] * 255 + 0.5).astype(np.uint8))
+            if not r.has_horizon:
+                continue
+            # The horizon through the lens is a curve from border to border; p1 and p2 are its ends.
+            assert len(r.horizon_px) >= 2
+            assert r.p1 == pytest.approx(r.horizon_px[0]) and r.p2 == pytest.approx(r.horizon_px[-1])
+            right += abs((r.roll_deg - float(t["roll_deg"]) + 180) % 360 - 180) < 1.0
+        assert right >= 7, f"rectify={rectify}: {right} of 12 within 1° of roll"
