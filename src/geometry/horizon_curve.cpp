@@ -115,15 +115,19 @@ std::optional<Line> horizon_curve_px(const cv::Vec3d& up_cam, double dip_rad, co
   return chord->a * toward_sky.x + chord->b * toward_sky.y >= 0 ? *chord : chord->flipped();
 }
 
-namespace {
-// The unit ray a raw pixel sees, when the lens gives the pixel back for it (within 1 % of a pixel
-// per pixel of radius, the inverse's convergence).
-std::optional<cv::Vec3d> ray_of_pixel(const CameraModel& cam, cv::Point2d raw_px, cv::Point2d ideal_px) {
-  const cv::Vec3d ray((ideal_px.x - cam.cx) / cam.fx, (ideal_px.y - cam.cy) / cam.fy, 1.0);
+std::optional<cv::Vec3d> ray_of_raw_pixel(const CameraModel& cam, cv::Point2d raw_px, cv::Point2d pinhole_px,
+                                          double tolerance_px) {
+  const cv::Vec3d ray((pinhole_px.x - cam.cx) / cam.fx, (pinhole_px.y - cam.cy) / cam.fy, 1.0);
   const auto back = cam.project_ray(ray);
-  if (!back || cv::norm(*back - raw_px) > 0.5 + 0.01 * cv::norm(raw_px - cv::Point2d(cam.cx, cam.cy)))
-    return std::nullopt;
+  if (!back || cv::norm(*back - raw_px) > tolerance_px) return std::nullopt;
   return ray / cv::norm(ray);
+}
+
+namespace {
+// ray_of_raw_pixel within half a pixel and 1 % of a pixel per pixel of radius (the inverse's
+// convergence).
+std::optional<cv::Vec3d> ray_of_pixel(const CameraModel& cam, cv::Point2d raw_px, cv::Point2d ideal_px) {
+  return ray_of_raw_pixel(cam, raw_px, ideal_px, 0.5 + 0.01 * cv::norm(raw_px - cv::Point2d(cam.cx, cam.cy)));
 }
 }  // namespace
 

@@ -23,6 +23,13 @@ namespace horizon {
 std::optional<Line> horizon_curve_px(const cv::Vec3d& up_cam, double dip_rad, const CameraModel& cam, int samples,
                                      std::vector<cv::Point2d>& curve_px);
 
+// The unit ray (camera axes) a raw pixel sees, from its undistorted pixel
+// (CameraModel::undistort_points), when the lens maps that ray back to within `tolerance_px` of
+// the raw pixel; empty for one it cannot (at or behind the lens's plane, or past the radius where
+// the model folds, where the inverse lands elsewhere).
+std::optional<cv::Vec3d> ray_of_raw_pixel(const CameraModel& cam, cv::Point2d raw_px, cv::Point2d pinhole_px,
+                                          double tolerance_px);
+
 // The world's up (unit, camera axes) behind a horizon found on a distorting lens's raw frame: the
 // normal of the plane through the camera centre that fits the rays of `boundary_px` best (least
 // squares on unit rays: the eigenvector of Σ r·rᵀ with the least eigenvalue), signed so that the

@@ -150,11 +150,13 @@ double unseen_share(const CameraModel& ideal, const CameraModel& cam) {
   const std::vector<cv::Point2d> pin = cam.undistort_points(raw);
   int unseen = 0;
   for (size_t i = 0; i < raw.size(); ++i) {
-    const cv::Vec3d ray((pin[i].x - cam.cx) / cam.fx, (pin[i].y - cam.cy) / cam.fy, 1.0);
-    const auto back = cam.project_ray(ray);  // a ray the inverse could not find sees no raw pixel
-    const bool has_ray = back && cv::norm(*back - raw[i]) <= 1.0;
-    const cv::Point2d q(ideal.fx * ray[0] + ideal.cx, ideal.fy * ray[1] + ideal.cy);
-    unseen += !has_ray || q.x < -0.5 || q.y < -0.5 || q.x > ideal.size.width - 0.5 || q.y > ideal.size.height - 0.5;
+    const auto ray = ray_of_raw_pixel(cam, raw[i], pin[i], 1.0);  // none: the pixel sees no ray
+    if (!ray) {
+      ++unseen;
+      continue;
+    }
+    const cv::Point2d q(ideal.fx * (*ray)[0] / (*ray)[2] + ideal.cx, ideal.fy * (*ray)[1] / (*ray)[2] + ideal.cy);
+    unseen += q.x < -0.5 || q.y < -0.5 || q.x > ideal.size.width - 0.5 || q.y > ideal.size.height - 0.5;
   }
   return double(unseen) / double(raw.size());
 }
