@@ -57,17 +57,27 @@ horizon::SkyPolarity parse_sky_polarity(const std::string& s) {
   throw horizon::Error("sky_polarity '" + s + "': expected auto, bright or dark");
 }
 
+// "unknown", "visible" or "thermal" (horizon::spectral_band_name).
+horizon::SpectralBand parse_spectral_band(const std::string& s) {
+  for (horizon::SpectralBand b :
+       {horizon::SpectralBand::kUnknown, horizon::SpectralBand::kVisible, horizon::SpectralBand::kThermal})
+    if (s == horizon::spectral_band_name(b)) return b;
+  throw horizon::Error("spectral_band '" + s + "': expected unknown, visible or thermal");
+}
+
 horizon::PipelineOptions pipeline_options(const std::string& method, const std::string& preset, double hfov_deg,
                                           const std::string& camera_file, bool dehaze,
                                           std::optional<double> min_confidence,
                                           const std::optional<std::string>& sky_polarity,
-                                          std::optional<double> altitude_m, bool rectify) {
+                                          std::optional<double> altitude_m, bool rectify,
+                                          const std::optional<std::string>& spectral_band) {
   horizon::PipelineOptions o;
   o.detector.method = parse_method(method);
   o.detector.preset = parse_preset(preset);
   o.detector.dehaze = dehaze;
   if (min_confidence) o.detector.min_confidence = *min_confidence;  // checked by the library
   if (sky_polarity) o.detector.sky_polarity = parse_sky_polarity(*sky_polarity);
+  if (spectral_band) o.detector.band = parse_spectral_band(*spectral_band);
   o.hfov_deg = hfov_deg;
   if (!camera_file.empty()) o.camera = horizon::CameraModel::from_yaml(camera_file);
   o.altitude_m = altitude_m;  // checked by the library
@@ -193,15 +203,18 @@ PYBIND11_MODULE(horizon, m) {
   py::class_<horizon::Pipeline>(m, "Pipeline", "One frame from pixels to roll and pitch. One instance per thread.")
       .def(py::init([](const std::string& method, const std::string& preset, double hfov_deg, const std::string& camera,
                        bool dehaze, std::optional<double> min_confidence, std::optional<std::string> sky_polarity,
-                       std::optional<double> altitude_m, bool rectify) {
+                       std::optional<double> altitude_m, bool rectify, std::optional<std::string> spectral_band) {
              return horizon::Pipeline(pipeline_options(method, preset, hfov_deg, camera, dehaze, min_confidence,
-                                                       sky_polarity, altitude_m, rectify));
+                                                       sky_polarity, altitude_m, rectify, spectral_band));
            }),
            py::arg("method") = "ghld", py::arg("preset") = "default", py::arg("hfov_deg") = 73.3,
            py::arg("camera") = "", py::arg("dehaze") = false, py::arg("min_confidence") = py::none(),
            py::arg("sky_polarity") = py::none(), py::arg("altitude_m") = py::none(), py::arg("rectify") = true,
+           py::arg("spectral_band") = py::none(),
            "sky_polarity: 'auto', 'bright' or 'dark' (a thermal camera: its cold sky is the dark side); "
-           "None for the preset's own. altitude_m: the camera's height over the horizon's surface, m, for the "
+           "None for the preset's own. spectral_band: 'thermal', 'visible' or 'unknown', what the camera sees, "
+           "which tells the sky's side under 'auto' (None: the camera file's). altitude_m: the camera's height over "
+           "the horizon's surface, m, for the "
            "dip correction (None: none). rectify: with a distorting lens, detect on the frame remapped to a "
            "pinhole (False: on the raw frame).")
       .def(

@@ -4,6 +4,7 @@
 #include "test_util.hpp"
 
 #include <fstream>
+#include <iterator>
 
 using namespace horizon;
 
@@ -11,6 +12,10 @@ namespace {
 std::string write(const std::filesystem::path& p, const std::string& text) {
   std::ofstream(p) << text;
   return p.string();
+}
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
 }
 }  // namespace
 
@@ -168,6 +173,35 @@ TEST(Camera, BadFilesAndValuesAreClearErrors) {
   EXPECT_THROW(CameraModel::from_yaml(junk), Error);
   const auto other = write(d.path / "other.yaml", "foo: 1\n");
   EXPECT_THROW(CameraModel::from_yaml(other), Error);
+}
+
+// The camera file says what the sensor sees (the sky's side): read from ROS camera_info and from a
+// Kalibr camchain's cam0, written back, absent from a file that does not say, and refused with
+// the file and the known bands when it names another.
+TEST(Camera, TheSpectralBandIsReadWrittenAndChecked) {
+  test::TempDir d("band");
+  const std::string ros =
+      "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [400, 0, 320, 0, 400, 240, 0, 0, 1]\n";
+  EXPECT_EQ(CameraModel::from_yaml(write(d.path / "plain.yaml", ros)).band, SpectralBand::kUnknown);
+  const CameraModel thermal = CameraModel::from_yaml(write(d.path / "thermal.yaml", ros + "spectral_band: thermal\n"));
+  EXPECT_EQ(thermal.band, SpectralBand::kThermal);
+  thermal.write_camera_info((d.path / "back.yaml").string());
+  EXPECT_EQ(CameraModel::from_yaml((d.path / "back.yaml").string()).band, SpectralBand::kThermal);
+  CameraModel::from_yaml(write(d.path / "plain.yaml", ros)).write_camera_info((d.path / "plain_back.yaml").string());
+  EXPECT_EQ(read_text(d.path / "plain_back.yaml").find("spectral_band"), std::string::npos);
+  const auto kalibr = write(d.path / "kalibr.yaml",
+                            "cam0:\n  camera_model: pinhole\n  intrinsics: [400, 400, 320, 240]\n  resolution: [640, "
+                            "480]\n  spectral_band: visible\n");
+  EXPECT_EQ(CameraModel::from_yaml(kalibr).band, SpectralBand::kVisible);
+  try {
+    CameraModel::from_yaml(write(d.path / "swir.yaml", ros + "spectral_band: infrared\n"));
+    FAIL() << "an unknown band accepted";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("swir.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find("'infrared'"), std::string::npos) << what;
+    EXPECT_NE(what.find("visible, thermal"), std::string::npos) << what;
+  }
 }
 
 // Coefficients without their model could be a fisheye's read as a pinhole's; coefficients that

@@ -500,6 +500,15 @@ TEST(Cli, BadOptionValuesAndOutputsAreNamed) {
   EXPECT_EQ(fps.status, 2);
   EXPECT_NE(fps.err.find("--fps"), std::string::npos) << fps.err;
   EXPECT_EQ(fps.err.find("give --fps"), std::string::npos) << fps.err;
+  // A band that is not one, and a thermal band for a method that reads a bright sky only: exit 2
+  // before the header.
+  const Result band = run("detect " + imgs + " -q --spectral-band lwir", d.path);
+  EXPECT_EQ(band.status, 2);
+  EXPECT_NE(band.err.find("--spectral-band"), std::string::npos) << band.err;
+  const Result hsv = run("detect " + imgs + " -q --method hsv --spectral-band thermal", d.path);
+  EXPECT_EQ(hsv.status, 2);
+  EXPECT_NE(hsv.err.find("needs --method ghld"), std::string::npos) << hsv.err;
+  EXPECT_EQ(hsv.out, "");
   // An overlay folder that cannot be written: exit 2 before any row.
   std::ofstream(d.path / "a_file") << "x";
   const Result ov = run("detect " + imgs + " -q --overlay " + (d.path / "a_file" / "sub").string(), d.path);

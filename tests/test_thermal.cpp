@@ -32,6 +32,21 @@ SceneParams thermal_scene(Surface surface, uint64_t seed) {
 }
 
 double roll_error_deg(double a, double b) { return std::fabs(wrap_deg_180(a - b)); }
+
+// Renders `frames` thermal views into `dir` and gives the options that evaluate them with the
+// camera file the renderer wrote beside them.
+EvalOptions rendered_thermal_set(const std::filesystem::path& dir, Views views, int frames, uint64_t seed) {
+  SimOptions o;
+  o.frames = frames;
+  o.seed = o.scene.seed = seed;
+  o.scene.thermal = true;
+  o.views = views;
+  simulate_dataset(dir.string(), o);
+  EvalOptions e;
+  e.dataset = dir.string();
+  e.pipeline.camera = CameraModel::from_yaml((dir / "camera.yaml").string());
+  return e;
+}
 }  // namespace
 
 TEST(Thermal, TheRenderedSkyIsColderThanTheGroundAndFramesAre16Bit) {
@@ -218,15 +233,7 @@ TEST(Thermal, AColourOverlayOverAThermalImageKeepsTheColdSky) {
 // inverted line with `--sky-polarity bright`.
 TEST(Thermal, AGreyFramesLineWithItsSkyBelowIsACandidate) {
   test::TempDir dir("thermal_thin");
-  SimOptions o;
-  o.frames = 30;
-  o.seed = o.scene.seed = 5321;
-  o.scene.thermal = true;
-  o.views = Views::kThinSky;
-  simulate_dataset(dir.path.string(), o);
-  EvalOptions e;
-  e.dataset = dir.path.string();
-  e.pipeline.camera = CameraModel::from_yaml((dir.path / "camera.yaml").string());
+  const EvalOptions e = rendered_thermal_set(dir.path, Views::kThinSky, 30, 5321);
   int sky_below = 0, refused = 0, reported = 0;
   for (const auto& f : evaluate_dataset(e)) {
     reported += f.predicted_has;
@@ -294,6 +301,47 @@ TEST(Thermal, HsvRefusesADarkSky) {
   EXPECT_THROW(make_detector(o), Error);
   o.sky_polarity = SkyPolarity::kBright;
   EXPECT_NO_THROW(make_detector(o));
+  o.sky_polarity.reset();
+  o.band = SpectralBand::kThermal;
+  EXPECT_THROW(make_detector(o), Error);
+}
+
+// Looking down at the fields, a warm field beside a cool one is, on one grey frame, a bright sky
+// over dark ground. The camera file of a thermal camera says the sky is the cold side, and the
+// ground alone is then no horizon; a file that does not say leaves each frame to tell its side.
+TEST(Thermal, AThermalCamerasGroundIsNoBrightSky) {
+  test::TempDir dir("thermal_ground");
+  EvalOptions e = rendered_thermal_set(dir.path, Views::kNoHorizon, 40, 1093);
+  ASSERT_EQ(e.pipeline.camera->band, SpectralBand::kThermal) << "the renderer's camera file names its band";
+  const auto reported = [&] {
+    int n = 0;
+    for (const auto& f : evaluate_dataset(e)) n += f.predicted_has;
+    return n;
+  };
+  const int thermal = reported();
+  e.pipeline.camera->band = SpectralBand::kUnknown;
+  const int unknown = reported();
+  EXPECT_LE(thermal, 1) << "of 40 views without a horizon, with the band";
+  EXPECT_GE(unknown, 5) << "of 40 views without a horizon, each frame telling its side";
+}
+
+// Over a horizon the band changes nothing the frame told already: the cold sky, and the roll.
+TEST(Thermal, AThermalBandKeepsTheColdSkysLines) {
+  const CameraModel cam = test::test_camera();
+  DetectorOptions thermal;
+  thermal.band = SpectralBand::kThermal;
+  auto det = make_detector(thermal);
+  int right = 0, n = 0;
+  for (Surface s : {Surface::kLand, Surface::kSea})
+    for (int i = 0; i < 6; ++i, ++n) {
+      const Attitude truth{-40.0 + 16.0 * i, -6.0 + 2.5 * i};
+      const RenderedFrame fr = render_forward(cam, truth, 30.0 * i, {0, 0}, thermal_scene(s, 20 + uint64_t(i)));
+      const Detection d = det->detect(fr.bgr);
+      if (!d.has_horizon) continue;
+      EXPECT_TRUE(d.sky_darker) << surface_name(s) << " frame " << i;
+      right += roll_error_deg(attitude_from_line(d.line, cam).roll_deg, truth.roll_deg) < 3.0;
+    }
+  EXPECT_GE(right, n - 2) << right << " of " << n;
 }
 
 TEST(Dip, MatchesTheGeometryAndRefractionLowersIt) {

@@ -52,6 +52,11 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
          "Which side of the horizon is the sky: auto (per frame), bright (visible light) or dark (thermal). "
          "Default: auto for ghld default; bright for the paper preset and hsv")
       ->check(CLI::IsMember({"auto", "bright", "dark"}));
+  add_enum_option(app, "--spectral-band", a.band,
+                  {SpectralBand::kUnknown, SpectralBand::kVisible, SpectralBand::kThermal}, spectral_band_name,
+                  "What the camera sees, which tells the sky's side where --sky-polarity is auto: thermal (the "
+                  "sky is the cold, darker side), visible (the brighter side) or unknown (told per frame). "
+                  "Default: the camera file's spectral_band, else unknown");
   app->add_option_function<double>(
       "--altitude", [&a](double m) { a.altitude_m = m; },
       "Camera height above the sea or ground at the horizon, m: the attitude corrects the horizon's dip");
@@ -93,6 +98,7 @@ PipelineOptions make_pipeline_options(const CommonArgs& a) {
   o.detector.dehaze = a.dehaze;
   o.detector.min_confidence = a.min_confidence;
   o.detector.sky_polarity = a.sky_polarity;
+  o.detector.band = a.band;
   o.altitude_m = a.altitude_m;
   o.refraction_k = a.refraction_k;
   o.rectify = !a.no_rectify;

@@ -25,8 +25,9 @@ struct CommonArgs {
   bool quiet = false;
   bool dehaze = false;
   double min_confidence = kPresetMinConfidence;
-  std::optional<SkyPolarity> sky_polarity;  // unset: the preset's own
-  std::optional<double> altitude_m;         // the dip correction's height; unset: none
+  std::optional<SkyPolarity> sky_polarity;     // unset: the preset's own
+  SpectralBand band = SpectralBand::kUnknown;  // unknown: the camera file's
+  std::optional<double> altitude_m;            // the dip correction's height; unset: none
   double refraction_k = kStandardRefraction;
   bool no_rectify = false;               // PipelineOptions::rectify = false
   ImuFrame imu_frame = ImuFrame::kAuto;  // a Kalibr camchain's IMU axes

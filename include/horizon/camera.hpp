@@ -47,8 +47,9 @@ struct CameraModel {
   // Rotation taking camera-axis vectors (x right, y down, z forward) to body FRD axes.
   // Default: the camera looks along body x, its x along body y, its y along body z.
   cv::Matx33d R_body_cam = nominal_R_body_cam();
-  bool has_calibrated_rotation = false;  // true when R_body_cam came from a calibration file
-  ImuFrame imu_frame = ImuFrame::kAuto;  // a Kalibr file's IMU axes, as read (kFrd or kFlu)
+  bool has_calibrated_rotation = false;        // true when R_body_cam came from a calibration file
+  ImuFrame imu_frame = ImuFrame::kAuto;        // a Kalibr file's IMU axes, as read (kFrd or kFlu)
+  SpectralBand band = SpectralBand::kUnknown;  // the camera file's spectral_band (types.hpp)
 
   static cv::Matx33d nominal_R_body_cam();
 
@@ -58,6 +59,7 @@ struct CameraModel {
   static CameraModel fisheye_from_hfov(cv::Size size, double hfov_deg);
   // ROS camera_info YAML (plumb_bob, rational_polynomial with k4..k6 = 0, equidistant) or Kalibr
   // camchain YAML (first camera, cam0: pinhole with radtan or equidistant), detected by content.
+  // Either may carry `spectral_band: visible|thermal` (at the top, or in cam0 for Kalibr).
   // Other models are refused with an error naming the supported ones. `imu_frame`: the axes of
   // a Kalibr camchain's IMU (ImuFrame); the frame used is in CameraModel::imu_frame.
   static CameraModel from_yaml(const std::string& path, ImuFrame imu_frame = ImuFrame::kAuto);
@@ -83,7 +85,8 @@ struct CameraModel {
   // pixels that see other rays.
   std::optional<cv::Point2d> project_ray(const cv::Vec3d& ray_cam) const;
 
-  // Write as ROS camera_info YAML (what `horizon simulate` writes beside its frames).
+  // Write as ROS camera_info YAML (what `horizon simulate` writes beside its frames), with
+  // spectral_band when it is known.
   void write_camera_info(const std::string& path, const std::string& camera_name = "horizon_sim") const;
 };
 

@@ -58,6 +58,13 @@ struct DetectorOptions {
   // Unset: the preset's own (GHLD's default preset kAuto; its paper preset and HSV kBright, as
   // published). HSV's dynamic threshold takes the bright side and accepts only kBright.
   std::optional<SkyPolarity> sky_polarity;
+  // What the camera sees (types.hpp SpectralBand; Pipeline passes on its camera file's band when
+  // this is kUnknown). Under kAuto the sky's side is then read only as the band allows: a thermal
+  // camera's sky is the darker side (a frame with no dark candidate has no horizon), a visible
+  // camera's the brighter; the per-frame checks kAuto makes of a grey frame's line stay.
+  // kBright and kDark are the caller's own reading and the band does not change them. HSV takes
+  // no thermal band.
+  SpectralBand band = SpectralBand::kUnknown;
   void validate() const;  // throws horizon::Error
 };
 

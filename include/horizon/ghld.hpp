@@ -155,6 +155,10 @@ struct GhldParams {
   // is the sky when it lies above the brighter one, as a cold sky over warm ground or sea does in
   // thermal infrared, or when it is the only one.
   SkyPolarity sky_polarity = SkyPolarity::kBright;
+  // Beyond the paper: what the camera sees (DetectorOptions::band). Under kAuto, kThermal takes
+  // the darker candidate as the sky in every frame, colour ones too (a thermal palette), and
+  // kVisible the brighter; kUnknown decides as above.
+  SpectralBand band = SpectralBand::kUnknown;
   // Beyond the paper, with the sky darker: a clear sky warms steeply toward the horizon (its
   // emissivity rises with the path through the air), and its mask is what the warm ground is not
   // (sky_grow.hpp sky_short_of_ground). Where the sky's mean level rises toward the line, from

@@ -40,6 +40,19 @@ struct Line {
 // border is x ∈ [0, width−1], y ∈ [0, height−1]). Returns false when it misses the image.
 bool clip_to_image(const Line& line, cv::Size size, cv::Point2d& p1, cv::Point2d& p2);
 
+// What the sensor sees, which decides the sky's side of the horizon. A clear or overcast sky is
+// colder than the ground and the sea, so a thermal camera sees it as the darker side; a visible
+// camera sees a daylight sky as the brighter side. A grey frame alone cannot tell the two: a warm
+// field beside a cool one seen from above is, on one frame, a bright sky over dark ground. The
+// camera file says which it is (key `spectral_band`, camera.hpp), and the detector then reads
+// the sky's side per frame only among the readings the band allows (DetectorOptions::band).
+enum class SpectralBand : uint8_t {
+  kUnknown,  // not said: either reading, told per frame (SkyPolarity::kAuto)
+  kVisible,  // daylight, colour or monochrome: the sky is the brighter side
+  kThermal,  // thermal infrared (LWIR 8-14 µm, MWIR 3-5 µm), white-hot: the sky is the darker side
+};
+const char* spectral_band_name(SpectralBand band);  // "unknown", "visible", "thermal"
+
 // The measurements behind a line, from which its confidence is computed. Factors are in
 // [0, 1], 1 the strongest; a detector that does not measure a factor leaves it at 1.
 struct LineEvidence {

@@ -56,6 +56,14 @@ def test_a_thermal_cameras_cold_sky_is_the_dark_side():
     assert not (r["has_horizon"] and abs(r["roll_deg"] - 12.0) < 0.5)
     with pytest.raises(ValueError, match="sky_polarity 'infrared'"):
         horizon.Pipeline(sky_polarity="infrared")
+    # The camera's band says the same where the polarity is left to the detector.
+    r = horizon.Pipeline(spectral_band="thermal").process(frame)
+    assert r["has_horizon"], r["reason"]
+    assert abs(r["roll_deg"] - 12.0) < 0.5
+    r = horizon.Pipeline(spectral_band="visible").process(frame)
+    assert not (r["has_horizon"] and abs(r["roll_deg"] - 12.0) < 0.5)
+    with pytest.raises(ValueError, match="spectral_band 'lwir'"):
+        horizon.Pipeline(spectral_band="lwir")
 
 
 def test_bad_input_raises_value_error_naming_it():

@@ -183,7 +183,25 @@ void read_kalibr_camchain(const YAML::Node& root, const std::string& path, Camer
   }
 }
 
+// The optional key spectral_band (CameraModel::band), in `node`.
+SpectralBand read_spectral_band(const YAML::Node& node, const std::string& path) {
+  if (!node["spectral_band"]) return SpectralBand::kUnknown;
+  const std::string v = node["spectral_band"].as<std::string>();
+  for (SpectralBand b : {SpectralBand::kVisible, SpectralBand::kThermal})
+    if (v == spectral_band_name(b)) return b;
+  throw Error(path + ": spectral_band '" + v + "' is not known (visible, thermal)");
+}
+
 }  // namespace
+
+const char* spectral_band_name(SpectralBand b) {
+  switch (b) {
+    case SpectralBand::kUnknown: return "unknown";
+    case SpectralBand::kVisible: return "visible";
+    case SpectralBand::kThermal: return "thermal";
+  }
+  return "unknown";
+}
 
 const char* imu_frame_name(ImuFrame f) {
   switch (f) {
@@ -203,10 +221,13 @@ CameraModel CameraModel::from_yaml(const std::string& path, ImuFrame imu_frame) 
   } catch (const YAML::Exception& e) { throw Error(path + ": not valid YAML (" + std::string(e.what()) + ")"); }
   CameraModel c;
   try {
-    if (root["camera_matrix"])
+    if (root["camera_matrix"]) {
       read_ros_camera_info(root, path, c);
-    else
+      c.band = read_spectral_band(root, path);
+    } else {
       read_kalibr_camchain(root, path, c, imu_frame);
+      c.band = read_spectral_band(root["cam0"] ? root["cam0"] : root, path);
+    }
   } catch (const YAML::Exception& e) { throw Error(path + ": malformed camera file (" + std::string(e.what()) + ")"); }
   c.validate(path);
   return c;
@@ -404,6 +425,7 @@ void CameraModel::write_camera_info(const std::string& path, const std::string& 
     << dist[0] << ", " << dist[1] << ", " << dist[2] << ", " << dist[3];
   if (lens != LensModel::kEquidistant) f << ", " << dist[4];
   f << "]\n";
+  if (band != SpectralBand::kUnknown) f << "spectral_band: " << spectral_band_name(band) << "\n";
 }
 
 }  // namespace horizon

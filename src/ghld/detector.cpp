@@ -243,15 +243,17 @@ const cv::Mat& GhldDetector::Impl::choose_polarity(const cv::Mat& bgr8, const cv
   const SkyPolarity pol = params.sky_polarity;
   cascade_filter(seg, work, params.cascade, cascade_ws, cascade);
   cascade_dark.found = false;
-  if (pol == SkyPolarity::kBright) return work;
+  if (pol == SkyPolarity::kBright || (pol == SkyPolarity::kAuto && params.band == SpectralBand::kVisible)) return work;
   cv::bitwise_not(work, negative);  // 255 − g for 8 bits, without a temporary
   cascade_filter(seg, negative, params.cascade, cascade_ws_dark, cascade_dark);
   // kAuto: the sky lies above the ground in a camera that is not upside down. In a grey frame the
   // dark candidate is the sky when it lies above the bright one's centroid, or is the only one;
-  // a colour frame keeps the bright sky of daylight.
+  // a colour frame keeps the bright sky of daylight. A thermal band takes the dark one always.
   bool dark = cascade_dark.found;
   if (pol == SkyPolarity::kDark)
     dark = dark || !cascade.found;
+  else if (params.band == SpectralBand::kThermal)
+    dark = true;  // no dark candidate: the dark side's reason
   else if (dark)
     dark = is_grey_frame(bgr8) && (!cascade.found || cascade_dark.sky.centroid.y < cascade.sky.centroid.y);
   if (!dark) return work;

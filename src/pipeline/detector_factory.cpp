@@ -46,6 +46,13 @@ void DetectorOptions::validate() const {
       *sky_polarity != SkyPolarity::kDark)
     throw Error("detector: unknown sky polarity code " + std::to_string(int(*sky_polarity)) +
                 " (expected auto, bright or dark)");
+  if (band != SpectralBand::kUnknown && band != SpectralBand::kVisible && band != SpectralBand::kThermal)
+    throw Error("detector: unknown spectral band code " + std::to_string(int(band)) +
+                " (expected unknown, visible or thermal)");
+  if (method == Method::kHsv && band == SpectralBand::kThermal)
+    throw Error(
+        "detector: the hsv method takes the sky as the bright side; a thermal camera's sky is the dark side "
+        "(spectral_band thermal) and needs --method ghld");
   if (method == Method::kHsv && sky_polarity && *sky_polarity != SkyPolarity::kBright)
     throw Error(std::string("detector: the hsv method takes the sky as the bright side; sky polarity ") +
                 sky_polarity_name(*sky_polarity) + " needs --method ghld");
@@ -88,6 +95,7 @@ std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
     auto p = paper ? ghld::GhldParams::paper() : ghld::GhldParams::tuned();
     p.process_max_side = processing_side(o, p.process_max_side);
     if (o.sky_polarity) p.sky_polarity = *o.sky_polarity;
+    p.band = o.band;
     if (o.dehaze) {
       // The confidence model was fitted on frames as cameras give them; a dehazed frame's
       // evidence has another distribution, so the raw product is given and every line reported.

@@ -13,8 +13,18 @@ namespace horizon {
 
 const char* attitude_model_name(AttitudeModel m) { return m == AttitudeModel::kPaper ? "paper" : "pinhole"; }
 
+namespace {
+// The detector's options with the camera file's band where they give none (DetectorOptions::band).
+DetectorOptions detector_with_band(const PipelineOptions& o) {
+  DetectorOptions d = o.detector;
+  if (d.band == SpectralBand::kUnknown && o.camera) d.band = o.camera->band;
+  return d;
+}
+}  // namespace
+
 void PipelineOptions::validate() const {
   if (camera) camera->validate("camera model");
+  detector_with_band(*this).validate();
   if (!std::isfinite(hfov_deg) || hfov_deg <= 0 || hfov_deg >= 180)
     throw Error("horizontal field of view " + std::to_string(hfov_deg) + ": expected (0, 180) degrees");
   if (altitude_m && !std::isfinite(*altitude_m))
@@ -27,6 +37,7 @@ void PipelineOptions::validate() const {
 
 Pipeline::Pipeline(PipelineOptions o) : options_(std::move(o)) {
   options_.validate();
+  options_.detector = detector_with_band(options_);
   detector_ = make_detector(options_.detector);
 }
 

@@ -725,6 +725,14 @@ void pad_frame(RenderedFrame& fr, const Bars& b) {
   if (fr.horizon_raw.valid()) fr.horizon_raw = fr.horizon_raw.mapped(1.0, b.left, 1.0, b.top);
 }
 
+// The rendered sensor as its camera file describes it: the lens, and the band, which tells the
+// detector the sky's side (SpectralBand).
+CameraModel sensor_camera(const SimOptions& o) {
+  CameraModel cam = simulated_camera(o.size, o.hfov_deg, o.lens);
+  if (o.scene.thermal) cam.band = SpectralBand::kThermal;
+  return cam;
+}
+
 CameraModel padded_camera(CameraModel cam, const Bars& b) {
   cam.size = {cam.size.width + b.left + b.right, cam.size.height + b.top + b.bottom};
   cam.cx += b.left;
@@ -779,7 +787,7 @@ void draw_osd(cv::Mat& bgr, cv::Rect area, uint64_t seed) {
 
 std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOptions& o) {
   o.validate();
-  const CameraModel cam = simulated_camera(o.size, o.hfov_deg, o.lens);  // throws before anything is written
+  const CameraModel cam = sensor_camera(o);  // throws before anything is written
   const fs::path root(out_dir);
   fs::create_directories(root / "images");
   fs::create_directories(root / "masks" / "sky");
@@ -967,7 +975,7 @@ std::vector<SimTruth> flight_trajectory(const FlightOptions& o, std::vector<cv::
 
 std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOptions& fo, const SimOptions& so) {
   so.validate();
-  const CameraModel cam = simulated_camera(so.size, so.hfov_deg, so.lens);  // throws before anything is written
+  const CameraModel cam = sensor_camera(so);  // throws before anything is written
   const fs::path root(out_dir);
   fs::create_directories(root / "images");
   fs::create_directories(root / "masks" / "sky");
