@@ -313,16 +313,25 @@ TEST(Thermal, AThermalCamerasGroundIsNoBrightSky) {
   test::TempDir dir("thermal_ground");
   EvalOptions e = rendered_thermal_set(dir.path, Views::kNoHorizon, 40, 1093);
   ASSERT_EQ(e.pipeline.camera->band, SpectralBand::kThermal) << "the renderer's camera file names its band";
-  const auto reported = [&] {
+  // Lines reported; and of the lines refused with their sky below them, those whose reason says
+  // what the band leaves possible (a field's edge, a camera flying inverted).
+  const auto reported = [&](int* field_edges) {
     int n = 0;
-    for (const auto& f : evaluate_dataset(e)) n += f.predicted_has;
+    for (const auto& f : evaluate_dataset(e)) {
+      n += f.predicted_has;
+      const Detection& d = f.result.detection;
+      *field_edges += d.reason_code == Reason::kInvertedGrey && d.reason.find("a field's edge") != std::string::npos;
+    }
     return n;
   };
-  const int thermal = reported();
+  int edges_thermal = 0, edges_unknown = 0;
+  const int thermal = reported(&edges_thermal);
   e.pipeline.camera->band = SpectralBand::kUnknown;
-  const int unknown = reported();
+  const int unknown = reported(&edges_unknown);
   EXPECT_LE(thermal, 1) << "of 40 views without a horizon, with the band";
   EXPECT_GE(unknown, 5) << "of 40 views without a horizon, each frame telling its side";
+  EXPECT_GE(edges_thermal, 5) << "cool fields' edges under warmer ground, with the band";
+  EXPECT_EQ(edges_unknown, 0) << "without the band the reason is that the frame cannot tell its side";
 }
 
 // Over a horizon the band changes nothing the frame told already: the cold sky, and the roll.
