@@ -214,8 +214,8 @@ PYBIND11_MODULE(horizon, m) {
            "sky_polarity: 'auto', 'bright' or 'dark' (a thermal camera: its cold sky is the dark side); "
            "None for the preset's own. spectral_band: 'thermal', 'visible' or 'unknown', what the camera sees, "
            "which tells the sky's side under 'auto' (None: the camera file's). altitude_m: the camera's height over "
-           "the horizon's surface, m, for the "
-           "dip correction (None: none). rectify: with a distorting lens, detect on the frame remapped to a "
+           "the horizon's surface, m, for the dip correction (None: none). rectify: with a distorting lens, detect on "
+           "the frame remapped to a "
            "pinhole (False: on the raw frame).")
       .def(
           "process",

@@ -351,12 +351,11 @@ bool GhldDetector::Impl::inverted_grey(const cv::Mat& bgr8, const Detection& det
 
 void GhldDetector::Impl::refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const {
   if (!inverted_grey(bgr8, det)) return;
-  if (params.band == SpectralBand::kUnknown)
-    refuse(det, Reason::kInvertedGrey,
-           "a grey frame's line has its sky below it: the frame alone cannot tell its side");
-  else  // the band told the side: a field's edge under warmer or brighter ground, or a camera flying inverted
-    refuse(det, Reason::kInvertedGrey,
-           "a grey frame's line has its sky below it: a field's edge, or a camera flying inverted");
+  // With the band known the side was told, and a field's edge or an inverted camera is what is left.
+  refuse(det, Reason::kInvertedGrey,
+         params.band == SpectralBand::kUnknown
+             ? "a grey frame's line has its sky below it: the frame alone cannot tell its side"
+             : "a grey frame's line has its sky below it: a field's edge, or a camera flying inverted");
 }
 
 // GhldParams::max_sky_unevenness: a cold sky's radiance depends on the elevation, not on the
