@@ -61,6 +61,7 @@ add_library(horizon
   src/image/image.cpp
   src/image/processing.cpp
   src/image/active_area.cpp
+  src/image/glyphs.cpp
   src/refine/edge_refine.cpp
   src/refine/haze_horizon.cpp
   src/ghld/segment.cpp

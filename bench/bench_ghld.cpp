@@ -20,6 +20,7 @@
 #include "hsv/segment.hpp"
 #include "image/active_area.hpp"
 #include "image/dehaze.hpp"
+#include "image/glyphs.hpp"
 #include "image/processing.hpp"
 #include "refine/edge_refine.hpp"
 #include "refine/haze_horizon.hpp"
@@ -194,7 +195,8 @@ void BM_Detect(benchmark::State& st, Path path, Input input) {
 }
 
 // The default pipeline's stages one by one, on the rendered or the dev frame at the benchmark
-// size: colour conversion, the downscale to the 160 px processing size, segmentation (III-B),
+// size: colour conversion, the downscale to the 160 px processing size, the glyph filter (on a
+// frame without an overlay: the search, and a fill where it finds strokes), segmentation (III-B),
 // cascade filter (III-C), sky growing, line extraction (III-D), the edge refinement on the
 // input frame, the haze model's place (haze_place, on a hazy frame) and the confidence.
 void BM_Stage(benchmark::State& st, std::string stage, Input input) {
@@ -226,6 +228,8 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   refine::EdgeRefineResult er;
   refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews, er);  // the line haze_place starts from
   refine::HazeHorizonWorkspace hws;
+  GlyphWorkspace gly_ws;
+  cv::Mat filled;
   // Each stage as the detector calls it, into reused buffers.
   std::function<void()> once;
   if (stage == "active_area")  // the pipeline's bar search, before the detector (a frame without bars)
@@ -234,6 +238,11 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
     once = [&] { cv::cvtColor(f, gray, cv::COLOR_BGR2GRAY); };
   else if (stage == "downscale")
     once = [&] { to_processing_size(gray, p.process_max_side, small, scratch); };
+  else if (stage == "glyphs")  // an overlay's glyphs found and filled in (the frame has none drawn)
+    once = [&] {
+      const int window = glyph_window_px(p.glyphs.window_fraction, work.size());
+      if (find_glyphs(work, window, p.glyphs.min_contrast, gly_ws) > 0) fill_glyphs(work, window, gly_ws, filled);
+    };
   else if (stage == "segment")
     once = [&] { ghld::segment_graph(work, p.segment, sws); };
   else if (stage == "cascade")
@@ -453,6 +462,7 @@ BENCHMARK_CAPTURE(BM_Detect, paper_dev, Path::paper, Input::dev)->DenseRange(0, 
 HORIZON_STAGE(BM_Stage, active_area);
 HORIZON_STAGE(BM_Stage, cvt_gray);
 HORIZON_STAGE(BM_Stage, downscale);
+HORIZON_STAGE(BM_Stage, glyphs);
 HORIZON_STAGE(BM_Stage, segment);
 HORIZON_STAGE(BM_Stage, cascade);
 HORIZON_STAGE(BM_Stage, grow);

@@ -4,6 +4,7 @@ include(GoogleTest)
 set(HORIZON_TESTS
   test_segment
   test_processing
+  test_glyphs
   test_cascade
   test_lsd
   test_line_extract

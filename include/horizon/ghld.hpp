@@ -60,6 +60,22 @@ struct ExposureParams {
   void validate() const;
 };
 
+// Beyond the paper: an overlay's glyphs (an OSD's text, crosshair and gauges) are strokes one or
+// two processing pixels wide in high contrast, light or dark. They lift or lower the mean of the
+// component they are drawn over, and their edges join the sky's. Before segmentation, strokes
+// narrower than the window that stand out by min_contrast from every region around them are
+// filled from their surroundings (image/glyphs.hpp). The scene has such strokes too (a hot road
+// far off, a wisp of cloud), so a frame with strokes and no line to report (none, or one under
+// Detector::min_confidence) is also read as it is, and that line kept where its confidence
+// reaches firm_confidence.
+struct GlyphParams {
+  bool enabled = false;
+  double window_fraction = 0.02;  // of the processing frame's longer side (odd, at least 3 px)
+  int min_contrast = 48;          // grey levels
+  double firm_confidence = 0.9;   // calibrated confidence (ConfidenceParams)
+  void validate() const;
+};
+
 // Beyond the paper: the sky component absorbs its bright, smooth neighbours (sky_grow.hpp).
 struct SkyGrowParams {
   bool enabled = false;
@@ -135,6 +151,7 @@ struct ConfidenceParams {
 
 struct GhldParams {
   ExposureParams exposure;  // beyond the paper
+  GlyphParams glyphs;       // beyond the paper
   SegmentParams segment;
   CascadeParams cascade;
   SkyGrowParams grow;  // beyond the paper

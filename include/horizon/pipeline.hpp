@@ -104,6 +104,8 @@ class Pipeline {
   const Rectification& rectification_for(const CameraModel& frame_camera, cv::Rect area);
   cv::Rect active_area_of(const cv::Mat& bgr8);
   void detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d);
+  // The raw frame's active area searched whole; its line replaces `d`'s (returns true) when it
+  // has one and `d` has none or a less confident one.
   bool detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection& d);
   PipelineOptions options_;
   std::unique_ptr<Detector> detector_;

@@ -10,6 +10,7 @@
 #include "ghld/sky_grow.hpp"
 #include "image/dehaze.hpp"
 #include "image/filters.hpp"
+#include "image/glyphs.hpp"
 #include "image/processing.hpp"
 #include "refine/edge_refine.hpp"
 #include "refine/haze_horizon.hpp"
@@ -119,7 +120,14 @@ GhldParams GhldParams::tuned() {
   p.max_sky_unevenness = 0.01;          // beyond the paper: see GhldParams::max_sky_unevenness
   p.warm_band_max_angle_deg = 10;       // beyond the paper: see GhldParams::warm_band_max_angle_deg
   p.min_ground_share = 0.4;             // beyond the paper: see GhldParams::min_ground_share
+  p.glyphs.enabled = true;              // beyond the paper: see GlyphParams
   return p;
+}
+
+void GlyphParams::validate() const {
+  if (!(window_fraction > 0 && window_fraction <= 0.1)) throw Error("GHLD glyphs: window_fraction must be in (0, 0.1]");
+  if (!(min_contrast >= 1 && min_contrast <= 255)) throw Error("GHLD glyphs: min_contrast must be in [1, 255]");
+  if (!(firm_confidence >= 0 && firm_confidence <= 1)) throw Error("GHLD glyphs: firm_confidence must be in [0, 1]");
 }
 
 void ExposureParams::validate() const {
@@ -131,6 +139,7 @@ void ExposureParams::validate() const {
 
 void GhldParams::validate() const {
   exposure.validate();
+  glyphs.validate();
   segment.validate();
   cascade.validate();
   grow.validate();
@@ -169,6 +178,13 @@ struct GhldDetector::Impl {
   refine::HazeHorizonWorkspace haze_ws;
   cv::Mat gray, small;
   DownscaleScratch resize_scratch;
+  GlyphWorkspace glyph_ws;
+  cv::Mat unglyphed;             // the processing image with its glyphs filled in (GlyphParams)
+  int glyph_strokes = 0;         // the input pass's glyph pixels (find_glyphs)
+  bool fill_glyphs_now = false;  // the passes run on the image with its glyphs filled in
+  Detection as_is_det;           // the line of the frame as it is, glyphs and all
+  void detect_passes(const cv::Mat& bgr8, const Line* prior, Detection& det);
+  const cv::Mat& without_glyphs(const cv::Mat& work);
   std::vector<cv::Point2d> boundary_in;
   bool dehazed_pass = false;  // the pass runs on the dehazed frame (GhldParams::auto_dehaze)
   // The haze's verdict on the pass's line; a rival line saves it and gives it back when it loses.
@@ -192,7 +208,7 @@ struct GhldDetector::Impl {
     det.sky_mask.release();
   }
 
-  void detect(const cv::Mat& bgr8, const Line* prior, Detection& det);
+  void detect(const cv::Mat& bgr8, const Line* prior, double report_at, Detection& det);
   void run_pass(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* prior, Detection& det);
   void line_from_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
@@ -233,7 +249,7 @@ GhldDetector& GhldDetector::operator=(GhldDetector&&) noexcept = default;
 const GhldParams& GhldDetector::params() const { return impl_->params; }
 
 void GhldDetector::detect_line(const cv::Mat& bgr8, const Line* prior, Detection& det) {
-  impl_->detect(bgr8, prior, det);
+  impl_->detect(bgr8, prior, min_confidence(), det);
 }
 
 // Stage 2 (III-C) for the sky polarity: on the grey image (the sky brighter), on its negative
@@ -319,7 +335,8 @@ double GhldDetector::Impl::place_line(const cv::Mat& bgr8, const ProcessingScale
   return sharpness;
 }
 
-void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detection& det) {
+// `report_at`: the confidence the detector reports lines at (Detector::min_confidence).
+void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, double report_at, Detection& det) {
   reset_detection(det);
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("GHLD: expected an 8-bit 3-channel image");
   const std::string too_small = too_small_reason(bgr8.size());
@@ -331,6 +348,21 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, Detectio
   cv::cvtColor(bgr8, gray, cv::COLOR_BGR2GRAY);
   normalise_exposure(gray, params.exposure);
   haze_gray = gray;
+  glyph_strokes = 0;
+  fill_glyphs_now = params.glyphs.enabled;
+  detect_passes(bgr8, prior, det);
+  // What the filter took for glyphs may be the scene's own (a hot road in a far field, a wisp
+  // of cloud): a frame with strokes and no line to report is read as it is too, and that line
+  // kept where it is firm. A weak line of the frame as it is may be the glyphs' own.
+  if (glyph_strokes == 0 || (det.has_horizon && det.confidence >= report_at)) return;
+  fill_glyphs_now = false;
+  reset_detection(as_is_det);
+  detect_passes(bgr8, prior, as_is_det);
+  if (as_is_det.has_horizon && as_is_det.confidence >= params.glyphs.firm_confidence) std::swap(det, as_is_det);
+}
+
+// The passes over the frame and the checks of their line.
+void GhldDetector::Impl::detect_passes(const cv::Mat& bgr8, const Line* prior, Detection& det) {
   run_pass(bgr8, prior, det);
   dehazed_pass_if_hazy(bgr8, prior, det);
   refuse_inverted_grey(bgr8, det);
@@ -475,7 +507,7 @@ void GhldDetector::Impl::dehazed_pass_if_hazy(const cv::Mat& bgr8, const Line* p
 // One pass of the stages over `bgr8` (the grey image in `gray`).
 void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detection& det) {
   haze = PassHaze{};
-  const cv::Mat& work = to_processing_size(gray, params.process_max_side, small, resize_scratch);
+  const cv::Mat& work = without_glyphs(to_processing_size(gray, params.process_max_side, small, resize_scratch));
   const ProcessingScale scale(bgr8.size(), work.size());
   if (!find_sky(bgr8, work, scale, det)) return;
   line_from_sky(bgr8, work, scale, prior, det);
@@ -485,6 +517,18 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
     try_warmer_ground(bgr8, work, scale, prior, det);
   if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
     try_rival_sky(bgr8, work, scale, prior, det);
+}
+
+// The processing image with an overlay's glyphs filled in (GlyphParams), or itself. The glyphs
+// are found on the input's own pass and filled in the dehazed pass's image too: the overlay lies
+// in the same place, and dehazing lifts the sky's and the sea's noise into strokes of contrast.
+const cv::Mat& GhldDetector::Impl::without_glyphs(const cv::Mat& work) {
+  if (!fill_glyphs_now) return work;
+  const int window = glyph_window_px(params.glyphs.window_fraction, work.size());
+  if (!dehazed_pass) glyph_strokes = find_glyphs(work, window, params.glyphs.min_contrast, glyph_ws);
+  if (glyph_strokes == 0) return work;
+  fill_glyphs(work, window, glyph_ws, unglyphed);
+  return unglyphed;
 }
 
 // Stage 3 (III-D) on det.sky_mask, with the prior in processing pixels, then the line placed on

@@ -288,10 +288,15 @@ FrameResult Pipeline::process(const cv::Mat& bgr8, const Attitude* predicted) {
 // The share of the raw frame a rectified view may leave unseen before a frame it finds no horizon
 // in is searched whole: a thin sky takes 2 % of the frame, and may lie all in the unseen part.
 constexpr double kMaxUnseenShare = 0.02;
+// The calibrated confidence of a line the rectified view stands behind firmly. A weaker line may
+// be a patch of the ground standing in for the sky the view does not see (a bright field, one
+// under an OSD's text), so the raw frame is searched whole then too, and the more confident line
+// kept.
+constexpr double kFirmConfidence = 0.9;
 
 bool Pipeline::detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection& d) {
   detector_->detect_into(bgr8(area), nullptr, whole_field_);
-  if (!whole_field_.has_horizon) return false;
+  if (!whole_field_.has_horizon || (d.has_horizon && whole_field_.confidence <= d.confidence)) return false;
   if (area == cv::Rect(0, 0, bgr8.cols, bgr8.rows))
     whole_field_.active_area_px = cv::Rect();
   else
@@ -325,8 +330,10 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
     detector_->detect_into(rectified_, prior_or_null, d);
   else
     detect_in_active_area(bgr8, prior_or_null, d);
-  // A fisheye's rim past the view may hold the only sky: the raw frame is searched whole then.
-  if (rect && !d.has_horizon && rect->unseen_share > kMaxUnseenShare && detect_whole_field(bgr8, area, d))
+  // A fisheye's rim past the view may hold the only sky: the raw frame is searched whole when the
+  // view has no line it stands behind firmly, and its line taken where it is more confident.
+  if (rect && (!d.has_horizon || d.confidence < kFirmConfidence) && rect->unseen_share > kMaxUnseenShare &&
+      detect_whole_field(bgr8, area, d))
     on_view = false;
   const cv::Mat& frame = on_view ? rectified_ : bgr8;
   const CameraModel& det_cam = on_view ? rect->ideal : cam;
