@@ -24,6 +24,7 @@ struct MorphScratch {         // erode_u8 and dilate_u8's buffers, reused across
 struct GlyphWorkspace {  // reused across calls: a steady image size allocates nothing
   MorphScratch pass;
   cv::Mat opened, closed, strokes, mask;
+  std::vector<uint16_t> column_sum, column_count;  // fill_glyphs: one row's window down each column
 };
 
 // The window of the glyph filter for an image of `size`: `fraction` of its longer side, odd, at
@@ -38,7 +39,7 @@ int find_glyphs(const cv::Mat& gray8, int window, int min_contrast, GlyphWorkspa
 // `out` receives `gray8` with each pixel of ws.mask (find_glyphs on an image of the same size)
 // given the mean of the unmasked pixels within `window` of it, or kept where there are none.
 // `out` must not be `gray8`.
-void fill_glyphs(const cv::Mat& gray8, int window, const GlyphWorkspace& ws, cv::Mat& out);
+void fill_glyphs(const cv::Mat& gray8, int window, GlyphWorkspace& ws, cv::Mat& out);
 
 // The minimum (erode) or maximum (dilate) over the window × window square centred on each pixel
 // of a CV_8UC1 image, the square cut at the image's edges: cv::erode and cv::dilate with a
