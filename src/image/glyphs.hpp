@@ -2,9 +2,10 @@
 // pixels wide, light or dark (often light with a dark outline), over whatever lies beneath them.
 // A glyph's stroke is brighter (or darker) than every region at least a window wide around it:
 // an opening over the window leaves the regions, and its dilation over three windows gives the
-// brightest of them near each pixel (for dark strokes, a closing and its erosion the darkest). A
-// scene's own thin structures lie between regions it holds: a gap between branches is as bright
-// as the sky beside it, a far field's strip as the fields around it, and they stay. The glyphs'
+// brightest of them near each pixel (for dark strokes, a closing and its erosion the darkest).
+// Most of a scene's own thin structures lie between regions as bright or as dark (a gap between
+// branches and the sky beside it), and they stay; those that stand out from everything near them
+// (a hot road far off in a thermal frame) are taken too, which the caller allows for. The glyphs'
 // pixels, grown by one pixel for their outlines and anti-aliasing, are then filled from the
 // pixels around them.
 #pragma once
