@@ -67,6 +67,7 @@ add_library(horizon
   src/ghld/segment.cpp
   src/ghld/cascade.cpp
   src/ghld/sky_grow.cpp
+  src/ghld/sky_beyond.cpp
   src/ghld/line_extract.cpp
   src/ghld/lsd.cpp
   src/ghld/confidence.cpp

@@ -9,6 +9,7 @@
 #include "ghld/confidence.hpp"
 #include "ghld/line_extract.hpp"
 #include "ghld/segment.hpp"
+#include "ghld/sky_beyond.hpp"
 #include "ghld/sky_grow.hpp"
 #include "horizon/ghld.hpp"
 #include "horizon/hsv.hpp"
@@ -198,7 +199,7 @@ void BM_Detect(benchmark::State& st, Path path, Input input) {
 // size: colour conversion, the downscale to the 160 px processing size, the glyph filter (on a
 // frame without an overlay: the search, and a fill where it finds strokes), segmentation (III-B),
 // cascade filter (III-C), sky growing, line extraction (III-D), the edge refinement on the
-// input frame, the haze model's place (haze_place, on a hazy frame) and the confidence.
+// input frame, the search for sky beyond the line, the haze model's place (haze_place, on a hazy frame) and the confidence.
 void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   cv::setNumThreads(1);
   const cv::Size s = kSizes[st.range(0)];
@@ -253,6 +254,10 @@ void BM_Stage(benchmark::State& st, std::string stage, Input input) {
     once = [&] { ghld::extract_horizon_line(mask, p.line, lws, nullptr, lr); };
   else if (stage == "edge_refine")
     once = [&] { refine::refine_on_edges(gray, line_in, boundary_in, p.edges, ews, er); };
+  else if (stage == "sky_beyond")  // the search for sky beyond the line (the frame has none)
+    once = [&] {
+      benchmark::DoNotOptimize(ghld::find_sky_beyond(seg, cas, work, mask, lr.line, f, scale, p.sky_beyond));
+    };
   else if (stage == "haze_place")  // the haze model's place, then the knee with the angle
     once = [&] {
       Line l = er.found ? er.line : line_in;
@@ -468,6 +473,7 @@ HORIZON_STAGE(BM_Stage, cascade);
 HORIZON_STAGE(BM_Stage, grow);
 HORIZON_STAGE(BM_Stage, line);
 HORIZON_STAGE(BM_Stage, edge_refine);
+HORIZON_STAGE(BM_Stage, sky_beyond);
 BENCHMARK_CAPTURE(BM_Stage, edge_refine_trees, std::string("edge_refine"), Input::trees)
     ->DenseRange(0, 2)
     ->Unit(benchmark::kMillisecond);

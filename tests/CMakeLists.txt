@@ -5,6 +5,7 @@ set(HORIZON_TESTS
   test_segment
   test_processing
   test_glyphs
+  test_sky_beyond
   test_cascade
   test_lsd
   test_line_extract

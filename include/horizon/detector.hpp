@@ -65,6 +65,11 @@ struct DetectorOptions {
   // kBright and kDark are the caller's own reading and the band does not change them. HSV takes
   // no thermal band.
   SpectralBand band = SpectralBand::kUnknown;
+  // The frames are a pinhole's, or as good as one (rectified, or a lens of little distortion):
+  // their horizon is a straight line, so a region like the sky beyond the line refutes it (GHLD:
+  // ghld.hpp, SkyBeyondParams; Reason::kSkyBeyondLine). false for the raw frames of a lens known
+  // to distort, where the horizon curves; Pipeline sets it so.
+  bool pinhole_frames = true;
   void validate() const;  // throws horizon::Error
 };
 

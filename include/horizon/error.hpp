@@ -40,6 +40,7 @@ enum class Reason : uint8_t {
   kInvertedGrey,       // GHLD, polarity auto: a grey frame's line has its sky below it, a side not trusted
   kUnevenSky,          // GHLD: a dark sky side varies along the line and does not rise toward it
   kSkyBelowLine,       // GHLD: the line's ground side is mostly sky mask: it splits no sky from ground
+  kSkyBeyondLine,      // GHLD: a region like the line's sky lies beyond it: the horizon is not straight
 };
 
 // A stable identifier for a Reason ("image_too_small", ...), for logs and machine readers.

@@ -76,6 +76,21 @@ struct GlyphParams {
   void validate() const;
 };
 
+// Beyond the paper: in a pinhole's frame all of the sky lies on one side of the horizon. A line
+// with a border component beyond it that is as bright as its sky and of its colour, and reaches an
+// edge of the frame its sky reaches too, leaves sky out: a horizon curved by a wide lens with no
+// calibration, a thin sky showing in two corners. It is the candidate, with
+// Reason::kSkyBeyondLine (src/ghld/sky_beyond.hpp). Dark skies are not tested. The detector turns
+// it off for frames that are not a pinhole's (DetectorOptions::pinhole_frames).
+struct SkyBeyondParams {
+  bool enabled = false;
+  double min_size_fraction = 0.005;     // of the processing image; smaller pieces are clutter
+  double min_distance_fraction = 0.05;  // the piece's centroid beyond the line, × the height
+  double max_level_step = 0.25;         // |mean − the sky's mean| ≤ this × (the sky's mean − the image's)
+  double max_chroma_step = 0.04;        // L1 distance of the mean (b, g, r) / (b + g + r)
+  void validate() const;
+};
+
 // Beyond the paper: the sky component absorbs its bright, smooth neighbours (sky_grow.hpp).
 struct SkyGrowParams {
   bool enabled = false;
@@ -150,8 +165,9 @@ struct ConfidenceParams {
 };
 
 struct GhldParams {
-  ExposureParams exposure;  // beyond the paper
-  GlyphParams glyphs;       // beyond the paper
+  ExposureParams exposure;     // beyond the paper
+  GlyphParams glyphs;          // beyond the paper
+  SkyBeyondParams sky_beyond;  // beyond the paper
   SegmentParams segment;
   CascadeParams cascade;
   SkyGrowParams grow;  // beyond the paper

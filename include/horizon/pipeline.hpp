@@ -109,6 +109,7 @@ class Pipeline {
   bool detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection& d);
   PipelineOptions options_;
   std::unique_ptr<Detector> detector_;
+  std::unique_ptr<Detector> raw_detector_;  // detect_whole_field's: the raw frames of a distorting lens
   std::map<std::pair<int, int>, CameraModel> cameras_;
   std::map<std::array<int, 6>, Rectification> rectifications_;  // by frame size and active area
   cv::Mat rectified_;                                           // the frame remapped to the ideal pinhole

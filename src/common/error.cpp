@@ -25,6 +25,7 @@ const char* reason_name(Reason r) {
     case Reason::kInvertedGrey: return "inverted_grey";
     case Reason::kUnevenSky: return "uneven_sky";
     case Reason::kSkyBelowLine: return "sky_below_line";
+    case Reason::kSkyBeyondLine: return "sky_beyond_line";
   }
   return "unknown";
 }

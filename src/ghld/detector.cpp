@@ -7,6 +7,7 @@
 #include "ghld/confidence.hpp"
 #include "ghld/line_extract.hpp"
 #include "ghld/segment.hpp"
+#include "ghld/sky_beyond.hpp"
 #include "ghld/sky_grow.hpp"
 #include "image/dehaze.hpp"
 #include "image/filters.hpp"
@@ -121,6 +122,7 @@ GhldParams GhldParams::tuned() {
   p.warm_band_max_angle_deg = 10;       // beyond the paper: see GhldParams::warm_band_max_angle_deg
   p.min_ground_share = 0.4;             // beyond the paper: see GhldParams::min_ground_share
   p.glyphs.enabled = true;              // beyond the paper: see GlyphParams
+  p.sky_beyond.enabled = true;          // beyond the paper: see SkyBeyondParams
   return p;
 }
 
@@ -140,6 +142,7 @@ void ExposureParams::validate() const {
 void GhldParams::validate() const {
   exposure.validate();
   glyphs.validate();
+  sky_beyond.validate();
   segment.validate();
   cascade.validate();
   grow.validate();
@@ -225,6 +228,8 @@ struct GhldDetector::Impl {
   void refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const;
   void refuse_uneven_cold_sky(Detection& det) const;
   void refuse_sky_below_line(Detection& det) const;
+  void refuse_sky_beyond_line(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                              Detection& det) const;
   void try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                          Detection& det);
   void line_on_cold_mask(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
@@ -517,6 +522,23 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
     try_warmer_ground(bgr8, work, scale, prior, det);
   if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
     try_rival_sky(bgr8, work, scale, prior, det);
+  refuse_sky_beyond_line(bgr8, work, scale, det);
+}
+
+// SkyBeyondParams: a bright sky that lies on both sides of the pass's line. The test reads the
+// pass's segmentation, so it runs here rather than with the final checks.
+void GhldDetector::Impl::refuse_sky_beyond_line(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                                                Detection& det) const {
+  if (!params.sky_beyond.enabled || !det.has_horizon || det.sky_darker || det.sky_mask.empty()) return;
+  const SkyBeyond b = find_sky_beyond(seg, cascade, work, det.sky_mask, scale.line_to_processing(det.line), bgr8, scale,
+                                      params.sky_beyond);
+  if (!b.found) return;
+  char why[200];
+  std::snprintf(why, sizeof why,
+                "a region like the sky (%.1f %% of the frame, %.2f of the height beyond the line) lies on the line's "
+                "ground side: the horizon is not straight (an uncalibrated wide lens?)",
+                100.0 * b.size_fraction, b.distance);
+  refuse(det, Reason::kSkyBeyondLine, why);
 }
 
 // The processing image with an overlay's glyphs filled in (GlyphParams), or itself. The glyphs

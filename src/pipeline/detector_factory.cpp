@@ -96,6 +96,7 @@ std::unique_ptr<Detector> make_detector(const DetectorOptions& o) {
     p.process_max_side = processing_side(o, p.process_max_side);
     if (o.sky_polarity) p.sky_polarity = *o.sky_polarity;
     p.band = o.band;
+    p.sky_beyond.enabled = p.sky_beyond.enabled && o.pinhole_frames;
     if (o.dehaze) {
       // The confidence model was fitted on frames as cameras give them; a dehazed frame's
       // evidence has another distribution, so the raw product is given and every line reported.

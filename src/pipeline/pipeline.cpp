@@ -38,6 +38,9 @@ void PipelineOptions::validate() const {
 Pipeline::Pipeline(PipelineOptions o) : options_(std::move(o)) {
   options_.validate();
   options_.detector = detector_with_band(options_);
+  // Without rectification a distorting lens's raw frames reach the detector, and their horizon curves.
+  if (options_.camera && options_.camera->has_distortion() && !options_.rectify)
+    options_.detector.pinhole_frames = false;
   detector_ = make_detector(options_.detector);
 }
 
@@ -295,7 +298,13 @@ constexpr double kMaxUnseenShare = 0.02;
 constexpr double kFirmConfidence = 0.9;
 
 bool Pipeline::detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection& d) {
-  detector_->detect_into(bgr8(area), nullptr, whole_field_);
+  if (!raw_detector_) {  // the raw frame's horizon curves: its own detector, told so
+    DetectorOptions raw = options_.detector;
+    raw.pinhole_frames = false;
+    raw_detector_ = make_detector(raw);
+    raw_detector_->set_min_confidence(detector_->min_confidence());
+  }
+  raw_detector_->detect_into(bgr8(area), nullptr, whole_field_);
   if (!whole_field_.has_horizon || (d.has_horizon && whole_field_.confidence <= d.confidence)) return false;
   if (area == cv::Rect(0, 0, bgr8.cols, bgr8.rows))
     whole_field_.active_area_px = cv::Rect();
