@@ -53,11 +53,12 @@ TEST(Confidence, ViewsWithoutAHorizonGiveNoHorizon) {
   const auto frames = rendered_eval(d.path, Views::kNoHorizon, 72, 40);
   const int reported = count(frames, [](const FrameEval& f) { return f.predicted_has; });
   EXPECT_LE(reported, 1) << "of 40 ground-only and sky-only views";
-  // A line under the threshold, one the thick-haze pass read inverted, or one with sky on its
-  // ground side.
+  // A line under the threshold, one the thick-haze pass read inverted, one with sky on its
+  // ground side, or one with a region like its sky beyond it.
   for (const auto& f : frames) {
     const Reason why = f.result.detection.reason_code;
-    if (f.has_line && !f.predicted_has && why != Reason::kInvertedInHaze && why != Reason::kSkyBelowLine) {
+    if (f.has_line && !f.predicted_has && why != Reason::kInvertedInHaze && why != Reason::kSkyBelowLine &&
+        why != Reason::kSkyBeyondLine) {
       EXPECT_EQ(why, Reason::kLowConfidence) << f.filename;
       EXPECT_LT(f.confidence, ghld::GhldParams::tuned().min_confidence) << f.filename;
     }
