@@ -199,7 +199,8 @@ void BM_Detect(benchmark::State& st, Path path, Input input) {
 // size: colour conversion, the downscale to the 160 px processing size, the glyph filter (on a
 // frame without an overlay: the search, and a fill where it finds strokes), segmentation (III-B),
 // cascade filter (III-C), sky growing, line extraction (III-D), the edge refinement on the
-// input frame, the search for sky beyond the line, the haze model's place (haze_place, on a hazy frame) and the confidence.
+// input frame, the search for sky beyond the line, the haze model's place (haze_place, on a hazy
+// frame) and the confidence.
 void BM_Stage(benchmark::State& st, std::string stage, Input input) {
   cv::setNumThreads(1);
   const cv::Size s = kSizes[st.range(0)];

@@ -25,24 +25,6 @@ uint8_t edges_touched(cv::Size s, Hit hit) {
   return e;
 }
 
-// Mean grey level of `gray8` over `sky_mask` (0 or 255); 0 without a sky pixel. Branch-free, so
-// that the rows vectorise.
-double mean_under_mask(const cv::Mat& gray8, const cv::Mat& sky_mask) {
-  int64_t sum = 0, n = 0;
-  for (int y = 0; y < gray8.rows; ++y) {
-    const uint8_t* g = gray8.ptr<uint8_t>(y);
-    const uint8_t* m = sky_mask.ptr<uint8_t>(y);
-    uint32_t row_sum = 0, row_n = 0;
-    for (int x = 0; x < gray8.cols; ++x) {
-      row_sum += uint32_t(g[x] & m[x]);
-      row_n += uint32_t(m[x] & 1u);
-    }
-    sum += row_sum;
-    n += row_n;
-  }
-  return n ? double(sum) / double(n) : 0.0;
-}
-
 // The L1 distance between the mean chromaticities of the input pixels under component `label`
 // and under the sky mask, each processing pixel read at its centre's input pixel.
 double chroma_step(const Segmentation& seg, int label, const cv::Mat& sky_mask, const cv::Mat& bgr8,
@@ -93,7 +75,7 @@ SkyBeyond find_sky_beyond(const Segmentation& seg, const CascadeResult& cascade,
     const int cy = std::clamp(int(std::lround(c.centroid.y)), 0, sky_mask.rows - 1);
     if (sky_mask.at<uint8_t>(cy, cx)) continue;  // grown into the sky: the mask's own test
     if (sky_mean < 0) {
-      sky_mean = mean_under_mask(gray8, sky_mask);
+      sky_mean = cv::mean(gray8, sky_mask)[0];
       contrast = sky_mean - cascade.image_mean;
     }
     if (!(contrast > 0)) return best;  // a sky no brighter than the frame: nothing to compare with
@@ -107,7 +89,7 @@ SkyBeyond find_sky_beyond(const Segmentation& seg, const CascadeResult& cascade,
     const double chroma = chroma_step(seg, c.label, sky_mask, bgr8, scale);
     if (chroma > params.max_chroma_step) continue;
     if (best.found && c.size <= best.size_fraction * n) continue;
-    best = {true, c.size / n, beyond, step, chroma};
+    best = {true, c.size / n, beyond};
   }
   return best;
 }

@@ -24,8 +24,6 @@ struct SkyBeyond {
   bool found = false;
   double size_fraction = 0;  // the piece's share of the processing image
   double distance = 0;       // its centroid's distance beyond the line, × the processing height
-  double level_step = 0;     // |its mean − the sky's| / (the sky's mean − the image's)
-  double chroma_step = 0;    // L1 distance of the mean chromaticities (b, g, r) / (b + g + r)
 };
 
 // The piece of `seg` most like the sky beyond `line` (processing pixels, sky positive) under

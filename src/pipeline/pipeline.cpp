@@ -302,7 +302,6 @@ bool Pipeline::detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection&
     DetectorOptions raw = options_.detector;
     raw.pinhole_frames = false;
     raw_detector_ = make_detector(raw);
-    raw_detector_->set_min_confidence(detector_->min_confidence());
   }
   raw_detector_->detect_into(bgr8(area), nullptr, whole_field_);
   if (!whole_field_.has_horizon || (d.has_horizon && whole_field_.confidence <= d.confidence)) return false;
