@@ -21,15 +21,27 @@ namespace {
 
 // An H × W × 3 BGR or H × W grey uint8 array as a cv::Mat header over the same memory (no copy
 // for a C-contiguous uint8 array; others are converted by numpy first). A grey image becomes BGR.
-cv::Mat bgr_view(const py::array& any, cv::Mat& grey_to_bgr) {
+// An image array as 8-bit BGR: H × W × 3 uint8 viewed as it is, H × W uint8 grey or uint16 (a
+// radiometric thermal core's counts) converted into `converted` (to_bgr8). `format_band`
+// receives what the array's format tells (band_of_image).
+cv::Mat bgr_view(const py::array& any, cv::Mat& converted, horizon::SpectralBand& format_band) {
+  format_band = horizon::SpectralBand::kUnknown;
+  if (py::isinstance<py::array_t<uint16_t>>(any) && any.ndim() == 2) {
+    const auto a = py::array_t<uint16_t, py::array::c_style | py::array::forcecast>::ensure(any);
+    const cv::Mat counts(int(a.shape(0)), int(a.shape(1)), CV_16UC1, const_cast<uint16_t*>(a.data()));
+    format_band = horizon::band_of_image(counts);
+    converted = horizon::to_bgr8(counts, "image");
+    return converted;
+  }
   if (!py::isinstance<py::array_t<uint8_t>>(any))
-    throw horizon::Error("image: expected a uint8 array (H × W × 3 BGR or H × W grey), got dtype " +
-                         std::string(py::str(any.dtype())));
+    throw horizon::Error(
+        "image: expected a uint8 array (H × W × 3 BGR or H × W grey) or an H × W uint16 array, got dtype " +
+        std::string(py::str(any.dtype())));
   const auto a = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(any);
   if (a.ndim() == 2) {
     cv::Mat grey(int(a.shape(0)), int(a.shape(1)), CV_8UC1, const_cast<uint8_t*>(a.data()));
-    grey_to_bgr = horizon::to_bgr8(grey, "image");
-    return grey_to_bgr;
+    converted = horizon::to_bgr8(grey, "image");
+    return converted;
   }
   if (a.ndim() != 3 || a.shape(2) != 3)
     throw horizon::Error("image: expected an H × W × 3 uint8 BGR or H × W grey array, got shape with " +
@@ -221,16 +233,19 @@ PYBIND11_MODULE(horizon, m) {
           "process",
           [](horizon::Pipeline& p, const py::array& image) {
             cv::Mat converted;
-            const cv::Mat bgr = bgr_view(image, converted);
+            horizon::SpectralBand format_band;
+            const cv::Mat bgr = bgr_view(image, converted, format_band);
             horizon::FrameResult r;
             {
               py::gil_scoped_release release;
-              r = p.process(bgr);
+              r = p.process(bgr, nullptr, format_band);
             }
             return to_result(r);
           },
           py::arg("image"),
-          "Detect the horizon in an H × W × 3 uint8 BGR or H × W grey image. Returns a Result: "
+          "Detect the horizon in an H × W × 3 uint8 BGR or H × W grey image, or an H × W uint16 image (a "
+          "radiometric thermal camera's counts: read as spectral_band 'thermal' where the Pipeline has none). "
+          "Returns a Result: "
           "has_horizon, roll_deg, pitch_deg, confidence, line (a, b, c), reason, reason_code, candidate, p1 and "
           "p2 (where the line meets the border), horizon_px (its curve under lens distortion), dip_deg, ms "
           "(attributes, or r['roll_deg']).");

@@ -82,6 +82,29 @@ TEST(FrameSource, LazyImagesAreDecodedByTheCaller) {
   EXPECT_FALSE(src.next(f));
 }
 
+// A frame carries what its file's format told of its band, decoded at once or by the caller, and
+// a recycled Frame does not keep the previous file's.
+TEST(FrameSource, A16BitGreyFrameTellsItsBand) {
+  test::TempDir d("format_band");
+  cv::imwrite((d.path / "a.png").string(), cv::Mat(30, 40, CV_16UC1, cv::Scalar(21000)));
+  cv::imwrite((d.path / "b.png").string(), frame_with_level(99));
+  cv::imwrite((d.path / "c.png").string(), cv::Mat(30, 40, CV_8UC1, cv::Scalar(80)));
+  for (bool lazy : {false, true}) {
+    FrameSource src({d.path.string()});
+    src.set_lazy_images(lazy);
+    Frame f;
+    std::vector<SpectralBand> told;
+    while (src.next(f)) {
+      f.decode();
+      ASSERT_TRUE(f.error.empty()) << f.error;
+      EXPECT_EQ(f.bgr.type(), CV_8UC3);
+      told.push_back(f.format_band);
+    }
+    EXPECT_EQ(told, (std::vector<SpectralBand>{SpectralBand::kThermal, SpectralBand::kUnknown, SpectralBand::kUnknown}))
+        << (lazy ? "decoded by the caller" : "decoded by the source");
+  }
+}
+
 namespace {
 // A 40-frame MJPG video of noise (so each frame's packet is large), damaged by `damage` on its
 // bytes; returns the decoded frames and the error rows FrameSource gives for it.

@@ -7,6 +7,7 @@
 #include "horizon/frame_source.hpp"
 #include "horizon/ghld.hpp"
 #include "horizon/image.hpp"
+#include "horizon/pipeline.hpp"
 #include "horizon/sim.hpp"
 #include "refine/edge_refine.hpp"
 #include "test_util.hpp"
@@ -315,23 +316,63 @@ TEST(Thermal, AThermalCamerasGroundIsNoBrightSky) {
   ASSERT_EQ(e.pipeline.camera->band, SpectralBand::kThermal) << "the renderer's camera file names its band";
   // Lines reported; and of the lines refused with their sky below them, those whose reason says
   // what the band leaves possible (a field's edge, a camera flying inverted).
+  const auto count = [](const Detection& d, int& n, int& field_edges) {
+    n += d.has_horizon;
+    field_edges += d.reason_code == Reason::kInvertedGrey && d.reason.find("a field's edge") != std::string::npos;
+  };
   const auto reported = [&](int* field_edges) {
     int n = 0;
-    for (const auto& f : evaluate_dataset(e)) {
-      n += f.predicted_has;
-      const Detection& d = f.result.detection;
-      *field_edges += d.reason_code == Reason::kInvertedGrey && d.reason.find("a field's edge") != std::string::npos;
-    }
+    for (const auto& f : evaluate_dataset(e)) count(f.result.detection, n, *field_edges);
     return n;
   };
-  int edges_thermal = 0, edges_unknown = 0;
+  int edges_thermal = 0, edges_format = 0, edges_unknown = 0;
   const int thermal = reported(&edges_thermal);
+  // Without a band the frames' format tells it: 16-bit grey is a radiometric thermal core's.
   e.pipeline.camera->band = SpectralBand::kUnknown;
-  const int unknown = reported(&edges_unknown);
+  const int format = reported(&edges_format);
+  // The same frames as 8-bit grey (a recorder's video of the camera) tell nothing.
+  Pipeline pipe(e.pipeline);
+  int unknown = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path / "images")) {
+    SpectralBand told = SpectralBand::kThermal;
+    const cv::Mat bgr = read_image_bgr8(entry.path().string(), kDefaultMaxImagePixels, &told);
+    ASSERT_EQ(told, SpectralBand::kThermal) << entry.path() << ": a 16-bit grey frame";
+    count(pipe.process(bgr).detection, unknown, edges_unknown);
+  }
   EXPECT_LE(thermal, 1) << "of 40 views without a horizon, with the band";
-  EXPECT_GE(unknown, 5) << "of 40 views without a horizon, each frame telling its side";
+  EXPECT_EQ(format, thermal) << "the band the 16-bit frames tell";
+  EXPECT_EQ(edges_format, edges_thermal);
+  EXPECT_GE(unknown, 5) << "of 40 views without a horizon as 8-bit frames, each frame telling its side";
   EXPECT_GE(edges_thermal, 5) << "cool fields' edges under warmer ground, with the band";
   EXPECT_EQ(edges_unknown, 0) << "without the band the reason is that the frame cannot tell its side";
+}
+
+TEST(Thermal, OnlyASingleChannel16BitImageTellsItsBand) {
+  EXPECT_EQ(band_of_image(cv::Mat(4, 4, CV_16UC1, cv::Scalar(1000))), SpectralBand::kThermal);
+  EXPECT_EQ(band_of_image(cv::Mat(4, 4, CV_8UC1, cv::Scalar(10))), SpectralBand::kUnknown);
+  EXPECT_EQ(band_of_image(cv::Mat(4, 4, CV_16UC3, cv::Scalar::all(1000))), SpectralBand::kUnknown);
+  EXPECT_EQ(band_of_image(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(10))), SpectralBand::kUnknown);
+  EXPECT_EQ(band_of_image(cv::Mat(4, 4, CV_32FC1, cv::Scalar(0.5))), SpectralBand::kUnknown);
+  EXPECT_EQ(band_of_image(cv::Mat()), SpectralBand::kUnknown);
+}
+
+// A band the options give is kept whatever the frame's format: a visible camera's 16-bit grey
+// frames keep the bright sky.
+TEST(Thermal, AGivenBandOutweighsTheFormat) {
+  const CameraModel cam = CameraModel::from_hfov({480, 300}, 73.3);
+  SceneParams sc = test::clean_scene();
+  const cv::Mat bgr = render_forward(cam, {8, 2}, 0, {0, 0}, sc).bgr;
+  PipelineOptions o;
+  o.detector.band = SpectralBand::kVisible;
+  Pipeline visible(o);
+  const FrameResult r = visible.process(bgr, nullptr, SpectralBand::kThermal);
+  ASSERT_TRUE(r.detection.has_horizon) << r.detection.reason;
+  EXPECT_FALSE(r.detection.sky_darker);
+  EXPECT_LT(roll_error_deg(r.attitude.roll_deg, 8), 1.0);
+  // Unknown in the options: the thermal format makes the bright daylight sky no sky.
+  Pipeline unknown{PipelineOptions{}};
+  const FrameResult t = unknown.process(bgr, nullptr, SpectralBand::kThermal);
+  EXPECT_FALSE(t.detection.has_horizon && !t.detection.sky_darker) << "a bright sky under the thermal band";
 }
 
 // Over a horizon the band changes nothing the frame told already: the cold sky, and the roll.

@@ -225,7 +225,7 @@ class ParallelBatches {
     errors_[i] = fr.error;
     if (!fr.error.empty()) return;
     try {
-      results_[i] = std::make_unique<FrameResult>(pipe.process(fr.bgr));
+      results_[i] = std::make_unique<FrameResult>(pipe.process(fr.bgr, nullptr, fr.format_band));
       if (!a_.overlay_dir.empty()) write_overlay(a_, fr, *results_[i]);
     } catch (const std::exception& e) {  // horizon::Error, cv::Exception, std::bad_alloc: this frame only
       errors_[i] = fr.source + " frame " + std::to_string(fr.index) + ": " + e.what();
@@ -311,7 +311,7 @@ std::vector<std::string> track_frame(Pipeline& pipe, Sequence* seq, const Frame&
         const double alt = seq->altitude().altitude_at(f.t_s);
         pipe.set_altitude_m(alt >= 0 ? std::optional<double>(alt) : std::nullopt);
       }
-      r = std::make_unique<FrameResult>(pipe.process(f.bgr, pred ? &*pred : nullptr));
+      r = std::make_unique<FrameResult>(pipe.process(f.bgr, pred ? &*pred : nullptr, f.format_band));
     } catch (const std::exception& e) {  // horizon::Error, cv::Exception, std::bad_alloc: this frame only
       error = f.source + " frame " + std::to_string(f.index) + ": " + e.what();
     }

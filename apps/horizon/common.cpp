@@ -56,7 +56,8 @@ void add_common_options(CLI::App* app, CommonArgs& a) {
                   {SpectralBand::kUnknown, SpectralBand::kVisible, SpectralBand::kThermal}, spectral_band_name,
                   "What the camera sees, which tells the sky's side where --sky-polarity is auto: thermal (the "
                   "sky is the cold, darker side), visible (the brighter side) or unknown (told per frame). "
-                  "Default: the camera file's spectral_band, else unknown");
+                  "Default: the camera file's spectral_band, else thermal for single-channel 16-bit frames "
+                  "(a radiometric core's counts), else unknown");
   app->add_option_function<double>(
       "--altitude", [&a](double m) { a.altitude_m = m; },
       "Camera height above the sea or ground at the horizon, m: the attitude corrects the horizon's dip");

@@ -5,6 +5,8 @@
 // on their own.
 #pragma once
 
+#include "horizon/types.hpp"
+
 #include <opencv2/core.hpp>
 
 #include <chrono>
@@ -22,7 +24,9 @@ inline constexpr int64_t kDefaultMaxImagePixels = 100'000'000;
 // Read an image file (any depth and channel count) and normalise it with to_bgr8 (image.hpp).
 // Throws horizon::Error with the path and the reason (missing, unreadable, not an image, more
 // than max_pixels: PNG and JPEG sizes are read from the header, before any decoding).
-cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels = kDefaultMaxImagePixels);
+// `format_band`, when given, receives what the file's own format tells (band_of_image).
+cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels = kDefaultMaxImagePixels,
+                        SpectralBand* format_band = nullptr);
 
 // What an input is, decided when it is opened (FrameSource::classify).
 enum class InputKind : uint8_t {
@@ -42,7 +46,10 @@ struct Frame {
   std::string file;    // the image file (for folders and single images), empty for videos
   double t_s = -1;     // timestamp in seconds (video time, or index / fps); < 0 when unknown
   cv::Mat bgr;         // 8-bit BGR, empty when `error` is set
-  std::string error;   // why this frame could not be read
+  // What the decoded image's own format told of its band, before it became `bgr` (band_of_image:
+  // kThermal for single-channel 16-bit); pass it to Pipeline::process.
+  SpectralBand format_band = SpectralBand::kUnknown;
+  std::string error;  // why this frame could not be read
   // Decoded, with a doubt the decoder only printed: a JPEG cut short, its missing rows filled in.
   std::string warning;
   int64_t max_pixels = kDefaultMaxImagePixels;  // a lazy image larger than this is an error

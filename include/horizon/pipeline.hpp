@@ -79,10 +79,15 @@ class Pipeline {
  public:
   explicit Pipeline(PipelineOptions options);
   // `predicted`: the tracker's attitude for this frame, fed back to the detector as a prior line.
-  FrameResult process(const cv::Mat& bgr8, const Attitude* predicted = nullptr);
+  // `format_band`: what the frame's source format tells of its band (image.hpp band_of_image, on
+  // the image before to_bgr8), taken where neither the options nor the camera file give one: a
+  // single-channel 16-bit frame is then read as a thermal camera's.
+  FrameResult process(const cv::Mat& bgr8, const Attitude* predicted = nullptr,
+                      SpectralBand format_band = SpectralBand::kUnknown);
   // The same into a caller's FrameResult, whose detection buffers are reused (Detector::detect_into):
   // a sky_mask header kept from the previous frame is overwritten.
-  void process_into(const cv::Mat& bgr8, const Attitude* predicted, FrameResult& out);
+  void process_into(const cv::Mat& bgr8, const Attitude* predicted, FrameResult& out,
+                    SpectralBand format_band = SpectralBand::kUnknown);
   // The camera model for a frame of this size (the calibrated one scaled, or from hfov).
   const CameraModel& camera_for(cv::Size size);
   // The altitude for the next frames (telemetry), as PipelineOptions::altitude_m; throws
@@ -103,13 +108,22 @@ class Pipeline {
   };
   const Rectification& rectification_for(const CameraModel& frame_camera, cv::Rect area);
   cv::Rect active_area_of(const cv::Mat& bgr8);
-  void detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d);
+  // The detectors of one set of options: on the frame or its rectified view, and on a distorting
+  // lens's raw frame (made on first use).
+  struct Detectors {
+    DetectorOptions options;
+    std::unique_ptr<Detector> view, raw;
+  };
+  // The detectors for a frame whose format tells `format_band`: the options' own, or, where
+  // they give no band, those of the band the format tells (made on first use).
+  Detectors& detectors_for(SpectralBand format_band);
+  void detect_in_active_area(Detector& detector, const cv::Mat& bgr8, const Line* prior, Detection& d);
   // The raw frame's active area searched whole; its line replaces `d`'s (returns true) when it
   // has one and `d` has none or a less confident one.
-  bool detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection& d);
+  bool detect_whole_field(Detectors& detectors, const cv::Mat& bgr8, cv::Rect area, Detection& d);
   PipelineOptions options_;
-  std::unique_ptr<Detector> detector_;
-  std::unique_ptr<Detector> raw_detector_;  // detect_whole_field's: the raw frames of a distorting lens
+  Detectors detectors_;          // of options_.detector
+  Detectors thermal_detectors_;  // with band kThermal, for 16-bit grey frames under an unknown band
   std::map<std::pair<int, int>, CameraModel> cameras_;
   std::map<std::array<int, 6>, Rectification> rectifications_;  // by frame size and active area
   cv::Mat rectified_;                                           // the frame remapped to the ideal pinhole

@@ -66,6 +66,20 @@ def test_a_thermal_cameras_cold_sky_is_the_dark_side():
         horizon.Pipeline(spectral_band="lwir")
 
 
+def test_a_16_bit_grey_frame_is_read_as_a_thermal_cameras():
+    # Radiometric counts of a cold sky over warm ground: white-hot, as a thermal core gives them.
+    grey = (255 - example.synthetic_frame(12.0)).mean(axis=2)
+    counts = (21000 + 12 * grey).astype(np.uint16)
+    r = horizon.Pipeline().process(counts)
+    assert r["has_horizon"], r["reason"]
+    assert abs(r["roll_deg"] - 12.0) < 0.5
+    # A band given outweighs what the format tells.
+    r = horizon.Pipeline(spectral_band="visible").process(counts)
+    assert not (r["has_horizon"] and abs(r["roll_deg"] - 12.0) < 0.5)
+    with pytest.raises(ValueError, match="uint16"):
+        horizon.Pipeline().process(np.zeros((12, 16, 3), np.uint16))
+
+
 def test_bad_input_raises_value_error_naming_it():
     with pytest.raises(ValueError, match="H × W × 3"):
         horizon.Pipeline().process(np.zeros((10, 10, 4), np.uint8))

@@ -119,8 +119,9 @@ std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
     fe.truth_has = lab.has_horizon;
     const fs::path img_path = root / "images" / lab.filename;
     cv::Mat img;
+    SpectralBand format_band = SpectralBand::kUnknown;
     try {
-      img = read_image_bgr8(img_path.string());
+      img = read_image_bgr8(img_path.string(), kDefaultMaxImagePixels, &format_band);
       if (o.blue_sky_min_fraction > 0) {
         const fs::path mp = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
         cv::Mat truth = cv::imread(mp.string(), cv::IMREAD_GRAYSCALE);
@@ -130,7 +131,7 @@ std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
           continue;
         }
       }
-      fe.result = pipe.process(img);
+      fe.result = pipe.process(img, nullptr, format_band);
     } catch (const Error& e) { fe.error = e.what(); }
     if (fe.error.empty()) score_frame(root, lab, img, fe);
     out.push_back(std::move(fe));

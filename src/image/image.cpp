@@ -69,4 +69,8 @@ cv::Mat to_bgr8(const cv::Mat& img, const std::string& what) {
   return bgr;
 }
 
+SpectralBand band_of_image(const cv::Mat& image) {
+  return image.type() == CV_16UC1 ? SpectralBand::kThermal : SpectralBand::kUnknown;
+}
+
 }  // namespace horizon

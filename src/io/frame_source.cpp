@@ -307,6 +307,7 @@ bool FrameSource::Impl::read_video_frame(const std::string& src, cv::Mat reuse, 
     f.error = too_large(src + " frame " + std::to_string(f.index), int64_t(img.total()), max_pixels);
     return true;
   }
+  f.format_band = band_of_image(img);
   try {
     f.bgr = to_bgr8(img, src);
   } catch (const Error& e) { f.error = e.what(); }
@@ -337,7 +338,7 @@ void Frame::decode() {
   if (!lazy) return;
   lazy = false;
   try {
-    bgr = read_image_bgr8(file, max_pixels);
+    bgr = read_image_bgr8(file, max_pixels, &format_band);
     if (truncated_jpeg(file)) warning = file + ": the JPEG is cut short; its missing rows were filled in";
   } catch (const Error& e) {
     error = e.what();
@@ -513,7 +514,7 @@ int64_t LatestFrames::dropped() const {
   return impl_->dropped;
 }
 
-cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels) {
+cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels, SpectralBand* format_band) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(path + ": no such file");
@@ -525,6 +526,7 @@ cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels) {
   } catch (const cv::Exception& e) { throw Error(path + ": cannot decode (" + e.msg + ")"); }
   if (img.empty()) throw Error(path + ": cannot decode (not an image, truncated or unsupported format)");
   if (int64_t(img.total()) > max_pixels) throw Error(too_large(path, int64_t(img.total()), max_pixels));
+  if (format_band) *format_band = band_of_image(img);
   return to_bgr8(img, path);
 }
 

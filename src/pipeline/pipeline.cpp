@@ -41,7 +41,21 @@ Pipeline::Pipeline(PipelineOptions o) : options_(std::move(o)) {
   // Without rectification a distorting lens's raw frames reach the detector, and their horizon curves.
   if (options_.camera && options_.camera->has_distortion() && !options_.rectify)
     options_.detector.pinhole_frames = false;
-  detector_ = make_detector(options_.detector);
+  detectors_.options = options_.detector;
+  detectors_.view = make_detector(detectors_.options);
+}
+
+Pipeline::Detectors& Pipeline::detectors_for(SpectralBand format_band) {
+  // HSV takes no thermal band (DetectorOptions::band), and reads the bright side only.
+  if (format_band != SpectralBand::kThermal || options_.detector.band != SpectralBand::kUnknown ||
+      options_.detector.method != Method::kGhld)
+    return detectors_;
+  if (!thermal_detectors_.view) {
+    thermal_detectors_.options = options_.detector;
+    thermal_detectors_.options.band = SpectralBand::kThermal;
+    thermal_detectors_.view = make_detector(thermal_detectors_.options);
+  }
+  return thermal_detectors_;
 }
 
 void Pipeline::set_altitude_m(std::optional<double> altitude_m) {
@@ -240,17 +254,17 @@ cv::Rect Pipeline::active_area_of(const cv::Mat& bgr8) {
   return area_;
 }
 
-void Pipeline::detect_in_active_area(const cv::Mat& bgr8, const Line* prior, Detection& d) {
+void Pipeline::detect_in_active_area(Detector& detector, const cv::Mat& bgr8, const Line* prior, Detection& d) {
   const cv::Rect full(0, 0, bgr8.cols, bgr8.rows);
   const cv::Rect a = active_area_of(bgr8);
   if (a == full) {
-    detector_->detect_into(bgr8, prior, d);
+    detector.detect_into(bgr8, prior, d);
     d.active_area_px = cv::Rect();
     return;
   }
   std::optional<Line> prior_in_area;  // the prior in the active area's pixels
   if (prior) prior_in_area = prior->mapped(1.0, -a.x, 1.0, -a.y);
-  detector_->detect_into(bgr8(a), prior_in_area ? &*prior_in_area : nullptr, d);
+  detector.detect_into(bgr8(a), prior_in_area ? &*prior_in_area : nullptr, d);
   to_full_frame(a, d);
 }
 
@@ -282,9 +296,9 @@ void attitude_sigma(const Line& ideal, const CameraModel& cam, FrameResult& r) {
 }
 }  // namespace
 
-FrameResult Pipeline::process(const cv::Mat& bgr8, const Attitude* predicted) {
+FrameResult Pipeline::process(const cv::Mat& bgr8, const Attitude* predicted, SpectralBand format_band) {
   FrameResult r;
-  process_into(bgr8, predicted, r);
+  process_into(bgr8, predicted, r, format_band);
   return r;
 }
 
@@ -297,13 +311,13 @@ constexpr double kMaxUnseenShare = 0.02;
 // kept.
 constexpr double kFirmConfidence = 0.9;
 
-bool Pipeline::detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection& d) {
-  if (!raw_detector_) {  // the raw frame's horizon curves: its own detector, told so
-    DetectorOptions raw = options_.detector;
+bool Pipeline::detect_whole_field(Detectors& detectors, const cv::Mat& bgr8, cv::Rect area, Detection& d) {
+  if (!detectors.raw) {  // the raw frame's horizon curves: its own detector, told so
+    DetectorOptions raw = detectors.options;
     raw.pinhole_frames = false;
-    raw_detector_ = make_detector(raw);
+    detectors.raw = make_detector(raw);
   }
-  raw_detector_->detect_into(bgr8(area), nullptr, whole_field_);
+  detectors.raw->detect_into(bgr8(area), nullptr, whole_field_);
   if (!whole_field_.has_horizon || (d.has_horizon && whole_field_.confidence <= d.confidence)) return false;
   if (area == cv::Rect(0, 0, bgr8.cols, bgr8.rows))
     whole_field_.active_area_px = cv::Rect();
@@ -313,7 +327,7 @@ bool Pipeline::detect_whole_field(const cv::Mat& bgr8, cv::Rect area, Detection&
   return true;
 }
 
-void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, FrameResult& r) {
+void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, FrameResult& r, SpectralBand format_band) {
   const auto t0 = std::chrono::steady_clock::now();
   r.has_attitude = false;
   r.attitude = r.attitude_pinhole = r.attitude_paper = Attitude{};
@@ -334,14 +348,15 @@ void Pipeline::process_into(const cv::Mat& bgr8, const Attitude* predicted, Fram
   const Line* prior_or_null = predicted && prior.valid() ? &prior : nullptr;
   Detection& d = r.detection;
   bool on_view = rect != nullptr;  // the detection is in the rectified view's pixels (else the frame's)
+  Detectors& detectors = detectors_for(format_band);
   if (rect)
-    detector_->detect_into(rectified_, prior_or_null, d);
+    detectors.view->detect_into(rectified_, prior_or_null, d);
   else
-    detect_in_active_area(bgr8, prior_or_null, d);
+    detect_in_active_area(*detectors.view, bgr8, prior_or_null, d);
   // A fisheye's rim past the view may hold the only sky: the raw frame is searched whole when the
   // view has no line it stands behind firmly, and its line taken where it is more confident.
   if (rect && (!d.has_horizon || d.confidence < kFirmConfidence) && rect->unseen_share > kMaxUnseenShare &&
-      detect_whole_field(bgr8, area, d))
+      detect_whole_field(detectors, bgr8, area, d))
     on_view = false;
   const cv::Mat& frame = on_view ? rectified_ : bgr8;
   const CameraModel& det_cam = on_view ? rect->ideal : cam;
