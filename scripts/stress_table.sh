@@ -58,6 +58,7 @@ set_row "thermal (LWIR), OSD" 48 --thermal --osd
 set_row "thermal (LWIR), overcast" 51 --thermal --overcast
 set_row "thermal (LWIR), no horizon" 52 --thermal --no-horizon
 set_row "thermal (LWIR), 40° lens" 53 --thermal --hfov 40
+set_row "thermal (LWIR), thin sky" 55 --thermal --thin-sky
 set_row "sea, clear air" 49 --surface sea
 set_row "sea, overcast, thin sky" 50 --surface sea --overcast --thin-sky
 set_row "sun in view (glare, flare)" 41 --sun-in-view
