@@ -19,9 +19,8 @@ namespace py = pybind11;
 
 namespace {
 
-// An H × W × 3 BGR or H × W grey uint8 array as a cv::Mat header over the same memory (no copy
-// for a C-contiguous uint8 array; others are converted by numpy first). A grey image becomes BGR.
-// An image array as 8-bit BGR: H × W × 3 uint8 viewed as it is, H × W uint8 grey or uint16 (a
+// An image array as 8-bit BGR: H × W × 3 uint8 as a cv::Mat header over the same memory (no copy
+// for a C-contiguous array; others are converted by numpy first); H × W uint8 grey or uint16 (a
 // radiometric thermal core's counts) converted into `converted` (to_bgr8). `format_band`
 // receives what the array's format tells (band_of_image).
 cv::Mat bgr_view(const py::array& any, cv::Mat& converted, horizon::SpectralBand& format_band) {
