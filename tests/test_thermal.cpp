@@ -235,13 +235,23 @@ TEST(Thermal, AColourOverlayOverAThermalImageKeepsTheColdSky) {
 TEST(Thermal, AGreyFramesLineWithItsSkyBelowIsACandidate) {
   test::TempDir dir("thermal_thin");
   const EvalOptions e = rendered_thermal_set(dir.path, Views::kThinSky, 30, 5321);
-  int sky_below = 0, refused = 0, reported = 0;
+  int sky_below = 0, reported = 0;
   for (const auto& f : evaluate_dataset(e)) {
     reported += f.predicted_has;
     sky_below += f.predicted_has && f.result.detection.line.b > 0;
-    refused += f.result.detection.reason_code == Reason::kInvertedGrey;
   }
   EXPECT_EQ(sky_below, 0) << "of " << reported << " lines reported over 30 thin thermal skies";
+  // Where the cold sky's first line is refused the coldest component is tried next
+  // (GhldParams::cold_rival_sky); without it those first lines are the candidates.
+  ghld::GhldParams first_only = ghld::GhldParams::tuned();
+  first_only.band = SpectralBand::kThermal;
+  first_only.cold_rival_sky = false;
+  ghld::GhldDetector det(first_only);
+  int refused = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path / "images")) {
+    const Detection d = det.detect(read_image_bgr8(entry.path().string()));
+    refused += d.reason_code == Reason::kInvertedGrey;
+  }
   EXPECT_GE(refused, 2) << "lines given as candidates for their side";
 
   const CameraModel cam = test::test_camera();
@@ -339,7 +349,9 @@ TEST(Thermal, AThermalCamerasGroundIsNoBrightSky) {
     ASSERT_EQ(told, SpectralBand::kThermal) << entry.path() << ": a 16-bit grey frame";
     count(pipe.process(bgr).detection, unknown, edges_unknown);
   }
-  EXPECT_LE(thermal, 1) << "of 40 views without a horizon, with the band";
+  // The coldest field's line, tried where the first line is refused (GhldParams::cold_rival_sky),
+  // stands on one of these views.
+  EXPECT_LE(thermal, 2) << "of 40 views without a horizon, with the band";
   EXPECT_EQ(format, thermal) << "the band the 16-bit frames tell";
   EXPECT_EQ(edges_format, edges_thermal);
   EXPECT_GE(unknown, 5) << "of 40 views without a horizon as 8-bit frames, each frame telling its side";
@@ -712,8 +724,10 @@ TEST(Thermal, AFieldThatVariesAlongItsEdgeIsNotAnEvenSky) {
     });
     std::printf("thermal seed %d: %d and %d lines reported with and without, %d and %d pass, %d refused\n", int(s.seed),
                 reported_with, reported_without, pass_with, pass_without, refused);
-    EXPECT_EQ(pass_with, pass_without);
-    EXPECT_LE(reported_with, reported_without);
+    // A refused line leaves room for the coldest component's (GhldParams::cold_rival_sky), so
+    // the views of the horizon may gain lines, but no wrong ones.
+    EXPECT_GE(pass_with, pass_without);
+    EXPECT_LE(reported_with - pass_with, reported_without - pass_without);
     if (s.views == Views::kNoHorizon) { EXPECT_LE(reported_with, reported_without - 4); }
   }
   ghld::GhldParams bad = with;
@@ -796,4 +810,43 @@ TEST(Thermal, UnderANarrowLensTheDarkModelStandsBehindTheHorizonAtTheEdge) {
   // The bounds leave room for the few frames on which GCC's and Clang's rounding differ.
   EXPECT_GE(t.pass, 44);
   EXPECT_LE(t.wrong, 4);
+}
+
+// A thin cold sky is a gradient that the segmentation cuts into bands of a few per cent of the
+// frame, so that the cascade keeps a cool field of a tenth of the frame or more as the sky, and
+// its line is refused. Growing the coldest border component instead (GhldParams::cold_rival_sky),
+// where the first line does not stand, finds many more of those horizons, at no more wrong lines;
+// where no horizon shows, the views stay abstained.
+TEST(Thermal, AThinColdSkyBehindACoolFieldIsFound) {
+  ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
+  with.band = without.band = SpectralBand::kThermal;  // as the renderer's camera file says
+  without.cold_rival_sky = false;
+  ghld::GhldDetector det_with(with), det_without(without);
+  for (const Views views : {Views::kThinSky, Views::kNoHorizon}) {
+    SimOptions o;
+    o.frames = 80;
+    o.seed = o.scene.seed = views == Views::kThinSky ? 1101 : 1102;  // as `horizon simulate --seed` sets them
+    o.scene.thermal = true;
+    o.views = views;
+    int pass_with = 0, pass_without = 0, reported_with = 0, reported_without = 0;
+    on_both(o, det_with, det_without, [&](const SimTruth& r, const Detection& a, const Detection& b, cv::Size size) {
+      const auto reported = [&](const Detection& d) { return d.has_horizon && d.confidence >= with.min_confidence; };
+      const auto pass = [&](const Detection& d) { return r.has_horizon && line_errors(d.line, r.horizon, size).pass; };
+      pass_with += reported(a) && pass(a);
+      pass_without += reported(b) && pass(b);
+      reported_with += reported(a);
+      reported_without += reported(b);
+    });
+    const int wrong_with = reported_with - pass_with, wrong_without = reported_without - pass_without;
+    std::printf("thermal, %s: %d and %d pass with and without, %d and %d wrong\n",
+                views == Views::kThinSky ? "thin sky" : "no horizon", pass_with, pass_without, wrong_with,
+                wrong_without);
+    if (views == Views::kThinSky) {
+      EXPECT_GE(pass_with, pass_without + 12);
+      EXPECT_LE(wrong_with, wrong_without + 1);
+    } else {
+      EXPECT_EQ(pass_with, 0);
+      EXPECT_LE(reported_with, reported_without + 1);
+    }
+  }
 }

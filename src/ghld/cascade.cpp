@@ -165,6 +165,7 @@ void cascade_filter(const Segmentation& seg, const cv::Mat& gray8, const Cascade
                     CascadeResult& out) {
   out.thin_sky = false;
   out.rival_found = false;
+  out.rival = ComponentStats{};
   const int W = gray8.cols, H = gray8.rows;
   const long long total_i = accumulate_runs(seg, gray8, ws);
   out.image_mean = double(total_i) / double(std::max(1, W * H));

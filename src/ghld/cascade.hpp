@@ -43,7 +43,10 @@ struct CascadeResult {
   // thin_sky_fraction of the image and brighter than the image mean, that is brighter than the
   // sky the cascade chose, scored by (3) among the components of that size and passing
   // Thr_score. The chosen sky won on size; when the true sky is a sliver behind a bright field, it
-  // is this one, and the detector keeps the line it stands behind more firmly.
+  // is this one, and the detector keeps the line it stands behind more firmly. `rival` is that
+  // component whether or not it passes Thr_score (label −1: none, reset on every frame); the
+  // cold side tries it, where its first line does not stand, without the score
+  // (GhldParams::cold_rival_sky).
   bool rival_found = false;
   ComponentStats rival;
 };

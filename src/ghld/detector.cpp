@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <utility>
 
 namespace horizon::ghld {
 
@@ -85,6 +86,27 @@ void refuse(Detection& det, Reason code, const std::string& why) {
   no_horizon(det, code, why);
 }
 
+// The cascade's rival (CascadeResult::rival) stands as its sky, marked thin by its own size, for
+// as long as this lives; the chosen sky and its thin_sky flag come back when it ends.
+class RivalAsSky {
+ public:
+  RivalAsSky(CascadeResult& cascade, double size_fraction, double pixels)
+      : cascade_(cascade), was_thin_(cascade.thin_sky) {
+    std::swap(cascade_.sky, cascade_.rival);
+    cascade_.thin_sky = cascade_.sky.size < size_fraction * pixels;
+  }
+  ~RivalAsSky() {
+    std::swap(cascade_.sky, cascade_.rival);
+    cascade_.thin_sky = was_thin_;
+  }
+  RivalAsSky(const RivalAsSky&) = delete;
+  RivalAsSky& operator=(const RivalAsSky&) = delete;
+
+ private:
+  CascadeResult& cascade_;
+  bool was_thin_;
+};
+
 }  // namespace
 
 GhldParams GhldParams::paper() { return GhldParams{}; }
@@ -120,6 +142,7 @@ GhldParams GhldParams::tuned() {
   p.even_sky_ramp = 0.2;                // beyond the paper: see GhldParams::even_sky_ramp
   p.max_sky_unevenness = 0.01;          // beyond the paper: see GhldParams::max_sky_unevenness
   p.warm_band_max_angle_deg = 10;       // beyond the paper: see GhldParams::warm_band_max_angle_deg
+  p.cold_rival_sky = true;              // beyond the paper: see GhldParams::cold_rival_sky
   p.min_ground_share = 0.4;             // beyond the paper: see GhldParams::min_ground_share
   p.glyphs.enabled = true;              // beyond the paper: see GlyphParams
   p.sky_beyond.enabled = true;          // beyond the paper: see SkyBeyondParams
@@ -230,6 +253,8 @@ struct GhldDetector::Impl {
   void refuse_sky_below_line(Detection& det) const;
   void refuse_sky_beyond_line(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                               Detection& det) const;
+  void try_colder_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
+                      Detection& det);
   void try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                          Detection& det);
   void line_on_cold_mask(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
@@ -522,6 +547,8 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
     try_warmer_ground(bgr8, work, scale, prior, det);
   if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
     try_rival_sky(bgr8, work, scale, prior, det);
+  if (params.cold_rival_sky && det.sky_darker && cascade.rival.label >= 0 && !stands(bgr8, det))
+    try_colder_sky(bgr8, work, scale, prior, det);
   refuse_sky_beyond_line(bgr8, work, scale, det);
 }
 
@@ -606,19 +633,35 @@ void GhldDetector::Impl::try_other_side(const cv::Mat& bgr8, const cv::Mat& work
 void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                                        const Line* prior, Detection& det) {
   const PassHaze was = haze;
-  const bool was_thin = cascade.thin_sky;
   reset_detection(rival_det);
-  std::swap(cascade.sky, cascade.rival);
-  cascade.thin_sky = cascade.sky.size < params.cascade.size_fraction * double(work.total());
-  grow_sky(seg, work, cascade, params.grow, grow_ws, rival_det.sky_mask);
-  rival_det.mask_scale = scale.sx;
-  rival_det.sky_score = cascade.sky.score;
-  rival_det.sky_centroid_px = scale.to_input(cascade.sky.centroid);
-  haze = PassHaze{};
-  line_from_sky(bgr8, work, scale, prior, rival_det);
-  std::swap(cascade.sky, cascade.rival);
-  cascade.thin_sky = was_thin;
+  {
+    const RivalAsSky as_sky(cascade, params.cascade.size_fraction, double(work.total()));
+    grow_sky(seg, work, cascade, params.grow, grow_ws, rival_det.sky_mask);
+    rival_det.mask_scale = scale.sx;
+    rival_det.sky_score = cascade.sky.score;
+    rival_det.sky_centroid_px = scale.to_input(cascade.sky.centroid);
+    haze = PassHaze{};
+    line_from_sky(bgr8, work, scale, prior, rival_det);
+  }
   if (rival_det.has_horizon && (!det.has_horizon || rival_det.confidence > det.confidence)) {
+    std::swap(det, rival_det);
+    return;
+  }
+  haze = was;
+}
+
+// A thin cold sky behind a cool field: the cascade's colder rival (CascadeResult::rival of the
+// cold side), grown, where the first line does not stand: GhldParams::cold_rival_sky.
+void GhldDetector::Impl::try_colder_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
+                                        const Line* prior, Detection& det) {
+  const PassHaze was = haze;
+  reset_detection(rival_det);
+  {
+    const RivalAsSky as_sky(cascade, params.cascade.size_fraction, double(work.total()));
+    grow_sky(seg, negative, cascade, params.grow, grow_ws, rival_det.sky_mask);
+    line_on_cold_mask(bgr8, work, scale, prior, rival_det);
+  }
+  if (prefer(bgr8, rival_det, det)) {
     std::swap(det, rival_det);
     return;
   }
