@@ -814,20 +814,32 @@ TEST(Thermal, UnderANarrowLensTheDarkModelStandsBehindTheHorizonAtTheEdge) {
 
 // A thin cold sky is a gradient that the segmentation cuts into bands of a few per cent of the
 // frame, so that the cascade keeps a cool field of a tenth of the frame or more as the sky, and
-// its line is refused. Growing the coldest border component instead (GhldParams::cold_rival_sky),
-// where the first line does not stand, finds many more of those horizons, at no more wrong lines;
-// where no horizon shows, the views stay abstained.
+// its line is refused or weak. Growing the coldest border component instead
+// (GhldParams::cold_rival_sky), where the first line would not be reported, finds many more of
+// those horizons, at one or two more wrong lines; where no horizon shows, the views stay
+// abstained.
 TEST(Thermal, AThinColdSkyBehindACoolFieldIsFound) {
   ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
   with.band = without.band = SpectralBand::kThermal;  // as the renderer's camera file says
   without.cold_rival_sky = false;
   ghld::GhldDetector det_with(with), det_without(without);
-  for (const Views views : {Views::kThinSky, Views::kNoHorizon}) {
+  struct Case {
+    Views views;
+    Surface surface;
+    uint64_t seed;
+    int min_gain, max_more_wrong;
+  };
+  // Over the sea much of the gain is on first lines that stand but are under min_confidence, so
+  // its bound fails where only refused first lines are replaced.
+  for (const Case& c :
+       {Case{Views::kThinSky, Surface::kLand, 1101, 12, 1}, Case{Views::kThinSky, Surface::kSea, 1103, 30, 2},
+        Case{Views::kNoHorizon, Surface::kLand, 1102, 0, 1}}) {
     SimOptions o;
     o.frames = 80;
-    o.seed = o.scene.seed = views == Views::kThinSky ? 1101 : 1102;  // as `horizon simulate --seed` sets them
+    o.seed = o.scene.seed = c.seed;  // as `horizon simulate --seed` sets them
     o.scene.thermal = true;
-    o.views = views;
+    o.scene.surface = c.surface;
+    o.views = c.views;
     int pass_with = 0, pass_without = 0, reported_with = 0, reported_without = 0;
     on_both(o, det_with, det_without, [&](const SimTruth& r, const Detection& a, const Detection& b, cv::Size size) {
       const auto reported = [&](const Detection& d) { return d.has_horizon && d.confidence >= with.min_confidence; };
@@ -838,15 +850,15 @@ TEST(Thermal, AThinColdSkyBehindACoolFieldIsFound) {
       reported_without += reported(b);
     });
     const int wrong_with = reported_with - pass_with, wrong_without = reported_without - pass_without;
-    std::printf("thermal, %s: %d and %d pass with and without, %d and %d wrong\n",
-                views == Views::kThinSky ? "thin sky" : "no horizon", pass_with, pass_without, wrong_with,
-                wrong_without);
-    if (views == Views::kThinSky) {
-      EXPECT_GE(pass_with, pass_without + 12);
-      EXPECT_LE(wrong_with, wrong_without + 1);
+    std::printf("thermal, %s, %s: %d and %d pass with and without, %d and %d wrong\n",
+                c.views == Views::kThinSky ? "thin sky" : "no horizon", surface_name(c.surface), pass_with,
+                pass_without, wrong_with, wrong_without);
+    if (c.views == Views::kThinSky) {
+      EXPECT_GE(pass_with, pass_without + c.min_gain);
+      EXPECT_LE(wrong_with, wrong_without + c.max_more_wrong);
     } else {
       EXPECT_EQ(pass_with, 0);
-      EXPECT_LE(reported_with, reported_without + 1);
+      EXPECT_LE(reported_with, reported_without + c.max_more_wrong);
     }
   }
 }

@@ -220,11 +220,12 @@ struct GhldParams {
   // Beyond the paper, with the sky darker: a thin cold sky is a gradient from the air's warmth at
   // the horizon to the cold zenith, which the segmentation splits into bands of a few per cent of
   // the frame each, so that a cool field of a tenth of the frame or more is the dark component the
-  // cascade keeps. Where no line stands (none was found, or the final checks would refuse it),
-  // the coldest border component colder than that field and of at least thin_sky_fraction (the
-  // dark side's CascadeResult::rival, without its Thr_score, which the large field's size
-  // normalises away) is grown as the sky, and its line kept where it is preferred (a line the
-  // final checks let stand first, then the more confident). false: never.
+  // cascade keeps. Where no line would be reported (none was found, the final checks would
+  // refuse it, or its confidence is under Detector::min_confidence), the coldest border
+  // component colder than that field and of at least thin_sky_fraction (the dark side's
+  // CascadeResult::rival, without its Thr_score, which the large field's size normalises away)
+  // is grown as the sky, and its line kept where it is preferred (a line the final checks let
+  // stand first, then the more confident). false: never.
   bool cold_rival_sky = false;
   // Beyond the paper: a horizon splits the sky from the ground, so beyond a band of 2 % of the
   // height from the line most of its ground side lies off the sky mask. A line whose ground side

@@ -247,6 +247,8 @@ struct GhldDetector::Impl {
   bool uneven_cold_sky(const Detection& det, double* uneven = nullptr) const;
   bool sky_below_line(const Detection& det, double* ground_share = nullptr) const;
   bool stands(const cv::Mat& bgr8, const Detection& det) const;
+  // The confidence lines are reported at in the running detect() (Detector::min_confidence).
+  double report_confidence = 0.0;
   bool prefer(const cv::Mat& bgr8, const Detection& alt, const Detection& det) const;
   void refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const;
   void refuse_uneven_cold_sky(Detection& det) const;
@@ -367,6 +369,7 @@ double GhldDetector::Impl::place_line(const cv::Mat& bgr8, const ProcessingScale
 
 // `report_at`: the confidence the detector reports lines at (Detector::min_confidence).
 void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, double report_at, Detection& det) {
+  report_confidence = report_at;
   reset_detection(det);
   if (bgr8.empty() || bgr8.type() != CV_8UC3) throw Error("GHLD: expected an 8-bit 3-channel image");
   const std::string too_small = too_small_reason(bgr8.size());
@@ -547,7 +550,8 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
     try_warmer_ground(bgr8, work, scale, prior, det);
   if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
     try_rival_sky(bgr8, work, scale, prior, det);
-  if (params.cold_rival_sky && det.sky_darker && cascade.rival.label >= 0 && !stands(bgr8, det))
+  if (params.cold_rival_sky && det.sky_darker && cascade.rival.label >= 0 &&
+      (!stands(bgr8, det) || det.confidence < report_confidence))
     try_colder_sky(bgr8, work, scale, prior, det);
   refuse_sky_beyond_line(bgr8, work, scale, det);
 }
@@ -651,7 +655,7 @@ void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work,
 }
 
 // A thin cold sky behind a cool field: the cascade's colder rival (CascadeResult::rival of the
-// cold side), grown, where the first line does not stand: GhldParams::cold_rival_sky.
+// cold side), grown, where the first line would not be reported: GhldParams::cold_rival_sky.
 void GhldDetector::Impl::try_colder_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                                         const Line* prior, Detection& det) {
   const PassHaze was = haze;
