@@ -45,7 +45,7 @@ struct CascadeResult {
   // Thr_score. The chosen sky won on size; when the true sky is a sliver behind a bright field, it
   // is this one, and the detector keeps the line it stands behind more firmly. `rival` is that
   // component whether or not it passes Thr_score (label −1: none, reset on every frame); the
-  // cold side tries it, where its first line does not stand, without the score
+  // cold side tries it, where its first line would not be reported, without the score
   // (GhldParams::cold_rival_sky).
   bool rival_found = false;
   ComponentStats rival;

@@ -205,10 +205,11 @@ struct GhldDetector::Impl {
   cv::Mat gray, small;
   DownscaleScratch resize_scratch;
   GlyphWorkspace glyph_ws;
-  cv::Mat unglyphed;             // the processing image with its glyphs filled in (GlyphParams)
-  int glyph_strokes = 0;         // the input pass's glyph pixels (find_glyphs)
-  bool fill_glyphs_now = false;  // the passes run on the image with its glyphs filled in
-  Detection as_is_det;           // the line of the frame as it is, glyphs and all
+  cv::Mat unglyphed;               // the processing image with its glyphs filled in (GlyphParams)
+  int glyph_strokes = 0;           // the input pass's glyph pixels (find_glyphs)
+  bool fill_glyphs_now = false;    // the passes run on the image with its glyphs filled in
+  double report_confidence = 0.0;  // lines are reported at this in the running detect()
+  Detection as_is_det;             // the line of the frame as it is, glyphs and all
   void detect_passes(const cv::Mat& bgr8, const Line* prior, Detection& det);
   const cv::Mat& without_glyphs(const cv::Mat& work);
   std::vector<cv::Point2d> boundary_in;
@@ -247,8 +248,6 @@ struct GhldDetector::Impl {
   bool uneven_cold_sky(const Detection& det, double* uneven = nullptr) const;
   bool sky_below_line(const Detection& det, double* ground_share = nullptr) const;
   bool stands(const cv::Mat& bgr8, const Detection& det) const;
-  // The confidence lines are reported at in the running detect() (Detector::min_confidence).
-  double report_confidence = 0.0;
   bool prefer(const cv::Mat& bgr8, const Detection& alt, const Detection& det) const;
   void refuse_inverted_grey(const cv::Mat& bgr8, Detection& det) const;
   void refuse_uneven_cold_sky(Detection& det) const;
