@@ -10,6 +10,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
+#include <cstdio>
+
 using namespace horizon;
 namespace fs = std::filesystem;
 
@@ -108,6 +111,15 @@ TEST(Confidence, ALineUnderTheThresholdIsKeptAsACandidate) {
   EXPECT_NE(c.reason.find("< 1.00"), std::string::npos) << c.reason;
   EXPECT_DOUBLE_EQ(c.confidence, all.confidence);
   EXPECT_DOUBLE_EQ(c.line.c, all.line.c);
+  // Just under a threshold, the reason still reads as under it.
+  for (double above : {0.001, 0.004}) {
+    strict->set_min_confidence(std::min(1.0, all.confidence + above));
+    const Detection near = strict->detect(img);
+    ASSERT_EQ(near.reason_code, Reason::kLowConfidence);
+    double shown = 0, threshold = 0;
+    ASSERT_EQ(std::sscanf(near.reason.c_str(), "low confidence %lf < %lf", &shown, &threshold), 2) << near.reason;
+    EXPECT_LT(shown, threshold) << near.reason;
+  }
   // The pipeline gives the candidate's attitude but no attitude to use.
   PipelineOptions po;
   po.detector.min_confidence = 1.0;

@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cstdio>
+
 using namespace horizon;
 namespace fs = std::filesystem;
 
@@ -252,4 +254,70 @@ TEST(Sim, ALensThatFoldsOverIsRefusedBeforeAnythingIsWritten) {
   EXPECT_FALSE(fs::exists(d.path / "flight"));
   o.hfov_deg = 90;  // the same lens at 90° inverts over the frame
   EXPECT_NO_THROW(simulated_camera(o.size, o.hfov_deg, o.lens));
+}
+
+namespace {
+// The pixels an OSD changed in each frame: `osd` against `plain`, the same frames without it.
+std::vector<cv::Mat> osd_pixels(const fs::path& osd, const fs::path& plain, const std::vector<SimTruth>& rows) {
+  std::vector<cv::Mat> out;
+  for (const auto& t : rows) {
+    cv::Mat a = cv::imread((osd / "images" / t.filename).string(), cv::IMREAD_GRAYSCALE), d;
+    const cv::Mat b = cv::imread((plain / "images" / t.filename).string(), cv::IMREAD_GRAYSCALE);
+    cv::absdiff(a, b, d);
+    out.push_back(d > 40);
+  }
+  return out;
+}
+
+double overlap(const cv::Mat& a, const cv::Mat& b) {  // intersection over union of two masks
+  return double(cv::countNonZero(a & b)) / std::max(1, cv::countNonZero(a | b));
+}
+}  // namespace
+
+// A real OSD stays put over a video while its readouts change: a flight's OSD keeps one layout
+// from the first frame to the last, and only its digits move (the clock turns a second in 45
+// frames at 30 fps). Random views draw a layout each. A letterboxed flight pads every frame to
+// 16:9 and its camera file describes the padded frame.
+TEST(Sim, AFlightsOsdKeepsItsLayoutWhileItsReadoutsChange) {
+  test::TempDir d("flight_osd");
+  SimOptions o = small_set(Views::kRandom, 21);
+  o.size = {480, 300};
+  FlightOptions f;
+  f.frames = 45;
+  f.seed = 21;
+  const auto plain = simulate_flight((d.path / "plain").string(), f, o);
+  o.osd = true;
+  const auto rows = simulate_flight((d.path / "osd").string(), f, o);
+  const auto px = osd_pixels(d.path / "osd", d.path / "plain", rows);
+  for (size_t i = 0; i < px.size(); ++i) EXPECT_GT(cv::countNonZero(px[i]), int(0.003 * px[i].total())) << i;
+  const double first_last = overlap(px.front(), px.back());
+  EXPECT_GT(first_last, 0.75);
+  EXPECT_LT(first_last, 1.0);  // the clock and the battery moved
+  // Random views with an OSD: a layout per frame.
+  SimOptions r = small_set(Views::kRandom, 21);
+  r.size = {480, 300};
+  r.frames = 2;
+  const auto views = simulate_dataset((d.path / "views_plain").string(), r);
+  r.osd = true;
+  simulate_dataset((d.path / "views_osd").string(), r);
+  const auto vpx = osd_pixels(d.path / "views_osd", d.path / "views_plain", views);
+  const double two_views = overlap(vpx[0], vpx[1]);
+  std::printf("OSD pixels shared: a flight's first and last frames %.2f, two random views %.2f\n", first_last,
+              two_views);
+  EXPECT_LT(two_views, 0.5);
+  // Letterboxed: the truth of the padded frame is the plain flight's line moved by the bar.
+  o.letterbox = true;
+  const auto boxed = simulate_flight((d.path / "boxed").string(), f, o);
+  const CameraModel cam = CameraModel::from_yaml((d.path / "boxed" / "camera.yaml").string());
+  EXPECT_NEAR(double(cam.size.width) / cam.size.height, 16.0 / 9.0, 0.01);
+  const double bar = cam.cx - CameraModel::from_yaml((d.path / "plain" / "camera.yaml").string()).cx;
+  EXPECT_GT(bar, 0);
+  for (size_t i = 0; i < boxed.size(); ++i) {
+    ASSERT_EQ(cv::imread((d.path / "boxed" / "images" / boxed[i].filename).string()).size(), cam.size);
+    ASSERT_EQ(boxed[i].has_horizon, plain[i].has_horizon);
+    if (!boxed[i].has_horizon) continue;
+    const LineErrors e = line_errors(boxed[i].horizon, plain[i].horizon.mapped(1.0, bar, 1.0, 0.0), cam.size);
+    EXPECT_LT(e.angle_deg, 1e-6) << i;
+    EXPECT_LT(e.rho_px, 1e-6) << i;
+  }
 }

@@ -221,8 +221,15 @@ void draw_worst(const EvalArgs& a, const std::vector<FrameEval>& frames, const s
   for (auto& l : labels) label_of[l.filename] = l;
   for (int i = 0; i < std::min<int>(a.worst, int(order.size())); ++i) {
     const FrameEval& f = *order[size_t(i)];
-    std::printf("  %-60s angle %6.2f°  |Δρ| %6.1f px  %s%s\n", f.filename.c_str(), f.err.angle_deg, f.err.rho_px,
-                f.err.pass ? "pass" : "FAIL", f.reason.empty() ? "" : ("  (" + f.reason + ")").c_str());
+    // A frame without a line (or without a labelled one) has no errors: blanks, not NaN.
+    const bool measured = std::isfinite(f.err.angle_deg) && std::isfinite(f.err.rho_px);
+    char errors[64];
+    if (measured)
+      std::snprintf(errors, sizeof errors, "angle %6.2f°  |Δρ| %6.1f px", f.err.angle_deg, f.err.rho_px);
+    else
+      std::snprintf(errors, sizeof errors, "angle      –   |Δρ|      –    ");
+    std::printf("  %-60s %s  %s%s\n", f.filename.c_str(), errors, f.err.pass ? "pass" : "FAIL",
+                f.reason.empty() ? "" : ("  (" + f.reason + ")").c_str());
     if (!f.error.empty()) continue;
     cv::Mat img = read_image_bgr8((fs::path(a.dataset) / "images" / f.filename).string());
     cv::Mat ov = draw_overlay(img, f.result, "truth in red");

@@ -135,8 +135,10 @@ struct SimOptions {
   // drawn once per set from the seed) pad it, as a DVR or a 4:3 camera in a 16:9 stream does. The
   // truth, the masks and camera.yaml are those of the padded frame.
   bool letterbox = false;
-  // An on-screen display drawn over every frame: text, a crosshair, gauges and a recording dot, in
-  // a layout and a font drawn per frame, thin high-contrast glyphs as FPV OSDs draw them.
+  // An on-screen display drawn over every frame: text, a crosshair, gauges and a recording dot,
+  // thin high-contrast glyphs as FPV OSDs draw them. simulate_dataset draws a layout, a font and
+  // readouts per frame; simulate_flight draws one layout and font for the flight, as a real OSD
+  // stays put over a video, and its readouts (the clock, altitude, speed, the battery) follow it.
   bool osd = false;
   int jpeg_quality = 0;  // > 0: frames written as JPEG of this quality (1–100); 0: PNG
   void validate() const;
@@ -195,7 +197,8 @@ struct FlightImu {
 std::vector<SimTruth> flight_trajectory(const FlightOptions& options, std::vector<cv::Point2d>* north_east_m = nullptr,
                                         std::vector<FlightImu>* imu = nullptr);
 // Render the flight: images/, masks/sky/, label.csv, truth.csv, imu.csv
-// (t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m), camera.yaml.
+// (t_s,gx_rad_s,gy_rad_s,gz_rad_s,altitude_m), camera.yaml. SimOptions' letterbox and osd apply
+// as in simulate_dataset (its views, max_roll_deg and max_pitch_deg do not: the flight's own do).
 std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOptions& flight,
                                       const SimOptions& options);
 

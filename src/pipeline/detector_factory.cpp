@@ -71,7 +71,10 @@ void Detector::detect_into(const cv::Mat& bgr8, const Line* prior, Detection& ou
   out.candidate = true;
   out.reason_code = Reason::kLowConfidence;
   char why[64];
-  std::snprintf(why, sizeof why, "low confidence %.2f < %.2f", out.confidence, min_confidence_);
+  // The confidence rounded down and the threshold up, so that a confidence just under the
+  // threshold never reads as reaching it.
+  std::snprintf(why, sizeof why, "low confidence %.2f < %.2f", std::floor(100.0 * out.confidence) / 100.0,
+                std::ceil(100.0 * min_confidence_ - 1e-9) / 100.0);
   out.reason = why;  // reuses the string's capacity
 }
 

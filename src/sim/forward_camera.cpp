@@ -740,10 +740,18 @@ CameraModel padded_camera(CameraModel cam, const Bars& b) {
   return cam;
 }
 
+// What a flight's OSD reads out at one frame.
+struct OsdReadout {
+  double t_s = 0, altitude_m = 0, speed_m_s = 0;
+};
+
 // An FPV on-screen display inside `area`: a few readouts in one of the Hershey fonts (white or
 // yellow, with or without a dark outline), a crosshair at the centre, a battery gauge and a
-// recording dot, placed at random near the edges.
-void draw_osd(cv::Mat& bgr, cv::Rect area, uint64_t seed) {
+// recording dot, placed at random near the edges. The layout, the font and the ink come from
+// `seed`. Without `live` the readouts' values are drawn from it too (a frame of its own); with it
+// they are the flight's at that frame, so that over a video only the digits change, as a real
+// OSD's do.
+void draw_osd(cv::Mat& bgr, cv::Rect area, uint64_t seed, const OsdReadout* live = nullptr) {
   std::mt19937_64 rng(seed * 31337 + 11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const int fonts[] = {cv::FONT_HERSHEY_SIMPLEX, cv::FONT_HERSHEY_PLAIN, cv::FONT_HERSHEY_DUPLEX,
@@ -760,6 +768,15 @@ void draw_osd(cv::Mat& bgr, cv::Rect area, uint64_t seed) {
   std::snprintf(text[3], sizeof text[3], "SPD %d", int(120 * u(rng)));
   std::snprintf(text[4], sizeof text[4], "RSSI %d", int(100 * u(rng)));
   std::snprintf(text[5], sizeof text[5], "%dmAh", int(3000 * u(rng)));
+  if (live) {  // the same draws were taken above, so the layout below is the seed's
+    const double used = std::min(1.0, live->t_s / 600.0);  // a 10-minute pack
+    std::snprintf(text[0], sizeof text[0], "%.1fV", 16.8 - 2.4 * used);
+    std::snprintf(text[1], sizeof text[1], "ALT %dm", int(std::lround(live->altitude_m)));
+    std::snprintf(text[2], sizeof text[2], "%02d:%02d", int(live->t_s / 60) % 100, int(live->t_s) % 60);
+    std::snprintf(text[3], sizeof text[3], "SPD %d", int(std::lround(3.6 * live->speed_m_s)));
+    std::snprintf(text[4], sizeof text[4], "RSSI %d", 90 - int(live->t_s) % 7);
+    std::snprintf(text[5], sizeof text[5], "%dmAh", int(3000 * used));
+  }
   for (const auto& t : text) {
     if (u(rng) < 0.25) continue;
     const bool top = u(rng) < 0.5;
@@ -777,7 +794,10 @@ void draw_osd(cv::Mat& bgr, cv::Rect area, uint64_t seed) {
   const cv::Rect gauge(area.x + int(0.05 * area.width), area.y + int(0.22 * area.height), area.width / 14,
                        area.height / 40 + 2);
   cv::rectangle(bgr, gauge, ink, thick);
-  cv::rectangle(bgr, {gauge.x, gauge.y, int(gauge.width * u(rng)), gauge.height}, ink, cv::FILLED);
+  const double charge = u(rng);
+  cv::rectangle(
+      bgr, {gauge.x, gauge.y, int(gauge.width * (live ? 1 - std::min(1.0, live->t_s / 600.0) : charge)), gauge.height},
+      ink, cv::FILLED);
   if (u(rng) < 0.6)
     cv::circle(bgr, {area.x + area.width - area.width / 12, area.y + area.height / 12}, std::max(2, area.height / 60),
                {30, 30, 230}, cv::FILLED, cv::LINE_AA);
@@ -979,7 +999,8 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
   const fs::path root(out_dir);
   fs::create_directories(root / "images");
   fs::create_directories(root / "masks" / "sky");
-  cam.write_camera_info((root / "camera.yaml").string());
+  const Bars bars = so.letterbox ? letterbox_bars(so.size, so.seed) : Bars{};
+  (so.letterbox ? padded_camera(cam, bars) : cam).write_camera_info((root / "camera.yaml").string());
   std::vector<cv::Point2d> ne;
   std::vector<FlightImu> imu;
   auto rows = flight_trajectory(fo, &ne, &imu);
@@ -1014,6 +1035,12 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
       f16 += noise;
       f16.convertTo(fr.bgr, CV_8UC3);
     }
+    if (so.letterbox) pad_frame(fr, bars);
+    if (so.osd) {  // one layout for the whole flight, its readouts the flight's
+      const OsdReadout live{t.t_s, fo.altitude_m, fo.speed_m_s};
+      draw_osd(fr.bgr, {bars.left, bars.top, so.size.width, so.size.height}, so.scene.seed, &live);
+    }
+    if (so.letterbox || so.osd) fr.raw16.release();  // a recorder's 8-bit frame
     write_frame(root, int(i), fr, t, labels, so.jpeg_quality);
   }
   write_truth_csv((root / "truth.csv").string(), rows);
