@@ -45,6 +45,7 @@ echo "| set | pass | mean angle error | roll RMSE (reported / every line) | conf
 echo "|---|---|---|---|---|---|---|---|"
 set_row "random views (reference)" 30
 set_row "OSD + letterbox, JPEG 75" 31 --osd --letterbox --jpeg-quality 75
+set_row "OSD + letterbox, a flight (one layout)" 56 --flight --osd --letterbox
 set_row "thin sky (2–10 %)" 32 --thin-sky
 set_row "no horizon (ground / sky only)" 33 --no-horizon
 set_row "JPEG 40" 34 --jpeg-quality 40
@@ -63,6 +64,7 @@ set_row "sea, clear air" 49 --surface sea
 set_row "sea, overcast, thin sky" 50 --surface sea --overcast --thin-sky
 set_row "sun in view (glare, flare)" 41 --sun-in-view
 set_row "dusk, haze (3 km visibility)" 42 --dusk --visibility 3000
+set_row "thin sky, dusk haze (4 km)" 57 --thin-sky --dusk --visibility 4000
 set_row "wide lens 95°: thin sky, bars" 45 --lens wide --hfov 95 --thin-sky --letterbox
 set_row "fisheye 140°: OSD, bars, JPEG 60" 46 --lens fisheye --hfov 140 --osd --letterbox --jpeg-quality 60
 set_row "fisheye 140°: thin sky, OSD" 54 --lens fisheye --hfov 140 --thin-sky --osd
