@@ -3,6 +3,7 @@
 # simulate`, and how the default detector does on each (100 frames, 480×300 sensor, seeds that
 # nothing was tuned on):
 #   scripts/stress_table.sh [BUILD_DIR] [FRAMES]
+#   ROWS='thin sky|flight' scripts/stress_table.sh   # only the rows whose label matches (grep -E)
 # Prints a Markdown table. Abstained = frames reported with has_horizon = 0. Roll RMSE is against
 # the renderer's attitude, over the lines reported (has_horizon = 1) and over every line found
 # (candidates too), on frames with a true horizon. On a skyline (trees, buildings, hills,
@@ -18,6 +19,7 @@ OUT=out/stress
 mkdir -p "$OUT"
 set_row() {  # label, seed, simulate options...
   local label=$1 seed=$2; shift 2
+  if [ -n "${ROWS:-}" ] && ! grep -qE -- "$ROWS" <<< "$label"; then return 0; fi
   local dir="$OUT/$(echo "$label" | tr -c 'a-z0-9' '_')"
   rm -rf "$dir"
   "$H" simulate "$dir" --frames "$N" --seed "$seed" "$@" > /dev/null
