@@ -139,9 +139,8 @@ Runner add_simulate(CLI::App& app) {
   c->add_flag("--no-horizon", a->no_horizon, "Views without a horizon: ground-only and sky-only, alternately");
   c->add_flag("--letterbox", a->o.letterbox, "Pad the frames to 16:9 with constant bars (DVR, 4:3 in 16:9)");
   c->add_flag("--osd", a->o.osd,
-              "Draw an FPV on-screen display (text, crosshair, gauges) over each frame: a layout per frame, or with "
-              "--flight one "
-              "layout whose readouts follow the flight");
+              "Draw an FPV on-screen display (text, crosshair, gauges) over each frame: a layout per frame, "
+              "or with --flight one layout whose readouts follow the flight");
   add_enum_option(c, "--skyline", a->o.scene.skyline, {Skyline::kTrees, Skyline::kBuildings, Skyline::kHills},
                   skyline_name, "Clutter on the skyline: trees, buildings or hills (its top hides the horizon)");
   add_enum_option(c, "--lens", a->o.lens, {Lens::kPinhole, Lens::kWide, Lens::kFisheye}, lens_name,

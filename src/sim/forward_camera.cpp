@@ -743,6 +743,7 @@ CameraModel padded_camera(CameraModel cam, const Bars& b) {
 // What a flight's OSD reads out at one frame.
 struct OsdReadout {
   double t_s = 0, altitude_m = 0, speed_m_s = 0;
+  double battery_used() const { return std::min(1.0, t_s / 600.0); }  // share of a 10-minute pack
 };
 
 // An FPV on-screen display inside `area`: a few readouts in one of the Hershey fonts (white or
@@ -769,7 +770,7 @@ void draw_osd(cv::Mat& bgr, cv::Rect area, uint64_t seed, const OsdReadout* live
   std::snprintf(text[4], sizeof text[4], "RSSI %d", int(100 * u(rng)));
   std::snprintf(text[5], sizeof text[5], "%dmAh", int(3000 * u(rng)));
   if (live) {  // the same draws were taken above, so the layout below is the seed's
-    const double used = std::min(1.0, live->t_s / 600.0);  // a 10-minute pack
+    const double used = live->battery_used();
     std::snprintf(text[0], sizeof text[0], "%.1fV", 16.8 - 2.4 * used);
     std::snprintf(text[1], sizeof text[1], "ALT %dm", int(std::lround(live->altitude_m)));
     std::snprintf(text[2], sizeof text[2], "%02d:%02d", int(live->t_s / 60) % 100, int(live->t_s) % 60);
@@ -794,13 +795,21 @@ void draw_osd(cv::Mat& bgr, cv::Rect area, uint64_t seed, const OsdReadout* live
   const cv::Rect gauge(area.x + int(0.05 * area.width), area.y + int(0.22 * area.height), area.width / 14,
                        area.height / 40 + 2);
   cv::rectangle(bgr, gauge, ink, thick);
-  const double charge = u(rng);
-  cv::rectangle(
-      bgr, {gauge.x, gauge.y, int(gauge.width * (live ? 1 - std::min(1.0, live->t_s / 600.0) : charge)), gauge.height},
-      ink, cv::FILLED);
+  const double drawn_charge = u(rng);  // drawn either way, so that the stream stays the seed's
+  const double charge = live ? 1 - live->battery_used() : drawn_charge;
+  cv::rectangle(bgr, {gauge.x, gauge.y, int(gauge.width * charge), gauge.height}, ink, cv::FILLED);
   if (u(rng) < 0.6)
     cv::circle(bgr, {area.x + area.width - area.width / 12, area.y + area.height / 12}, std::max(2, area.height / 60),
                {30, 30, 230}, cv::FILLED, cv::LINE_AA);
+}
+
+// A rendered frame as a recorder writes it: padded by the bars and with the OSD drawn over the
+// sensor's image, where the options ask for them (an 8-bit frame then, its counts dropped).
+void record_frame(RenderedFrame& fr, const SimOptions& o, const Bars& bars, uint64_t osd_seed,
+                  const OsdReadout* live = nullptr) {
+  if (o.letterbox) pad_frame(fr, bars);
+  if (o.osd) draw_osd(fr.bgr, {bars.left, bars.top, o.size.width, o.size.height}, osd_seed, live);
+  if (o.letterbox || o.osd) fr.raw16.release();
 }
 
 }  // namespace
@@ -833,9 +842,7 @@ std::vector<SimTruth> simulate_dataset(const std::string& out_dir, const SimOpti
     SceneParams sc = o.scene;
     sc.seed = o.scene.seed * 1000003ull + uint64_t(i);
     RenderedFrame fr = render_forward(cam, t.attitude, t.yaw_deg, ne, sc);
-    if (o.letterbox) pad_frame(fr, bars);
-    if (o.osd) draw_osd(fr.bgr, {bars.left, bars.top, o.size.width, o.size.height}, sc.seed);
-    if (o.letterbox || o.osd) fr.raw16.release();  // a recorder's 8-bit frame, as a DVR writes it
+    record_frame(fr, o, bars, sc.seed);
     write_frame(root, i, fr, t, labels, o.jpeg_quality);
     rows.push_back(t);
   }
@@ -1035,12 +1042,8 @@ std::vector<SimTruth> simulate_flight(const std::string& out_dir, const FlightOp
       f16 += noise;
       f16.convertTo(fr.bgr, CV_8UC3);
     }
-    if (so.letterbox) pad_frame(fr, bars);
-    if (so.osd) {  // one layout for the whole flight, its readouts the flight's
-      const OsdReadout live{t.t_s, fo.altitude_m, fo.speed_m_s};
-      draw_osd(fr.bgr, {bars.left, bars.top, so.size.width, so.size.height}, so.scene.seed, &live);
-    }
-    if (so.letterbox || so.osd) fr.raw16.release();  // a recorder's 8-bit frame
+    const OsdReadout live{t.t_s, fo.altitude_m, fo.speed_m_s};
+    record_frame(fr, so, bars, so.scene.seed, &live);  // one OSD layout for the whole flight
     write_frame(root, int(i), fr, t, labels, so.jpeg_quality);
   }
   write_truth_csv((root / "truth.csv").string(), rows);
