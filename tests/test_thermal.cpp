@@ -642,6 +642,35 @@ Tally tally_thermal(const SimOptions& o) {
   });
   return t;
 }
+
+// Thermal views as `horizon simulate DIR --thermal --frames N --seed S` renders them.
+SimOptions thermal_views(int frames, uint64_t seed, Views views) {
+  SimOptions o;
+  o.frames = frames;
+  o.seed = o.scene.seed = seed;  // as `horizon simulate --seed` sets them
+  o.scene.thermal = true;
+  o.views = views;
+  return o;
+}
+
+// Lines reported (confidence ≥ min_confidence) over the views `o` that pass and that fail, with
+// and without a step: `with` and `without` detect the same frames.
+struct Compared {
+  int pass_with = 0, pass_without = 0, wrong_with = 0, wrong_without = 0;
+};
+Compared compare_reported(const SimOptions& o, ghld::GhldDetector& with, ghld::GhldDetector& without,
+                          double min_confidence) {
+  Compared c;
+  on_both(o, with, without, [&](const SimTruth& r, const Detection& a, const Detection& b, cv::Size size) {
+    const auto reported = [&](const Detection& d) { return d.has_horizon && d.confidence >= min_confidence; };
+    const auto pass = [&](const Detection& d) { return r.has_horizon && line_errors(d.line, r.horizon, size).pass; };
+    c.pass_with += reported(a) && pass(a);
+    c.pass_without += reported(b) && pass(b);
+    c.wrong_with += reported(a) && !pass(a);
+    c.wrong_without += reported(b) && !pass(b);
+  });
+  return c;
+}
 }  // namespace
 
 // Under an overcast deck the infrared sky is even and nearly as warm as the far ground, whose
@@ -834,22 +863,10 @@ TEST(Thermal, AThinColdSkyBehindACoolFieldIsFound) {
   for (const Case& c :
        {Case{Views::kThinSky, Surface::kLand, 1101, 12, 1}, Case{Views::kThinSky, Surface::kSea, 1103, 30, 2},
         Case{Views::kNoHorizon, Surface::kLand, 1102, 0, 1}}) {
-    SimOptions o;
-    o.frames = 80;
-    o.seed = o.scene.seed = c.seed;  // as `horizon simulate --seed` sets them
-    o.scene.thermal = true;
+    SimOptions o = thermal_views(80, c.seed, c.views);
     o.scene.surface = c.surface;
-    o.views = c.views;
-    int pass_with = 0, pass_without = 0, reported_with = 0, reported_without = 0;
-    on_both(o, det_with, det_without, [&](const SimTruth& r, const Detection& a, const Detection& b, cv::Size size) {
-      const auto reported = [&](const Detection& d) { return d.has_horizon && d.confidence >= with.min_confidence; };
-      const auto pass = [&](const Detection& d) { return r.has_horizon && line_errors(d.line, r.horizon, size).pass; };
-      pass_with += reported(a) && pass(a);
-      pass_without += reported(b) && pass(b);
-      reported_with += reported(a);
-      reported_without += reported(b);
-    });
-    const int wrong_with = reported_with - pass_with, wrong_without = reported_without - pass_without;
+    const auto [pass_with, pass_without, wrong_with, wrong_without] =
+        compare_reported(o, det_with, det_without, with.min_confidence);
     std::printf("thermal, %s, %s: %d and %d pass with and without, %d and %d wrong\n",
                 c.views == Views::kThinSky ? "thin sky" : "no horizon", surface_name(c.surface), pass_with,
                 pass_without, wrong_with, wrong_without);
@@ -858,7 +875,42 @@ TEST(Thermal, AThinColdSkyBehindACoolFieldIsFound) {
       EXPECT_LE(wrong_with, wrong_without + c.max_more_wrong);
     } else {
       EXPECT_EQ(pass_with, 0);
-      EXPECT_LE(reported_with, reported_without + c.max_more_wrong);
+      EXPECT_LE(wrong_with, wrong_without + c.max_more_wrong);  // no horizon: every line is wrong
     }
+  }
+}
+
+// A clear cold sky is far colder than any ground, and a cool field barely colder than the frame:
+// where the cold component the cascade chose lies less than GhldParams::cool_field_share of the
+// way from the frame's mean level to its colder rival's, the rival is tried even though the
+// first line would be reported, and a line of it that would be reported replaces the field's
+// edge. Over thin skies (the field often wins on size there) it turns wrong lines into horizons;
+// under clouds, which are colder than the ground, and where no horizon shows, nothing gets worse.
+TEST(Thermal, ACoolFieldsConfidentEdgeGivesWayToTheColderSky) {
+  ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
+  with.band = without.band = SpectralBand::kThermal;  // as the renderer's camera file says
+  without.cool_field_share = 0;
+  ghld::GhldDetector det_with(with), det_without(without);
+  struct Case {
+    Views views;
+    double cloud_cover;
+    uint64_t seed;
+    int min_gain, min_fewer_wrong;
+  };
+  for (const Case& c : {Case{Views::kThinSky, 0.35, 1160, 1, 1}, Case{Views::kThinSky, 0.7, 1161, 1, 1},
+                        Case{Views::kRandom, 0.8, 1162, 0, 0}, Case{Views::kNoHorizon, 0.35, 1163, 0, 0}}) {
+    SimOptions o = thermal_views(80, c.seed, c.views);
+    o.scene.cloud_cover = c.cloud_cover;
+    const auto [pass_with, pass_without, wrong_with, wrong_without] =
+        compare_reported(o, det_with, det_without, with.min_confidence);
+    std::printf("thermal, views %d, clouds %.2f: %d and %d pass with and without, %d and %d wrong\n", int(c.views),
+                c.cloud_cover, pass_with, pass_without, wrong_with, wrong_without);
+    EXPECT_GE(pass_with, pass_without + c.min_gain);
+    EXPECT_LE(wrong_with, wrong_without - c.min_fewer_wrong);
+  }
+  ghld::GhldParams bad = with;
+  for (double s : {-0.1, 1.0, std::nan("")}) {
+    bad.cool_field_share = s;
+    EXPECT_THROW(ghld::GhldDetector{bad}, Error) << s;
   }
 }

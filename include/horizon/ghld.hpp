@@ -227,6 +227,14 @@ struct GhldParams {
   // is grown as the sky, and its line kept where it is preferred (a line the final checks let
   // stand first, then the more confident). false: never.
   bool cold_rival_sky = false;
+  // Beyond the paper, with cold_rival_sky: a clear sky is far colder than any ground, and a cool
+  // field barely colder than the frame. Where the cold side's chosen component has a mean level
+  // less than this share of the way from the frame's mean to its colder rival's, it is taken for a
+  // cool field even though its line would be reported: the rival is grown too, and its line
+  // replaces the first where the final checks let it stand and it reaches min_confidence. A
+  // cloudy sky lies further toward the rival (clouds are colder than the ground). 0: the rival
+  // only where no line would be reported.
+  double cool_field_share = 0.0;
   // Beyond the paper: a horizon splits the sky from the ground, so beyond a band of 2 % of the
   // height from the line most of its ground side lies off the sky mask. A line whose ground side
   // is sky mask for more than 1 − this share explains a few pieces of the mask's edge (an

@@ -143,6 +143,7 @@ GhldParams GhldParams::tuned() {
   p.max_sky_unevenness = 0.01;          // beyond the paper: see GhldParams::max_sky_unevenness
   p.warm_band_max_angle_deg = 10;       // beyond the paper: see GhldParams::warm_band_max_angle_deg
   p.cold_rival_sky = true;              // beyond the paper: see GhldParams::cold_rival_sky
+  p.cool_field_share = 0.25;            // beyond the paper: see GhldParams::cool_field_share
   p.min_ground_share = 0.4;             // beyond the paper: see GhldParams::min_ground_share
   p.glyphs.enabled = true;              // beyond the paper: see GlyphParams
   p.sky_beyond.enabled = true;          // beyond the paper: see SkyBeyondParams
@@ -179,6 +180,8 @@ void GhldParams::validate() const {
   if (!(even_sky_ramp >= 0 && even_sky_ramp <= 1)) throw Error("GHLD parameters: even_sky_ramp must be in [0, 1]");
   if (!(max_sky_unevenness >= 0 && max_sky_unevenness <= 1))
     throw Error("GHLD parameters: max_sky_unevenness must be in [0, 1]");
+  if (!(cool_field_share >= 0 && cool_field_share < 1))
+    throw Error("GHLD parameters: cool_field_share must be in [0, 1)");
   if (!(warm_band_max_angle_deg >= 0 && warm_band_max_angle_deg < 90))
     throw Error("GHLD parameters: warm_band_max_angle_deg must be in [0, 90)");
   if (!(min_ground_share >= 0 && min_ground_share < 1))
@@ -254,6 +257,7 @@ struct GhldDetector::Impl {
   void refuse_sky_below_line(Detection& det) const;
   void refuse_sky_beyond_line(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                               Detection& det) const;
+  bool cool_field_sky() const;
   void try_colder_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                       Detection& det);
   void try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
@@ -550,7 +554,7 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
   if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
     try_rival_sky(bgr8, work, scale, prior, det);
   if (params.cold_rival_sky && det.sky_darker && cascade.rival.label >= 0 &&
-      (!stands(bgr8, det) || det.confidence < report_confidence))
+      (!stands(bgr8, det) || det.confidence < report_confidence || cool_field_sky()))
     try_colder_sky(bgr8, work, scale, prior, det);
   refuse_sky_beyond_line(bgr8, work, scale, det);
 }
@@ -658,17 +662,30 @@ void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work,
 void GhldDetector::Impl::try_colder_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                                         const Line* prior, Detection& det) {
   const PassHaze was = haze;
+  const bool field = cool_field_sky();
   reset_detection(rival_det);
   {
     const RivalAsSky as_sky(cascade, params.cascade.size_fraction, double(work.total()));
     grow_sky(seg, negative, cascade, params.grow, grow_ws, rival_det.sky_mask);
     line_on_cold_mask(bgr8, work, scale, prior, rival_det);
   }
-  if (prefer(bgr8, rival_det, det)) {
+  // A cool field's line, however confident, gives way to the colder sky's that would be reported.
+  const bool over_field =
+      field && rival_det.has_horizon && rival_det.confidence >= report_confidence && stands(bgr8, rival_det);
+  if (over_field || prefer(bgr8, rival_det, det)) {
     std::swap(det, rival_det);
     return;
   }
   haze = was;
+}
+
+// GhldParams::cool_field_share, on the negative (colder is brighter there): whether the cold
+// sky the cascade chose lies less than that share of the way from the frame's mean level to its
+// colder rival's.
+bool GhldDetector::Impl::cool_field_sky() const {
+  if (params.cool_field_share <= 0 || cascade.rival.label < 0) return false;
+  const double to_rival = cascade.rival.mean_intensity - cascade.image_mean;
+  return to_rival > 0 && cascade.sky.mean_intensity - cascade.image_mean < params.cool_field_share * to_rival;
 }
 
 namespace {
