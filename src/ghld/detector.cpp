@@ -658,7 +658,8 @@ void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work,
 }
 
 // A thin cold sky behind a cool field: the cascade's colder rival (CascadeResult::rival of the
-// cold side), grown, where the first line would not be reported: GhldParams::cold_rival_sky.
+// cold side), grown, where the first line would not be reported (GhldParams::cold_rival_sky) or
+// its sky is a cool field (GhldParams::cool_field_share).
 void GhldDetector::Impl::try_colder_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
                                         const Line* prior, Detection& det) {
   const PassHaze was = haze;
