@@ -259,7 +259,7 @@ struct GhldDetector::Impl {
                               Detection& det) const;
   bool cool_field_sky() const;
   void try_colder_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
-                      Detection& det);
+                      bool field, Detection& det);
   void try_warmer_ground(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
                          Detection& det);
   void line_on_cold_mask(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale, const Line* prior,
@@ -553,9 +553,11 @@ void GhldDetector::Impl::run_pass(const cv::Mat& bgr8, const Line* prior, Detect
     try_warmer_ground(bgr8, work, scale, prior, det);
   if (cascade.rival_found && !det.sky_darker && !dehazed_pass && params.confidence.calibrated)
     try_rival_sky(bgr8, work, scale, prior, det);
-  if (params.cold_rival_sky && det.sky_darker && cascade.rival.label >= 0 &&
-      (!stands(bgr8, det) || det.confidence < report_confidence || cool_field_sky()))
-    try_colder_sky(bgr8, work, scale, prior, det);
+  if (params.cold_rival_sky && det.sky_darker && cascade.rival.label >= 0) {
+    const bool field = cool_field_sky();
+    if (field || !stands(bgr8, det) || det.confidence < report_confidence)
+      try_colder_sky(bgr8, work, scale, prior, field, det);
+  }
   refuse_sky_beyond_line(bgr8, work, scale, det);
 }
 
@@ -659,11 +661,10 @@ void GhldDetector::Impl::try_rival_sky(const cv::Mat& bgr8, const cv::Mat& work,
 
 // A thin cold sky behind a cool field: the cascade's colder rival (CascadeResult::rival of the
 // cold side), grown, where the first line would not be reported (GhldParams::cold_rival_sky) or
-// its sky is a cool field (GhldParams::cool_field_share).
+// its sky is a cool field (`field`: GhldParams::cool_field_share).
 void GhldDetector::Impl::try_colder_sky(const cv::Mat& bgr8, const cv::Mat& work, const ProcessingScale& scale,
-                                        const Line* prior, Detection& det) {
+                                        const Line* prior, bool field, Detection& det) {
   const PassHaze was = haze;
-  const bool field = cool_field_sky();
   reset_detection(rival_det);
   {
     const RivalAsSky as_sky(cascade, params.cascade.size_fraction, double(work.total()));
