@@ -65,6 +65,7 @@ set_row "thermal (LWIR), thin sky" 55 --thermal --thin-sky
 set_row "sea, clear air" 49 --surface sea
 set_row "sea, overcast, thin sky" 50 --surface sea --overcast --thin-sky
 set_row "sun in view (glare, flare)" 41 --sun-in-view
+set_row "sun in view, thin sky" 58 --sun-in-view --thin-sky
 set_row "dusk, haze (3 km visibility)" 42 --dusk --visibility 3000
 set_row "thin sky, dusk haze (4 km)" 57 --thin-sky --dusk --visibility 4000
 set_row "wide lens 95°: thin sky, bars" 45 --lens wide --hfov 95 --thin-sky --letterbox

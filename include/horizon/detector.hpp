@@ -146,10 +146,18 @@ struct EdgeRefineParams {
   // taken without them (and kept parallel, since the stretch's tests read the shape between
   // neighbouring points). > 255: no profile is clipped.
   double clipped_level = 250.0;
-  // Clipped points, fewer than the rest, whose median lies on the ground side of the rest's line
-  // by more than this many robust σ of the rest's residuals (and 1 px) are a glare pocket: the
-  // band fit is then the rest's.
+  // Clipped points whose median lies on the ground side of the rest's line by more than this
+  // many robust σ of the rest's residuals (and 1 px), and by no more than half their stretch
+  // along it, are a glare pocket: the band fit is then the rest's, and so is the transition's
+  // width. They must be fewer than the rest, or stretch along the line over at most
+  // glare_max_span_fraction.
   double glare_pocket_sigmas = 3.0;
+  // A sun's glare saturates a disc a few degrees across about the sun, a small part of the
+  // view, while an overexposed sky is clipped all along the horizon. So clipped points that
+  // outnumber the rest (a thin sky whose sliver the glare fills) can still be a pocket where
+  // they stretch along the line over at most this × the image's longer side. 0: a clipped
+  // majority is always the exposure's.
+  double glare_max_span_fraction = 1.0 / 3.0;
   // Confidence factor from the transition width w: 1 − w/(width_tolerance × image height),
   // clamped to [0, 1]. The usual pass tolerance is 5 % of the height and the line lies within
   // the transition, so a transition twice that wide leaves the pass a coin toss.

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #ifdef __SSE2__
 #include <emmintrin.h>  // part of every x86-64
 #endif
@@ -26,6 +27,8 @@ void EdgeRefineParams::validate() const {
   if (!(floor_max_tilt >= 0 && floor_max_tilt <= 1)) fail("floor_max_tilt must be in [0, 1]");
   if (!(clipped_level >= 0)) fail("clipped_level must be >= 0");
   if (!(glare_pocket_sigmas > 0)) fail("glare_pocket_sigmas must be > 0");
+  if (!(glare_max_span_fraction >= 0 && glare_max_span_fraction <= 1))
+    fail("glare_max_span_fraction must be in [0, 1]");
 }
 
 namespace {
@@ -275,6 +278,7 @@ void move_points(const cv::Mat& g, const Line& line, const std::vector<cv::Point
   ws.noises.clear();
   ws.unclipped.clear();
   ws.clipped.clear();
+  ws.unclipped_widths.clear();
   for (size_t i = 0; i < boundary.size(); i += stride) {
     const cv::Point2d q = boundary[i];
     read_profile(g, q, n, R, n_steps, ws.profile);
@@ -285,29 +289,48 @@ void move_points(const cv::Mat& g, const Line& line, const std::vector<cv::Point
     ws.moved.emplace_back(q.x + st.t_px * n.x, q.y + st.t_px * n.y);
     (st.clipped ? ws.clipped : ws.unclipped).push_back(ws.moved.back());
     ws.widths.push_back(st.width_px);
+    if (!st.clipped) ws.unclipped_widths.push_back(st.width_px);
     if (st.noise_px >= 0) ws.noises.push_back(st.noise_px);
   }
 }
 
-// A clipped minority of the points (EdgeRefineParams::clipped_level) that lies on the ground
-// side of the line the rest give, its median beyond glare_pocket_sigmas robust σ of the rest's
-// residuals (and 1 px), is the pocket a low sun's glare leaves: glare only lifts the ground, so
-// it only ever lowers a clipped edge. `fitted` and `inliers` are then the rest's. A clipped
-// majority is the exposure's, not a pocket, and a clipped edge on the rest's line is the horizon.
-void fit_without_glare_pocket(const BandFitParams& band, const Line& start, const EdgeRefineParams& p,
+// The extent of `points` along `line`.
+double stretch_along(const std::vector<cv::Point2d>& points, const Line& line) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const cv::Point2d& q : points) {
+    const double t = q.y * line.a - q.x * line.b;
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  return points.empty() ? 0.0 : hi - lo;
+}
+
+// Clipped points (EdgeRefineParams::clipped_level) whose median lies on the ground side of the
+// line the rest give, beyond glare_pocket_sigmas robust σ of the rest's residuals (and 1 px),
+// are the pocket a low sun's glare leaves: glare only lifts the ground, so it only ever lowers a
+// clipped edge. The glare saturates a disc about the sun, so the pocket is no deeper than half
+// its chord along the line, and it covers only a part of the view. A clipped majority that
+// stretches over more of the line (glare_max_span_fraction) is the exposure's, and a clipped
+// edge on the rest's line is the horizon. On a pocket `fitted` and `inliers` are the rest's,
+// and true is returned.
+bool fit_without_glare_pocket(const BandFitParams& band, const Line& start, const EdgeRefineParams& p, double longer,
                               EdgeRefineWorkspace& ws, Line& fitted, std::vector<cv::Point2d>& inliers) {
-  if (ws.clipped.size() < 8 || ws.clipped.size() >= ws.unclipped.size()) return;
+  if (ws.clipped.size() < 8 || ws.unclipped.size() < 8) return false;
+  const double stretch = stretch_along(ws.clipped, start);
+  if (ws.clipped.size() >= ws.unclipped.size() && stretch > p.glare_max_span_fraction * longer) return false;
   Line rest = start;
-  if (!fit_line_in_shrinking_band(ws.unclipped, band, ws.band_fit, rest, ws.rest_inliers)) return;
+  if (!fit_line_in_shrinking_band(ws.unclipped, band, ws.band_fit, rest, ws.rest_inliers)) return false;
   if (rest.a * start.a + rest.b * start.b < 0) rest = rest.flipped();  // the sky positive
   ws.residuals.clear();
   for (const cv::Point2d& q : ws.rest_inliers) ws.residuals.push_back(std::fabs(rest.signed_distance(q)));
   const double sigma = 1.4826 * median_of(ws.residuals);
   ws.residuals.clear();
   for (const cv::Point2d& q : ws.clipped) ws.residuals.push_back(rest.signed_distance(q));
-  if (-median_of(ws.residuals) <= std::max(p.glare_pocket_sigmas * sigma, 1.0)) return;
+  const double depth = -median_of(ws.residuals);
+  if (depth <= std::max(p.glare_pocket_sigmas * sigma, 1.0) || depth > 0.5 * stretch) return false;
   fitted = rest;
   inliers.swap(ws.rest_inliers);
+  return true;
 }
 
 // The line through ws.moved (total least squares in a shrinking band), its sky side that of
@@ -330,7 +353,8 @@ void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool 
   }
   const Line start = fitted;
   out.found = fit_line_in_shrinking_band(ws.moved, band, ws.band_fit, fitted, out.points);
-  if (out.found) fit_without_glare_pocket(band, start, p, ws, fitted, out.points);
+  if (out.found && fit_without_glare_pocket(band, start, p, longer, ws, fitted, out.points))
+    out.transition_px = median_of(ws.unclipped_widths);
   // The refit keeps the input line's sky side: its normal on the same side as the input normal.
   // (A point off the refit line, pushed along the input normal, can land on either side of it.)
   if (out.found) out.line = fitted.a * line.a + fitted.b * line.b >= 0 ? fitted : fitted.flipped();

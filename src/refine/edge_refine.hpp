@@ -35,6 +35,7 @@ struct EdgeRefineResult {
   // Median width of the sky-to-ground transition along the normal: from the departure crossing
   // to where the profile has covered (1 − departure) of the contrast, in pixels. A sharp edge is
   // a few pixels wide; aerial haze spreads it, and the true horizon can then lie anywhere in it.
+  // Without a glare pocket's profiles, whose width is the glare's fall-off.
   double transition_px = 0;
 };
 
@@ -48,6 +49,7 @@ struct EdgeRefineWorkspace {  // reused across frames
   // The transitions' widths (every moved point) and the σ of the places (every fourth profile).
   std::vector<double> widths, noises;
   std::vector<cv::Point2d> unclipped, clipped;  // the moved points whose sky is not, and is, clipped
+  std::vector<double> unclipped_widths;         // the transitions' widths of `unclipped`
   std::vector<cv::Point2d> rest_inliers;        // the band fit's without the clipped points
   std::vector<double> residuals;
   BandFitWorkspace band_fit;
