@@ -966,3 +966,33 @@ TEST(GlareEdge, ThinSkiesUnderTheSunPassMoreAndFailLess) {
     EXPECT_LE(wrong_with, wrong_without - c.min_fewer_wrong);
   }
 }
+
+// In haze with the sun in a thin sky the edge's transition is wide and the haze model places the
+// line; its knee search turned it toward the glare's fall-off along the horizon. Where the edge
+// refinement left a glare pocket out, the line is only moved (HazeHorizonParams::
+// glare_stops_knee): fresh hazy thin skies under the sun pass more and fail less, and hazy thin
+// skies without the sun, which have no pocket, are the same line for line.
+TEST(GlareEdge, AGlarePocketStopsTheHazeModelsTurn) {
+  ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
+  without.haze.glare_stops_knee = false;
+  ghld::GhldDetector det_with(with), det_without(without);
+  for (const bool sun : {true, false}) {
+    SimOptions o;
+    o.frames = 60;
+    o.seed = o.scene.seed = sun ? 1174 : 1175;
+    o.scene.sun_in_view = sun;
+    o.scene.visibility_m = 5000;
+    o.views = Views::kThinSky;
+    const auto [pass_with, pass_without, wrong_with, wrong_without] =
+        compare_reported(o, det_with, det_without, with.min_confidence);
+    std::printf("haze 5 km, thin sky, sun %d: %d and %d pass with and without, %d and %d wrong\n", int(sun), pass_with,
+                pass_without, wrong_with, wrong_without);
+    if (sun) {
+      EXPECT_GE(pass_with, pass_without + 5);
+      EXPECT_LE(wrong_with, wrong_without - 5);
+    } else {
+      EXPECT_EQ(pass_with, pass_without);
+      EXPECT_EQ(wrong_with, wrong_without);
+    }
+  }
+}

@@ -193,6 +193,12 @@ struct HazeHorizonParams {
   // line is moved down to the ridge's top (a sea in clear air mirrors the sky ever more brightly
   // toward the horizon, which the haze's shape fits from too high up). 0: no test.
   double max_rise_below = 3.0;
+  // The knee search turns the line to where the haze's shape fits across every column, which
+  // holds where the air-light is even along the horizon. A sun's glare lifts the ground near the
+  // sun and fades along the line, and the turn would follow it: where the edge refinement left a
+  // glare pocket out (EdgeRefineParams::glare_pocket_sigmas) on the frame's own levels, the line
+  // is only moved, not turned. false: the knee is searched there too.
+  bool glare_stops_knee = true;
   void validate() const;  // throws horizon::Error
 };
 

@@ -217,6 +217,8 @@ struct GhldDetector::Impl {
   const cv::Mat& without_glyphs(const cv::Mat& work);
   std::vector<cv::Point2d> boundary_in;
   bool dehazed_pass = false;  // the pass runs on the dehazed frame (GhldParams::auto_dehaze)
+  // A line of the first pass had a glare pocket left out (refine::EdgeRefineResult::glare_pocket).
+  bool glare_in_frame = false;
   // The haze's verdict on the pass's line; a rival line saves it and gives it back when it loses.
   struct PassHaze {
     bool hazy = false;    // the line had a wide transition under a bright sky
@@ -352,8 +354,13 @@ double GhldDetector::Impl::place_line(const cv::Mat& bgr8, const ProcessingScale
     // A wide transition: the edge may lie in the haze below the horizon. On the dehazed frame
     // the haze's shape places the line whether or not an edge was found, either way.
     haze.hazy = !det.sky_darker && edge.found && edge.transition_px > kHazeTransitionFraction * bgr8.rows;
+    // A glare pocket shows only on the frame's own levels: the dehazed pass takes the first's.
+    if (!dehazed_pass && edge.glare_pocket) glare_in_frame = true;
     if (haze.hazy || (dehazed_pass && !det.sky_darker)) {
-      const auto fit = refine::place_in_haze(haze_gray, det.line, params.haze, haze_ws, dehazed_pass);
+      refine::HazeHorizonParams haze_params = params.haze;
+      if (haze_params.glare_stops_knee && (dehazed_pass ? glare_in_frame : edge.glare_pocket))
+        haze_params.knee_reach_fraction = 0;
+      const auto fit = refine::place_in_haze(haze_gray, det.line, haze_params, haze_ws, dehazed_pass);
       haze.placed = fit.moved;
       haze.sigma_px = fit.sigma_px;
     }
@@ -399,6 +406,7 @@ void GhldDetector::Impl::detect(const cv::Mat& bgr8, const Line* prior, double r
 
 // The passes over the frame and the checks of their line.
 void GhldDetector::Impl::detect_passes(const cv::Mat& bgr8, const Line* prior, Detection& det) {
+  glare_in_frame = false;
   run_pass(bgr8, prior, det);
   dehazed_pass_if_hazy(bgr8, prior, det);
   refuse_inverted_grey(bgr8, det);

@@ -342,6 +342,7 @@ void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool 
   out.found = false;
   out.line = line;
   out.points.clear();
+  out.glare_pocket = false;
   if (ws.moved.size() < 8) return;
   out.transition_px = median_of(ws.widths);
   const BandFitParams band{p.iterations, p.band_fraction * longer, p.min_band_fraction * longer, 8, 0};
@@ -353,8 +354,10 @@ void fit_moved(const Line& line, double longer, const EdgeRefineParams& p, bool 
   }
   const Line start = fitted;
   out.found = fit_line_in_shrinking_band(ws.moved, band, ws.band_fit, fitted, out.points);
-  if (out.found && fit_without_glare_pocket(band, start, p, longer, ws, fitted, out.points))
+  if (out.found && fit_without_glare_pocket(band, start, p, longer, ws, fitted, out.points)) {
+    out.glare_pocket = true;
     out.transition_px = median_of(ws.unclipped_widths);
+  }
   // The refit keeps the input line's sky side: its normal on the same side as the input normal.
   // (A point off the refit line, pushed along the input normal, can land on either side of it.)
   if (out.found) out.line = fitted.a * line.a + fitted.b * line.b >= 0 ? fitted : fitted.flipped();
@@ -381,6 +384,7 @@ void refine_on_edges(const cv::Mat& g, const Line& line, const std::vector<cv::P
   out.line = line;
   out.points.clear();
   out.transition_px = 0;
+  out.glare_pocket = false;
   if (!p.enabled || boundary.size() < 2 || g.empty()) return;
   const double longer = std::max(g.cols, g.rows);
   const double R = std::max(3.0, p.radius_fraction * longer);

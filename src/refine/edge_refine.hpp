@@ -32,6 +32,7 @@ struct EdgeRefineResult {
   // boundary's geometry (its residual, its span) is measured against.
   Line band_line;
   std::vector<cv::Point2d> points;  // the moved boundary points the line was fitted to
+  bool glare_pocket = false;        // the band fit left out a glare pocket (fit_moved)
   // Median width of the sky-to-ground transition along the normal: from the departure crossing
   // to where the profile has covered (1 − departure) of the contrast, in pixels. A sharp edge is
   // a few pixels wide; aerial haze spreads it, and the true horizon can then lie anywhere in it.
