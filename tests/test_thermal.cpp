@@ -132,6 +132,8 @@ struct GlareFrame {
   std::vector<cv::Point2d> boundary;  // the horizon, and under the sun the clipped pocket's bottom
   double deepest_px = 0;
 };
+// `glare` grey levels at the sun, falling off over reach_px, added to a sky at 235 and to a
+// ground at `ground`.
 GlareFrame glare_frame(cv::Point2d sun, double glare, double reach_px, double ground = 90.0) {
   GlareFrame f;
   f.gray.create(300, 480, CV_8U);
