@@ -943,7 +943,8 @@ TEST(GlareEdge, AGlarePocketFillingAThinSkyIsStillCut) {
 
 // The same over rendered thin skies with the sun in view (its disc, glare and ghosts; fresh
 // seeds), daylight views with the sun, and sun-lit views without a horizon: the thin skies' lines
-// pass more often and fail less, and nothing gets worse elsewhere.
+// pass more often and fail less; the random views lose no line, and the views without a
+// horizon gain at most one wrong line.
 TEST(GlareEdge, ThinSkiesUnderTheSunPassMoreAndFailLess) {
   ghld::GhldParams with = ghld::GhldParams::tuned(), without = with;
   without.edges.glare_max_span_fraction = 0;
