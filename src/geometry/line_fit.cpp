@@ -99,9 +99,8 @@ bool agrees_with_prior(const Line& d, const Line& p, cv::Size s, double max_angl
   return std::fabs(d.signed_distance(c) - p.signed_distance(c)) <= max_offset_fraction * s.height;
 }
 
-namespace {
-// The extent of `pts` along `line`'s direction.
 double span_along(const Line& line, const std::vector<cv::Point2d>& pts) {
+  if (pts.empty()) return 0.0;
   double tmin = 1e18, tmax = -1e18;
   for (auto& q : pts) {
     const double t = q.x * line.b - q.y * line.a;
@@ -110,7 +109,6 @@ double span_along(const Line& line, const std::vector<cv::Point2d>& pts) {
   }
   return tmax - tmin;
 }
-}  // namespace
 
 bool fit_line_in_shrinking_band(const std::vector<cv::Point2d>& points, const BandFitParams& p, BandFitWorkspace& ws,
                                 Line& line, std::vector<cv::Point2d>& inliers) {

@@ -45,6 +45,9 @@ struct BandFitParams {
   size_t min_points = 8;
   double min_span_px = 0;  // 0 = no span check
 };
+// The extent of `pts` along `line`'s direction, in their units (0 for none).
+double span_along(const Line& line, const std::vector<cv::Point2d>& pts);
+
 struct BandFitWorkspace {  // reused across calls
   std::vector<cv::Point2d> pts;
   std::vector<double> res;

@@ -6,7 +6,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #ifdef __SSE2__
 #include <emmintrin.h>  // part of every x86-64
 #endif
@@ -294,17 +293,6 @@ void move_points(const cv::Mat& g, const Line& line, const std::vector<cv::Point
   }
 }
 
-// The extent of `points` along `line`.
-double stretch_along(const std::vector<cv::Point2d>& points, const Line& line) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const cv::Point2d& q : points) {
-    const double t = q.y * line.a - q.x * line.b;
-    lo = std::min(lo, t);
-    hi = std::max(hi, t);
-  }
-  return points.empty() ? 0.0 : hi - lo;
-}
-
 // Clipped points (EdgeRefineParams::clipped_level) whose median lies on the ground side of the
 // line the rest give, beyond glare_pocket_sigmas robust σ of the rest's residuals (and 1 px),
 // are the pocket a low sun's glare leaves: glare only lifts the ground, so it only ever lowers a
@@ -316,7 +304,7 @@ double stretch_along(const std::vector<cv::Point2d>& points, const Line& line) {
 bool fit_without_glare_pocket(const BandFitParams& band, const Line& start, const EdgeRefineParams& p, double longer,
                               EdgeRefineWorkspace& ws, Line& fitted, std::vector<cv::Point2d>& inliers) {
   if (ws.clipped.size() < 8 || ws.unclipped.size() < 8) return false;
-  const double stretch = stretch_along(ws.clipped, start);
+  const double stretch = span_along(start, ws.clipped);
   if (ws.clipped.size() >= ws.unclipped.size() && stretch > p.glare_max_span_fraction * longer) return false;
   Line rest = start;
   if (!fit_line_in_shrinking_band(ws.unclipped, band, ws.band_fit, rest, ws.rest_inliers)) return false;
