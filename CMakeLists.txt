@@ -102,6 +102,7 @@ target_link_libraries(horizon PUBLIC opencv_core opencv_imgproc opencv_calib3d P
 add_library(horizon_io
   src/io/csv.cpp
   src/io/frame_source.cpp
+  src/io/image_header.cpp
   src/io/writer.cpp
   src/io/overlay.cpp
   src/io/sensor_log.cpp

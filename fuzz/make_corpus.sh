@@ -79,6 +79,10 @@ cp "$TMP/wide/images/$(ls "$TMP/wide/images" | head -1)" $C/fuzz_decode_detect/w
 cp "$TMP/ir/images/$(ls "$TMP/ir/images" | head -1)" $C/fuzz_decode_detect/thermal16.png
 cp "$TMP/osd/images/$(ls "$TMP/osd/images" | head -1)" $C/fuzz_decode_detect/osd.png
 cp "$TMP/fish/images/$(ls "$TMP/fish/images" | head -1)" $C/fuzz_decode_detect/fisheye.png
+# The other formats the frame source reads (read_image_header), converted by FFmpeg.
+F=$C/fuzz_decode_detect/flight.png
+for e in bmp tif webp ppm jp2; do ffmpeg -loglevel error -y -i "$F" "$C/fuzz_decode_detect/flight.$e"; done
+ffmpeg -loglevel error -y -i "$F" -compression zip16 -format half "$C/fuzz_decode_detect/flight.exr"
 J=$C/fuzz_decode_detect/wide.jpg
 head -c $(( $(stat -c %s "$J") / 2 )) "$J" > $C/fuzz_decode_detect/cut.jpg
 

@@ -48,6 +48,10 @@ cam "322, 0, 240, 0, 322, 150, 0, 0, 1" unnamed.yaml && printf 'distortion_coeff
 cam "322, 0, 240, 0, 322, 150, 0, 0, 1" fold.yaml && printf 'distortion_model: plumb_bob\ndistortion_coefficients:\n  data: [0, 0, 0, 4, 0]\n' >> fold.yaml
 printf 't_s,gx_rad_s,gy_rad_s,gz_rad_s\n0,0,0,0\n0.005,0,40,0\n' > imu_deg.csv
 printf 'frame,t_s,roll_deg,pitch_deg\n0,0,1,1\n1,0.033,1,95\n' > pitch95.csv
+# A DICOM file named .png (GDCM, a decoder of another format, aborted on it) and a BMP whose
+# header claims 40000 × 40000 pixels in 30 bytes.
+{ head -c 128 /dev/zero; printf 'DICM'; head -c 64 /dev/zero; } > scan.png
+{ printf 'BM'; head -c 12 /dev/zero; printf '\x28\0\0\0\x40\x9c\0\0\x40\x9c\0\0'; } > huge.bmp
 printf 'x' > a_file
 mkdir -p names odd
 cp sim/images/frame_000000.png "names/new
@@ -107,6 +111,8 @@ row "same frame names, two inputs" 0 Cli.BadOptionValuesAndOutputsAreNamed "ls o
 row "SIGTERM mid-batch" 143 Cli.ASignalMidBatchLeavesOnlyWholeRows "python3 -c \"import csv; r = list(csv.reader(open('sig.csv'))); print(len(r) - 1, 'rows, all', len(r[0]), 'columns:', all(len(x) == len(r[0]) for x in r))\"" -- timeout --preserve-status -s TERM 1 "$H" detect $(printf 'sim/images %.0s' $(seq 200)) --threads 1 -q --out sig.csv
 row "--threads 100000" 0 Cli.ThreadsAreCappedAtTheCores "" -- "$H" detect sim/images --threads 100000 --out /dev/null
 row "image over --max-pixels" 1 Cli.ImagesOverMaxPixelsAreRefusedBeforeDecoding "" -- "$H" detect sim/images/frame_000000.png --max-pixels 1000 -q
+row "BMP header claiming 40000 × 40000" 1 BadInput.EveryFormatsSizeIsReadFromItsHeaderBeforeDecoding "" -- "$H" detect huge.bmp -q
+row "DICOM bytes named .png" 1 BadInput.EveryFormatsSizeIsReadFromItsHeaderBeforeDecoding "" -- "$H" detect scan.png -q
 row "enhance on a 1×1 image" 0 Cli.EnhanceOnAOnePixelImage "tail -1 out.txt | cut -d, -f1-3" -- "$H" enhance one.png --out enh
 row "camera fx = 1e300" 2 Camera.BadFilesAndValuesAreClearErrors "" -- "$H" detect sim/images -q --camera fx_huge.yaml
 row "camera cx = 1e9" 2 Camera.BadFilesAndValuesAreClearErrors "" -- "$H" detect sim/images -q --camera cx_far.yaml

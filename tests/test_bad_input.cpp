@@ -3,6 +3,7 @@
 #include "horizon/frame_source.hpp"
 #include "horizon/image.hpp"
 #include "horizon/pipeline.hpp"
+#include "io/image_header.hpp"
 #include "test_util.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -147,4 +148,50 @@ TEST(BadInput, CameraFileForAnotherAspectRatioIsAClearErrorPerFrame) {
   Pipeline p(o);
   const std::string m = message_of([&] { p.process(rendered()); });
   EXPECT_NE(m.find("aspect ratio"), std::string::npos) << m;
+}
+
+// Every format Horizon reads has its size read from the header, exactly, before any decoder:
+// one pixel under the claim is refused, the claim itself decodes. A header claiming far more than
+// its bytes hold is refused without decoding, and bytes of another format never reach a decoder.
+TEST(BadInput, EveryFormatsSizeIsReadFromItsHeaderBeforeDecoding) {
+  test::TempDir d("headers");
+  const cv::Mat bgr = rendered(10, 2, {256, 160});
+  cv::Mat grey, flt;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  bgr.convertTo(flt, CV_32FC3, 1.0 / 255);
+  const int64_t px = int64_t(bgr.total());
+  const std::vector<std::pair<std::string, std::string>> files{
+      {"png", "PNG"}, {"jpg", "JPEG"}, {"bmp", "BMP"},       {"tif", "TIFF"},    {"webp", "WebP"},
+      {"pgm", "PNM"}, {"ppm", "PNM"},  {"jp2", "JPEG 2000"}, {"exr", "OpenEXR"}, {"hdr", "Radiance HDR"}};
+  for (const auto& [ext, format] : files) {
+    const std::string path = (d.path / ("f." + ext)).string();
+    const cv::Mat& m = ext == "exr" || ext == "hdr" ? flt : ext == "pgm" ? grey : bgr;
+    ASSERT_TRUE(cv::imwrite(path, m)) << path;
+    const ImageHeader h = read_image_header(path);
+    ASSERT_NE(h.format, nullptr) << path;
+    EXPECT_EQ(std::string(h.format), format) << path;
+    EXPECT_EQ(h.pixels, px) << path;
+    EXPECT_NE(message_of([&] { read_image_bgr8(path, px - 1); }).find("not decoded"), std::string::npos) << path;
+    EXPECT_EQ(read_image_bgr8(path, px).size(), bgr.size()) << path;
+  }
+  // A BMP and a PNM that claim 40000 × 40000 pixels (4.8 GB decoded) in a few bytes.
+  std::vector<uint8_t> bmp;
+  cv::imencode(".bmp", bgr, bmp);
+  for (int i : {18, 22}) bmp[size_t(i)] = 0x40, bmp[size_t(i) + 1] = 0x9C, bmp[size_t(i) + 2] = bmp[size_t(i) + 3] = 0;
+  std::ofstream(d.path / "huge.bmp", std::ios::binary).write(reinterpret_cast<const char*>(bmp.data()), 200);
+  std::ofstream(d.path / "huge.pgm", std::ios::binary) << "P5\n# a comment\n40000 40000\n255\n" << std::string(64, 'x');
+  for (const char* name : {"huge.bmp", "huge.pgm"}) {
+    const std::string m = message_of([&] { read_image_bgr8((d.path / name).string()); });
+    EXPECT_NE(m.find("1600000000 pixels is more than --max-pixels"), std::string::npos) << m;
+  }
+  // A DICOM file named .png (its third-party decoder once aborted on fuzzed bytes), and a known
+  // signature whose header names no size.
+  std::string dicom(128, '\0');
+  dicom += "DICM";
+  std::ofstream(d.path / "scan.png", std::ios::binary) << dicom << std::string(64, '\0');
+  std::ofstream(d.path / "short.bmp", std::ios::binary) << "BM\x10";
+  const std::string a = message_of([&] { read_image_bgr8((d.path / "scan.png").string()); });
+  EXPECT_NE(a.find("scan.png: cannot decode (not an image in a format Horizon reads"), std::string::npos) << a;
+  const std::string b = message_of([&] { read_image_bgr8((d.path / "short.bmp").string()); });
+  EXPECT_NE(b.find("short.bmp: cannot decode (BMP header truncated"), std::string::npos) << b;
 }

@@ -4,6 +4,7 @@
 #include "heading.hpp"
 
 #include "horizon/csv.hpp"
+#include "horizon/frame_source.hpp"
 #include "horizon/polar.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -22,7 +23,7 @@ namespace horizon::cli {
 namespace {
 
 cv::Mat read_grey(const std::string& path) {
-  if (!fs::exists(path)) throw Error(path + ": no such file");
+  check_image_file(path);
   cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
   if (m.empty()) throw Error(path + ": cannot decode");
   return m;

@@ -21,9 +21,15 @@ namespace horizon {
 // larger one would take gigabytes before the detector, which works at a few hundred pixels.
 inline constexpr int64_t kDefaultMaxImagePixels = 100'000'000;
 
+// Checks, before any decoder runs, that `path` is an image in a format Horizon reads (PNG, JPEG,
+// BMP, TIFF, WebP, PNM, JPEG 2000, OpenEXR, Radiance HDR; by its first bytes, whatever its
+// extension) whose header claims at most max_pixels. Throws horizon::Error with the path and the
+// reason: missing, unreadable, another format, a header without a size, or too large.
+void check_image_file(const std::string& path, int64_t max_pixels = kDefaultMaxImagePixels);
+
 // Read an image file (any depth and channel count) and normalise it with to_bgr8 (image.hpp).
-// Throws horizon::Error with the path and the reason (missing, unreadable, not an image, more
-// than max_pixels: PNG and JPEG sizes are read from the header, before any decoding).
+// Throws horizon::Error with the path and the reason: those of check_image_file, or a file that
+// does not decode.
 // `format_band`, when given, receives what the file's own format tells (band_of_image).
 cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels = kDefaultMaxImagePixels,
                         SpectralBand* format_band = nullptr);

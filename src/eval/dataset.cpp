@@ -55,7 +55,11 @@ namespace {
 // The labelled sky mask (CV_8U, 255 = sky) of a frame, empty without one of the frame's size.
 cv::Mat truth_sky(const fs::path& root, const LineLabel& lab, cv::Size size) {
   const fs::path mask_path = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
-  if (!fs::exists(mask_path)) return {};
+  try {
+    check_image_file(mask_path.string());
+  } catch (const Error&) {  // none, or none that can be read: the frame is scored without one
+    return {};
+  }
   cv::Mat truth = cv::imread(mask_path.string(), cv::IMREAD_GRAYSCALE);
   if (truth.empty() || truth.size() != size) return {};
   return truth > 127;
@@ -123,10 +127,8 @@ std::vector<FrameEval> evaluate_dataset(const EvalOptions& o) {
     try {
       img = read_image_bgr8(img_path.string(), kDefaultMaxImagePixels, &format_band);
       if (o.blue_sky_min_fraction > 0) {
-        const fs::path mp = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
-        cv::Mat truth = cv::imread(mp.string(), cv::IMREAD_GRAYSCALE);
-        if (truth.empty() || truth.size() != img.size() ||
-            blue_sky_fraction(img, truth > 127) < o.blue_sky_min_fraction) {
+        const cv::Mat sky = truth_sky(root, lab, img.size());
+        if (sky.empty() || blue_sky_fraction(img, sky) < o.blue_sky_min_fraction) {
           if (o.progress) o.progress(++done, int(labels.size()));
           continue;
         }

@@ -1,6 +1,7 @@
 #include "horizon/frame_source.hpp"
 #include "horizon/error.hpp"
 #include "horizon/image.hpp"
+#include "io/image_header.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -103,39 +104,6 @@ std::vector<std::string> FrameSource::list_images(const std::string& folder) {
 }
 
 namespace {
-// Width × height from a PNG's IHDR or a JPEG's SOF marker, without decoding; 0 when the file is
-// neither or its header cannot be read.
-int64_t header_pixels(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char h[24] = {0};
-  if (!in.read(reinterpret_cast<char*>(h), 24)) return 0;
-  auto be = [](const unsigned char* p, int n) {
-    int64_t v = 0;
-    for (int i = 0; i < n; ++i) v = v * 256 + p[i];
-    return v;
-  };
-  if (h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G') {
-    // PNG sides are at most 2³¹ − 1; a larger one is no PNG, and its product would overflow.
-    const int64_t w = be(h + 16, 4), ht = be(h + 20, 4);
-    if (w > INT32_MAX || ht > INT32_MAX) return std::numeric_limits<int64_t>::max();
-    return w * ht;
-  }
-  if (h[0] != 0xFF || h[1] != 0xD8) return 0;
-  in.seekg(2);
-  for (int markers = 0; markers < 1000; ++markers) {  // the segments up to the first SOF
-    unsigned char m[4];
-    if (!in.read(reinterpret_cast<char*>(m), 4) || m[0] != 0xFF) return 0;
-    const int type = m[1], len = int(be(m + 2, 2));
-    if (type >= 0xC0 && type <= 0xCF && type != 0xC4 && type != 0xC8 && type != 0xCC) {
-      unsigned char f[5];
-      if (!in.read(reinterpret_cast<char*>(f), 5)) return 0;
-      return be(f + 1, 2) * be(f + 3, 2);  // precision, height, width
-    }
-    if (len < 2) return 0;
-    in.seekg(len - 2, std::ios::cur);
-  }
-  return 0;
-}
 std::string too_large(const std::string& path, int64_t pixels, int64_t max_pixels) {
   return path + ": " + std::to_string(pixels) + " pixels is more than --max-pixels " + std::to_string(max_pixels) +
          "; not decoded";
@@ -514,17 +482,25 @@ int64_t LatestFrames::dropped() const {
   return impl_->dropped;
 }
 
-cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels, SpectralBand* format_band) {
-  namespace fs = std::filesystem;
+void check_image_file(const std::string& path, int64_t max_pixels) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(path + ": no such file");
   if (fs::is_directory(path, ec)) throw Error(path + ": is a folder, not an image");
-  if (const int64_t px = header_pixels(path); px > max_pixels) throw Error(too_large(path, px, max_pixels));
+  if (!std::ifstream(path, std::ios::binary)) throw Error(path + ": cannot be opened for reading");
+  const ImageHeader h = read_image_header(path);
+  if (!h.format)
+    throw Error(path + ": cannot decode (not an image in a format Horizon reads: " + kImageFormatNames + ")");
+  if (h.pixels == 0) throw Error(path + ": cannot decode (" + h.format + " header truncated or without a size)");
+  if (h.pixels > max_pixels) throw Error(too_large(path, h.pixels, max_pixels));
+}
+
+cv::Mat read_image_bgr8(const std::string& path, int64_t max_pixels, SpectralBand* format_band) {
+  check_image_file(path, max_pixels);
   cv::Mat img;
   try {
     img = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_IGNORE_ORIENTATION);
   } catch (const cv::Exception& e) { throw Error(path + ": cannot decode (" + e.msg + ")"); }
-  if (img.empty()) throw Error(path + ": cannot decode (not an image, truncated or unsupported format)");
+  if (img.empty()) throw Error(path + ": cannot decode (truncated or corrupt)");
   if (int64_t(img.total()) > max_pixels) throw Error(too_large(path, int64_t(img.total()), max_pixels));
   if (format_band) *format_band = band_of_image(img);
   return to_bgr8(img, path);
