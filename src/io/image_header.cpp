@@ -112,13 +112,13 @@ int64_t bmp_pixels(const unsigned char* h, size_t got) {
 }
 
 // Decimal tokens of a text header from `at`, skipping blanks and '#' comments to the line's end
-// (PNM); false at a character that is neither.
+// (PNM); false at a character that is neither, or past the header's first 64 KiB.
 bool next_number(Bytes& f, uint64_t& at, int64_t& v) {
   char c = 0;
   for (;;) {
-    if (!f.read(at, &c, 1)) return false;
+    if (at >= 65536 || !f.read(at, &c, 1)) return false;
     if (c == '#') {
-      while (f.read(++at, &c, 1) && c != '\n' && c != '\r') {}
+      while (at < 65536 && f.read(++at, &c, 1) && c != '\n' && c != '\r') {}
     } else if (std::isspace(static_cast<unsigned char>(c))) {
       ++at;
     } else {
@@ -213,12 +213,11 @@ int64_t jp2_pixels(Bytes& f) {
 int64_t exr_pixels(Bytes& f) {
   uint64_t at = 8;
   int64_t w = 0, h = 0, tile_w = 0, tile_h = 0, channels = 0;
-  auto text = [&](std::string& s) {
+  auto text = [&](std::string& s) {  // a null-terminated name of at most 255 characters
     s.clear();
     char c = 0;
-    while (f.read(at++, &c, 1) && c != 0)
-      if (s.size() < 256) s.push_back(c);
-    return c == 0;
+    while (s.size() < 256 && f.read(at++, &c, 1) && c != 0) s.push_back(c);
+    return c == 0 && s.size() < 256;
   };
   for (int attributes = 0; attributes < 1024; ++attributes) {
     std::string name, type;
