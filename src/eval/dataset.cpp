@@ -55,9 +55,10 @@ namespace {
 // The labelled sky mask (CV_8U, 255 = sky) of a frame, empty without one of the frame's size.
 cv::Mat truth_sky(const fs::path& root, const LineLabel& lab, cv::Size size) {
   const fs::path mask_path = root / "masks" / "sky" / (fs::path(lab.filename).stem().string() + ".png");
+  if (!fs::exists(mask_path)) return {};
   try {
     check_image_file(mask_path.string());
-  } catch (const Error&) {  // none, or none that can be read: the frame is scored without one
+  } catch (const Error&) {  // one that cannot be read: the frame is scored without one
     return {};
   }
   cv::Mat truth = cv::imread(mask_path.string(), cv::IMREAD_GRAYSCALE);

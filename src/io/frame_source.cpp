@@ -486,8 +486,8 @@ void check_image_file(const std::string& path, int64_t max_pixels) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(path + ": no such file");
   if (fs::is_directory(path, ec)) throw Error(path + ": is a folder, not an image");
-  if (!std::ifstream(path, std::ios::binary)) throw Error(path + ": cannot be opened for reading");
   const ImageHeader h = read_image_header(path);
+  if (!h.opened) throw Error(path + ": cannot be opened for reading");
   if (!h.format)
     throw Error(path + ": cannot decode (not an image in a format Horizon reads: " + kImageFormatNames + ")");
   if (h.pixels == 0) throw Error(path + ": cannot decode (" + h.format + " header truncated or without a size)");

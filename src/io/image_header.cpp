@@ -27,10 +27,30 @@ int64_t claim(int64_t w, int64_t h, int64_t channels = 1) {
   return mul_sat(mul_sat(w, h), std::max<int64_t>(1, (channels + 3) / 4));
 }
 
+// Unsigned integers of n ≤ 8 bytes, big- and little-endian, and a signed little-endian 32-bit one.
+uint64_t be(const unsigned char* p, int n) {
+  uint64_t v = 0;
+  for (int i = 0; i < n; ++i) v = v << 8 | p[i];
+  return v;
+}
+uint64_t le(const unsigned char* p, int n) {
+  uint64_t v = 0;
+  for (int i = n - 1; i >= 0; --i) v = v << 8 | p[i];
+  return v;
+}
+int64_t le_i32(const unsigned char* p) { return int64_t(int32_t(uint32_t(le(p, 4)))); }
+
+// The larger of an image's claim and its tile's (TIFF, OpenEXR: a tile may exceed the image);
+// 0 when the image names no size.
+int64_t with_tile(int64_t image, int64_t tile_w, int64_t tile_h, int64_t channels) {
+  return image == 0 ? 0 : std::max(image, claim(tile_w, tile_h, channels));
+}
+
 // Random reads from the file; a read past its end fails.
 class Bytes {
  public:
   explicit Bytes(const std::string& path) : in_(path, std::ios::binary) {}
+  bool opened() const { return in_.is_open(); }
   // Up to n bytes from the start; how many there were.
   size_t head(unsigned char* out, size_t n) {
     in_.read(reinterpret_cast<char*>(out), std::streamsize(n));
@@ -46,8 +66,7 @@ class Bytes {
   bool uint(uint64_t offset, int n, bool big_endian, uint64_t& v) {
     unsigned char b[8];
     if (!read(offset, b, size_t(n))) return false;
-    v = 0;
-    for (int i = 0; i < n; ++i) v = v << 8 | b[big_endian ? i : n - 1 - i];
+    v = big_endian ? be(b, n) : le(b, n);
     return true;
   }
 
@@ -57,16 +76,6 @@ class Bytes {
 
 bool starts_with(const unsigned char* head, size_t got, std::string_view sig, size_t at = 0) {
   return got >= at + sig.size() && std::memcmp(head + at, sig.data(), sig.size()) == 0;
-}
-uint64_t be(const unsigned char* p, int n) {
-  uint64_t v = 0;
-  for (int i = 0; i < n; ++i) v = v << 8 | p[i];
-  return v;
-}
-uint64_t le(const unsigned char* p, int n) {
-  uint64_t v = 0;
-  for (int i = n - 1; i >= 0; --i) v = v << 8 | p[i];
-  return v;
 }
 
 // PNG: the IHDR chunk, first after the signature.
@@ -107,7 +116,7 @@ int64_t jpeg_pixels(Bytes& f) {
 int64_t bmp_pixels(const unsigned char* h, size_t got) {
   if (got < 26) return 0;
   if (le(h + 14, 4) == 12) return claim(int64_t(le(h + 18, 2)), int64_t(le(h + 20, 2)));
-  const auto w = int64_t(int32_t(uint32_t(le(h + 18, 4)))), ht = int64_t(int32_t(uint32_t(le(h + 22, 4))));
+  const int64_t w = le_i32(h + 18), ht = le_i32(h + 22);
   return claim(w, ht < 0 ? -ht : ht);
 }
 
@@ -163,8 +172,7 @@ int64_t tiff_pixels(Bytes& f, bool big_endian, bool big_tiff) {
     if (tag == 322) tile_w = iv;
     if (tag == 323) tile_h = iv;
   }
-  const int64_t image = claim(w, h, spp);
-  return image == 0 ? 0 : std::max(image, claim(tile_w, tile_h, spp));
+  return with_tile(claim(w, h, spp), tile_w, tile_h, spp);
 }
 
 // WebP: the canvas of the extended format, or the frame of a lossy or lossless one.
@@ -228,8 +236,8 @@ int64_t exr_pixels(Bytes& f) {
     at += 4;
     unsigned char v[16];
     if (name == "dataWindow" && type == "box2i" && size == 16 && f.read(at, v, 16)) {
-      w = int64_t(int32_t(uint32_t(le(v + 8, 4)))) - int64_t(int32_t(uint32_t(le(v, 4)))) + 1;
-      h = int64_t(int32_t(uint32_t(le(v + 12, 4)))) - int64_t(int32_t(uint32_t(le(v + 4, 4)))) + 1;
+      w = le_i32(v + 8) - le_i32(v) + 1;  // xMax − xMin + 1
+      h = le_i32(v + 12) - le_i32(v + 4) + 1;
     }
     if (name == "tiles" && type == "tiledesc" && size >= 8 && f.read(at, v, 8)) {
       tile_w = int64_t(le(v, 4));
@@ -238,8 +246,7 @@ int64_t exr_pixels(Bytes& f) {
     if (name == "channels" && type == "chlist") channels = int64_t(size / 18);  // ≥ 18 bytes each
     at += size;
   }
-  const int64_t image = claim(w, h, channels);
-  return image == 0 ? 0 : std::max(image, claim(tile_w, tile_h, channels));
+  return with_tile(claim(w, h, channels), tile_w, tile_h, channels);
 }
 
 // Radiance HDR: the resolution line after the blank line that ends the header ("-Y 480 +X 640").
@@ -262,23 +269,24 @@ int64_t hdr_pixels(Bytes& f) {
 
 ImageHeader read_image_header(const std::string& path) {
   Bytes f(path);
+  if (!f.opened()) return {};
   std::array<unsigned char, 32> head{};
   const size_t got = f.head(head.data(), head.size());
   const unsigned char* h = head.data();
-  if (starts_with(h, got, "\x89PNG\r\n\x1A\n")) return {"PNG", png_pixels(h, got)};
-  if (starts_with(h, got, "\xFF\xD8\xFF")) return {"JPEG", jpeg_pixels(f)};
-  if (starts_with(h, got, "BM")) return {"BMP", bmp_pixels(h, got)};
-  if (got >= 3 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6' && std::isspace(h[2])) return {"PNM", pnm_pixels(f)};
-  if (starts_with(h, got, std::string_view("II*\0", 4))) return {"TIFF", tiff_pixels(f, false, false)};
-  if (starts_with(h, got, std::string_view("MM\0*", 4))) return {"TIFF", tiff_pixels(f, true, false)};
-  if (starts_with(h, got, std::string_view("II+\0", 4))) return {"TIFF", tiff_pixels(f, false, true)};
-  if (starts_with(h, got, std::string_view("MM\0+", 4))) return {"TIFF", tiff_pixels(f, true, true)};
-  if (starts_with(h, got, "RIFF") && starts_with(h, got, "WEBP", 8)) return {"WebP", webp_pixels(h, got)};
-  if (starts_with(h, got, std::string_view("\0\0\0\x0CjP  \r\n\x87\n", 12))) return {"JPEG 2000", jp2_pixels(f)};
-  if (starts_with(h, got, "\xFF\x4F\xFF\x51")) return {"JPEG 2000", j2k_pixels(f, 0)};
-  if (starts_with(h, got, "\x76\x2F\x31\x01")) return {"OpenEXR", exr_pixels(f)};
-  if (starts_with(h, got, "#?RADIANCE") || starts_with(h, got, "#?RGBE")) return {"Radiance HDR", hdr_pixels(f)};
-  return {};
+  if (starts_with(h, got, "\x89PNG\r\n\x1A\n")) return {true, "PNG", png_pixels(h, got)};
+  if (starts_with(h, got, "\xFF\xD8\xFF")) return {true, "JPEG", jpeg_pixels(f)};
+  if (starts_with(h, got, "BM")) return {true, "BMP", bmp_pixels(h, got)};
+  if (got >= 3 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6' && std::isspace(h[2])) return {true, "PNM", pnm_pixels(f)};
+  if (starts_with(h, got, std::string_view("II*\0", 4))) return {true, "TIFF", tiff_pixels(f, false, false)};
+  if (starts_with(h, got, std::string_view("MM\0*", 4))) return {true, "TIFF", tiff_pixels(f, true, false)};
+  if (starts_with(h, got, std::string_view("II+\0", 4))) return {true, "TIFF", tiff_pixels(f, false, true)};
+  if (starts_with(h, got, std::string_view("MM\0+", 4))) return {true, "TIFF", tiff_pixels(f, true, true)};
+  if (starts_with(h, got, "RIFF") && starts_with(h, got, "WEBP", 8)) return {true, "WebP", webp_pixels(h, got)};
+  if (starts_with(h, got, std::string_view("\0\0\0\x0CjP  \r\n\x87\n", 12))) return {true, "JPEG 2000", jp2_pixels(f)};
+  if (starts_with(h, got, "\xFF\x4F\xFF\x51")) return {true, "JPEG 2000", j2k_pixels(f, 0)};
+  if (starts_with(h, got, "\x76\x2F\x31\x01")) return {true, "OpenEXR", exr_pixels(f)};
+  if (starts_with(h, got, "#?RADIANCE") || starts_with(h, got, "#?RGBE")) return {true, "Radiance HDR", hdr_pixels(f)};
+  return {true, nullptr, 0};  // opened, in no format of kImageFormatNames
 }
 
 }  // namespace horizon

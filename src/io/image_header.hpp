@@ -12,6 +12,7 @@ namespace horizon {
 inline constexpr const char* kImageFormatNames = "PNG, JPEG, BMP, TIFF, WebP, PNM, JPEG 2000, OpenEXR, Radiance HDR";
 
 struct ImageHeader {
+  bool opened = false;  // the file could be opened for reading
   // The format the first bytes name; nullptr when they name none of kImageFormatNames.
   const char* format = nullptr;
   // The largest buffer the decoder allocates from the header, in pixels of up to four channels:
@@ -20,7 +21,7 @@ struct ImageHeader {
   int64_t pixels = 0;
 };
 
-// Reads the header of the file at `path`; a file that cannot be opened has no format.
+// Reads the header of the file at `path`; a file that cannot be opened has opened = false.
 ImageHeader read_image_header(const std::string& path);
 
 }  // namespace horizon
